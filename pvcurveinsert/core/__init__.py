@@ -1,0 +1,1 @@
+"""The curve-insertion engine on plain numpy arrays (numpy and stdlib only)."""

@@ -1,0 +1,32 @@
+"""The exception and warning types of pvcurveinsert.
+
+Every failure the engine can diagnose is a :class:`CurveInsertError`; the two
+kinds that blame the caller's input also subclass :class:`ValueError` so that
+generic ``except ValueError`` handlers keep working.
+"""
+
+from __future__ import annotations
+
+
+class CurveInsertError(RuntimeError):
+    """The curve could not be inserted; the message says why."""
+
+
+class InvalidMeshError(CurveInsertError, ValueError):
+    """The input mesh is not a valid planar triangle mesh."""
+
+
+class InvalidCurveError(CurveInsertError, ValueError):
+    """The curve cannot be inserted into this mesh as given."""
+
+
+class InvalidOptionError(CurveInsertError, ValueError):
+    """An option is out of range or of the wrong type."""
+
+
+class QualityWarning(UserWarning):
+    """The result is valid but misses a quality target."""
+
+
+class CurveClippedWarning(UserWarning):
+    """Part of the curve lay outside the domain and was dropped."""

@@ -1,0 +1,65 @@
+"""The result object the engine returns: plain arrays, no VTK."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class InsertionResult:
+    """Everything :func:`pvcurveinsert.core.pipeline.run` produces.
+
+    Attributes
+    ----------
+    points : (n, 3) float64
+        Output points.  Unchanged input points come first, in input order and
+        bit-identical; new points follow.
+    triangles : (m, 3) int64
+        Output triangles (CCW), unchanged input cells first in input order.
+    point_data, cell_data : dict of str to ndarray
+        The result arrays of DESIGN.md §7 plus every input array carried over.
+    field_data : dict of str to ndarray
+        Statistics (see :data:`pvcurveinsert.core.names.STATISTICS`) and options.
+    input_point_data, input_cell_data : dict of str to ndarray
+        Annotations of the *input* mesh: ``LengthScale`` and ``Removed`` on its
+        points, ``MinAngle`` on its cells (output port 1).
+    curve_points : (k, 3) float64
+        Vertices of the inserted curves, in curve order.
+    curve_lines : list of (j,) int64
+        One index array into ``curve_points`` per curve (a closed curve repeats
+        its first index at the end).
+    curve_point_data, curve_cell_data : dict of str to ndarray
+        ``LengthScale``, ``ArcLength``, ``InitialArcLength`` on the curve points;
+        ``CurveId`` per curve (one cell per curve).
+    curve_edges : (c, 2) int64
+        Output point ids of every curve edge.
+    stage_snapshots : dict
+        Optional intermediate meshes (only with ``keep_stages=True``).
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    point_data: dict = field(default_factory=dict)
+    cell_data: dict = field(default_factory=dict)
+    field_data: dict = field(default_factory=dict)
+    input_point_data: dict = field(default_factory=dict)
+    input_cell_data: dict = field(default_factory=dict)
+    curve_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    curve_lines: list = field(default_factory=list)
+    curve_point_data: dict = field(default_factory=dict)
+    curve_cell_data: dict = field(default_factory=dict)
+    curve_edges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    timings: dict = field(default_factory=dict)
+    stage_snapshots: dict = field(default_factory=dict)
+
+    @property
+    def statistics(self) -> dict:
+        """The statistics as plain Python numbers."""
+        out = {}
+        for k, v in self.field_data.items():
+            a = np.asarray(v)
+            if a.size == 1 and a.dtype.kind in "iuf":
+                out[k] = a.reshape(-1)[0].item()
+        return out
