@@ -30,3 +30,7 @@ class QualityWarning(UserWarning):
 
 class CurveClippedWarning(UserWarning):
     """Part of the curve lay outside the domain and was dropped."""
+
+
+class BandTooSmallError(CurveInsertError):
+    """A stage needed cells beyond the band; the pipeline retries with a wider one."""

@@ -1,15 +1,93 @@
-"""The stages of the paper in order, on the band of cells near the curve."""
+"""The stages of the paper in order, on the band of cells near the curve.
+
+``run`` validates the input, computes the length scale (eq. 1), cuts out the
+band, runs the stages of §3 on the band's :class:`TriMesh` and stitches the
+band back into the untouched rest of the mesh.  If a stage needs room beyond
+the band it raises :class:`BandTooSmallError` and the whole insertion is
+retried on a wider band (the input is never modified, so a retry is clean).
+"""
 
 from __future__ import annotations
 
+import time
+import warnings
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import names
+from .assemble import assemble
+from .band import Band, build_band, curve_cells
+from .curve import Curve
+from .equidistribute import place_curve_points
+from .errors import BandTooSmallError, CurveInsertError, QualityWarning
+from .insert import insert_curve_points
+from .lengthscale import LengthScaleField, vertex_length_scale
+from .meshcheck import check_triangles, planar_coordinates
 from .options import Options
+from .quality import min_angles, tri_min_angle
+from .recover import recover_chain
+from .refine import refine
+from .remove import remove_near_curve
 from .result import InsertionResult
+from .smooth import smooth_vertices
+from .swap import delaunay_swap
+from .trimesh import V_BOUNDARY, V_CURVE, V_FROZEN, V_REMOVED, TriMesh
 
 Progress = Callable[[float, str], None]
+
+RING_SCHEDULE = (3, 5, 8, 12)
+
+STAGES = (
+    ("band", 0.05),
+    ("length scale", 0.10),
+    ("placement", 0.20),
+    ("removal", 0.35),
+    ("insertion", 0.45),
+    ("recovery", 0.55),
+    ("swapping", 0.65),
+    ("smoothing", 0.75),
+    ("refinement", 0.85),
+    ("stitching", 0.95),
+)
+_FRACTION = dict(STAGES)
+
+
+@dataclass
+class CurveRun:
+    """What the stages record about one curve."""
+
+    curve: Curve
+    s_initial: np.ndarray
+    s_final: np.ndarray
+    sweeps: int
+    chain: list = field(default_factory=list)
+
+
+@dataclass
+class Context:
+    """Everything the stages share for one attempt on one band."""
+
+    xy: np.ndarray
+    tris: np.ndarray
+    ls: np.ndarray  # eq. (1) at every input point, unscaled
+    options: Options
+    band: Band
+    field: LengthScaleField
+    curves: list
+    removed: list = field(default_factory=list)
+    moved: list = field(default_factory=list)
+    refined: list = field(default_factory=list)
+    unresolved: list = field(default_factory=list)
+    sweeps: int = 0
+    timings: dict = field(default_factory=dict)
+    snapshots: dict = field(default_factory=dict)
+    band_local_tris: np.ndarray | None = None
+
+    @property
+    def mesh(self) -> TriMesh:
+        return self.band.mesh
 
 
 def run(
@@ -23,10 +101,221 @@ def run(
     progress: Progress | None = None,
     keep_stages: bool = False,
 ) -> InsertionResult:
-    """Insert ``curves`` into the triangle mesh; see :class:`InsertionResult`.
+    """Insert ``curves`` into a planar triangle mesh.
 
-    ``progress(fraction, stage_name)`` is called between stages; it may raise
-    to abort.  Raises :class:`~pvcurveinsert.core.errors.CurveInsertError`
-    (or a subclass) with a message naming the problem.
+    Parameters
+    ----------
+    points : (n, 3) or (n, 2) float array
+        Mesh points, all in one plane z = const.
+    triangles : (m, 3) int array
+        Triangles (all CCW or all CW).
+    curves : sequence of (k, 2) or (k, 3) arrays
+        Control points of each curve.
+    options : Options, optional
+        Algorithm options (defaults: the paper's choices).
+    point_data, cell_data : dict of str to array, optional
+        Arrays to carry over to the output.
+    progress : callable, optional
+        ``progress(fraction, stage)`` between stages; may raise to abort.
+    keep_stages : bool, default: False
+        Record the whole mesh after each stage in ``stage_snapshots``.
+
+    Returns
+    -------
+    InsertionResult
+
+    Raises
+    ------
+    CurveInsertError
+        With a message naming what is wrong with the input.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = np.linspace(0.0, 1.0, 9)
+    >>> X, Y = np.meshgrid(g, g)
+    >>> pts = np.column_stack([X.ravel(), Y.ravel()])
+    >>> i, j = np.meshgrid(np.arange(8), np.arange(8))
+    >>> v = (j * 9 + i).ravel()
+    >>> tris = np.concatenate([np.column_stack([v, v + 1, v + 10]),
+    ...                        np.column_stack([v, v + 10, v + 9])])
+    >>> res = run(pts, tris, [np.array([[0.1, 0.33], [0.9, 0.41]])])
+    >>> res.statistics["Inserted"] >= 2
+    True
     """
-    raise NotImplementedError("pipeline under construction")
+    options = options or Options()
+    t0 = time.perf_counter()
+    xy, z0 = planar_coordinates(points)
+    tris = np.asarray(triangles, dtype=np.int64)
+    orientation = check_triangles(xy, tris)
+    work = tris if orientation > 0 else np.ascontiguousarray(tris[:, ::-1])
+    curve_objs = [Curve(c, kind=options.kind, closed=options.closed) for c in curves]
+    if not curve_objs:
+        raise CurveInsertError("no curve was given")
+    _report(progress, "length scale")
+    ls = vertex_length_scale(xy, work)
+    input_min = min_angles(xy, work)
+    prep = time.perf_counter() - t0
+    last_error: Exception | None = None
+    for rings in RING_SCHEDULE:
+        try:
+            ctx = _run_stages(xy, work, ls, curve_objs, options, rings, progress, keep_stages)
+        except BandTooSmallError as exc:
+            last_error = exc
+            continue
+        ctx.timings["validation and length scale"] = prep
+        _report(progress, "stitching")
+        t = time.perf_counter()
+        result = assemble(
+            ctx, points=np.asarray(points, dtype=np.float64), z0=z0, orientation=orientation,
+            input_min=input_min, point_data=point_data or {}, cell_data=cell_data or {},
+        )
+        ctx.timings["stitching"] = time.perf_counter() - t
+        result.timings = dict(ctx.timings)
+        result.timings["total"] = time.perf_counter() - t0
+        result.stage_snapshots = ctx.snapshots
+        if ctx.unresolved:
+            worst = result.statistics["FinalMinAngle"]
+            msg = (
+                f"{len(ctx.unresolved)} cell(s) near the curve stay below min_angle="
+                f"{options.min_angle:g} degrees (smallest angle now {worst:.2f}); the curve's own "
+                "geometry (sharp corners, features smaller than the mesh) prevents better"
+            )
+            warnings.warn(msg, QualityWarning, stacklevel=2)
+        if progress is not None:
+            progress(1.0, "done")
+        return result
+    msg = f"the curve could not be inserted even in a band of {RING_SCHEDULE[-1]} rings: {last_error}"
+    raise CurveInsertError(msg)
+
+
+def _report(progress: Progress | None, stage: str) -> None:
+    if progress is not None:
+        progress(_FRACTION.get(stage, 0.0), stage)
+
+
+def _run_stages(xy, tris, ls, curves, options, rings, progress, keep_stages) -> Context:
+    timings: dict = {}
+    t = time.perf_counter()
+    _report(progress, "band")
+    crossed = np.unique(np.concatenate([curve_cells(xy, tris, c) for c in curves]))
+    band = build_band(xy, tris, crossed, rings)
+    local = np.searchsorted(band.vertices, tris[band.cells])
+    fld = LengthScaleField(
+        xy[band.vertices], local, ls[band.vertices], factor=options.length_scale_factor
+    )
+    timings["band"] = time.perf_counter() - t
+    ctx = Context(xy=xy, tris=tris, ls=ls, options=options, band=band, field=fld, curves=[],
+                  timings=timings, band_local_tris=local)
+    stages = (
+        ("placement", _place),
+        ("removal", _remove),
+        ("insertion", _insert),
+        ("recovery", _recover),
+        ("swapping", _swap),
+        ("smoothing", _smooth),
+        ("refinement", _refine),
+    )
+    if keep_stages:
+        ctx.snapshots["initial"] = _snapshot(ctx)
+    for name, stage in stages:
+        _report(progress, name)
+        t = time.perf_counter()
+        if name == "placement":
+            stage(ctx, curves)
+        else:
+            stage(ctx)
+        timings[name] = time.perf_counter() - t
+        if keep_stages:
+            ctx.snapshots[name] = _snapshot(ctx)
+    return ctx
+
+
+def _snapshot(ctx: Context) -> dict:
+    pts, tri, _ = ctx.mesh.arrays()
+    return {
+        "band_points": pts.copy(),
+        "band_triangles": tri.copy(),
+        "curve_edges": np.asarray(ctx.mesh.constrained_edges(), dtype=np.int64).reshape(-1, 2),
+        "removed_points": ctx.xy[ctx.band.vertices[ctx.removed]] if ctx.removed else np.zeros((0, 2)),
+        "curves": [(c.s_initial.copy(), c.s_final.copy()) for c in ctx.curves],
+    }
+
+
+def _place(ctx: Context, curves: list) -> None:
+    opt = ctx.options
+    for c in curves:
+        placed = place_curve_points(
+            c, ctx.field, method=opt.equidistribution, tol=opt.equidistribution_tolerance,
+            max_sweeps=opt.max_sweeps,
+        )
+        ctx.curves.append(CurveRun(c, placed.s_initial, placed.s_final, placed.sweeps))
+        ctx.sweeps += int(placed.sweeps)
+
+
+def _remove(ctx: Context) -> None:
+    mesh = ctx.mesh
+    cand = [v for v in range(len(ctx.band.vertices)) if not mesh.vflag[v] & V_FROZEN]
+    if not cand or ctx.options.removal_factor == 0:
+        return
+    pts = np.column_stack([np.asarray(mesh.px)[cand], np.asarray(mesh.py)[cand]])
+    dist = np.full(len(cand), np.inf)
+    limit = np.zeros(len(cand))
+    for run_ in ctx.curves:
+        s, d = run_.curve.closest(pts)
+        closer = d < dist
+        dist = np.where(closer, d, dist)
+        lim = ctx.options.removal_factor * ctx.field(run_.curve.xy(s))
+        limit = np.where(closer, lim, limit)
+    ctx.removed = list(remove_near_curve(mesh, cand, dist, limit))
+
+
+def _insert(ctx: Context) -> None:
+    for run_ in ctx.curves:
+        pts = run_.curve.xy(run_.s_final)
+        run_.chain = insert_curve_points(ctx.mesh, pts, ctx.field(pts), closed=run_.curve.closed)
+
+
+def _recover(ctx: Context) -> None:
+    for k, run_ in enumerate(ctx.curves):
+        run_.chain = recover_chain(ctx.mesh, run_.chain, curve_id=k)
+
+
+def _modified_triangles(mesh: TriMesh) -> list[int]:
+    return [t for t, a in enumerate(mesh.alive) if a and mesh.tsrc[t] < 0]
+
+
+def _swap(ctx: Context) -> None:
+    delaunay_swap(ctx.mesh, _modified_triangles(ctx.mesh))
+
+
+def _smooth(ctx: Context) -> None:
+    if not ctx.options.smooth:
+        return
+    mesh = ctx.mesh
+    todo: list[int] = []
+    seen: set[int] = set()
+    for run_ in ctx.curves:
+        for v in run_.chain:
+            for w in mesh.neighbors(v):
+                f = mesh.vflag[w]
+                if w in seen or f & (V_FROZEN | V_CURVE | V_BOUNDARY | V_REMOVED):
+                    continue
+                seen.add(w)
+                todo.append(w)
+    ctx.moved = list(smooth_vertices(mesh, todo))
+
+
+def _refine(ctx: Context) -> None:
+    mesh = ctx.mesh
+    seeds = set(_modified_triangles(mesh))
+    for v in ctx.moved:
+        seeds.update(mesh.star(v))
+    if not ctx.options.refine:
+        return  # refinement off: no quality promise, no warning
+    res = refine(
+        mesh, sorted(seeds), min_angle=ctx.options.min_angle,
+        max_points=ctx.options.max_refinement_points,
+    )
+    ctx.refined = list(res.new_vertices)
+    ctx.unresolved = list(res.unresolved_triangles)

@@ -35,6 +35,8 @@ class InsertionResult:
         ``CurveId`` per curve (one cell per curve).
     curve_edges : (c, 2) int64
         Output point ids of every curve edge.
+    curve_point_ids : (k,) int64
+        Output point id of each curve point.
     stage_snapshots : dict
         Optional intermediate meshes (only with ``keep_stages=True``).
     """
@@ -51,6 +53,7 @@ class InsertionResult:
     curve_point_data: dict = field(default_factory=dict)
     curve_cell_data: dict = field(default_factory=dict)
     curve_edges: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    curve_point_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     timings: dict = field(default_factory=dict)
     stage_snapshots: dict = field(default_factory=dict)
 

@@ -332,10 +332,12 @@ class TriMesh:
             if twin[e] < 0 and not cons[e]:
                 msg = f"replace: edge ({a}, {b}) has no neighbour and no marks"
                 raise CurveInsertError(msg)
-        if rim:
-            (a, b) = next(iter(rim))
-            msg = f"replace: cavity edge ({a}, {b}) is not covered by the new triangles"
-            raise CurveInsertError(msg)
+        # A cavity edge left uncovered is legal only on the rim of the mesh,
+        # where split halves (marked through `marks`) take its place.
+        for (a, b), (f, _c, _k) in rim.items():
+            if f >= 0:
+                msg = f"replace: cavity edge ({a}, {b}) is not covered by the new triangles"
+                raise CurveInsertError(msg)
         # Marks set from `marks` on matched inner edges must reach both twins.
         if marks:
             for t in created:

@@ -1,0 +1,57 @@
+"""pvcurveinsert: insert a curve as an internal boundary into an existing 2D triangle mesh.
+
+The method is Zaide & Ollivier-Gooch, "Inserting a curve into an existing two
+dimensional unstructured mesh".  Three front doors share one engine
+(:mod:`pvcurveinsert.core`, numpy only):
+
+* :func:`insert_curve` — PyVista in, PyVista out;
+* :class:`CurveInsertFilter` — a VTK algorithm with three output ports
+  (also the base of the ParaView plugin);
+* the ``pvcurveinsert`` command line.
+
+Nothing heavy is imported until it is used, so the package imports inside
+ParaView's own Python, which has VTK but no PyVista.
+"""
+
+from __future__ import annotations
+
+from .core.errors import (
+    CurveClippedWarning,
+    CurveInsertError,
+    InvalidCurveError,
+    InvalidMeshError,
+    InvalidOptionError,
+    QualityWarning,
+)
+from .core.options import Options
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CurveClippedWarning",
+    "CurveInsertError",
+    "CurveInsertFilter",
+    "InvalidCurveError",
+    "InvalidMeshError",
+    "InvalidOptionError",
+    "Options",
+    "QualityWarning",
+    "insert_curve",
+]
+
+_LAZY = {
+    "insert_curve": ("pvcurveinsert.api", "insert_curve"),
+    "CurveInsertFilter": ("pvcurveinsert.algorithm", "CurveInsertFilter"),
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        module, attr = _LAZY[name]
+        value = getattr(importlib.import_module(module), attr)
+        globals()[name] = value
+        return value
+    msg = f"module 'pvcurveinsert' has no attribute {name!r}"
+    raise AttributeError(msg)

@@ -1,0 +1,217 @@
+"""``CurveInsertFilter``: the curve insertion as a VTK algorithm with two inputs, three outputs.
+
+Input port 0 is the triangle mesh (vtkUnstructuredGrid or vtkPolyData), input
+port 1 the curve (vtkPolyData lines, or just points). Output port 0 is the new
+mesh, port 1 the input mesh annotated with ``LengthScale``, ``Removed`` and
+``MinAngle``, port 2 the inserted curve as polylines. Ports 0 and 1 have the
+type of the input mesh (a vtkPolyData stays a vtkPolyData).
+
+VTK swallows exceptions raised in ``RequestData``; this filter catches them
+itself, reports the message through VTK's error channel (an ``ErrorEvent`` on the
+filter if someone observes it, else vtkOutputWindow - ParaView's Output
+Messages) and fails the update with empty outputs, never partial ones.
+"""
+
+from __future__ import annotations
+
+import traceback
+
+from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
+from vtkmodules.vtkCommonCore import vtkCommand, vtkObject, vtkOutputWindow
+from vtkmodules.vtkCommonDataModel import (
+    vtkDataObject,
+    vtkDataSet,
+    vtkPolyData,
+    vtkUnstructuredGrid,
+)
+from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
+
+from .core.errors import CurveInsertError
+from .core.options import Options
+from .vtkio import insert_curve_vtk
+
+_DEFAULTS = Options()
+
+
+class _Aborted(Exception):
+    """Raised from the progress callback when VTK asks the filter to abort."""
+
+
+def _closed_value(value):
+    # VTK and ParaView speak integers: -1 is "auto" (None), 0 open, 1 closed.
+    if value is None or (isinstance(value, int) and not isinstance(value, bool) and value == -1):
+        return None
+    if value in (0, 1):
+        return bool(value)
+    return value  # left for Options to reject with its message
+
+
+def _bool_value(value):
+    return bool(value) if value in (0, 1) else value
+
+
+def _int_value(value):
+    return int(value) if isinstance(value, float) and value.is_integer() else value
+
+
+def _float_value(value):
+    return float(value) if isinstance(value, int) and not isinstance(value, bool) else value
+
+
+def _accessors(field: str, convert, doc: str):
+    """A VTK-style Set/Get pair for one field of :class:`Options`."""
+
+    def setter(self, value) -> None:
+        self._set_option(field, convert(value))
+
+    def getter(self):
+        return self._options[field]
+
+    setter.__doc__ = f"Set ``{field}`` (default {getattr(_DEFAULTS, field)!r}). {doc}"
+    getter.__doc__ = f"Return ``{field}``."
+    return setter, getter
+
+
+class CurveInsertFilter(VTKPythonAlgorithmBase):
+    """Insert the curve of input port 1 into the triangle mesh of input port 0.
+
+    One ``SetXxx``/``GetXxx`` pair per option of :class:`~pvcurveinsert.core.options.Options`;
+    setters call ``Modified()`` only when the value changes. Values are
+    validated when the filter runs (a bad value makes the update fail with the
+    message of :class:`~pvcurveinsert.core.errors.InvalidOptionError`).
+
+    Examples
+    --------
+    >>> f = CurveInsertFilter()
+    >>> f.SetMinAngle(20.0); f.GetMinAngle()
+    20.0
+    >>> f.GetOptions().min_angle
+    20.0
+    >>> f.GetNumberOfInputPorts(), f.GetNumberOfOutputPorts()
+    (2, 3)
+    """
+
+    def __init__(self) -> None:
+        VTKPythonAlgorithmBase.__init__(
+            self, nInputPorts=2, inputType="vtkDataSet", nOutputPorts=3, outputType="vtkDataSet"
+        )
+        self._options = _DEFAULTS.as_dict()
+        self.LastResult = None  # the InsertionResult of the last successful run
+
+    # ---------------------------------------------------------------- options
+
+    def _set_option(self, field: str, value) -> None:
+        old = self._options[field]
+        if old != value or type(old) is not type(value):
+            self._options[field] = value
+            self.Modified()
+
+    SetKind, GetKind = _accessors("kind", str, '"spline" or "polyline".')
+    SetClosed, GetClosed = _accessors(
+        "closed", _closed_value, "None or -1: closed when the ends meet; 0 open; 1 closed."
+    )
+    SetLengthScaleFactor, GetLengthScaleFactor = _accessors(
+        "length_scale_factor", _float_value, "Multiplies the mesh length scale of eq. (1)."
+    )
+    SetRemovalFactor, GetRemovalFactor = _accessors(
+        "removal_factor", _float_value, "Remove vertices closer than this times LS."
+    )
+    SetEquidistribution, GetEquidistribution = _accessors(
+        "equidistribution", str, '"gauss-seidel" (the paper) or "exact".'
+    )
+    SetEquidistributionTolerance, GetEquidistributionTolerance = _accessors(
+        "equidistribution_tolerance", _float_value, "Stop when sum |dl| / L is below this."
+    )
+    SetMaxSweeps, GetMaxSweeps = _accessors("max_sweeps", _int_value, "Gauss-Seidel sweep cap.")
+    SetSmooth, GetSmooth = _accessors("smooth", _bool_value, "Optimisation-based smoothing.")
+    SetRefine, GetRefine = _accessors("refine", _bool_value, "Circumcentre refinement.")
+    SetMinAngle, GetMinAngle = _accessors(
+        "min_angle", _float_value, "Refinement target angle, degrees."
+    )
+    SetMaxRefinementPoints, GetMaxRefinementPoints = _accessors(
+        "max_refinement_points", _int_value, "Cap on points added by refinement."
+    )
+
+    def SetOptions(self, options: Options) -> None:
+        """Set every option from an :class:`Options` (``Modified()`` if any changed)."""
+        for field, value in options.as_dict().items():
+            self._set_option(field, value)
+
+    def GetOptions(self) -> Options:
+        """The current options, validated (raises ``InvalidOptionError``)."""
+        return Options(**self._options)
+
+    # ---------------------------------------------------------------- pipeline
+
+    def FillInputPortInformation(self, port: int, info) -> int:
+        kind = "vtkDataSet" if port == 0 else "vtkPolyData"
+        info.Set(vtkAlgorithm.INPUT_REQUIRED_DATA_TYPE(), kind)
+        return 1
+
+    def FillOutputPortInformation(self, port: int, info) -> int:
+        info.Set(vtkDataObject.DATA_TYPE_NAME(), "vtkPolyData" if port == 2 else "vtkDataSet")
+        return 1
+
+    def RequestDataObject(self, request, inInfo, outInfo) -> int:
+        mesh = inInfo[0].GetInformationObject(0).Get(vtkDataObject.DATA_OBJECT())
+        if mesh is None:
+            return 0
+        result_class = vtkPolyData if mesh.IsA("vtkPolyData") else vtkUnstructuredGrid
+        wanted = (result_class(), mesh.NewInstance(), vtkPolyData())
+        for port, prototype in enumerate(wanted):
+            info = outInfo.GetInformationObject(port)
+            current = info.Get(vtkDataObject.DATA_OBJECT())
+            if current is None or current.GetClassName() != prototype.GetClassName():
+                info.Set(vtkDataObject.DATA_OBJECT(), prototype)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo) -> int:
+        mesh = vtkDataSet.GetData(inInfo[0])
+        curve = vtkPolyData.GetData(inInfo[1])
+        outputs = [vtkDataSet.GetData(outInfo, port) for port in range(3)]
+        for output in outputs:
+            output.Initialize()
+        self.LastResult = None
+        try:
+            *produced, result = insert_curve_vtk(
+                mesh, curve, self.GetOptions(), progress=self._progress
+            )
+        except _Aborted:
+            self._report(vtkCommand.WarningEvent, "aborted; the outputs are empty")
+            return 0
+        except CurveInsertError as exc:
+            self._report(vtkCommand.ErrorEvent, str(exc))
+            return 0
+        except Exception as exc:  # VTK would swallow it: report it ourselves
+            detail = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+            self._report(vtkCommand.ErrorEvent, f"internal error {exc!r}; please report:\n{detail}")
+            return 0
+        for output, data in zip(outputs, produced):
+            output.ShallowCopy(data)
+        self.LastResult = result
+        return 1
+
+    def GetOutput(self, port: int = 0):
+        """The output data object of ``port`` (0 mesh, 1 annotated input, 2 curve)."""
+        return self.GetOutputDataObject(port)
+
+    # ---------------------------------------------------------------- helpers
+
+    def _progress(self, fraction: float, stage: str) -> None:
+        """The engine's progress callback: forwards to VTK, raises when aborted."""
+        self.SetProgressText(stage)
+        self.UpdateProgress(min(max(float(fraction), 0.0), 1.0))
+        if self.GetAbortExecute():
+            raise _Aborted
+
+    def _report(self, event: int, text: str) -> None:
+        """What vtkErrorMacro / vtkWarningMacro do, for a Python algorithm."""
+        message = f"{type(self).__name__}: {text}"
+        if self.HasObserver(event):
+            self.InvokeEvent(event, message)
+        elif vtkObject.GetGlobalWarningDisplay():
+            window = vtkOutputWindow.GetInstance()
+            if event == vtkCommand.ErrorEvent:
+                window.DisplayErrorText(f"ERROR: {message}\n")
+            else:
+                window.DisplayWarningText(f"Warning: {message}\n")

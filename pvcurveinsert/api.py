@@ -1,0 +1,127 @@
+"""The PyVista front door: :func:`insert_curve`."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pyvista as pv
+
+from .core.options import Options
+from .core.result import InsertionResult
+from .progress import ProgressBar
+from .vtkio import curves_from_polydata, insert_curve_vtk
+
+
+def insert_curve(
+    mesh: pv.DataSet,
+    curve,
+    *,
+    kind: str = "spline",
+    closed: bool | None = None,
+    length_scale_factor: float = 1.0,
+    removal_factor: float = 0.5,
+    equidistribution: str = "gauss-seidel",
+    equidistribution_tolerance: float = 0.01,
+    max_sweeps: int = 10_000,
+    smooth: bool = True,
+    refine: bool = True,
+    min_angle: float = 25.65,
+    progress_bar: bool = False,
+    return_result: bool = False,
+):
+    """Insert a curve into a planar triangle mesh as a chain of edges.
+
+    Only the cells near the curve change; the rest of the mesh, its points,
+    cells and data, is copied bit for bit.  The input is never modified.
+
+    Parameters
+    ----------
+    mesh : pyvista.UnstructuredGrid or pyvista.PolyData (or the raw VTK types)
+        Triangles in one plane z = const, with any point and cell data.
+    curve : array_like or pyvista.PolyData
+        ``(n, 2)`` or ``(n, 3)`` control points, a list of such arrays (one
+        per curve), or a polyline dataset (one curve per line cell).
+    kind : {"spline", "polyline"}, default: "spline"
+        ``"spline"`` interpolates a parametric cubic spline through the control
+        points; ``"polyline"`` keeps every control point as a corner vertex.
+    closed : bool, optional
+        Default: closed exactly when the first and last points coincide.
+    length_scale_factor : float, default: 1.0
+        Multiplies the length scale of eq. (1) (the target spacing on the curve).
+    removal_factor : float, default: 0.5
+        Vertices closer to the curve than this times the length scale go.
+    equidistribution : {"gauss-seidel", "exact"}, default: "gauss-seidel"
+        The paper's iteration of eq. (4), or an exact equidistribution.
+    equidistribution_tolerance : float, default: 0.01
+        Stop Gauss–Seidel when the total relative movement is below this.
+    max_sweeps : int, default: 10000
+        Cap on the Gauss–Seidel sweeps.
+    smooth : bool, default: True
+        Optimisation-based smoothing of the vertices next to the curve.
+    refine : bool, default: True
+        Local circumcentre refinement of cells below ``min_angle``.
+    min_angle : float, default: 25.65
+        Quality target of the refinement, degrees.
+    progress_bar : bool, default: False
+        Show a progress bar on stderr.
+    return_result : bool, default: False
+        Also return the engine's :class:`~pvcurveinsert.core.result.InsertionResult`.
+
+    Returns
+    -------
+    pyvista.UnstructuredGrid or pyvista.PolyData
+        Same type as the input.  Point arrays ``LengthScale``, ``PointStatus``,
+        ``OriginalPointId``; cell arrays ``MinAngle``, ``CellStatus``,
+        ``OriginalCellId``; the input's own arrays; statistics in field data.
+
+    Raises
+    ------
+    InvalidMeshError, InvalidCurveError, InvalidOptionError, CurveInsertError
+        With a message that names what is wrong.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import pvcurveinsert
+    >>> mesh = pv.Plane(i_resolution=10, j_resolution=10).triangulate()
+    >>> out = pvcurveinsert.insert_curve(mesh, [[-0.5, 0.05], [0.0, -0.1], [0.5, 0.05]])
+    >>> int(out.field_data["Inserted"][0]) > 5
+    True
+    """
+    options = Options(
+        kind=kind, closed=closed, length_scale_factor=length_scale_factor,
+        removal_factor=removal_factor, equidistribution=equidistribution,
+        equidistribution_tolerance=equidistribution_tolerance, max_sweeps=max_sweeps,
+        smooth=smooth, refine=refine, min_angle=min_angle,
+    )
+    curves = _curves(curve)
+    with ProgressBar(enabled=progress_bar) as bar:
+        out, _annotated, _line, result = insert_curve_vtk(mesh, curves, options, progress=bar)
+    wrapped = pv.wrap(out)
+    return (wrapped, result) if return_result else wrapped
+
+
+def _curves(curve) -> list[np.ndarray]:
+    if hasattr(curve, "IsA") and curve.IsA("vtkPolyData"):
+        return curves_from_polydata(curve)
+    if isinstance(curve, (list, tuple)) and curve and np.ndim(curve[0]) == 2:
+        return [np.asarray(c, dtype=np.float64) for c in curve]
+    return [np.asarray(curve, dtype=np.float64)]
+
+
+def annotated_input(mesh: pv.DataSet, result: InsertionResult) -> pv.DataSet:
+    """The input mesh with ``LengthScale``, ``Removed`` and ``MinAngle`` arrays."""
+    from .vtkio import annotated_input as _annotated
+
+    return pv.wrap(_annotated(mesh, result))
+
+
+def curve_polydata(result: InsertionResult) -> pv.PolyData:
+    """The inserted curves as a polyline with their arrays."""
+    from .vtkio import curve_to_polydata
+
+    return pv.wrap(curve_to_polydata(result))
+
+
+__all__: Sequence[str] = ["insert_curve", "annotated_input", "curve_polydata"]

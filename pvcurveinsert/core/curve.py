@@ -1,0 +1,678 @@
+"""The curve to insert: a parametric cubic spline or a polyline, addressed by arc length.
+
+A :class:`Curve` is built from control points.  Internally it is a chain of
+cubic pieces in the chord-length parameter ``t`` (a polyline is the special
+case of straight pieces, where ``t`` *is* the arc length).  Everything public
+is addressed by the arc length ``s`` in ``[0, length]``:
+
+* ``t -> s`` is Gauss–Legendre quadrature of the speed ``|P'(t)|`` on
+  *panels* (sub-intervals of the pieces, split until the rule is converged)
+  with a cumulative table;
+* ``s -> t`` is Newton's method on that integral, safeguarded by bisection,
+  vectorised over the queries.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.polynomial.legendre import leggauss
+
+from .errors import InvalidCurveError
+from .predicates import orient2d_array
+
+KINDS = ("spline", "polyline")
+
+_GL_X, _GL_W = leggauss(10)
+_SAMPLES_PER_PIECE = 16  # dense sampling of a spline piece (closest, self_intersects)
+_QUERY_CHUNK = 2048
+
+
+class Curve:
+    """A planar curve through control points, parameterised by arc length.
+
+    Parameters
+    ----------
+    points : (n, 2) or (n, 3) array_like of float
+        Control points (a z column is dropped).  Consecutive duplicates are
+        dropped.
+    kind : {"spline", "polyline"}, default: "spline"
+        ``"spline"``: parametric cubic interpolating spline in the chord-length
+        parameter, natural end conditions when open, periodic when closed.
+        ``"polyline"``: straight pieces; every control point is a corner.
+    closed : bool or None, default: None
+        ``None`` means closed if and only if the first and last points coincide.
+        The duplicate end point of a closed curve is dropped internally.
+
+    Raises
+    ------
+    InvalidCurveError
+        Non-finite coordinates, fewer than 2 distinct points (3 when closed) or
+        a wrong shape.
+
+    Examples
+    --------
+    >>> c = Curve([[0, 0], [1, 0], [1, 1]], kind="polyline")
+    >>> c.length, c.corner_s.tolist()
+    (2.0, [0.0, 1.0, 2.0])
+    >>> c.xy([0.5, 1.5]).tolist()
+    [[0.5, 0.0], [1.0, 0.5]]
+    """
+
+    def __init__(self, points, kind: str = "spline", closed: bool | None = None) -> None:
+        if kind not in KINDS:
+            msg = f"curve kind must be one of {KINDS}, got {kind!r}"
+            raise InvalidCurveError(msg)
+        pts, closed = _clean_points(points, closed)
+        self._kind = kind
+        self._closed = closed
+        self._pts = pts
+        ends = np.vstack([pts, pts[:1]]) if closed else pts
+        self._ends = ends  # piece j runs from ends[j] to ends[j + 1]
+        h = np.sqrt(np.sum(np.diff(ends, axis=0) ** 2, axis=1))
+        self._h = h
+        self._t = np.concatenate([[0.0], np.cumsum(h)])
+        if kind == "polyline":
+            self._coef = _polyline_coefficients(ends, h)
+        else:
+            self._coef = _spline_coefficients(ends, h, closed)
+        self._build_panels()
+        self._dense_cache = None
+
+    # ------------------------------------------------------------ properties
+    @property
+    def kind(self) -> str:
+        return self._kind
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    @property
+    def length(self) -> float:
+        """Arc length of the whole curve (the closing piece included)."""
+        return float(self._S[-1])
+
+    @property
+    def control_points(self) -> np.ndarray:
+        """The distinct control points, (n, 2); a closed curve's end point is not repeated."""
+        return self._pts.copy()
+
+    @property
+    def control_s(self) -> np.ndarray:
+        """Arc length at each control point (and at ``length`` for the closing point)."""
+        return self._knot_s.copy()
+
+    @property
+    def corner_s(self) -> np.ndarray:
+        """Arc lengths of the points that must become curve vertices, ascending.
+
+        A polyline: every control point (both ends included when open).  A
+        spline: its two ends, or just ``[0.0]`` when closed.
+        """
+        if self._kind == "polyline":
+            return self._knot_s[:-1].copy() if self._closed else self._knot_s.copy()
+        return np.array([0.0]) if self._closed else np.array([0.0, self.length])
+
+    @property
+    def bbox(self) -> tuple[float, float, float, float]:
+        """Exact bounding box ``(xmin, ymin, xmax, ymax)`` of the curve (not of its polygon).
+
+        Examples
+        --------
+        >>> Curve([[0, 0], [1, 1], [2, 0]]).bbox[3] > 1.0  # the spline overshoots
+        True
+        """
+        a, b, c, d = self._coef
+        cand = [self._ends]
+        for k in range(2):  # roots of each coordinate's derivative b + 2cu + 3du^2
+            for u in _quadratic_roots(3.0 * d[:, k], 2.0 * c[:, k], b[:, k]):
+                ok = (u > 0.0) & (u < self._h)
+                j = np.flatnonzero(ok)
+                cand.append(self._eval(j, u[ok]))
+        allp = np.vstack(cand)
+        lo, hi = allp.min(axis=0), allp.max(axis=0)
+        return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
+
+    def __repr__(self) -> str:
+        return (
+            f"Curve(kind={self._kind!r}, closed={self._closed}, "
+            f"n_points={len(self._pts)}, length={self.length:.6g})"
+        )
+
+    # ------------------------------------------------------- piece evaluation
+    def _eval(self, j, u) -> np.ndarray:
+        a, b, c, d = self._coef
+        u = np.asarray(u)[:, None]
+        if self._kind == "polyline":
+            # Convex combination: exact at both ends of a piece.
+            w = u / self._h[j][:, None]
+            return (1.0 - w) * self._ends[j] + w * self._ends[j + 1]
+        return a[j] + u * (b[j] + u * (c[j] + u * d[j]))
+
+    def _deriv(self, j, u) -> np.ndarray:
+        _, b, c, d = self._coef
+        u = np.asarray(u)[:, None]
+        return b[j] + u * (2.0 * c[j] + 3.0 * u * d[j])
+
+    def _deriv2(self, j, u) -> np.ndarray:
+        _, _, c, d = self._coef
+        return 2.0 * c[j] + 6.0 * np.asarray(u)[:, None] * d[j]
+
+    def _speed_integral(self, j, u0, u1) -> np.ndarray:
+        """Gauss–Legendre approximation of the arc length of piece j over [u0, u1]."""
+        half = 0.5 * (u1 - u0)
+        u = (0.5 * (u0 + u1))[:, None] + half[:, None] * _GL_X[None, :]
+        _, b, c, d = self._coef
+        dx = b[j, 0][:, None] + u * (2.0 * c[j, 0][:, None] + 3.0 * u * d[j, 0][:, None])
+        dy = b[j, 1][:, None] + u * (2.0 * c[j, 1][:, None] + 3.0 * u * d[j, 1][:, None])
+        return half * (np.sqrt(dx * dx + dy * dy) @ _GL_W)
+
+    def _build_panels(self) -> None:
+        """Split the pieces into panels on which the quadrature rule has converged."""
+        m = len(self._h)
+        piece, ua, ub = np.arange(m), np.zeros(m), self._h.copy()
+        if self._kind == "polyline":  # t is the arc length: no quadrature at all
+            lens = self._h
+        else:
+            for _ in range(40):
+                whole = self._speed_integral(piece, ua, ub)
+                mid = 0.5 * (ua + ub)
+                halves = self._speed_integral(piece, ua, mid) + self._speed_integral(piece, mid, ub)
+                bad = np.abs(whole - halves) > 1e-14 * halves + 1e-300
+                if not bad.any():
+                    break
+                # Replace each bad panel by its two halves, keeping the panels in order.
+                piece = np.concatenate([piece, piece[bad]])
+                ub = np.concatenate([np.where(bad, mid, ub), ub[bad]])
+                ua = np.concatenate([ua, mid[bad]])
+                order = np.lexsort((ua, piece))
+                piece, ua, ub = piece[order], ua[order], ub[order]
+            lens = self._speed_integral(piece, ua, ub)
+        self._p_piece, self._p_ua, self._p_ub = piece, ua, ub
+        self._p_t0 = self._t[piece] + ua  # global parameter where each panel starts
+        if self._kind == "polyline":
+            self._S = self._t  # exact: the corners keep their chord sums bit for bit
+        else:
+            self._S = np.concatenate([[0.0], np.cumsum(lens)])
+        first = np.flatnonzero(ua == 0.0)  # first panel of each piece
+        self._knot_s = np.concatenate([self._S[first], self._S[-1:]])
+
+    # ---------------------------------------------------- s <-> (piece, u)
+    def _wrap_s(self, s) -> np.ndarray:
+        s = np.atleast_1d(np.asarray(s, dtype=np.float64))
+        if s.ndim != 1 or not np.all(np.isfinite(s)):
+            msg = f"arc lengths must be a finite 1-D array, got shape {s.shape}"
+            raise InvalidCurveError(msg)
+        if self._closed:
+            return np.mod(s, self.length)
+        return np.clip(s, 0.0, self.length)
+
+    def _s_to_piece(self, s) -> tuple[np.ndarray, np.ndarray]:
+        """Piece index and local parameter of arc lengths s (wrapped or clipped)."""
+        s = self._wrap_s(s)
+        npan = len(self._p_piece)
+        p = np.clip(np.searchsorted(self._S, s, side="right") - 1, 0, npan - 1)
+        j, lo, hi = self._p_piece[p], self._p_ua[p].copy(), self._p_ub[p].copy()
+        if self._kind == "polyline":
+            return j, np.clip(s - self._S[p], 0.0, self._h[j])
+        r = s - self._S[p]
+        start = lo.copy()
+        plen = self._S[p + 1] - self._S[p]
+        u = lo + (hi - lo) * np.clip(r / np.where(plen > 0, plen, 1.0), 0.0, 1.0)
+        tol = 4e-16 * max(self.length, 1e-300)
+        for _ in range(60):  # Newton, falling back to bisection outside the bracket
+            f = self._speed_integral(j, start, u) - r
+            lo = np.where(f < 0.0, u, lo)
+            hi = np.where(f < 0.0, hi, u)
+            if np.all(np.abs(f) <= tol):
+                break
+            sp = np.sqrt(np.sum(self._deriv(j, u) ** 2, axis=1))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                un = u - f / sp
+            bad = ~((un > lo) & (un < hi)) | ~np.isfinite(un)
+            un = np.where(bad, 0.5 * (lo + hi), un)
+            if np.all(un == u):
+                break
+            u = un
+        return j, u
+
+    def _t_to_s(self, t) -> np.ndarray:
+        """Arc length at global parameters t (already inside [0, T])."""
+        p = np.clip(np.searchsorted(self._p_t0, t, side="right") - 1, 0, len(self._p_piece) - 1)
+        j = self._p_piece[p]
+        u = t - self._t[j]
+        if self._kind == "polyline":
+            return self._S[p] + (t - self._p_t0[p])
+        return self._S[p] + self._speed_integral(j, self._p_ua[p], u)
+
+    def _t_to_piece(self, t) -> tuple[np.ndarray, np.ndarray]:
+        T = self._t[-1]
+        t = np.mod(t, T) if self._closed else np.clip(t, 0.0, T)
+        j = np.clip(np.searchsorted(self._t, t, side="right") - 1, 0, len(self._h) - 1)
+        return j, np.clip(t - self._t[j], 0.0, self._h[j])
+
+    # ------------------------------------------------------------ public API
+    def xy(self, s) -> np.ndarray:
+        """Points at arc lengths ``s``; (k, 2).
+
+        ``s`` is clipped to ``[0, length]`` on an open curve and taken modulo
+        ``length`` on a closed one.
+
+        Examples
+        --------
+        >>> c = Curve([[0, 0.5], [0.3, 0.4], [0.7, 0.6], [1, 0.5]])
+        >>> c.xy([0.0, c.length]).tolist()
+        [[0.0, 0.5], [1.0, 0.5]]
+        """
+        s = self._wrap_s(s)
+        j, u = self._s_to_piece(s)
+        out = self._eval(j, u)
+        if not self._closed:  # make the end exact despite the Horner rounding
+            out[s >= self.length] = self._ends[-1]
+        return out
+
+    def tangent(self, s) -> np.ndarray:
+        """Unit tangents at arc lengths ``s``; (k, 2).
+
+        At a polyline corner the tangent of the piece that starts there is
+        returned (of the last piece at the end of an open polyline).
+
+        Examples
+        --------
+        >>> Curve([[0, 0], [2, 0], [2, 1]], kind="polyline").tangent([1.0, 2.0]).tolist()
+        [[1.0, 0.0], [0.0, 1.0]]
+        """
+        j, u = self._s_to_piece(s)
+        d = self._deriv(j, u)
+        n = np.sqrt(np.sum(d * d, axis=1))
+        flat = n <= 1e-14 * max(self.length, 1e-300)
+        if flat.any():  # a cusp: the second derivative gives the direction
+            d[flat] = self._deriv2(j[flat], u[flat])
+            n[flat] = np.sqrt(np.sum(d[flat] ** 2, axis=1))
+        return d / n[:, None]
+
+    def polyline(self, max_spacing: float) -> tuple[np.ndarray, np.ndarray]:
+        """Dense sampling: arc lengths and points, ``corner_s`` always included.
+
+        Each piece between consecutive corners is cut into equal arc-length
+        steps no longer than ``max_spacing``.  The last sample is the end of the
+        curve (``length``); on a closed curve its point repeats the first one.
+
+        Examples
+        --------
+        >>> s, p = Curve([[0, 0], [1, 0], [1, 3]], kind="polyline").polyline(1.0)
+        >>> s.tolist()
+        [0.0, 1.0, 2.0, 3.0, 4.0]
+        """
+        if not (np.isfinite(max_spacing) and max_spacing > 0):
+            msg = f"max_spacing must be a positive number, got {max_spacing!r}"
+            raise InvalidCurveError(msg)
+        bounds = np.concatenate([self.corner_s, [self.length]]) if self._closed else self.corner_s
+        a, b = bounds[:-1], bounds[1:]
+        n = np.maximum(1, np.ceil((b - a) / max_spacing)).astype(np.int64)
+        first = np.cumsum(n) - n
+        k = np.arange(int(n.sum())) - np.repeat(first, n)
+        s = np.repeat(a, n) + k * np.repeat((b - a) / n, n)
+        s = np.concatenate([s, [self.length]])
+        return s, self.xy(s)
+
+    # ------------------------------------------------------- dense sampling
+    def _dense(self) -> tuple[np.ndarray, np.ndarray]:
+        """Global parameters and points of a dense sampling (segments of the curve)."""
+        if self._dense_cache is None:
+            if self._kind == "polyline":
+                t = self._t.copy()
+                xy = self._ends.copy()
+            else:
+                m, k = len(self._h), _SAMPLES_PER_PIECE
+                j = np.repeat(np.arange(m), k)
+                u = np.tile(np.arange(k) / k, m) * self._h[j]
+                t = np.concatenate([self._t[j] + u, self._t[-1:]])
+                xy = np.vstack([self._eval(j, u), self._ends[-1:]])
+            self._dense_cache = (t, xy)
+        return self._dense_cache
+
+    def closest(self, pts) -> tuple[np.ndarray, np.ndarray]:
+        """Closest point on the curve of each query point: ``(s, dist)``, both (k,).
+
+        The nearest segment of a dense sampling is found through blocks of
+        segments with bounding boxes (so the cost is about k·sqrt(segments));
+        on a spline the parameter is then refined by safeguarded Newton on
+        ``(P(t) - q)·P'(t) = 0`` around that segment.
+
+        Examples
+        --------
+        >>> c = Curve([[0, 0], [2, 0]], kind="polyline")
+        >>> s, d = c.closest([[0.5, 1.0], [3.0, 0.0]])
+        >>> s.tolist(), d.tolist()
+        ([0.5, 2.0], [1.0, 1.0])
+        """
+        q = _as_points(pts, "query points")
+        s = np.empty(len(q))
+        dist = np.empty(len(q))
+        for lo in range(0, len(q), _QUERY_CHUNK):
+            sl = slice(lo, lo + _QUERY_CHUNK)
+            s[sl], dist[sl] = self._closest_chunk(q[sl])
+        return s, dist
+
+    def _closest_chunk(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        tseg, pseg = self._dense()
+        seg, w, d2 = _nearest_segment(q, pseg)
+        t0 = tseg[seg] + w * (tseg[seg + 1] - tseg[seg])
+        if self._kind == "spline":
+            dt = tseg[seg + 1] - tseg[seg]
+            lo, hi = tseg[seg] - dt, tseg[seg + 1] + dt
+            if not self._closed:
+                lo, hi = np.maximum(lo, 0.0), np.minimum(hi, self._t[-1])
+            t1, d2n = self._refine_closest(q, t0, lo, hi)
+            better = d2n < d2
+            t0, d2 = np.where(better, t1, t0), np.where(better, d2n, d2)
+            if self._closed:
+                t0 = np.mod(t0, self._t[-1])
+        return self._t_to_s(t0), np.sqrt(d2)
+
+    def _refine_closest(self, q, t0, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+        """Minimise |P(t) - q| on [lo, hi] (global t); returns (t, squared distance)."""
+
+        def g(t):
+            j, u = self._t_to_piece(t)
+            r = self._eval(j, u) - q
+            d1 = self._deriv(j, u)
+            return np.sum(r * d1, axis=1), np.sum(d1 * d1 + r * self._deriv2(j, u), axis=1), r
+
+        glo, _, rlo = g(lo)
+        ghi, _, rhi = g(hi)
+        inner = (glo < 0.0) & (ghi > 0.0)  # a minimum strictly inside the bracket
+        t = np.clip(t0, lo, hi)
+        a, b = lo.copy(), hi.copy()
+        for _ in range(60):
+            gt, dg, _ = g(t)
+            a = np.where(gt < 0.0, t, a)
+            b = np.where(gt < 0.0, b, t)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tn = t - gt / dg
+            bad = ~((tn > a) & (tn < b)) | ~np.isfinite(tn) | (dg <= 0.0)
+            tn = np.where(bad, 0.5 * (a + b), tn)
+            done = np.abs(tn - t) <= 1e-15 * (np.abs(t) + self._t[-1])
+            t = tn
+            if np.all(done | ~inner):
+                break
+        _, _, r = g(t)
+        d2 = np.sum(r * r, axis=1)
+        # Without a sign change the minimum is at an end of the bracket.
+        dlo, dhi = np.sum(rlo * rlo, axis=1), np.sum(rhi * rhi, axis=1)
+        t_end = np.where(dlo <= dhi, lo, hi)
+        d_end = np.minimum(dlo, dhi)
+        use_end = ~inner | (d_end < d2)
+        return np.where(use_end, t_end, t), np.where(use_end, d_end, d2)
+
+    def self_intersects(self) -> bool:
+        """Whether two non-neighbouring segments of a dense sampling meet (or two neighbours fold back).
+
+        Examples
+        --------
+        >>> Curve([[0, 0], [1, 1], [1, 0], [0, 1]], kind="polyline").self_intersects()
+        True
+        >>> Curve([[0, 0], [1, 0], [1, 1]], kind="polyline").self_intersects()
+        False
+        """
+        _, p = self._dense()
+        return _segments_self_intersect(p, self._closed)
+
+
+# ---------------------------------------------------------------- helpers
+def _as_points(pts, what: str) -> np.ndarray:
+    arr = np.asarray(pts, dtype=np.float64)
+    if arr.ndim == 1 and arr.shape[0] in (2, 3):
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] not in (2, 3):
+        msg = f"{what} must have shape (k, 2) or (k, 3), got {arr.shape}"
+        raise InvalidCurveError(msg)
+    return np.ascontiguousarray(arr[:, :2])
+
+
+def _clean_points(points, closed) -> tuple[np.ndarray, bool]:
+    """Validated distinct control points and the resolved ``closed`` flag."""
+    pts = _as_points(points, "curve points")
+    bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))
+    if len(bad):
+        msg = f"curve point {bad[0]} is not finite: {pts[bad[0]].tolist()}"
+        raise InvalidCurveError(msg)
+    scale = float(np.ptp(pts, axis=0).max()) if len(pts) else 0.0
+    tol = 1e-12 * scale  # coincidence tolerance, relative to the curve's size
+    if len(pts):
+        keep = np.concatenate([[True], np.sqrt(np.sum(np.diff(pts, axis=0) ** 2, axis=1)) > tol])
+        pts = pts[keep]
+    ends_meet = len(pts) >= 2 and float(np.sqrt(np.sum((pts[0] - pts[-1]) ** 2))) <= tol
+    if closed is None:
+        closed = bool(ends_meet and len(pts) >= 3)
+    if closed and ends_meet:
+        pts = pts[:-1]
+    if len(pts) < 2:
+        msg = f"a curve needs at least 2 distinct points, got {len(pts)}"
+        raise InvalidCurveError(msg)
+    if closed and len(pts) < 3:
+        msg = f"a closed curve needs at least 3 distinct points, got {len(pts)}"
+        raise InvalidCurveError(msg)
+    return pts, bool(closed)
+
+
+def _polyline_coefficients(ends, h) -> tuple[np.ndarray, ...]:
+    z = np.zeros((len(h), 2))
+    return ends[:-1].copy(), (ends[1:] - ends[:-1]) / h[:, None], z, z.copy()
+
+
+def _spline_coefficients(ends, h, closed) -> tuple[np.ndarray, ...]:
+    """Cubic coefficients a + b u + c u^2 + d u^3 of each piece (local u in [0, h_j]).
+
+    Solves the classic second-derivative ("moment") equations
+    h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 (D_i - D_{i-1}),
+    D_i the chord slope, for both coordinates at once.
+    """
+    m = len(h)
+    slope = (ends[1:] - ends[:-1]) / h[:, None]
+    moments = np.zeros((m + 1, 2))
+    if closed:  # unknowns M_0..M_{m-1} cyclic, M_m = M_0
+        hp = np.roll(h, 1)  # h_{i-1}
+        rhs = 6.0 * (slope - np.roll(slope, 1, axis=0))
+        moments[:m] = solve_cyclic_tridiagonal(hp, 2.0 * (hp + h), h, rhs)
+        moments[m] = moments[0]
+    elif m >= 2:  # natural: M_0 = M_m = 0, interior unknowns M_1..M_{m-1}
+        rhs = 6.0 * (slope[1:] - slope[:-1])
+        moments[1:m] = solve_tridiagonal(h[:-1], 2.0 * (h[:-1] + h[1:]), h[1:], rhs)
+    a = ends[:-1].copy()
+    b = slope - h[:, None] * (2.0 * moments[:-1] + moments[1:]) / 6.0
+    c = 0.5 * moments[:-1]
+    d = (moments[1:] - moments[:-1]) / (6.0 * h[:, None])
+    return a, b, c, d
+
+
+def solve_tridiagonal(lower, diag, upper, rhs) -> np.ndarray:
+    """Solve a tridiagonal system (Thomas algorithm, no pivoting: needs diagonal dominance).
+
+    Row i reads ``lower[i] x[i-1] + diag[i] x[i] + upper[i] x[i+1] = rhs[i]``;
+    ``lower[0]`` and ``upper[-1]`` are ignored.  ``rhs`` may be (n,) or (n, k).
+    The recurrences run on Python floats, which is faster than numpy for them.
+
+    Examples
+    --------
+    >>> solve_tridiagonal([0, 1, 1], [4, 4, 4], [1, 1, 0], [5, 6, 5]).tolist()
+    [1.0, 1.0, 1.0]
+    """
+    lo = np.asarray(lower, dtype=np.float64).tolist()
+    di = np.asarray(diag, dtype=np.float64).tolist()
+    up = np.asarray(upper, dtype=np.float64).tolist()
+    r = np.asarray(rhs, dtype=np.float64)
+    cols = r.reshape(len(di), -1).T.tolist()
+    n = len(di)
+    cp = [0.0] * n
+    den = [0.0] * n
+    den[0] = di[0]
+    for i in range(1, n):
+        cp[i - 1] = up[i - 1] / den[i - 1]
+        den[i] = di[i] - lo[i] * cp[i - 1]
+    out = []
+    for col in cols:
+        x = [0.0] * n
+        x[0] = col[0] / den[0]
+        for i in range(1, n):
+            x[i] = (col[i] - lo[i] * x[i - 1]) / den[i]
+        for i in range(n - 2, -1, -1):
+            x[i] -= cp[i] * x[i + 1]
+        out.append(x)
+    return np.array(out).T.reshape(r.shape)
+
+
+def solve_cyclic_tridiagonal(lower, diag, upper, rhs) -> np.ndarray:
+    """Solve a periodic tridiagonal system (n >= 3) by Sherman–Morrison.
+
+    As :func:`solve_tridiagonal`, but ``lower[0]`` multiplies ``x[n-1]`` and
+    ``upper[-1]`` multiplies ``x[0]``.
+
+    Examples
+    --------
+    >>> solve_cyclic_tridiagonal([1, 1, 1], [4, 4, 4], [1, 1, 1], [6, 6, 6]).tolist()
+    [1.0, 1.0, 1.0]
+    """
+    lower = np.asarray(lower, dtype=np.float64)
+    diag = np.array(diag, dtype=np.float64)
+    upper = np.asarray(upper, dtype=np.float64)
+    r = np.asarray(rhs, dtype=np.float64)
+    n = len(diag)
+    alpha, beta = lower[0], upper[-1]  # corner entries A[0, n-1] and A[n-1, 0]
+    gamma = -diag[0]
+    diag[0] -= gamma
+    diag[-1] -= alpha * beta / gamma
+    u = np.zeros(n)
+    u[0], u[-1] = gamma, beta
+    r2 = r.reshape(n, -1)
+    both = solve_tridiagonal(lower, diag, upper, np.column_stack([r2, u]))
+    y, z = both[:, :-1], both[:, -1]
+    fact = (y[0] + alpha * y[-1] / gamma) / (1.0 + z[0] + alpha * z[-1] / gamma)
+    return (y - np.outer(z, fact)).reshape(r.shape)
+
+
+def _quadratic_roots(a, b, c) -> tuple[np.ndarray, np.ndarray]:
+    """Real roots of a x^2 + b x + c (nan where none), stable formula, vectorised."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = b * b - 4.0 * a * c
+        sq = np.sqrt(np.where(disc >= 0.0, disc, np.nan))
+        qq = -0.5 * (b + np.where(b >= 0.0, sq, -sq))
+        small = np.abs(a) <= 1e-14 * (np.abs(b) + np.abs(c))
+        r1 = np.where(small, -c / b, qq / a)
+        r2 = np.where(small, np.nan, c / qq)
+    return r1, r2
+
+
+def _nearest_segment(q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Nearest segment p[i]-p[i+1] of each query: (segment, fraction along it, squared distance).
+
+    Segments are grouped in blocks of about sqrt(n) with bounding boxes; only
+    blocks whose box is nearer than an upper bound of the distance are searched,
+    a bounded number of (query, block) pairs at a time.
+    """
+    nseg = len(p) - 1
+    bs = max(8, int(np.ceil(np.sqrt(nseg))))
+    nb = -(-nseg // bs)
+    seg_of = np.minimum(np.arange(nb * bs), nseg - 1).reshape(nb, bs)  # pad with the last one
+    a, b = p[seg_of], p[seg_of + 1]
+    box_lo = np.minimum(a, b).min(axis=1)
+    box_hi = np.maximum(a, b).max(axis=1)
+    # Lower bound: distance to the block's box; upper bound: to the block's first point.
+    gap = np.maximum(box_lo[None] - q[:, None], 0.0) + np.maximum(q[:, None] - box_hi[None], 0.0)
+    lb = np.sum(gap * gap, axis=2)
+    ub = np.min(np.sum((a[None, :, 0, :] - q[:, None]) ** 2, axis=2), axis=1)
+    qi, bi = np.nonzero(lb <= ub[:, None] * (1.0 + 1e-12))
+    best_d2 = np.full(len(q), np.inf)
+    best_seg = np.zeros(len(q), dtype=np.int64)
+    best_w = np.zeros(len(q))
+    step = max(1, (1 << 18) // bs)
+    for lo in range(0, len(qi), step):
+        pq, pb = qi[lo : lo + step], bi[lo : lo + step]
+        seg = seg_of[pb]
+        sa, e = p[seg], p[seg + 1] - p[seg]
+        rel = q[pq][:, None, :] - sa
+        ee = np.sum(e * e, axis=2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            w = np.where(ee > 0.0, np.clip(np.sum(rel * e, axis=2) / ee, 0.0, 1.0), 0.0)
+        d2 = np.sum((w[..., None] * e - rel) ** 2, axis=2)
+        k = np.argmin(d2, axis=1)
+        rows = np.arange(len(pq))
+        pd2, pseg, pw = d2[rows, k], seg[rows, k], w[rows, k]
+        # Keep, per query, the best pair of this batch if it beats the best so far.
+        order = np.lexsort((pd2, pq))
+        first = order[np.concatenate([[True], np.diff(pq[order]) != 0])]
+        tq = pq[first]
+        win = pd2[first] < best_d2[tq]
+        tq, first = tq[win], first[win]
+        best_d2[tq], best_seg[tq], best_w[tq] = pd2[first], pseg[first], pw[first]
+    return best_seg, best_w, best_d2
+
+
+def _segments_self_intersect(p: np.ndarray, closed: bool) -> bool:
+    """Whether the chain p[0]-p[1]-...-p[-1] meets itself (grid bucketing of segments)."""
+    nseg = len(p) - 1
+    a, b = p[:-1], p[1:]
+    # Neighbours share a point; they only overlap if one folds back onto the other.
+    nxt = np.arange(1, nseg + 1) % nseg if closed else np.arange(1, nseg)
+    cur = np.arange(len(nxt))
+    back = np.sum((b[cur] - a[cur]) * (b[nxt] - a[nxt]), axis=1) < 0.0
+    if np.any(back & (orient2d_array(a[cur], b[cur], b[nxt]) == 0)):
+        return True
+    if nseg < 3:
+        return False
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    item, cell = _grid_entries(lo, hi)
+    order = np.argsort(cell, kind="stable")
+    cell, item = cell[order], item[order]
+    # Every pair of entries in one cell: entry k with the later entries of its cell,
+    # a bounded number of pairs at a time.
+    npair = np.searchsorted(cell, cell, side="right") - np.arange(len(cell)) - 1
+    cum = np.concatenate([[0], np.cumsum(npair)])
+    k0 = 0
+    while k0 < len(cell):
+        k1 = max(k0 + 1, int(np.searchsorted(cum, cum[k0] + (1 << 20), side="right")) - 1)
+        k1 = min(k1, len(cell))
+        n = npair[k0:k1]
+        first = np.repeat(np.arange(k0, k1), n)
+        second = first + 1 + np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
+        if _any_crossing(a, b, lo, hi, item[first], item[second], nseg, closed):
+            return True
+        k0 = k1
+    return False
+
+
+def _grid_entries(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(item, cell) for every grid cell each box [lo, hi] overlaps; cells ~ twice a median box."""
+    origin = lo.min(axis=0)
+    extent = float(np.max(hi.max(axis=0) - origin))
+    side = float(np.median(np.max(hi - lo, axis=1)))
+    size = max(2.0 * side, extent / 2048.0, 1e-300)
+    i0 = np.floor((lo - origin) / size).astype(np.int64)
+    i1 = np.floor((hi - origin) / size).astype(np.int64)
+    nx = int(i1[:, 0].max()) + 1
+    w = i1 - i0 + 1
+    cnt = w[:, 0] * w[:, 1]
+    item = np.repeat(np.arange(len(lo)), cnt)
+    r = np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+    cx = i0[item, 0] + r % w[item, 0]
+    cy = i0[item, 1] + r // w[item, 0]
+    return item, cy * nx + cx
+
+
+def _any_crossing(a, b, lo, hi, i, j, nseg, closed) -> bool:
+    """Whether any segment pair (i, j), neighbours excluded, touches (exact orientation)."""
+    i, j = np.minimum(i, j), np.maximum(i, j)
+    far = (j - i > 1) & ~(closed & (i == 0) & (j == nseg - 1))
+    i, j = i[far], j[far]
+    if len(i) == 0:
+        return False
+    o1 = orient2d_array(a[i], b[i], a[j]).astype(np.int64)
+    o2 = orient2d_array(a[i], b[i], b[j]).astype(np.int64)
+    o3 = orient2d_array(a[j], b[j], a[i]).astype(np.int64)
+    o4 = orient2d_array(a[j], b[j], b[i]).astype(np.int64)
+    proper = (o1 * o2 <= 0) & (o3 * o4 <= 0)
+    collinear = (o1 == 0) & (o2 == 0)
+    # Collinear pairs only meet when their boxes overlap.
+    overlap = np.all(np.maximum(lo[i], lo[j]) <= np.minimum(hi[i], hi[j]), axis=1)
+    return bool(np.any(np.where(collinear, overlap, proper)))

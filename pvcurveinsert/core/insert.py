@@ -1,0 +1,273 @@
+"""Insertion of the curve points into the band mesh (paper §3.3).
+
+Each point goes in alone (the paper's choice): it splits its cell 1->3, or the
+two cells of an edge 2->4, or a boundary edge's cell 1->2; a point at (or very
+near) an existing vertex reuses that vertex.  "Near" is decided by explicit
+tolerances relative to the local length scale, before any topology change;
+"on" is decided exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from .errors import CurveInsertError
+from .predicates import orient2d
+from .trimesh import (
+    BOUNDARY,
+    NEXT,
+    PREV,
+    RIM,
+    V_BOUNDARY,
+    V_CURVE,
+    V_INSERTED,
+    TriMesh,
+)
+
+
+def insert_point(
+    mesh: TriMesh,
+    x: float,
+    y: float,
+    *,
+    hint: int = -1,
+    vertex_tol: float = 0.0,
+    edge_tol: float = 0.0,
+    wall_edge_tol: float = 0.0,
+) -> tuple[int, bool]:
+    """Insert the point (x, y) into ``mesh``; return ``(vertex id, reused)``.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+        Changed in place.
+    x, y : float
+        The point.
+    hint : int, default: -1
+        Triangle to start the point location from.
+    vertex_tol : float, default: 0.0
+        A vertex of the containing triangle this close is reused.
+    edge_tol : float, default: 0.0
+        A point this close to an unconstrained interior edge is projected onto
+        it and splits it.
+    wall_edge_tol : float, default: 0.0
+        The same for boundary and curve edges (larger: a point very close to a
+        wall would leave a sliver no flip can remove).
+
+    Returns
+    -------
+    (int, bool)
+        The vertex now at the point and whether it already existed.  A new
+        vertex is flagged ``V_INSERTED | V_CURVE`` (plus ``V_BOUNDARY`` on a
+        boundary edge); a reused one gets ``V_CURVE``.
+
+    Raises
+    ------
+    CurveInsertError
+        If the point is outside the mesh, or would split a band rim edge (the
+        band is too small there).
+
+    Examples
+    --------
+    >>> m = TriMesh([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2], [0, 2, 3]])
+    >>> insert_point(m, 0.5, 0.5)  # on the diagonal: 2 -> 4
+    (4, False)
+    >>> insert_point(m, 1.0, 1e-3, vertex_tol=0.01)
+    (1, True)
+    >>> m.n_alive
+    4
+    """
+    t, kind, i = mesh.locate(x, y, hint)
+    if t < 0:
+        msg = f"curve point ({x:.6g}, {y:.6g}) is outside the mesh"
+        raise CurveInsertError(msg)
+    tv = mesh.tv
+    if kind == 2:
+        return _reuse(mesh, tv[3 * t + i])
+    v = _near_vertex(mesh, t, kind, i, x, y, vertex_tol)
+    if v >= 0:
+        return _reuse(mesh, v)
+    e, qx, qy = _near_edge(mesh, t, kind, i, x, y, edge_tol, wall_edge_tol)
+    if e >= 0:
+        if mesh.cons[e] & RIM:
+            msg = (
+                f"curve point ({x:.6g}, {y:.6g}) lies on or next to the rim of the band "
+                f"(edge {mesh.edge_vertices(e)}): the band is too small"
+            )
+            raise CurveInsertError(msg)
+        if _edge_split_valid(mesh, e, qx, qy):
+            return _split_edge(mesh, e, qx, qy), False
+        if kind == 1:  # pragma: no cover - exact on-edge splits are always valid
+            msg = f"cannot split edge {mesh.edge_vertices(e)} at ({qx!r}, {qy!r})"
+            raise CurveInsertError(msg)
+        # The projection would invert a cell (extreme sliver): keep the point.
+    return _split_triangle(mesh, t, x, y), False
+
+
+def _reuse(mesh: TriMesh, v: int) -> tuple[int, bool]:
+    mesh.vflag[v] |= V_CURVE
+    return v, True
+
+
+def _near_vertex(mesh: TriMesh, t: int, kind: int, i: int, x, y, tol: float) -> int:
+    """Closest vertex of t (and of the cell across the edge for kind 1) within tol."""
+    if tol <= 0.0:
+        return -1
+    tv, px, py = mesh.tv, mesh.px, mesh.py
+    cand = [tv[3 * t], tv[3 * t + 1], tv[3 * t + 2]]
+    if kind == 1:
+        f = mesh.twin[3 * t + i]
+        if f >= 0:
+            cand.append(tv[f])
+    best, best_d = -1, tol * tol
+    for v in cand:
+        d = (px[v] - x) ** 2 + (py[v] - y) ** 2
+        if d <= best_d:
+            best, best_d = v, d
+    return best
+
+
+def _near_edge(mesh: TriMesh, t: int, kind: int, i: int, x, y, tol: float, wall_tol: float):
+    """(half-edge, projected x, projected y) of the closest edge within tolerance.
+
+    A point exactly on an edge is kept as it is; otherwise it is projected
+    perpendicularly, and only onto the open edge.  Returns ``(-1, x, y)`` if
+    no edge is close enough.
+    """
+    if kind == 1:
+        return 3 * t + i, x, y
+    tv, px, py, cons = mesh.tv, mesh.px, mesh.py, mesh.cons
+    best = (-1, x, y)
+    best_d = math.inf
+    for r in (0, 1, 2):
+        e = 3 * t + r
+        tol_e = wall_tol if cons[e] else tol
+        if tol_e <= 0.0:
+            continue
+        a, b = tv[3 * t + NEXT[r]], tv[3 * t + PREV[r]]
+        ax, ay = px[a], py[a]
+        dx, dy = px[b] - ax, py[b] - ay
+        len2 = dx * dx + dy * dy
+        s = ((x - ax) * dx + (y - ay) * dy) / len2
+        if not 0.0 < s < 1.0:
+            continue
+        # Perpendicular distance from the (positive) cross product: inside t.
+        dist = abs(dx * (y - ay) - dy * (x - ax)) / math.sqrt(len2)
+        if dist <= tol_e and dist < best_d:
+            best_d = dist
+            # A horizontal or vertical edge projects exactly onto its line.
+            best = (e, ax + s * dx if dx else ax, ay + s * dy if dy else ay)
+    return best
+
+
+def _edge_split_valid(mesh: TriMesh, e: int, qx: float, qy: float) -> bool:
+    """Exact: splitting e at q leaves every new triangle strictly CCW."""
+    px, py = mesh.px, mesh.py
+    a, b = mesh.edge_vertices(e)
+    apexes = [mesh.tv[e]]
+    if mesh.twin[e] >= 0:
+        apexes.append(mesh.tv[mesh.twin[e]])
+    for k, c in enumerate(apexes):
+        u, w = (a, b) if k == 0 else (b, a)
+        if orient2d(px[c], py[c], px[u], py[u], qx, qy) <= 0:
+            return False
+        if orient2d(px[c], py[c], qx, qy, px[w], py[w]) <= 0:
+            return False
+    return True
+
+
+def _split_edge(mesh: TriMesh, e: int, x: float, y: float) -> int:
+    """Split edge e at (x, y): 2 -> 4 inside, 1 -> 2 on the rim; halves keep marks."""
+    a, b = mesh.edge_vertices(e)
+    c = mesh.tv[e]
+    f = mesh.twin[e]
+    mark = (mesh.cons[e], mesh.ecurve[e])
+    flags = V_INSERTED | V_CURVE
+    if mark[0] & BOUNDARY:
+        flags |= V_BOUNDARY
+    v = mesh.add_point(x, y, flags)
+    old = [e // 3]
+    new = [(c, a, v), (c, v, b)]
+    if f >= 0:
+        d = mesh.tv[f]
+        old.append(f // 3)
+        new += [(d, b, v), (d, v, a)]
+    # Rim halves have no partner and need their marks; interior halves of a
+    # curve edge must keep theirs.  (A rim edge always carries a mark.)
+    marks = {(a, v): mark, (v, b): mark} if mark[0] else None
+    mesh.replace(old, new, marks)
+    return v
+
+
+def _split_triangle(mesh: TriMesh, t: int, x: float, y: float) -> int:
+    """Split triangle t 1 -> 3 at the interior point (x, y)."""
+    a, b, c = mesh.tri(t)
+    v = mesh.add_point(x, y, V_INSERTED | V_CURVE)
+    mesh.replace([t], [(a, b, v), (b, c, v), (c, a, v)])
+    return v
+
+
+def insert_curve_points(
+    mesh: TriMesh,
+    xy: Sequence[Sequence[float]],
+    ls: float | Sequence[float],
+    *,
+    closed: bool = False,
+    vertex_factor: float = 0.05,
+    edge_factor: float = 1e-9,
+    wall_factor: float = 0.05,
+) -> list[int]:
+    """Insert the curve points in order; return the chain of vertex ids.
+
+    Each point is inserted on its own (:func:`insert_point`) with tolerances
+    ``factor * ls`` of its local length scale, locating from the previous
+    point's triangle.  Consecutive points that land on the same vertex appear
+    once.  For a closed curve the chain ends with its first id.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+        Changed in place.
+    xy : (n, 2) array_like of float
+        The curve points in curve order.
+    ls : float or (n,) array_like of float
+        Length scale at each point.
+    closed : bool, default: False
+        Close the chain.
+    vertex_factor, edge_factor, wall_factor : float
+        Tolerances of :func:`insert_point` relative to ``ls``.
+
+    Examples
+    --------
+    >>> m = TriMesh([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2], [0, 2, 3]])
+    >>> insert_curve_points(m, [[0.2, 0.5], [0.5, 0.5], [0.5, 0.5], [0.999, 0.5]], 0.1)
+    [4, 5, 6]
+    >>> m.check_invariants()
+    """
+    pts = [(float(p[0]), float(p[1])) for p in xy]
+    if isinstance(ls, (int, float)):
+        scales = [float(ls)] * len(pts)
+    else:
+        scales = [float(s) for s in ls]
+        if len(scales) != len(pts):
+            msg = f"{len(pts)} curve points but {len(scales)} length scales"
+            raise CurveInsertError(msg)
+    chain: list[int] = []
+    hint = -1
+    for (x, y), h in zip(pts, scales, strict=True):
+        v, _ = insert_point(
+            mesh,
+            x,
+            y,
+            hint=hint,
+            vertex_tol=vertex_factor * h,
+            edge_tol=edge_factor * h,
+            wall_edge_tol=wall_factor * h,
+        )
+        hint = mesh.vtri[v]
+        if not chain or chain[-1] != v:
+            chain.append(v)
+    if closed and chain and chain[-1] != chain[0]:
+        chain.append(chain[0])
+    return chain

@@ -1,0 +1,401 @@
+"""Local Delaunay refinement that never splits a constrained edge.
+
+Bad triangles (smallest angle below the target, or optionally too large) get
+a new vertex at their circumcentre, inserted by Bowyer-Watson, as in Ruppert's
+and Shewchuk's refinement.  Three things differ from the textbook algorithm,
+all because the paper keeps the length-scale spacing of the curve and the
+untouched mesh around the band:
+
+* Only the seed triangles and the triangles refinement itself creates are
+  ever examined -- the queue is local.
+* Constrained edges (curve, domain boundary, band rim) are never split.  A
+  candidate point that lies beyond a wall as seen from its triangle, or that
+  encroaches upon a wall (lies in the closed diametral circle of a
+  constrained edge on or next to its cavity), is rejected.  The triangle then
+  tries off-centres on the bisector of its shortest edge: Üngör's off-centre,
+  whose triangle on that edge just meets the angle target, then the point
+  making that triangle equilateral.  If all are rejected the triangle is
+  reported as unresolved.
+* A triangle whose smallest angle lies between two constrained edges (a
+  polyline corner) cannot be improved by any interior point; it is reported
+  as unresolved at once instead of being refined forever.
+
+Every loop is bounded and ``max_points`` caps the insertions.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+from .predicates import incircle, orient2d
+from .quality import smallest_angle_index, tri_min_angle
+from .trimesh import NEXT, PREV, V_INSERTED, V_REFINED, TriMesh
+
+SizeFunction = Callable[[tuple[float, float]], float]
+
+
+@dataclass
+class RefineResult:
+    """Outcome of :func:`refine`.
+
+    Attributes
+    ----------
+    new_vertices : list of int
+        Vertices inserted (flagged ``V_INSERTED | V_REFINED``), in order.
+    unresolved_triangles : list of int
+        Live triangles that are still bad and could not be refined: protected
+        input angles, rejected candidates, or left over when the cap was hit.
+    created_triangles : list of int
+        Live triangles created by the insertions (the modified region).
+    rejected : int
+        Number of candidate points rejected (encroaching, beyond a wall,
+        outside the mesh or giving an invalid cavity).
+    capped : bool
+        True when ``max_points`` stopped the refinement.
+    """
+
+    new_vertices: list[int] = field(default_factory=list)
+    unresolved_triangles: list[int] = field(default_factory=list)
+    created_triangles: list[int] = field(default_factory=list)
+    rejected: int = 0
+    capped: bool = False
+
+
+def refine(
+    mesh: TriMesh,
+    seeds: Iterable[int],
+    *,
+    min_angle: float = 25.65,
+    size: SizeFunction | None = None,
+    max_points: int = 100_000,
+    protect_input_angles: bool = True,
+) -> RefineResult:
+    """Insert circumcentres (or off-centres) into the bad triangles near ``seeds``.
+
+    Parameters
+    ----------
+    mesh : TriMesh
+        Modified in place.
+    seeds : iterable of int
+        Triangle ids that may be refined; the triangles created by refinement
+        join them.  Dead ids are ignored.
+    min_angle : float, default: 25.65
+        A triangle whose smallest angle (degrees) is below this is bad.
+    size : callable, optional
+        ``size((x, y)) -> float``, a target length scale.  When given, a
+        triangle whose circumradius exceeds ``2 * size(centroid)`` is bad too.
+    max_points : int, default: 100000
+        Maximum number of vertices to insert.
+    protect_input_angles : bool, default: True
+        Report, instead of refining, a triangle whose smallest angle lies
+        between two constrained edges (unless it is bad by size).
+
+    Returns
+    -------
+    RefineResult
+
+    Examples
+    --------
+    >>> from pvcurveinsert.core.trimesh import TriMesh
+    >>> pts = [[0, 0], [4, 0], [4, 4], [0, 4], [2, 2.2], [2, 1.8]]
+    >>> m = TriMesh(pts, [[0, 1, 5], [1, 2, 4], [2, 3, 4], [3, 0, 4], [0, 5, 4], [1, 4, 5]])
+    >>> r = refine(m, range(6), min_angle=20.0)
+    >>> len(r.new_vertices) > 0, r.unresolved_triangles
+    (True, [])
+    >>> m.check_invariants()
+    """
+    state = _Refiner(mesh, min_angle, size, protect_input_angles)
+    for t in dict.fromkeys(seeds):
+        if 0 <= t < mesh.n_triangles and mesh.alive[t]:
+            state.push(t)
+    result = RefineResult()
+    # Each pop either discards an entry or ends in an insertion (which pushes
+    # at most the size of its fan); this cap is only a safety net.
+    budget = 4 * len(state.heap) + 64 * max(max_points, 0) + 1000
+    while state.heap and budget > 0:
+        budget -= 1
+        _, _, t, verts, by_size = heapq.heappop(state.heap)
+        if not mesh.alive[t] or mesh.tri(t) != verts:
+            continue  # replaced since it was queued
+        if len(result.new_vertices) >= max_points:
+            result.capped = True
+            state.unresolved[t] = verts
+            continue
+        if not by_size and protect_input_angles and _input_angle(mesh, t):
+            state.unresolved[t] = verts
+            continue
+        v = state.split(t)
+        if v < 0:
+            state.unresolved[t] = verts
+        else:
+            result.new_vertices.append(v)
+    result.rejected = state.rejected
+    result.unresolved_triangles = sorted(
+        t for t, verts in state.unresolved.items() if mesh.alive[t] and mesh.tri(t) == verts
+    )
+    result.created_triangles = sorted(t for t in state.created if mesh.alive[t])
+    return result
+
+
+class _Refiner:
+    """The queue and the bookkeeping of one :func:`refine` call."""
+
+    def __init__(self, mesh, min_angle, size, protect) -> None:
+        self.mesh = mesh
+        self.min_angle = float(min_angle)
+        self.size = size
+        self.protect = protect
+        self.heap: list = []
+        self.count = 0  # tie-breaker: FIFO among equal angles
+        self.unresolved: dict[int, tuple[int, int, int]] = {}
+        self.created: set[int] = set()
+        self.rejected = 0
+
+    def push(self, t: int) -> None:
+        """Queue t, worst first, if it is bad."""
+        angle = tri_min_angle(self.mesh, t)
+        by_size = self.size is not None and _too_big(self.mesh, t, self.size)
+        if angle < self.min_angle or by_size:
+            self.count += 1
+            heapq.heappush(self.heap, (angle, self.count, t, self.mesh.tri(t), by_size))
+
+    def split(self, t: int) -> int:
+        """Insert the first acceptable candidate point of t; its id or -1."""
+        mesh = self.mesh
+        for x, y in _candidates(mesh, t, self.min_angle):
+            plan = _plan(mesh, t, x, y)
+            if plan is None:
+                self.rejected += 1
+                continue
+            cavity, rim = plan
+            v = mesh.add_point(x, y, V_INSERTED | V_REFINED)
+            new = mesh.replace(cavity, [(a, b, v) for a, b in rim])
+            self.created.difference_update(cavity)
+            self.created.update(new)
+            for s in new:
+                self.push(s)
+            return v
+        return -1
+
+
+def _too_big(mesh: TriMesh, t: int, size: SizeFunction) -> bool:
+    a, b, c = mesh.tri(t)
+    px, py = mesh.px, mesh.py
+    cc = _circumcentre(px[a], py[a], px[b], py[b], px[c], py[c])
+    if cc is None:
+        return False
+    radius = math.hypot(cc[0] - px[a], cc[1] - py[a])
+    centroid = ((px[a] + px[b] + px[c]) / 3.0, (py[a] + py[b] + py[c]) / 3.0)
+    return radius > 2.0 * float(size(centroid))
+
+
+def _input_angle(mesh: TriMesh, t: int) -> bool:
+    """True when t's smallest angle lies between two constrained edges."""
+    i = smallest_angle_index(mesh, t)
+    return bool(mesh.cons[3 * t + NEXT[i]] and mesh.cons[3 * t + PREV[i]])
+
+
+def _circumcentre(ax, ay, bx, by, cx, cy) -> tuple[float, float] | None:
+    """Circumcentre of (a, b, c), computed relative to a; None if degenerate."""
+    bx, by, cx, cy = bx - ax, by - ay, cx - ax, cy - ay
+    d = 2.0 * (bx * cy - by * cx)
+    if d == 0.0:
+        return None
+    bb, cc = bx * bx + by * by, cx * cx + cy * cy
+    ux, uy = (cy * bb - by * cc) / d, (bx * cc - cx * bb) / d
+    if not (math.isfinite(ux) and math.isfinite(uy)):
+        return None
+    return ax + ux, ay + uy
+
+
+def _candidates(mesh: TriMesh, t: int, min_angle: float) -> list[tuple[float, float]]:
+    """Circumcentre, then off-centres on the bisector of the shortest edge.
+
+    The apex on that bisector at distance ``h = (l/2) / tan(phi/2)`` from the
+    edge's midpoint makes an isosceles triangle with apex angle ``phi`` on the
+    edge of length ``l``.  ``phi = min_angle`` is Üngör's off-centre (only
+    nearer than the circumcentre for very thin triangles), ``phi = 60`` the
+    equilateral point.
+    """
+    a, b, c = mesh.tri(t)
+    px, py = mesh.px, mesh.py
+    cc = _circumcentre(px[a], py[a], px[b], py[b], px[c], py[c])
+    if cc is None:
+        return []
+    out = [cc]
+    i = smallest_angle_index(mesh, t)
+    p, q = mesh.tv[3 * t + NEXT[i]], mesh.tv[3 * t + PREV[i]]
+    mx, my = 0.5 * (px[p] + px[q]), 0.5 * (py[p] + py[q])
+    half = 0.5 * math.hypot(px[q] - px[p], py[q] - py[p])
+    dist = math.hypot(cc[0] - mx, cc[1] - my)
+    if dist <= 0.0:
+        return out
+    ux, uy = (cc[0] - mx) / dist, (cc[1] - my) / dist
+    nearest = dist
+    for phi in (min_angle, 60.0):
+        if not 0.0 < phi < 180.0:
+            continue
+        h = half / math.tan(math.radians(phi) / 2.0)
+        if h < nearest * (1.0 - 1e-9):
+            out.append((mx + h * ux, my + h * uy))
+            nearest = h
+    return out
+
+
+def _plan(mesh: TriMesh, t: int, x: float, y: float):
+    """Cavity and its boundary edges for inserting (x, y) for t, or None.
+
+    None when the point is outside the mesh, behind a wall as seen from t,
+    on an existing vertex, encroaches upon a constrained edge, or when the
+    Bowyer-Watson cavity does not contain t or is not a disk that is
+    star-shaped from the point.
+    """
+    start = _walk(mesh, t, x, y)
+    if start < 0:
+        return None
+    cavity = _cavity(mesh, start, x, y)
+    if cavity is None or t not in cavity:
+        return None
+    rim = _cavity_rim(mesh, cavity)
+    if _encroaches(mesh, rim, cavity, x, y) or not _is_star_disk(mesh, cavity, rim, x, y):
+        return None
+    return list(cavity), [mesh.edge_vertices(e) for e in rim]
+
+
+def _walk(mesh: TriMesh, t: int, x: float, y: float) -> int:
+    """Triangle containing (x, y), walking straight from t's centroid; -1 if blocked.
+
+    The walk crosses edges along the segment from the centroid to the point;
+    crossing a constrained or rim edge means the point is not visible from t
+    and it is rejected.  A vertex exactly on the line counts as lying on its
+    left (a consistent symbolic perturbation), so the walk always has exactly
+    one exit edge.  A point exactly at a vertex returns -1.
+    """
+    px, py, tv, twin, cons = mesh.px, mesh.py, mesh.tv, mesh.twin, mesh.cons
+    a, b, c = mesh.tri(t)
+    sx = (px[a] + px[b] + px[c]) / 3.0
+    sy = (py[a] + py[b] + py[c]) / 3.0
+    if min(_edge_signs(mesh, t, sx, sy)) <= 0:
+        return -1  # centroid not strictly inside (a nearly degenerate triangle)
+    if sx == x and sy == y:
+        return t
+    for _ in range(4 * mesh.n_triangles + 16):
+        signs = _edge_signs(mesh, t, x, y)
+        if min(signs) >= 0:
+            return t if signs.count(0) < 2 else -1
+        base = 3 * t
+        left = [orient2d(sx, sy, x, y, px[v], py[v]) >= 0 for v in tv[base : base + 3]]
+        exit_edge = -1
+        for i in (0, 1, 2):
+            if not left[NEXT[i]] and left[PREV[i]]:
+                exit_edge = base + i
+                break
+        if exit_edge < 0 or cons[exit_edge] or twin[exit_edge] < 0:
+            return -1
+        t = twin[exit_edge] // 3
+    return -1
+
+
+def _edge_signs(mesh: TriMesh, t: int, x: float, y: float) -> list[int]:
+    """Orientation of (x, y) against each edge of t (edge i opposite vertex i)."""
+    px, py, tv = mesh.px, mesh.py, mesh.tv
+    base = 3 * t
+    out = []
+    for i in (0, 1, 2):
+        a, b = tv[base + NEXT[i]], tv[base + PREV[i]]
+        out.append(orient2d(px[a], py[a], px[b], py[b], x, y))
+    return out
+
+
+def _in_circumcircle(mesh: TriMesh, t: int, x: float, y: float) -> bool:
+    a, b, c = mesh.tri(t)
+    px, py = mesh.px, mesh.py
+    return incircle(px[a], py[a], px[b], py[b], px[c], py[c], x, y) > 0
+
+
+def _cavity(mesh: TriMesh, start: int, x: float, y: float) -> set[int] | None:
+    """Triangles whose circumcircle strictly contains (x, y), connected to start.
+
+    The growth never crosses a constrained or rim edge.
+    """
+    if not _in_circumcircle(mesh, start, x, y):
+        return None
+    twin, cons = mesh.twin, mesh.cons
+    cavity = {start}
+    stack = [start]
+    while stack:
+        u = stack.pop()
+        for e in (3 * u, 3 * u + 1, 3 * u + 2):
+            f = twin[e]
+            if f < 0 or cons[e]:
+                continue
+            w = f // 3
+            if w not in cavity and _in_circumcircle(mesh, w, x, y):
+                cavity.add(w)
+                stack.append(w)
+    return cavity
+
+
+def _cavity_rim(mesh: TriMesh, cavity: set[int]) -> list[int]:
+    """Half-edges of the cavity's triangles that bound the cavity."""
+    twin = mesh.twin
+    return [
+        e
+        for u in cavity
+        for e in (3 * u, 3 * u + 1, 3 * u + 2)
+        if twin[e] < 0 or twin[e] // 3 not in cavity
+    ]
+
+
+def _encroaches(mesh: TriMesh, rim: list[int], cavity: set[int], x: float, y: float) -> bool:
+    """True when (x, y) is in the closed diametral circle of a nearby wall.
+
+    Checked: the constrained edges on the cavity boundary (they would become
+    edges of the point's triangles) and those of the triangles just outside
+    it.
+    """
+    cons, twin = mesh.cons, mesh.twin
+    edges = set()
+    for e in rim:
+        if cons[e]:
+            edges.add(e)
+        elif twin[e] >= 0:
+            u = twin[e] // 3
+            edges.update(f for f in (3 * u, 3 * u + 1, 3 * u + 2) if cons[f])
+    px, py = mesh.px, mesh.py
+    for e in edges:
+        a, b = mesh.edge_vertices(e)
+        if (px[a] - x) * (px[b] - x) + (py[a] - y) * (py[b] - y) <= 0.0:
+            return True
+    return False
+
+
+def _is_star_disk(mesh: TriMesh, cavity: set[int], rim: list[int], x: float, y: float) -> bool:
+    """True when the rim is one simple loop around every cavity vertex, seen CCW from (x, y).
+
+    A simple closed polygon whose every edge turns counter-clockwise around
+    the point contains it in its kernel, so the fan from the point tiles the
+    cavity exactly with strictly positive triangles.
+    """
+    nxt: dict[int, int] = {}
+    px, py = mesh.px, mesh.py
+    for e in rim:
+        a, b = mesh.edge_vertices(e)
+        if a in nxt or orient2d(px[a], py[a], px[b], py[b], x, y) <= 0:
+            return False
+        nxt[a] = b
+    inner = {v for u in cavity for v in mesh.tri(u)}
+    if not inner <= nxt.keys():
+        return False  # a vertex strictly inside the cavity would be lost
+    start = next(iter(nxt))
+    v = start
+    for steps in range(1, len(nxt) + 1):
+        v = nxt.get(v, -1)
+        if v < 0:
+            return False
+        if v == start:
+            return steps == len(nxt)
+    return False

@@ -1,0 +1,500 @@
+"""Conversion between VTK datasets and the engine's numpy arrays.
+
+Only ``vtkmodules.*`` and the core are imported, and only API that VTK 9.2 already
+has, so this module runs unchanged in pip's VTK and in ParaView 5.11's Python.
+Input arrays are read zero-copy (read-only numpy views of the VTK buffers);
+output arrays are deep copies, so a VTK object never depends on the lifetime
+of a numpy array.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy
+from vtkmodules.vtkCommonCore import vtkPoints, vtkStringArray
+from vtkmodules.vtkCommonDataModel import (
+    VTK_TRIANGLE,
+    vtkCellArray,
+    vtkDataSet,
+    vtkFieldData,
+    vtkPolyData,
+    vtkUnstructuredGrid,
+)
+
+from .core import names
+from .core.errors import InvalidCurveError, InvalidMeshError
+from .core.options import Options
+from .core.pipeline import run
+from .core.result import InsertionResult
+
+# Names of the VTK cell-type constants, for error messages ("cell 4 is a VTK_QUAD").
+_CELL_TYPE_NAMES = (
+    "VTK_EMPTY_CELL",
+    "VTK_VERTEX",
+    "VTK_POLY_VERTEX",
+    "VTK_LINE",
+    "VTK_POLY_LINE",
+    "VTK_TRIANGLE",
+    "VTK_TRIANGLE_STRIP",
+    "VTK_POLYGON",
+    "VTK_PIXEL",
+    "VTK_QUAD",
+    "VTK_TETRA",
+    "VTK_VOXEL",
+    "VTK_HEXAHEDRON",
+    "VTK_WEDGE",
+    "VTK_PYRAMID",
+    "VTK_QUADRATIC_EDGE",
+    "VTK_QUADRATIC_TRIANGLE",
+    "VTK_QUADRATIC_QUAD",
+    "VTK_BIQUADRATIC_TRIANGLE",
+    "VTK_BIQUADRATIC_QUAD",
+    "VTK_QUADRATIC_TETRA",
+    "VTK_POLYHEDRON",
+)
+
+
+def cell_type_name(cell_type: int) -> str:
+    """Return the VTK constant name of a cell type.
+
+    Examples
+    --------
+    >>> cell_type_name(9)
+    'VTK_QUAD'
+    """
+    from vtkmodules import vtkCommonDataModel as dm
+
+    for name in _CELL_TYPE_NAMES:
+        if getattr(dm, name, None) == cell_type:
+            return name
+    return f"VTK cell type {cell_type}"
+
+
+# --------------------------------------------------------------------------- VTK -> numpy
+
+
+def _readonly(array: np.ndarray) -> np.ndarray:
+    # A view of a VTK buffer: the engine must never write into the caller's data.
+    view = array.view()
+    view.flags.writeable = False
+    return view
+
+
+def points_to_numpy(dataset: vtkDataSet) -> np.ndarray:
+    """The points of ``dataset`` as an (n, 3) float64 array (a read-only view if possible).
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
+    >>> plane = vtkPlaneSource(); plane.Update()
+    >>> points_to_numpy(plane.GetOutput()).shape
+    (4, 3)
+    """
+    vtk_points = dataset.GetPoints()
+    if vtk_points is None or vtk_points.GetNumberOfPoints() == 0:
+        return np.zeros((0, 3))
+    coords = vtk_to_numpy(vtk_points.GetData())
+    if coords.dtype != np.float64:
+        return coords.astype(np.float64)
+    return _readonly(coords)
+
+
+def _numeric_arrays(attributes, skip: Sequence[str] = ()) -> dict[str, np.ndarray]:
+    """Named numeric arrays of a vtkPointData/vtkCellData as read-only numpy views.
+
+    String, bit and unnamed arrays cannot be interpolated by the engine and are
+    left out; so are names in ``skip`` (arrays the engine writes itself).
+    """
+    out = {}
+    for i in range(attributes.GetNumberOfArrays()):
+        array = attributes.GetAbstractArray(i)
+        name = array.GetName()
+        if not name or name in skip or not array.IsA("vtkDataArray") or array.IsA("vtkBitArray"):
+            continue
+        out[name] = _readonly(vtk_to_numpy(array))
+    return out
+
+
+def _first_bad_polydata_cell(mesh: vtkPolyData) -> int | None:
+    """Id of the first cell of a vtkPolyData that is not a triangle, or None."""
+    # vtkPolyData numbers its cells verts, lines, polys, strips, in that order.
+    n_vl = mesh.GetNumberOfVerts() + mesh.GetNumberOfLines()
+    if n_vl:
+        return 0
+    sizes = np.diff(vtk_to_numpy(mesh.GetPolys().GetOffsetsArray()))
+    bad = np.flatnonzero(sizes != 3)
+    if bad.size:
+        return int(bad[0])
+    if mesh.GetNumberOfStrips():
+        return mesh.GetNumberOfPolys()
+    return None
+
+
+def _triangles_of_polydata(mesh: vtkPolyData) -> np.ndarray:
+    bad = _first_bad_polydata_cell(mesh)
+    if bad is not None:
+        _raise_bad_cell(bad, mesh.GetCellType(bad))
+    return vtk_to_numpy(mesh.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+
+
+def _triangles_of_unstructured_grid(mesh: vtkUnstructuredGrid) -> np.ndarray:
+    types = vtk_to_numpy(mesh.GetCellTypesArray())
+    bad = np.flatnonzero(types != VTK_TRIANGLE)
+    if bad.size:
+        _raise_bad_cell(int(bad[0]), int(types[bad[0]]))
+    return vtk_to_numpy(mesh.GetCells().GetConnectivityArray()).reshape(-1, 3)
+
+
+def _raise_bad_cell(cell_id: int, cell_type: int) -> None:
+    msg = (
+        f"cell {cell_id} is a {cell_type_name(cell_type)}; only triangles (VTK_TRIANGLE) are "
+        "supported - apply a Triangulate filter (vtkDataSetTriangleFilter or "
+        "vtkTriangleFilter) to the mesh first"
+    )
+    raise InvalidMeshError(msg)
+
+
+def _engine_names(on: str) -> set[str]:
+    """Array names the engine writes on points or cells (input arrays of these names,
+    left by an earlier run, are not carried over: the new values replace them)."""
+    specs = names.RESULT_ARRAYS + names.ANNOTATED_INPUT_ARRAYS
+    return {spec.name for spec in specs if spec.on == on}
+
+
+def mesh_to_arrays(
+    mesh: vtkDataSet,
+) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Split a triangle mesh into points, triangles and its numeric point and cell arrays.
+
+    Parameters
+    ----------
+    mesh : vtkUnstructuredGrid or vtkPolyData
+        Triangles only (``VTK_TRIANGLE`` cells, or three-point polygons).
+
+    Returns
+    -------
+    points : (n, 3) float64
+    triangles : (m, 3) int64
+    point_data, cell_data : dict of str to ndarray
+        Every named numeric array (read-only views where the VTK type allows);
+        string and bit arrays are skipped, and so are arrays named like the
+        engine's own outputs (they would be replaced anyway).
+
+    Raises
+    ------
+    InvalidMeshError
+        If the mesh has no cells, or a cell that is not a triangle (the message
+        names the first such cell and its VTK type).
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
+    >>> from vtkmodules.vtkFiltersCore import vtkTriangleFilter
+    >>> tri = vtkTriangleFilter(); plane = vtkPlaneSource()
+    >>> tri.SetInputConnection(plane.GetOutputPort()); tri.Update()
+    >>> points, triangles, pd, cd = mesh_to_arrays(tri.GetOutput())
+    >>> points.shape, triangles.shape
+    ((4, 3), (2, 3))
+    """
+    if mesh.GetNumberOfCells() == 0:
+        msg = f"the mesh has no cells ({mesh.GetNumberOfPoints()} points); it must be triangles"
+        raise InvalidMeshError(msg)
+    if mesh.IsA("vtkPolyData"):
+        triangles = _triangles_of_polydata(mesh)
+    elif mesh.IsA("vtkUnstructuredGrid"):
+        triangles = _triangles_of_unstructured_grid(mesh)
+    else:
+        # Image, rectilinear and structured grids are made of pixels, quads or voxels.
+        _raise_bad_cell(0, mesh.GetCellType(0))
+    if triangles.dtype != np.int64:
+        triangles = triangles.astype(np.int64)
+    point_data = _numeric_arrays(mesh.GetPointData(), _engine_names("points"))
+    cell_data = _numeric_arrays(mesh.GetCellData(), _engine_names("cells"))
+    return points_to_numpy(mesh), _readonly(triangles), point_data, cell_data
+
+
+def _polyline_cells(curve: vtkPolyData) -> list[np.ndarray]:
+    """Point-id lists of the line cells of ``curve``; runs of 2-point segments are chained.
+
+    Contour-like sources emit a curve as many consecutive VTK_LINE segments; a
+    segment that starts where the previous one ended continues it.
+    """
+    lines = curve.GetLines()
+    offsets = vtk_to_numpy(lines.GetOffsetsArray()).astype(np.int64)
+    conn = vtk_to_numpy(lines.GetConnectivityArray()).astype(np.int64)
+    cells = [conn[offsets[i] : offsets[i + 1]] for i in range(len(offsets) - 1)]
+    chains: list[list[int]] = []
+    previous_was_segment = False
+    for ids in cells:
+        is_segment = len(ids) == 2
+        if is_segment and previous_was_segment and chains[-1][-1] == ids[0]:
+            chains[-1].append(int(ids[1]))
+        else:
+            chains.append([int(i) for i in ids])
+        previous_was_segment = is_segment
+    return [np.asarray(c, dtype=np.int64) for c in chains if len(c) > 0]
+
+
+def curves_from_polydata(curve: vtkPolyData) -> list[np.ndarray]:
+    """The curves of a polyline vtkPolyData, as (k, 3) float64 control-point arrays.
+
+    Each line cell is one curve, in cell order (consecutive 2-point segments that
+    continue each other are joined). A polydata with points but no lines (for
+    example a cloud of picked points) is one curve through its points in order.
+    A cell whose last point id equals its first is closed: the first point is
+    repeated at the end.
+
+    Raises
+    ------
+    InvalidCurveError
+        If there are no points, or a curve has fewer than two points.
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkFiltersSources import vtkLineSource
+    >>> line = vtkLineSource(); line.SetResolution(4); line.Update()
+    >>> [c.shape for c in curves_from_polydata(line.GetOutput())]
+    [(5, 3)]
+    """
+    points = points_to_numpy(curve)
+    if len(points) == 0:
+        msg = "the curve input has no points"
+        raise InvalidCurveError(msg)
+    if curve.GetNumberOfLines() == 0:
+        curves = [points]
+    else:
+        curves = [points[ids] for ids in _polyline_cells(curve)]
+    for i, c in enumerate(curves):
+        if len(c) < 2:
+            msg = f"curve {i} has {len(c)} point; a curve needs at least 2 points"
+            raise InvalidCurveError(msg)
+    return curves
+
+
+# --------------------------------------------------------------------------- numpy -> VTK
+
+
+def _vtk_array(name: str, values):
+    """A deep-copied VTK array named ``name`` (strings become a vtkStringArray)."""
+    array = np.asarray(values)
+    if array.ndim == 0:
+        array = array.reshape(1)
+    if array.dtype.kind in "USO":
+        out = vtkStringArray()
+        for value in array.reshape(-1):
+            out.InsertNextValue(str(value))
+    else:
+        if array.dtype.kind == "b":
+            array = array.astype(np.uint8)
+        out = numpy_to_vtk(np.ascontiguousarray(array), deep=True)
+    out.SetName(name)
+    return out
+
+
+def _fill_attributes(attributes, arrays: dict | None) -> None:
+    for name, values in (arrays or {}).items():
+        attributes.AddArray(_vtk_array(name, values))
+
+
+def field_data_from_dict(values: dict, base: vtkFieldData | None = None) -> vtkFieldData:
+    """A new vtkFieldData holding ``base``'s arrays (shared) plus ``values`` (deep copies).
+
+    ``None`` values are skipped (an unset option has no number).
+
+    Examples
+    --------
+    >>> fd = field_data_from_dict({"Removed": 7, "Kind": "spline"})
+    >>> fd.GetNumberOfArrays()
+    2
+    """
+    out = vtkFieldData()
+    if base is not None:
+        out.PassData(base)
+    for name, value in values.items():
+        if value is not None:
+            out.AddArray(_vtk_array(name, value))
+    return out
+
+
+def _vtk_points(points: np.ndarray) -> vtkPoints:
+    pts = vtkPoints()
+    pts.SetData(numpy_to_vtk(np.ascontiguousarray(points, dtype=np.float64), deep=True))
+    return pts
+
+
+def _cell_array(cells: Sequence[np.ndarray] | np.ndarray) -> vtkCellArray:
+    """A vtkCellArray from an (m, k) array or a list of index arrays."""
+    if isinstance(cells, np.ndarray):
+        sizes = np.full(len(cells), cells.shape[1] if cells.ndim == 2 else 0, dtype=np.int64)
+        connectivity = cells.reshape(-1)
+    else:
+        sizes = np.array([len(c) for c in cells], dtype=np.int64)
+        connectivity = np.concatenate(cells) if len(cells) else np.zeros(0)
+    offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    array = vtkCellArray()
+    array.SetData(
+        numpy_to_vtkIdTypeArray(offsets, deep=True),
+        numpy_to_vtkIdTypeArray(np.ascontiguousarray(connectivity, dtype=np.int64), deep=True),
+    )
+    return array
+
+
+def arrays_to_unstructured_grid(
+    points: np.ndarray,
+    triangles: np.ndarray,
+    point_data: dict | None = None,
+    cell_data: dict | None = None,
+    field_data: vtkFieldData | None = None,
+) -> vtkUnstructuredGrid:
+    """A vtkUnstructuredGrid of VTK_TRIANGLE cells from arrays (all deep-copied).
+
+    Examples
+    --------
+    >>> grid = arrays_to_unstructured_grid(
+    ...     np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]),
+    ...     cell_data={"MinAngle": [45.0]})
+    >>> grid.GetNumberOfCells(), grid.GetCellType(0), grid.GetCellData().GetArray(0).GetName()
+    (1, 5, 'MinAngle')
+    """
+    grid = vtkUnstructuredGrid()
+    grid.SetPoints(_vtk_points(points))
+    grid.SetCells(VTK_TRIANGLE, _cell_array(np.asarray(triangles, dtype=np.int64)))
+    _fill_attributes(grid.GetPointData(), point_data)
+    _fill_attributes(grid.GetCellData(), cell_data)
+    if field_data is not None:
+        grid.SetFieldData(field_data)
+    return grid
+
+
+def arrays_to_polydata(
+    points: np.ndarray,
+    triangles: np.ndarray | None = None,
+    point_data: dict | None = None,
+    cell_data: dict | None = None,
+    field_data: vtkFieldData | None = None,
+    *,
+    lines: Sequence[np.ndarray] | None = None,
+) -> vtkPolyData:
+    """A vtkPolyData of triangles (``triangles``) or of polylines (``lines``), deep-copied.
+
+    Examples
+    --------
+    >>> pd = arrays_to_polydata(np.array([[0.0, 0, 0], [1, 0, 0], [2, 1, 0]]),
+    ...                         lines=[np.array([0, 1, 2])])
+    >>> pd.GetNumberOfLines(), pd.GetNumberOfPolys()
+    (1, 0)
+    """
+    poly = vtkPolyData()
+    poly.SetPoints(_vtk_points(points))
+    if triangles is not None:
+        poly.SetPolys(_cell_array(np.asarray(triangles, dtype=np.int64)))
+    if lines is not None:
+        poly.SetLines(_cell_array([np.asarray(c, dtype=np.int64) for c in lines]))
+    _fill_attributes(poly.GetPointData(), point_data)
+    _fill_attributes(poly.GetCellData(), cell_data)
+    if field_data is not None:
+        poly.SetFieldData(field_data)
+    return poly
+
+
+def statistics_field_data(result: InsertionResult, base: vtkFieldData | None = None):
+    """Field data for output 0: ``base``'s arrays, the statistics, options and timings."""
+    values = dict(result.field_data)
+    for stage, seconds in result.timings.items():
+        values.setdefault(f"Time_{stage}", seconds)
+    return field_data_from_dict(values, base)
+
+
+def result_to_vtk(result: InsertionResult, like: vtkDataSet) -> vtkDataSet:
+    """The result mesh (output port 0): a vtkPolyData if ``like`` is one, else a grid.
+
+    ``like``'s field data is passed through; the statistics are added to it.
+    """
+    field = statistics_field_data(result, like.GetFieldData())
+    build = arrays_to_polydata if like.IsA("vtkPolyData") else arrays_to_unstructured_grid
+    return build(result.points, result.triangles, result.point_data, result.cell_data, field)
+
+
+def annotated_input(mesh: vtkDataSet, result: InsertionResult) -> vtkDataSet:
+    """A shallow copy of the input mesh with ``LengthScale``, ``Removed``, ``MinAngle``.
+
+    The input itself is not modified: the copy has its own attribute containers.
+    """
+    out = mesh.NewInstance()
+    out.ShallowCopy(mesh)
+    _fill_attributes(out.GetPointData(), result.input_point_data)
+    _fill_attributes(out.GetCellData(), result.input_cell_data)
+    return out
+
+
+def curve_to_polydata(result: InsertionResult) -> vtkPolyData:
+    """The inserted curves as polylines with their point and cell arrays (output port 2)."""
+    return arrays_to_polydata(
+        result.curve_points,
+        point_data=result.curve_point_data,
+        cell_data=result.curve_cell_data,
+        lines=result.curve_lines,
+    )
+
+
+# --------------------------------------------------------------------------- one call
+
+
+def insert_curve_vtk(
+    mesh: vtkDataSet,
+    curve: vtkPolyData | np.ndarray | Sequence[np.ndarray],
+    options: Options | None = None,
+    *,
+    progress: Callable[[float, str], None] | None = None,
+) -> tuple[vtkDataSet, vtkDataSet, vtkPolyData, InsertionResult]:
+    """Insert ``curve`` into a VTK triangle mesh; exceptions reach the caller.
+
+    Parameters
+    ----------
+    mesh : vtkUnstructuredGrid or vtkPolyData
+        The triangle mesh (not modified).
+    curve : vtkPolyData, (k, 2|3) array or list of such arrays
+        The control points of one or more curves.
+    options : Options, optional
+        Defaults to ``Options()``.
+    progress : callable(fraction, stage), optional
+        Called between stages; may raise to abort.
+
+    Returns
+    -------
+    result_mesh : same type as ``mesh`` (vtkUnstructuredGrid for other datasets)
+    annotated : the input mesh with ``LengthScale``, ``Removed`` and ``MinAngle``
+    curve_polydata : vtkPolyData
+    result : InsertionResult
+        The engine's arrays and statistics.
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
+    >>> from vtkmodules.vtkFiltersCore import vtkTriangleFilter
+    >>> plane = vtkPlaneSource(); plane.SetResolution(8, 8)
+    >>> tri = vtkTriangleFilter(); tri.SetInputConnection(plane.GetOutputPort()); tri.Update()
+    >>> curve = np.array([[-0.5, 0.1], [0.0, -0.1], [0.5, 0.1]])
+    >>> out, annotated, line, result = insert_curve_vtk(tri.GetOutput(), curve)  # doctest: +SKIP
+    >>> out.GetNumberOfCells() > 128  # doctest: +SKIP
+    True
+    """
+    points, triangles, point_data, cell_data = mesh_to_arrays(mesh)
+    if isinstance(curve, vtkPolyData):
+        curves = curves_from_polydata(curve)
+    elif isinstance(curve, np.ndarray) and curve.ndim == 2:
+        curves = [curve]
+    else:
+        curves = [np.asarray(c, dtype=np.float64) for c in curve]
+    result = run(
+        points,
+        triangles,
+        curves,
+        options if options is not None else Options(),
+        point_data=point_data,
+        cell_data=cell_data,
+        progress=progress,
+    )
+    return result_to_vtk(result, mesh), annotated_input(mesh, result), curve_to_polydata(result), result
