@@ -175,10 +175,12 @@ _OUTPUT_PORTS = (
 @smproperty.xml(_OUTPUT_PORTS + _PROPERTIES)
 @smproperty.input(name="Curve", port_index=1)
 @smdomain.datatype(dataTypes=["vtkPolyData"], composite_data_supported=False)
-@smproperty.input(name="Mesh", port_index=0)
-@smdomain.datatype(
-    dataTypes=["vtkUnstructuredGrid", "vtkPolyData"], composite_data_supported=False
+@smdomain.xml(
+    _doc("The curve: polylines (Spline Source, Poly Line Source, Line Source) or points.")
 )
+@smproperty.input(name="Mesh", port_index=0)
+@smdomain.datatype(dataTypes=["vtkUnstructuredGrid", "vtkPolyData"], composite_data_supported=False)
+@smdomain.xml(_doc("The 2D triangle mesh (apply Triangulate first to other cells)."))
 class CurveInsert(CurveInsertFilter):
     """Insert a curve (Spline Source, Poly Line Source, Line Source, any polylines) into a
     2D triangle mesh as a chain of edges, changing only the cells near it."""

@@ -15,6 +15,7 @@ Messages) and fails the update with empty outputs, never partial ones.
 from __future__ import annotations
 
 import traceback
+import warnings
 
 from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 from vtkmodules.vtkCommonCore import vtkCommand, vtkObject, vtkOutputWindow
@@ -96,6 +97,7 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
             self, nInputPorts=2, inputType="vtkDataSet", nOutputPorts=3, outputType="vtkDataSet"
         )
         self._options = _DEFAULTS.as_dict()
+        self._progress_floor = 0.0
         self.LastResult = None  # the InsertionResult of the last successful run
 
     # ---------------------------------------------------------------- options
@@ -172,10 +174,13 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
         for output in outputs:
             output.Initialize()
         self.LastResult = None
+        self._progress_floor = 0.0
         try:
-            *produced, result = insert_curve_vtk(
-                mesh, curve, self.GetOptions(), progress=self._progress
-            )
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                *produced, result = insert_curve_vtk(
+                    mesh, curve, self.GetOptions(), progress=self._progress
+                )
         except _Aborted:
             self._report(vtkCommand.WarningEvent, "aborted; the outputs are empty")
             return 0
@@ -186,7 +191,8 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
             detail = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
             self._report(vtkCommand.ErrorEvent, f"internal error {exc!r}; please report:\n{detail}")
             return 0
-        for output, data in zip(outputs, produced):
+        self._forward(caught)
+        for output, data in zip(outputs, produced, strict=True):
             output.ShallowCopy(data)
         self.LastResult = result
         return 1
@@ -199,10 +205,20 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
 
     def _progress(self, fraction: float, stage: str) -> None:
         """The engine's progress callback: forwards to VTK, raises when aborted."""
+        # A progress bar must not run backwards (the engine may retry with a wider band).
+        self._progress_floor = min(max(float(fraction), self._progress_floor), 1.0)
         self.SetProgressText(stage)
-        self.UpdateProgress(min(max(float(fraction), 0.0), 1.0))
+        self.UpdateProgress(self._progress_floor)
         if self.GetAbortExecute():
             raise _Aborted
+
+    def _forward(self, caught) -> None:
+        """Engine warnings (QualityWarning, ...) to VTK's warning output; others to Python's."""
+        for w in caught:
+            if issubclass(w.category, UserWarning):
+                self._report(vtkCommand.WarningEvent, f"{w.category.__name__}: {w.message}")
+            else:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
     def _report(self, event: int, text: str) -> None:
         """What vtkErrorMacro / vtkWarningMacro do, for a Python algorithm."""

@@ -90,10 +90,16 @@ def insert_curve(
     True
     """
     options = Options(
-        kind=kind, closed=closed, length_scale_factor=length_scale_factor,
-        removal_factor=removal_factor, equidistribution=equidistribution,
-        equidistribution_tolerance=equidistribution_tolerance, max_sweeps=max_sweeps,
-        smooth=smooth, refine=refine, min_angle=min_angle,
+        kind=kind,
+        closed=closed,
+        length_scale_factor=length_scale_factor,
+        removal_factor=removal_factor,
+        equidistribution=equidistribution,
+        equidistribution_tolerance=equidistribution_tolerance,
+        max_sweeps=max_sweeps,
+        smooth=smooth,
+        refine=refine,
+        min_angle=min_angle,
     )
     curves = _curves(curve)
     with ProgressBar(enabled=progress_bar) as bar:

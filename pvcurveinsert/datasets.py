@@ -106,6 +106,40 @@ _CURVES = {"example1": "spline", "maple-leaf": "polyline"}
 # The cubic of Examples 1, 2 and 4.
 EXAMPLE1_CONTROL_POINTS = ((0.0, 0.5), (0.3, 0.4), (0.7, 0.6), (1.0, 0.5))
 
+# Table 1 of the paper, keyed like the statistics in the result's field data.
+# ``None`` where the published table has no (legible) value.  Refinement counts
+# come from the text (none in Examples 1 and 2; 11, 7, 3 in Example 3).  Row
+# "2 - Coarse" prints 35 under Final Verts, but 49 - 7 + 8 = 50 and 35 is its
+# unchanged count shifted one column, so Final Verts is left out.  Example 1
+# coarse has 104 vertices by the text of section 4.1.
+_TABLE1_KEYS = (
+    "InitialVertices",
+    "InitialMinAngle",
+    "Removed",
+    "Inserted",
+    "Smoothed",
+    "RefinementPoints",
+    "FinalVertices",
+    "FinalMinAngle",
+    "UnchangedVertices",
+)
+_TABLE1_ROWS = {
+    "example1-coarse": (104, 34.02, 7, 11, 2, 0, None, 33.31, None),
+    "example1-medium": (8315, 30.24, 71, 112, 42, 0, 8356, 30.01, 8202),
+    "example1-fine": (None, 30.24, None, 253, 110, 0, 40411, 30.04, 40048),
+    "example2-coarse": (49, 30.40, 7, 8, 7, 0, None, 30.18, 35),
+    "example2-medium": (None, None, None, 107, 51, 0, 8287, 29.04, 8129),
+    "example2-fine": (33952, 30.06, 214, 316, 117, 0, 34054, 30.06, 33621),
+    "example3-coarse": (614, 30.01, 66, 125, 80, 11, 697, 25.84, 468),
+    "example3-medium": (14601, 30.07, 356, 560, 296, 7, 14843, 26.63, 13949),
+    "example3-fine": (57077, 30.30, 719, 1105, 640, 3, 57499, 26.78, 55770),
+}
+PAPER_TABLE1: dict[str, dict[str, float | int]] = {
+    name: {key: value for key, value in zip(_TABLE1_KEYS, row, strict=True) if value is not None}
+    for name, row in _TABLE1_ROWS.items()
+}
+"""The paper's Table 1 by mesh name: statistic name -> published value."""
+
 _UNIT_SQUARE = {
     "vertices": np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
     "segments": np.array([[0, 1], [1, 2], [2, 3], [3, 0]]),
@@ -219,6 +253,21 @@ def example_curve(name: str) -> ExampleCurve:
         points = maple_leaf()
         points = np.vstack([points, points[:1]])
     return ExampleCurve(points, _CURVES[name])
+
+
+def example_inputs(name: str) -> tuple[pv.UnstructuredGrid, ExampleCurve]:
+    """The mesh and the curve of one run of the paper, by mesh name.
+
+    Example 3 meshes get the maple leaf, all others the cubic of Example 1.
+
+    Examples
+    --------
+    >>> mesh, (points, kind) = example_inputs("example3-coarse")
+    >>> mesh.n_points, kind
+    (616, 'polyline')
+    """
+    curve = "maple-leaf" if name.startswith("example3") else "example1"
+    return example_mesh(name), example_curve(curve)
 
 
 def maple_leaf() -> np.ndarray:

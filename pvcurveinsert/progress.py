@@ -25,8 +25,12 @@ class ProgressBar:
             try:
                 from tqdm import tqdm
 
-                self._tqdm = tqdm(total=100, desc="curve insertion", file=self.stream,
-                                  bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix}")
+                self._tqdm = tqdm(
+                    total=100,
+                    desc="curve insertion",
+                    file=self.stream,
+                    bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix}",
+                )
             except ImportError:
                 self._tqdm = None
         return self
@@ -41,7 +45,9 @@ class ProgressBar:
         else:
             width = 30
             done = int(width * pct / 100)
-            self.stream.write(f"\rcurve insertion [{'#' * done}{'.' * (width - done)}] {pct:3.0f}% {stage:<14}")
+            self.stream.write(
+                f"\rcurve insertion [{'#' * done}{'.' * (width - done)}] {pct:3.0f}% {stage:<14}"
+            )
             self.stream.flush()
         self._last = pct
 

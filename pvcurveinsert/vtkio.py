@@ -139,8 +139,26 @@ def _triangles_of_polydata(mesh: vtkPolyData) -> np.ndarray:
     return vtk_to_numpy(mesh.GetPolys().GetConnectivityArray()).reshape(-1, 3)
 
 
+def cell_types(grid: vtkUnstructuredGrid) -> np.ndarray:
+    """The VTK cell type of every cell of an unstructured grid, as a uint8 array.
+
+    Examples
+    --------
+    >>> grid = arrays_to_unstructured_grid(np.eye(3), np.array([[0, 1, 2]]))
+    >>> cell_types(grid).tolist()
+    [5]
+    """
+    try:
+        types = grid.GetCellTypes()  # VTK >= 9.6 (there GetCellTypesArray is deprecated)
+    except TypeError:
+        types = grid.GetCellTypesArray()  # VTK 9.2 - 9.5: GetCellTypes needs an argument
+    if types is None:
+        return np.zeros(0, dtype=np.uint8)
+    return vtk_to_numpy(types)
+
+
 def _triangles_of_unstructured_grid(mesh: vtkUnstructuredGrid) -> np.ndarray:
-    types = vtk_to_numpy(mesh.GetCellTypesArray())
+    types = cell_types(mesh)
     bad = np.flatnonzero(types != VTK_TRIANGLE)
     if bad.size:
         _raise_bad_cell(int(bad[0]), int(types[bad[0]]))
@@ -497,4 +515,9 @@ def insert_curve_vtk(
         cell_data=cell_data,
         progress=progress,
     )
-    return result_to_vtk(result, mesh), annotated_input(mesh, result), curve_to_polydata(result), result
+    return (
+        result_to_vtk(result, mesh),
+        annotated_input(mesh, result),
+        curve_to_polydata(result),
+        result,
+    )

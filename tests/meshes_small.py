@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import triangle
 
+from pvcurveinsert.core.predicates import orient2d_array
 from pvcurveinsert.core.trimesh import (
     BOUNDARY,
     NEXT,
@@ -157,21 +158,24 @@ def star_fan(n: int = 6, inner: float = 0.35) -> TriMesh:
     return flag_boundary(TriMesh(pts, tris))
 
 
-def cap_fan(n: int = 9) -> TriMesh:
-    """Apex 1 fanned to a chain 2..n+1 bent like a cap, between 0 and n+2.
+def cap_fan(n: int = 9, k: float = 0.05) -> TriMesh:
+    """Apex 1 fanned to a chain 2..n+1 that falls ever faster, between 0 and n+2.
 
-    Segment 0-(n+2) runs along y = 0 and crosses all n fan edges; every fan
-    quad is non-convex at the start (the chain bulges towards the apex)::
+    Chain vertex 1+i is at (i, -k i^2).  Segment 0-(n+2) runs along y = 0 and
+    crosses all n fan edges.  Seen from the apex every chain vertex is reflex,
+    so walking from 0 only the last fan edge can be flipped at first: Sloan's
+    loop needs about n passes::
 
-                  1
-             /  / | \\  \\
-        0 ------------------ n+2      (segment to recover)
-           \\ 2 . . . . n+1 /
+                   1
+           /   /  |  \\   \\
+        0 --------------------- n+2     (segment to recover)
+          2 .                  /
+                 .           /
+                      .  n+1
     """
     xs = np.arange(1, n + 1, dtype=float)
-    mid = (n + 1) / 2
-    chain = np.column_stack([xs, -1.0 - 0.05 * (xs - mid) ** 2])
-    pts = np.vstack([[[0.0, 0.0], [mid, 3.0]], chain, [[n + 1.0, 0.0]]])
+    chain = np.column_stack([xs, -k * xs**2])
+    pts = np.vstack([[[0.0, 0.0], [(n + 1) / 2, 3.0]], chain, [[n + 1.0, 0.0]]])
     apex, right = 1, n + 2
     tris = [[0, 2, apex]]
     tris += [[apex, 2 + i, 3 + i] for i in range(n - 1)]
@@ -203,10 +207,10 @@ def u_shape() -> TriMesh:
 
 
 def _ccw(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
-    a, b, c = pts[tris[:, 0]], pts[tris[:, 1]], pts[tris[:, 2]]
-    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    """Make every triangle counter-clockwise (exact test: slivers happen)."""
+    sign = orient2d_array(pts[tris[:, 0]], pts[tris[:, 1]], pts[tris[:, 2]])
     tris = tris.copy()
-    flip = det < 0
+    flip = sign < 0
     tris[flip] = tris[flip][:, [0, 2, 1]]
     return tris
 
@@ -222,5 +226,5 @@ def triangle_square(max_area: float = 0.02) -> TriMesh:
     """Quality mesh of the unit square by Triangle ('pq30a<max_area>')."""
     box = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=np.float64)
     seg = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
-    out = triangle.triangulate({"vertices": box, "segments": seg}, f"pq30a{max_area}Q")
+    out = triangle.triangulate({"vertices": box, "segments": seg}, f"pq30a{max_area:.12f}Q")
     return flag_boundary(TriMesh(out["vertices"], _ccw(out["vertices"], out["triangles"])))

@@ -16,9 +16,7 @@ from .transfer import assemble_cell_array, assemble_point_array, interpolate_poi
 from .trimesh import CURVE, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
 
 
-def assemble(
-    ctx, *, points, z0, orientation, input_min, point_data, cell_data
-) -> InsertionResult:
+def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) -> InsertionResult:
     """Build the :class:`InsertionResult` of a finished run."""
     mesh, band, xy, tris = ctx.mesh, ctx.band, ctx.xy, ctx.tris
     n, m, nbv = len(xy), len(tris), len(band.vertices)
@@ -34,9 +32,7 @@ def assemble(
     new_local = np.arange(nbv, mesh.n_points)
     new_local = new_local[(flags[nbv:] & V_REMOVED) == 0]
     local_to_out = np.full(mesh.n_points, -1, dtype=np.int64)
-    local_to_out[:nbv] = np.where(
-        keep_pt[band.vertices], out_of_old[band.vertices], -1
-    )
+    local_to_out[:nbv] = np.where(keep_pt[band.vertices], out_of_old[band.vertices], -1)
     local_to_out[new_local] = n_kept + np.arange(len(new_local))
     moved_local = np.flatnonzero((flags[:nbv] & V_MOVED) & ~(flags[:nbv] & V_REMOVED))
 
@@ -109,7 +105,10 @@ def assemble(
         arr = np.asarray(arr)
         vals = interpolate_point_array(arr, qverts, qbary)
         pd[key] = assemble_point_array(arr, keep_pt, vals[:nq], moved_out, vals[nq:])
-    cd = {key: assemble_cell_array(np.asarray(a), keep_cell, source_cells) for key, a in cell_data.items()}
+    cd = {
+        key: assemble_cell_array(np.asarray(a), keep_cell, source_cells)
+        for key, a in cell_data.items()
+    }
     pd[names.LENGTH_SCALE] = ls_out
     pd[names.POINT_STATUS] = status
     pd[names.ORIGINAL_POINT_ID] = opid
@@ -121,11 +120,15 @@ def assemble(
     removed_flag = np.zeros(n, dtype=np.uint8)
     removed_flag[removed_global] = 1
     n_moved = len(moved_local)
+    curve_vertices = np.unique(
+        np.concatenate([np.asarray(r.chain, dtype=np.int64) for r in ctx.curves])
+    )
     stats = {
         "InitialVertices": n,
         "InitialMinAngle": float(input_min.min()),
         "Removed": len(removed_local),
-        "Inserted": int(sum(len(set(r.chain)) for r in ctx.curves)),
+        "Inserted": len(curve_vertices),
+        "ReusedVertices": int(np.count_nonzero(curve_vertices < nbv)),
         "Smoothed": n_moved,
         "RefinementPoints": int(np.count_nonzero(flags & V_REFINED)),
         "FinalVertices": len(out_points),

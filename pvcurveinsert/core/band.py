@@ -66,7 +66,9 @@ def curve_cells(xy: np.ndarray, tris: np.ndarray, curve: Curve) -> np.ndarray:
     sub = tris[cand]
     locator = LengthScaleField(xy, sub, np.zeros(len(xy)))
     a, b, c = xy[sub[:, 0]], xy[sub[:, 1]], xy[sub[:, 2]]
-    area2 = np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    area2 = np.abs(
+        (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    )
     size = np.sqrt(area2)
     s = np.union1d(np.linspace(0.0, curve.length, 65), np.asarray(curve.corner_s, dtype=float))
     for _ in range(60):

@@ -23,7 +23,8 @@ from .predicates import orient2d_array
 KINDS = ("spline", "polyline")
 
 _GL_X, _GL_W = leggauss(10)
-_SAMPLES_PER_PIECE = 16  # dense sampling of a spline piece (closest, self_intersects)
+_MAX_TURN = np.pi / 24  # dense sampling: at most this tangent turn per segment
+_MAX_SAMPLES_PER_PIECE = 64
 _QUERY_CHUNK = 2048
 
 
@@ -114,24 +115,23 @@ class Curve:
         return np.array([0.0]) if self._closed else np.array([0.0, self.length])
 
     @property
-    def bbox(self) -> tuple[float, float, float, float]:
-        """Exact bounding box ``(xmin, ymin, xmax, ymax)`` of the curve (not of its polygon).
+    def bbox(self) -> tuple[np.ndarray, np.ndarray]:
+        """Exact bounding box ``(lo, hi)``, two (2,) arrays, of the curve (not of its polygon).
 
         Examples
         --------
-        >>> Curve([[0, 0], [1, 1], [2, 0]]).bbox[3] > 1.0  # the spline overshoots
-        True
+        >>> lo, hi = Curve([[0, 0], [1, 1], [2, 1], [3, 0]]).bbox
+        >>> lo.tolist(), bool(hi[1] > 1.0)  # the spline overshoots its middle points
+        ([0.0, 0.0], True)
         """
-        a, b, c, d = self._coef
+        _, b, c, d = self._coef
         cand = [self._ends]
         for k in range(2):  # roots of each coordinate's derivative b + 2cu + 3du^2
             for u in _quadratic_roots(3.0 * d[:, k], 2.0 * c[:, k], b[:, k]):
                 ok = (u > 0.0) & (u < self._h)
-                j = np.flatnonzero(ok)
-                cand.append(self._eval(j, u[ok]))
+                cand.append(self._eval(np.flatnonzero(ok), u[ok]))
         allp = np.vstack(cand)
-        lo, hi = allp.min(axis=0), allp.max(axis=0)
-        return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
+        return allp.min(axis=0), allp.max(axis=0)
 
     def __repr__(self) -> str:
         return (
@@ -324,13 +324,24 @@ class Curve:
                 t = self._t.copy()
                 xy = self._ends.copy()
             else:
-                m, k = len(self._h), _SAMPLES_PER_PIECE
-                j = np.repeat(np.arange(m), k)
-                u = np.tile(np.arange(k) / k, m) * self._h[j]
+                k = self._samples_per_piece()
+                j = np.repeat(np.arange(len(self._h)), k)
+                frac = np.arange(len(j)) - np.repeat(np.cumsum(k) - k, k)
+                u = frac / k[j] * self._h[j]
                 t = np.concatenate([self._t[j] + u, self._t[-1:]])
                 xy = np.vstack([self._eval(j, u), self._ends[-1:]])
             self._dense_cache = (t, xy)
         return self._dense_cache
+
+    def _samples_per_piece(self) -> np.ndarray:
+        """Segments per spline piece so that the tangent turns at most ``_MAX_TURN`` on each."""
+        m, probe = len(self._h), 16
+        j = np.repeat(np.arange(m), probe + 1)
+        u = np.tile(np.linspace(0.0, 1.0, probe + 1), m) * self._h[j]
+        d = self._deriv(j, u).reshape(m, probe + 1, 2)
+        ang = np.arctan2(d[..., 1], d[..., 0])
+        turn = np.abs(np.angle(np.exp(1j * np.diff(ang, axis=1)))).sum(axis=1)
+        return np.clip(np.ceil(turn / _MAX_TURN), 2, _MAX_SAMPLES_PER_PIECE).astype(np.int64)
 
     def closest(self, pts) -> tuple[np.ndarray, np.ndarray]:
         """Closest point on the curve of each query point: ``(s, dist)``, both (k,).
@@ -365,6 +376,8 @@ class Curve:
             if not self._closed:
                 lo, hi = np.maximum(lo, 0.0), np.minimum(hi, self._t[-1])
             t1, d2n = self._refine_closest(q, t0, lo, hi)
+            j, u = self._t_to_piece(t0)  # the chord's distance is not the curve's
+            d2 = np.sum((self._eval(j, u) - q) ** 2, axis=1)
             better = d2n < d2
             t0, d2 = np.where(better, t1, t0), np.where(better, d2n, d2)
             if self._closed:
@@ -372,32 +385,42 @@ class Curve:
         return self._t_to_s(t0), np.sqrt(d2)
 
     def _refine_closest(self, q, t0, lo, hi) -> tuple[np.ndarray, np.ndarray]:
-        """Minimise |P(t) - q| on [lo, hi] (global t); returns (t, squared distance)."""
+        """Minimise |P(t) - q| on [lo, hi] (global t); returns (t, squared distance).
 
-        def g(t):
+        Newton on g(t) = (P(t) - q)·P'(t), kept inside a shrinking sign-change
+        bracket (bisection when a step leaves it); only unconverged rows iterate.
+        """
+
+        def g(t, qq):
             j, u = self._t_to_piece(t)
-            r = self._eval(j, u) - q
+            r = self._eval(j, u) - qq
             d1 = self._deriv(j, u)
-            return np.sum(r * d1, axis=1), np.sum(d1 * d1 + r * self._deriv2(j, u), axis=1), r
+            dg = np.sum(d1 * d1 + r * self._deriv2(j, u), axis=1)
+            return np.sum(r * d1, axis=1), dg, r
 
-        glo, _, rlo = g(lo)
-        ghi, _, rhi = g(hi)
+        glo, _, rlo = g(lo, q)
+        ghi, _, rhi = g(hi, q)
         inner = (glo < 0.0) & (ghi > 0.0)  # a minimum strictly inside the bracket
         t = np.clip(t0, lo, hi)
         a, b = lo.copy(), hi.copy()
-        for _ in range(60):
-            gt, dg, _ = g(t)
-            a = np.where(gt < 0.0, t, a)
-            b = np.where(gt < 0.0, b, t)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                tn = t - gt / dg
-            bad = ~((tn > a) & (tn < b)) | ~np.isfinite(tn) | (dg <= 0.0)
-            tn = np.where(bad, 0.5 * (a + b), tn)
-            done = np.abs(tn - t) <= 1e-15 * (np.abs(t) + self._t[-1])
-            t = tn
-            if np.all(done | ~inner):
+        eps = 4e-16 * self._t[-1]
+        act = np.flatnonzero(inner)
+        for _ in range(80):
+            if len(act) == 0:
                 break
-        _, _, r = g(t)
+            ta = t[act]
+            gt, dg, _ = g(ta, q[act])
+            neg = gt < 0.0
+            aa = np.where(neg, ta, a[act])
+            bb = np.where(neg, b[act], ta)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tn = ta - gt / dg
+            bad = ~((tn >= aa) & (tn <= bb)) | ~np.isfinite(tn) | (dg <= 0.0)
+            tn = np.where(bad, 0.5 * (aa + bb), tn)
+            done = (gt == 0.0) | (np.abs(tn - ta) <= eps) | (bb - aa <= eps)
+            a[act], b[act], t[act] = aa, bb, np.where(gt == 0.0, ta, tn)
+            act = act[~done]
+        _, _, r = g(t, q)
         d2 = np.sum(r * r, axis=1)
         # Without a sign change the minimum is at an end of the bracket.
         dlo, dhi = np.sum(rlo * rlo, axis=1), np.sum(rhi * rhi, axis=1)
@@ -407,7 +430,7 @@ class Curve:
         return np.where(use_end, t_end, t), np.where(use_end, d_end, d2)
 
     def self_intersects(self) -> bool:
-        """Whether two non-neighbouring segments of a dense sampling meet (or two neighbours fold back).
+        """Whether the curve meets itself (checked on the segments of a dense sampling).
 
         Examples
         --------
@@ -531,7 +554,7 @@ def solve_cyclic_tridiagonal(lower, diag, upper, rhs) -> np.ndarray:
 
     Examples
     --------
-    >>> solve_cyclic_tridiagonal([1, 1, 1], [4, 4, 4], [1, 1, 1], [6, 6, 6]).tolist()
+    >>> solve_cyclic_tridiagonal([1, 1, 1], [4, 4, 4], [1, 1, 1], [6, 6, 6]).round(12).tolist()
     [1.0, 1.0, 1.0]
     """
     lower = np.asarray(lower, dtype=np.float64)
@@ -567,21 +590,26 @@ def _quadratic_roots(a, b, c) -> tuple[np.ndarray, np.ndarray]:
 def _nearest_segment(q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nearest segment p[i]-p[i+1] of each query: (segment, fraction along it, squared distance).
 
-    Segments are grouped in blocks of about sqrt(n) with bounding boxes; only
-    blocks whose box is nearer than an upper bound of the distance are searched,
-    a bounded number of (query, block) pairs at a time.
+    Segments are grouped in blocks with bounding boxes; only blocks whose box
+    is nearer than an upper bound of the distance (to the blocks' first points)
+    are searched, a bounded number of (query, block) pairs at a time.  x and y
+    are kept apart: numpy reductions over a length-2 axis are slow.
     """
     nseg = len(p) - 1
-    bs = max(8, int(np.ceil(np.sqrt(nseg))))
+    bs = max(8, int(np.ceil(np.sqrt(nseg) / 2.0)))
     nb = -(-nseg // bs)
     seg_of = np.minimum(np.arange(nb * bs), nseg - 1).reshape(nb, bs)  # pad with the last one
-    a, b = p[seg_of], p[seg_of + 1]
-    box_lo = np.minimum(a, b).min(axis=1)
-    box_hi = np.maximum(a, b).max(axis=1)
-    # Lower bound: distance to the block's box; upper bound: to the block's first point.
-    gap = np.maximum(box_lo[None] - q[:, None], 0.0) + np.maximum(q[:, None] - box_hi[None], 0.0)
-    lb = np.sum(gap * gap, axis=2)
-    ub = np.min(np.sum((a[None, :, 0, :] - q[:, None]) ** 2, axis=2), axis=1)
+    ax, ay = p[seg_of, 0], p[seg_of, 1]
+    ex, ey = p[seg_of + 1, 0] - ax, p[seg_of + 1, 1] - ay
+    ee = ex * ex + ey * ey
+    inv_ee = np.where(ee > 0.0, 1.0 / np.where(ee > 0.0, ee, 1.0), 0.0)
+    lox, hix = np.minimum(ax, ax + ex).min(axis=1), np.maximum(ax, ax + ex).max(axis=1)
+    loy, hiy = np.minimum(ay, ay + ey).min(axis=1), np.maximum(ay, ay + ey).max(axis=1)
+    qx, qy = q[:, :1], q[:, 1:]
+    gx = np.maximum(lox - qx, 0.0) + np.maximum(qx - hix, 0.0)
+    gy = np.maximum(loy - qy, 0.0) + np.maximum(qy - hiy, 0.0)
+    lb = gx * gx + gy * gy
+    ub = np.min((ax[:, 0] - qx) ** 2 + (ay[:, 0] - qy) ** 2, axis=1)
     qi, bi = np.nonzero(lb <= ub[:, None] * (1.0 + 1e-12))
     best_d2 = np.full(len(q), np.inf)
     best_seg = np.zeros(len(q), dtype=np.int64)
@@ -589,16 +617,13 @@ def _nearest_segment(q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarr
     step = max(1, (1 << 18) // bs)
     for lo in range(0, len(qi), step):
         pq, pb = qi[lo : lo + step], bi[lo : lo + step]
-        seg = seg_of[pb]
-        sa, e = p[seg], p[seg + 1] - p[seg]
-        rel = q[pq][:, None, :] - sa
-        ee = np.sum(e * e, axis=2)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            w = np.where(ee > 0.0, np.clip(np.sum(rel * e, axis=2) / ee, 0.0, 1.0), 0.0)
-        d2 = np.sum((w[..., None] * e - rel) ** 2, axis=2)
+        rx, ry = q[pq, :1] - ax[pb], q[pq, 1:] - ay[pb]
+        w = np.clip((rx * ex[pb] + ry * ey[pb]) * inv_ee[pb], 0.0, 1.0)
+        dx, dy = rx - w * ex[pb], ry - w * ey[pb]
+        d2 = dx * dx + dy * dy
         k = np.argmin(d2, axis=1)
         rows = np.arange(len(pq))
-        pd2, pseg, pw = d2[rows, k], seg[rows, k], w[rows, k]
+        pd2, pseg, pw = d2[rows, k], seg_of[pb, k], w[rows, k]
         # Keep, per query, the best pair of this batch if it beats the best so far.
         order = np.lexsort((pd2, pq))
         first = order[np.concatenate([[True], np.diff(pq[order]) != 0])]

@@ -62,6 +62,10 @@ def insert_point(
         vertex is flagged ``V_INSERTED | V_CURVE`` (plus ``V_BOUNDARY`` on a
         boundary edge); a reused one gets ``V_CURVE``.
 
+    A point just outside the mesh (within ``wall_edge_tol`` of a rim edge or
+    ``vertex_tol`` of a rim vertex, as rounding leaves curve ends computed on
+    the boundary) is snapped onto it.
+
     Raises
     ------
     CurveInsertError
@@ -78,10 +82,9 @@ def insert_point(
     >>> m.n_alive
     4
     """
-    t, kind, i = mesh.locate(x, y, hint)
+    t, kind, i = _locate(mesh, x, y, hint)
     if t < 0:
-        msg = f"curve point ({x:.6g}, {y:.6g}) is outside the mesh"
-        raise CurveInsertError(msg)
+        return _snap_from_outside(mesh, x, y, vertex_tol, wall_edge_tol)
     tv = mesh.tv
     if kind == 2:
         return _reuse(mesh, tv[3 * t + i])
@@ -90,12 +93,7 @@ def insert_point(
         return _reuse(mesh, v)
     e, qx, qy = _near_edge(mesh, t, kind, i, x, y, edge_tol, wall_edge_tol)
     if e >= 0:
-        if mesh.cons[e] & RIM:
-            msg = (
-                f"curve point ({x:.6g}, {y:.6g}) lies on or next to the rim of the band "
-                f"(edge {mesh.edge_vertices(e)}): the band is too small"
-            )
-            raise CurveInsertError(msg)
+        _refuse_rim(mesh, e, x, y)
         if _edge_split_valid(mesh, e, qx, qy):
             return _split_edge(mesh, e, qx, qy), False
         if kind == 1:  # pragma: no cover - exact on-edge splits are always valid
@@ -103,6 +101,87 @@ def insert_point(
             raise CurveInsertError(msg)
         # The projection would invert a cell (extreme sliver): keep the point.
     return _split_triangle(mesh, t, x, y), False
+
+
+def _locate(mesh: TriMesh, x: float, y: float, hint: int) -> tuple[int, int, int]:
+    """:meth:`TriMesh.locate`, with a scan when the walk leaves the mesh.
+
+    The band is not convex, so a visibility walk may hit its rim although the
+    point is inside; the scan (exact tests, bounding boxes first) settles it.
+    """
+    found = mesh.locate(x, y, hint)
+    if found[0] >= 0:
+        return found
+    tv, px, py = mesh.tv, mesh.px, mesh.py
+    for t in mesh.alive_triangles():
+        b = 3 * t
+        a, c, d = tv[b], tv[b + 1], tv[b + 2]
+        if x < min(px[a], px[c], px[d]) or x > max(px[a], px[c], px[d]):
+            continue
+        if y < min(py[a], py[c], py[d]) or y > max(py[a], py[c], py[d]):
+            continue
+        zeros = []
+        for i in (0, 1, 2):
+            u, w = tv[b + NEXT[i]], tv[b + PREV[i]]
+            s = orient2d(px[u], py[u], px[w], py[w], x, y)
+            if s < 0:
+                break
+            if s == 0:
+                zeros.append(i)
+        else:
+            if not zeros:
+                return t, 0, -1
+            if len(zeros) == 1:
+                return t, 1, zeros[0]
+            return t, 2, 3 - zeros[0] - zeros[1]
+    return -1, 0, -1
+
+
+def _refuse_rim(mesh: TriMesh, e: int, x: float, y: float) -> None:
+    if mesh.cons[e] & RIM:
+        msg = (
+            f"curve point ({x:.6g}, {y:.6g}) lies on or next to the rim of the band "
+            f"(edge {mesh.edge_vertices(e)}): the band is too small"
+        )
+        raise CurveInsertError(msg)
+
+
+def _snap_from_outside(mesh: TriMesh, x: float, y: float, vertex_tol: float, wall_tol: float):
+    """Insert a point just outside the mesh onto the closest rim edge or vertex.
+
+    Curve ends computed on the boundary are often a rounding error outside
+    it; within the wall tolerance they are projected onto the boundary (or
+    reuse a rim vertex) instead of failing.  This scans the rim, which is
+    fine: it only runs for points the walk could not place.
+    """
+    tv, px, py = mesh.tv, mesh.px, mesh.py
+    best_v, best_vd = -1, vertex_tol * vertex_tol
+    near: list[tuple[float, int, float, float]] = []
+    for t in mesh.alive_triangles():
+        for r in (0, 1, 2):
+            e = 3 * t + r
+            if mesh.twin[e] >= 0:
+                continue
+            a, b = tv[3 * t + NEXT[r]], tv[3 * t + PREV[r]]
+            d = (px[a] - x) ** 2 + (py[a] - y) ** 2
+            if d <= best_vd:
+                best_v, best_vd = a, d
+            ax, ay = px[a], py[a]
+            dx, dy = px[b] - ax, py[b] - ay
+            len2 = dx * dx + dy * dy
+            s = ((x - ax) * dx + (y - ay) * dy) / len2
+            dist = abs(dx * (y - ay) - dy * (x - ax)) / math.sqrt(len2)
+            if 0.0 < s < 1.0 and dist <= wall_tol:
+                near.append((dist, e, ax + s * dx if dx else ax, ay + s * dy if dy else ay))
+    if best_v >= 0:
+        return _reuse(mesh, best_v)
+    # Closest edge first; a projection that would invert a sliver tries the next.
+    for _, e, qx, qy in sorted(near):
+        _refuse_rim(mesh, e, x, y)
+        if _edge_split_valid(mesh, e, qx, qy):
+            return _split_edge(mesh, e, qx, qy), False
+    msg = f"curve point ({x:.6g}, {y:.6g}) is outside the mesh"
+    raise CurveInsertError(msg)
 
 
 def _reuse(mesh: TriMesh, v: int) -> tuple[int, bool]:
@@ -246,10 +325,11 @@ def insert_curve_points(
     >>> m.check_invariants()
     """
     pts = [(float(p[0]), float(p[1])) for p in xy]
-    if isinstance(ls, (int, float)):
-        scales = [float(ls)] * len(pts)
+    try:
+        scales = [float(s) for s in ls]  # type: ignore[union-attr]
+    except TypeError:  # a scalar (Python or numpy, 0-d arrays included)
+        scales = [float(ls)] * len(pts)  # type: ignore[arg-type]
     else:
-        scales = [float(s) for s in ls]
         if len(scales) != len(pts):
             msg = f"{len(pts)} curve points but {len(scales)} length scales"
             raise CurveInsertError(msg)

@@ -63,6 +63,7 @@ STATISTICS = (
     "InitialMinAngle",
     "Removed",
     "Inserted",
+    "ReusedVertices",
     "Smoothed",
     "RefinementPoints",
     "FinalVertices",

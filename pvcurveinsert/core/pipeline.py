@@ -167,8 +167,13 @@ def run(
         _report(progress, "stitching")
         t = time.perf_counter()
         result = assemble(
-            ctx, points=np.asarray(points, dtype=np.float64), z0=z0, orientation=orientation,
-            input_min=input_min, point_data=point_data or {}, cell_data=cell_data or {},
+            ctx,
+            points=np.asarray(points, dtype=np.float64),
+            z0=z0,
+            orientation=orientation,
+            input_min=input_min,
+            point_data=point_data or {},
+            cell_data=cell_data or {},
         )
         ctx.timings["stitching"] = time.perf_counter() - t
         result.timings = dict(ctx.timings)
@@ -185,7 +190,9 @@ def run(
         if progress is not None:
             progress(1.0, "done")
         return result
-    msg = f"the curve could not be inserted even in a band of {RING_SCHEDULE[-1]} rings: {last_error}"
+    msg = (
+        f"the curve could not be inserted even in a band of {RING_SCHEDULE[-1]} rings: {last_error}"
+    )
     raise CurveInsertError(msg)
 
 
@@ -205,8 +212,17 @@ def _run_stages(xy, tris, ls, curves, options, rings, progress, keep_stages) -> 
         xy[band.vertices], local, ls[band.vertices], factor=options.length_scale_factor
     )
     timings["band"] = time.perf_counter() - t
-    ctx = Context(xy=xy, tris=tris, ls=ls, options=options, band=band, field=fld, curves=[],
-                  timings=timings, band_local_tris=local)
+    ctx = Context(
+        xy=xy,
+        tris=tris,
+        ls=ls,
+        options=options,
+        band=band,
+        field=fld,
+        curves=[],
+        timings=timings,
+        band_local_tris=local,
+    )
     stages = (
         ("placement", _place),
         ("removal", _remove),
@@ -237,7 +253,9 @@ def _snapshot(ctx: Context) -> dict:
         "band_points": pts.copy(),
         "band_triangles": tri.copy(),
         "curve_edges": np.asarray(ctx.mesh.constrained_edges(), dtype=np.int64).reshape(-1, 2),
-        "removed_points": ctx.xy[ctx.band.vertices[ctx.removed]] if ctx.removed else np.zeros((0, 2)),
+        "removed_points": ctx.xy[ctx.band.vertices[ctx.removed]]
+        if ctx.removed
+        else np.zeros((0, 2)),
         "curves": [(c.s_initial.copy(), c.s_final.copy()) for c in ctx.curves],
     }
 
@@ -246,7 +264,10 @@ def _place(ctx: Context, curves: list) -> None:
     opt = ctx.options
     for c in curves:
         placed = place_curve_points(
-            c, ctx.field, method=opt.equidistribution, tol=opt.equidistribution_tolerance,
+            c,
+            ctx.field,
+            method=opt.equidistribution,
+            tol=opt.equidistribution_tolerance,
             max_sweeps=opt.max_sweeps,
         )
         ctx.curves.append(CurveRun(c, placed.s_initial, placed.s_final, placed.sweeps))
@@ -314,7 +335,9 @@ def _refine(ctx: Context) -> None:
     if not ctx.options.refine:
         return  # refinement off: no quality promise, no warning
     res = refine(
-        mesh, sorted(seeds), min_angle=ctx.options.min_angle,
+        mesh,
+        sorted(seeds),
+        min_angle=ctx.options.min_angle,
         max_points=ctx.options.max_refinement_points,
     )
     ctx.refined = list(res.new_vertices)

@@ -47,11 +47,11 @@ def triangle_angles(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     >>> triangle_angles(pts, np.array([[0, 1, 2]])).round(6).tolist()
     [[90.0, 45.0, 45.0]]
     """
-    pts = np.asarray(points, dtype=np.float64)
-    pts = pts.reshape(len(pts), -1)[:, :2]
     t = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
     if len(t) == 0:
         return np.zeros((0, 3))
+    pts = np.asarray(points, dtype=np.float64)
+    pts = pts.reshape(len(pts), -1)[:, :2]
     corners = pts[t]  # (m, 3, 2)
     out = np.empty((len(t), 3))
     with np.errstate(all="ignore"):  # inf/nan input coordinates stay silent too
@@ -84,6 +84,24 @@ def _angle(ox: float, oy: float, ax: float, ay: float, bx: float, by: float) -> 
     """Angle at o between o->a and o->b, in degrees."""
     ux, uy, wx, wy = ax - ox, ay - oy, bx - ox, by - oy
     return math.atan2(abs(ux * wy - uy * wx), ux * wx + uy * wy) * _DEG
+
+
+def corner_min_angle(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> float:
+    """Smallest angle (degrees) of the triangle with corners a, b, c.
+
+    Examples
+    --------
+    >>> round(corner_min_angle(0.0, 0.0, 2.0, 0.0, 0.0, 1.0), 4)
+    26.5651
+    """
+    l0 = (bx - cx) ** 2 + (by - cy) ** 2
+    l1 = (cx - ax) ** 2 + (cy - ay) ** 2
+    l2 = (ax - bx) ** 2 + (ay - by) ** 2
+    if l0 <= l1 and l0 <= l2:
+        return _angle(ax, ay, bx, by, cx, cy)
+    if l1 <= l2:
+        return _angle(bx, by, cx, cy, ax, ay)
+    return _angle(cx, cy, ax, ay, bx, by)
 
 
 def tri_angles(mesh: TriMesh, t: int) -> tuple[float, float, float]:

@@ -31,7 +31,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 from .predicates import incircle, orient2d
-from .quality import smallest_angle_index, tri_min_angle
+from .quality import corner_min_angle, smallest_angle_index, tri_min_angle
 from .trimesh import NEXT, PREV, V_INSERTED, V_REFINED, TriMesh
 
 SizeFunction = Callable[[tuple[float, float]], float]
@@ -171,14 +171,32 @@ class _Refiner:
                 self.rejected += 1
                 continue
             cavity, rim = plan
+            if GUARD and _worsens(mesh, cavity, rim, x, y, self.min_angle):
+                self.rejected += 1
+                continue
             v = mesh.add_point(x, y, V_INSERTED | V_REFINED)
-            new = mesh.replace(cavity, [(a, b, v) for a, b in rim])
+            new = mesh.replace(cavity, [(*mesh.edge_vertices(e), v) for e in rim])
             self.created.difference_update(cavity)
             self.created.update(new)
             for s in new:
                 self.push(s)
             return v
         return -1
+
+
+GUARD = "wall"
+
+
+def _worsens(mesh, cavity, rim, x, y, target) -> bool:
+    floor = min(target, min(tri_min_angle(mesh, t) for t in cavity))
+    px, py = mesh.px, mesh.py
+    for e in rim:
+        if GUARD == "wall" and not mesh.cons[e]:
+            continue
+        a, b = mesh.edge_vertices(e)
+        if corner_min_angle(px[a], py[a], px[b], py[b], x, y) < floor:
+            return True
+    return False
 
 
 def _too_big(mesh: TriMesh, t: int, size: SizeFunction) -> bool:
@@ -262,7 +280,7 @@ def _plan(mesh: TriMesh, t: int, x: float, y: float):
     rim = _cavity_rim(mesh, cavity)
     if _encroaches(mesh, rim, cavity, x, y) or not _is_star_disk(mesh, cavity, rim, x, y):
         return None
-    return list(cavity), [mesh.edge_vertices(e) for e in rim]
+    return list(cavity), rim
 
 
 def _walk(mesh: TriMesh, t: int, x: float, y: float) -> int:

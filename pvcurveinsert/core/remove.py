@@ -155,7 +155,7 @@ def ear_clip(mesh: TriMesh, polygon: list[int], v: int = -1) -> list[tuple[int, 
     out: list[tuple[int, int, int]] = []
     while len(poly) > 3:
         n = len(poly)
-        ranked = sorted(((-_power(mesh, poly, i, v), i) for i in range(n)))
+        ranked = sorted((-_power(mesh, poly, i, v), i) for i in range(n))
         for _, i in ranked:
             if _is_ear(mesh, poly, i):
                 out.append((poly[i - 1], poly[i], poly[(i + 1) % n]))
@@ -248,13 +248,20 @@ def remove_near_curve(
     >>> remove_near_curve(m, [4, 0], [0.1, 0.0], [0.5, 0.5])
     [4]
     """
+    # Filter before sorting: the pipeline passes every band vertex.
     order = sorted(
-        (float(d), int(v), float(lim))
-        for v, d, lim in zip(candidates, distance, limit, strict=True)
+        (d, v)
+        for v, d, lim in zip(
+            [int(v) for v in candidates],
+            [float(d) for d in distance],
+            [float(x) for x in limit],
+            strict=True,
+        )
+        if d < lim
     )
     removed = []
-    for d, v, lim in order:
-        if d < lim and can_remove(mesh, v):
+    for _, v in order:
+        if can_remove(mesh, v):
             remove_vertex(mesh, v)
             removed.append(v)
     return removed

@@ -42,7 +42,10 @@ def interpolate_point_array(
 
 
 def assemble_point_array(
-    values: np.ndarray, keep: np.ndarray, new_values: np.ndarray, moved_out: np.ndarray,
+    values: np.ndarray,
+    keep: np.ndarray,
+    new_values: np.ndarray,
+    moved_out: np.ndarray,
     moved_values: np.ndarray,
 ) -> np.ndarray:
     """Kept input values (in order), then the new points' values; moved
@@ -54,7 +57,9 @@ def assemble_point_array(
     return out
 
 
-def assemble_cell_array(values: np.ndarray, keep: np.ndarray, source_cells: np.ndarray) -> np.ndarray:
+def assemble_cell_array(
+    values: np.ndarray, keep: np.ndarray, source_cells: np.ndarray
+) -> np.ndarray:
     """Kept input cell values, then for each new cell the value of its source cell."""
     values = np.asarray(values)
     return np.concatenate([values[keep], values[source_cells]])

@@ -412,7 +412,9 @@ class TriMesh:
                 if s < 0:
                     f = twin[b + i]
                     if f < 0:
-                        return -1, 0, -1
+                        # The band need not be convex: leaving it through
+                        # its rim proves nothing, so search exhaustively.
+                        return self._locate_scan(x, y)
                     t = f // 3
                     break
                 if s == 0:
@@ -426,6 +428,31 @@ class TriMesh:
                 return t, 2, ({0, 1, 2} - set(zeros)).pop()
         msg = f"point location did not terminate at ({x}, {y})"
         raise CurveInsertError(msg)
+
+    def _locate_scan(self, x: float, y: float) -> tuple[int, int, int]:
+        """Exhaustive location: the first live triangle containing (x, y)."""
+        px, py, tv = self.px, self.py, self.tv
+        for t, a in enumerate(self.alive):
+            if not a:
+                continue
+            b = 3 * t
+            xs = (px[tv[b]], px[tv[b + 1]], px[tv[b + 2]])
+            ys = (py[tv[b]], py[tv[b + 1]], py[tv[b + 2]])
+            if x < min(xs) or x > max(xs) or y < min(ys) or y > max(ys):
+                continue
+            signs = []
+            for i in (0, 1, 2):
+                a_, c_ = tv[b + NEXT[i]], tv[b + PREV[i]]
+                signs.append(orient2d(px[a_], py[a_], px[c_], py[c_], x, y))
+            if min(signs) < 0:
+                continue
+            zeros = [i for i in (0, 1, 2) if signs[i] == 0]
+            if not zeros:
+                return t, 0, -1
+            if len(zeros) == 1:
+                return t, 1, zeros[0]
+            return t, 2, ({0, 1, 2} - set(zeros)).pop()
+        return -1, 0, -1
 
     def _any_alive(self) -> int:
         for t, a in enumerate(self.alive):
@@ -503,9 +530,11 @@ class TriMesh:
         # Each used vertex has a single fan (manifold vertex).
         for v in used:
             count = sum(1 for t in self.star(v))
-            total = sum(
-                1 for t, a in enumerate(self.alive) if a and v in self.tri(t)
-            ) if len(used) < 200 else count
+            total = (
+                sum(1 for t, a in enumerate(self.alive) if a and v in self.tri(t))
+                if len(used) < 200
+                else count
+            )
             if count != total:
                 raise CurveInsertError(f"vertex {v} is not manifold ({count} of {total})")
 

@@ -36,7 +36,9 @@ def boundary_edges(tris: np.ndarray) -> np.ndarray:
 
 def signed_area(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
     a, b, c = xy[tris[:, 0]], xy[tris[:, 1]], xy[tris[:, 2]]
-    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    return 0.5 * (
+        (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    )
 
 
 def check_triangulation(xy: np.ndarray, tris: np.ndarray, orientation: int = 1) -> None:

@@ -1,0 +1,654 @@
+"""The ``pvcurveinsert`` command line.
+
+    pvcurveinsert demo [--size coarse|medium|fine] [-o OUT] [--screenshot PNG]
+    pvcurveinsert insert MESH CURVE -o OUT [options] [--screenshot PNG]
+
+``demo`` runs Example 1 of the paper (the cubic through (0, 0.5), (0.3, 0.4),
+(0.7, 0.6), (1, 0.5) in a uniform unit-square mesh) without any input file and
+prints our Table 1 row beside the paper's.  ``insert`` reads any mesh PyVista
+or meshio reads and a curve given as a text/CSV file of control points (2 or 3
+columns, optional header line, comma or whitespace separated, ``#`` comments)
+or as a VTK polyline file (``.vtp``, ``.vtk``), and writes the result in the
+format of OUT's extension.  Errors are one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import logging
+import re
+import sys
+import warnings
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .core.errors import CurveInsertError
+
+PROG = "pvcurveinsert"
+EXIT_ERROR = 2
+# Show a progress bar by default only on a terminal and for meshes this large.
+PROGRESS_MIN_CELLS = 20_000
+# Curve files with these extensions are read by PyVista; anything else is text.
+VTK_CURVE_SUFFIXES = {".vtp", ".vtk", ".vtu"}
+# meshio would write .msh as ANSYS (its first match); gmsh is what users mean.
+MESHIO_FORMATS = {".msh": "gmsh"}
+_SEPARATOR = re.compile(r"[,;\s]+")
+
+# Table 1 columns: (header, field-data name, format).
+COLUMNS = (
+    ("Initial Verts", "InitialVertices", "d"),
+    ("Min angle", "InitialMinAngle", ".2f"),
+    ("Remove", "Removed", "d"),
+    ("Insert", "Inserted", "d"),
+    ("Smooth", "Smoothed", "d"),
+    ("Refine", "RefinementPoints", "d"),
+    ("Final Verts", "FinalVertices", "d"),
+    ("Min angle", "FinalMinAngle", ".2f"),
+    ("Unchanged Verts", "UnchangedVertices", "d"),
+    ("Sweeps", "EquidistributionSweeps", "d"),
+)
+
+
+class CommandLineError(Exception):
+    """A problem with the user's files or arguments: one line, exit code 2."""
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit code.
+
+    Examples
+    --------
+    >>> main(["insert", "no-such-mesh.vtu", "curve.csv", "-o", "out.vtu"])
+    2
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (CommandLineError, CurveInsertError) as exc:
+        print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_ERROR
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+
+
+# ---------------------------------------------------------------------------
+# Arguments
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``pvcurveinsert`` (subcommands ``demo`` and ``insert``)."""
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="Insert a curve as an internal boundary into an existing 2D triangle mesh "
+        "(Zaide & Ollivier-Gooch), changing only the cells near the curve.",
+    )
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    commands = parser.add_subparsers(title="commands", metavar="COMMAND", required=True)
+
+    demo = commands.add_parser(
+        "demo",
+        help="run Example 1 of the paper on a built-in mesh (no input files)",
+        description="Insert the paper's cubic (0,0.5), (0.3,0.4), (0.7,0.6), (1,0.5) into the "
+        "built-in uniform unit-square mesh of Example 1, write the result and print the "
+        "statistics beside the paper's Table 1.",
+    )
+    demo.add_argument(
+        "--size",
+        choices=("coarse", "medium", "fine"),
+        default="coarse",
+        help="which Example 1 mesh: coarse (104 vertices, default), medium (8 314) or "
+        "fine (40 009; generated with the optional 'triangle' package)",
+    )
+    demo.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=Path("example1_result.vtu"),
+        metavar="OUT",
+        help="result mesh file (default: example1_result.vtu)",
+    )
+    _add_insertion_options(demo, kind=False)
+    _add_common(demo)
+    demo.set_defaults(run=_run_demo)
+
+    insert = commands.add_parser(
+        "insert",
+        help="insert the curve of a file into the mesh of a file",
+        description="Insert CURVE into MESH and write the result to OUT (format from its "
+        "extension: .vtu .vtk .vtp .msh .obj ...).",
+    )
+    insert.add_argument(
+        "mesh", type=Path, metavar="MESH", help="triangle mesh (.vtu .vtk .msh ...)"
+    )
+    insert.add_argument(
+        "curve",
+        type=Path,
+        metavar="CURVE",
+        help="control points: text/CSV with 2 or 3 columns (optional header), or a VTK "
+        "polyline (.vtp .vtk)",
+    )
+    insert.add_argument(
+        "-o", "--output", type=Path, required=True, metavar="OUT", help="result mesh file"
+    )
+    _add_insertion_options(insert)
+    _add_common(insert)
+    insert.set_defaults(run=_run_insert)
+    return parser
+
+
+def _add_insertion_options(parser: argparse.ArgumentParser, *, kind: bool = True) -> None:
+    """One flag per keyword of :func:`pvcurveinsert.insert_curve`."""
+    group = parser.add_argument_group("insertion options (see pvcurveinsert.insert_curve)")
+    if kind:
+        group.add_argument(
+            "--kind",
+            choices=("spline", "polyline"),
+            default="spline",
+            help="spline: cubic spline through the control points (default); "
+            "polyline: straight lines, every control point a corner",
+        )
+    closed = group.add_mutually_exclusive_group()
+    closed.add_argument(
+        "--closed",
+        dest="closed",
+        action="store_const",
+        const=True,
+        default=None,
+        help="treat the curve as closed (default: closed if its first and last points coincide)",
+    )
+    closed.add_argument(
+        "--open", dest="closed", action="store_const", const=False, help="treat the curve as open"
+    )
+    group.add_argument(
+        "--length-scale-factor",
+        type=float,
+        default=1.0,
+        metavar="F",
+        help="multiplies the length scale of eq. (1), the spacing on the curve (default: 1.0)",
+    )
+    group.add_argument(
+        "--removal-factor",
+        type=float,
+        default=0.5,
+        metavar="F",
+        help="remove vertices closer to the curve than F times the length scale (default: 0.5)",
+    )
+    group.add_argument(
+        "--equidistribution",
+        choices=("gauss-seidel", "exact"),
+        default="gauss-seidel",
+        help="the paper's Gauss-Seidel iteration of eq. (4) (default) or an exact solve",
+    )
+    group.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.01,
+        metavar="T",
+        help="stop Gauss-Seidel below this total relative movement (default: 0.01)",
+    )
+    group.add_argument(
+        "--max-sweeps",
+        type=int,
+        default=10_000,
+        metavar="N",
+        help="cap on the Gauss-Seidel sweeps (default: 10000)",
+    )
+    group.add_argument(
+        "--no-smooth",
+        dest="smooth",
+        action="store_false",
+        help="skip the smoothing of the vertices next to the curve",
+    )
+    group.add_argument(
+        "--no-refine", dest="refine", action="store_false", help="skip the local refinement"
+    )
+    group.add_argument(
+        "--min-angle",
+        type=float,
+        default=25.65,
+        metavar="DEG",
+        help="quality target of the refinement, degrees (default: 25.65)",
+    )
+
+
+def _add_common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--screenshot",
+        type=Path,
+        metavar="PNG",
+        help="also render the result off-screen, coloured by MinAngle, with the curve",
+    )
+    parser.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+    progress = parser.add_mutually_exclusive_group()
+    progress.add_argument(
+        "--progress",
+        dest="progress",
+        action="store_const",
+        const=True,
+        default=None,
+        help="always show a progress bar on stderr (default: on a terminal, for large meshes)",
+    )
+    progress.add_argument(
+        "--no-progress",
+        dest="progress",
+        action="store_const",
+        const=False,
+        help="never show a progress bar",
+    )
+
+
+# ---------------------------------------------------------------------------
+# Commands
+
+
+def _run_demo(args: argparse.Namespace) -> int:
+    from . import datasets
+
+    name = f"example1-{args.size}"
+    try:
+        mesh = datasets.example_mesh(name)
+    except ImportError as exc:
+        raise CommandLineError(str(exc)) from exc
+    points, kind = datasets.example_curve("example1")
+    args.kind = kind
+    _say(
+        args,
+        f"Example 1 of Zaide & Ollivier-Gooch: the cubic through "
+        f"{_points_text(points)} inserted into {name} ({mesh.n_points} vertices)",
+    )
+    out, curve = _insert(mesh, points, args)
+    paper = datasets.PAPER_TABLE1.get(name)
+    rows = [(f"this run ({name})", statistics(out))]
+    if paper is not None:
+        rows.append(("paper, Table 1", paper))
+    _finish(args, out, curve, rows)
+    return 0
+
+
+def _run_insert(args: argparse.Namespace) -> int:
+    mesh = read_mesh(args.mesh, quiet=args.quiet)
+    curve = read_curve(args.curve)
+    out, line = _insert(mesh, curve, args)
+    _finish(args, out, line, [(args.mesh.name, statistics(out))])
+    return 0
+
+
+def _insert(mesh, curve, args: argparse.Namespace):
+    """Run :func:`pvcurveinsert.insert_curve`; return the mesh and the curve polyline."""
+    from .api import curve_polydata, insert_curve
+
+    progress = args.progress
+    if progress is None:
+        progress = not args.quiet and sys.stderr.isatty() and mesh.n_cells >= PROGRESS_MIN_CELLS
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out, result = insert_curve(
+            mesh,
+            curve,
+            kind=args.kind,
+            closed=args.closed,
+            length_scale_factor=args.length_scale_factor,
+            removal_factor=args.removal_factor,
+            equidistribution=args.equidistribution,
+            equidistribution_tolerance=args.tolerance,
+            max_sweeps=args.max_sweeps,
+            smooth=args.smooth,
+            refine=args.refine,
+            min_angle=args.min_angle,
+            progress_bar=progress,
+            return_result=True,
+        )
+    if not args.quiet:
+        for warning in caught:
+            # Ours (QualityWarning, CurveClippedWarning) and the like; not library deprecations.
+            if issubclass(warning.category, UserWarning):
+                print(f"{PROG}: warning: {_one_line(warning.message)}", file=sys.stderr)
+    return out, curve_polydata(result)
+
+
+def _finish(args: argparse.Namespace, out, curve, rows) -> None:
+    save_mesh(out, args.output)
+    if args.screenshot is not None:
+        screenshot(out, curve, args.screenshot)
+    if args.quiet:
+        return
+    print(format_table(rows))
+    print(f"wrote {args.output} ({out.n_points} points, {out.n_cells} triangles)")
+    if args.screenshot is not None:
+        print(f"wrote {args.screenshot}")
+
+
+# ---------------------------------------------------------------------------
+# Reading and writing
+
+
+def read_mesh(path: Path, *, quiet: bool = False):
+    """Read a triangle mesh with PyVista (meshio for the formats it delegates).
+
+    Vertex and line cells (the boundary elements of a gmsh ``.msh`` file) are
+    dropped, with a note on stderr; anything else is left to
+    :func:`~pvcurveinsert.insert_curve` to accept or reject.
+    """
+    import pyvista as pv
+
+    _require_file(path, "mesh")
+    mesh = _read_quietly(path, "mesh")
+    if isinstance(mesh, pv.MultiBlock):
+        msg = f"mesh file '{path}' holds a MultiBlock of {mesh.n_blocks} blocks; give one mesh"
+        raise CommandLineError(msg)
+    if mesh.n_cells == 0:
+        msg = f"mesh file '{path}' has no cells (not a mesh, or unreadable)"
+        raise CommandLineError(msg)
+    if not isinstance(mesh, (pv.UnstructuredGrid, pv.PolyData)):
+        mesh = mesh.cast_to_unstructured_grid()
+    return _drop_lower_dimensional_cells(mesh, path, quiet)
+
+
+def read_curve(path: Path):
+    """Read a curve file: ``(n, 2|3)`` control points, or a polyline ``PolyData``.
+
+    Text files hold one point per line, 2 or 3 numbers separated by commas,
+    semicolons or whitespace; an optional first header line and ``#`` comments
+    are skipped.
+    """
+    _require_file(path, "curve")
+    if path.suffix.lower() in VTK_CURVE_SUFFIXES:
+        return _read_vtk_curve(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        msg = f"cannot read curve file '{path}': {exc}"
+        raise CommandLineError(msg) from exc
+    return parse_curve_text(text, str(path))
+
+
+def parse_curve_text(text: str, source: str = "<text>") -> np.ndarray:
+    """Parse control points from text (see :func:`read_curve`).
+
+    Examples
+    --------
+    >>> parse_curve_text("x,y\\n0,0.5\\n1,0.5\\n")
+    array([[0. , 0.5],
+           [1. , 0.5]])
+    """
+    rows: list[list[float]] = []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        fields = [f for f in _SEPARATOR.split(line) if f]
+        try:
+            values = [float(f) for f in fields]
+        except ValueError:
+            if not rows and not any(_is_number(f) for f in fields):
+                continue  # the header line
+            msg = f"curve file '{source}' line {number}: expected numbers, got {raw.strip()!r}"
+            raise CommandLineError(msg) from None
+        if len(values) not in (2, 3) or (rows and len(values) != len(rows[0])):
+            want = "2 or 3" if not rows else str(len(rows[0]))
+            msg = f"curve file '{source}' line {number}: expected {want} columns, got {len(values)}"
+            raise CommandLineError(msg)
+        if not all(np.isfinite(values)):
+            msg = f"curve file '{source}' line {number}: coordinates must be finite"
+            raise CommandLineError(msg)
+        rows.append(values)
+    if len(rows) < 2:
+        msg = f"curve file '{source}' has {len(rows)} points; a curve needs at least 2"
+        raise CommandLineError(msg)
+    return np.array(rows, dtype=np.float64)
+
+
+def save_mesh(mesh, path: Path) -> None:
+    """Write ``mesh`` in the format of ``path``'s extension (VTK writers, else meshio)."""
+    import pyvista as pv
+
+    suffix = path.suffix.lower()
+    if suffix == ".vtu" and isinstance(mesh, pv.PolyData):
+        mesh = mesh.cast_to_unstructured_grid()
+    elif suffix == ".vtp" and isinstance(mesh, pv.UnstructuredGrid):
+        mesh = _to_polydata(mesh)
+    try:
+        if suffix in type(mesh)._WRITERS:
+            mesh.save(path)
+        else:
+            with _silenced():
+                fmt = MESHIO_FORMATS.get(suffix)
+                pv.save_meshio(path, _meshio_ready(mesh), file_format=fmt)
+    except Exception as exc:  # writers raise anything from OSError to KeyError
+        msg = f"cannot write '{path}': {_one_line(exc)}"
+        raise CommandLineError(msg) from exc
+
+
+def screenshot(mesh, curve, path: Path) -> None:
+    """Render ``mesh`` off-screen, coloured by ``MinAngle``, with edges and ``curve``."""
+    import pyvista as pv
+    from vtkmodules.vtkCommonCore import vtkLogger
+
+    # Without a display VTK logs a harmless warning before it falls back off-screen.
+    verbosity = vtkLogger.GetCurrentVerbosityCutoff()
+    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_ERROR)
+    plotter = pv.Plotter(off_screen=True, window_size=(1100, 1000))
+    plotter.add_mesh(
+        mesh,
+        scalars="MinAngle" if "MinAngle" in mesh.cell_data else None,
+        show_edges=True,
+        cmap="viridis",
+        clim=(0.0, 60.0),
+        scalar_bar_args={
+            "title": "MinAngle (degrees)",
+            "vertical": True,
+            "position_x": 0.86,
+            "position_y": 0.15,
+            "color": "black",
+        },
+    )
+    if curve is not None and curve.n_points:
+        plotter.add_mesh(curve, color="red", line_width=4)
+    plotter.view_xy()
+    plotter.set_background("white")
+    try:
+        plotter.screenshot(str(path))
+    except Exception as exc:
+        msg = f"cannot write screenshot '{path}': {_one_line(exc)}"
+        raise CommandLineError(msg) from exc
+    finally:
+        plotter.close()
+        vtkLogger.SetStderrVerbosity(verbosity)
+
+
+# ---------------------------------------------------------------------------
+# The statistics table
+
+
+def format_table(rows: Sequence[tuple[str, dict]]) -> str:
+    """Table 1 of the paper: one line per ``(label, statistics)`` row.
+
+    Values missing from a row print as ``-``.
+
+    Examples
+    --------
+    >>> table = format_table([("run", {"Inserted": 11, "FinalMinAngle": 33.3})])
+    >>> table.splitlines()[1].split()
+    ['run', '-', '-', '-', '11', '-', '-', '-', '33.30', '-', '-']
+    """
+    headers = [""] + [header for header, _, _ in COLUMNS]
+    table = [headers]
+    for label, stats in rows:
+        cells = [label]
+        for _, key, fmt in COLUMNS:
+            value = stats.get(key)
+            cells.append("-" if value is None else format(_number(value, fmt), fmt))
+        table.append(cells)
+    widths = [max(len(row[i]) for row in table) for i in range(len(headers))]
+    lines = []
+    for row in table:
+        first = row[0].ljust(widths[0])
+        rest = (cell.rjust(width) for cell, width in zip(row[1:], widths[1:], strict=True))
+        lines.append("  ".join([first, *rest]).rstrip())
+    return "\n".join(lines)
+
+
+def statistics(mesh) -> dict:
+    """The Table 1 statistics in a result's field data, as plain numbers.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> mesh = pv.PolyData()
+    >>> mesh.field_data["Inserted"] = [11]
+    >>> statistics(mesh)
+    {'Inserted': 11}
+    """
+    stats = {}
+    for _, key, _ in COLUMNS:
+        if key in mesh.field_data:
+            values = np.asarray(mesh.field_data[key]).reshape(-1)
+            if values.size and values.dtype.kind in "iuf":
+                stats[key] = values[0].item()
+    return stats
+
+
+def _number(value, fmt: str):
+    return int(value) if fmt == "d" else float(value)
+
+
+# ---------------------------------------------------------------------------
+# Helpers
+
+
+def _require_file(path: Path, what: str) -> None:
+    if not path.exists():
+        msg = f"{what} file '{path}' does not exist"
+        raise CommandLineError(msg)
+    if not path.is_file():
+        msg = f"{what} file '{path}' is not a file"
+        raise CommandLineError(msg)
+
+
+def _read_quietly(path: Path, what: str):
+    """``pyvista.read`` with VTK's and meshio's chatter silenced and failures caught."""
+    import pyvista as pv
+
+    try:
+        with _silenced():
+            return pv.read(path)
+    except SystemExit as exc:  # meshio's gmsh reader exits on some bad files
+        msg = f"cannot read {what} file '{path}': not a readable mesh (exit {exc.code})"
+        raise CommandLineError(msg) from None
+    except Exception as exc:
+        msg = f"cannot read {what} file '{path}': {_one_line(exc)}"
+        raise CommandLineError(msg) from exc
+
+
+@contextlib.contextmanager
+def _silenced() -> Iterator[None]:
+    """Mute VTK's error output, PyVista's logging and stray prints while reading."""
+    from vtkmodules.vtkCommonCore import vtkLogger, vtkObject
+
+    shown = vtkObject.GetGlobalWarningDisplay()
+    verbosity = vtkLogger.GetCurrentVerbosityCutoff()
+    vtkObject.GlobalWarningDisplayOff()
+    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
+    logging.disable(logging.CRITICAL)
+    sink = io.StringIO()
+    try:
+        with warnings.catch_warnings(), contextlib.redirect_stdout(sink):
+            warnings.simplefilter("ignore")
+            with contextlib.redirect_stderr(sink):
+                yield
+    finally:
+        logging.disable(logging.NOTSET)
+        vtkObject.SetGlobalWarningDisplay(shown)
+        vtkLogger.SetStderrVerbosity(verbosity)
+
+
+def _read_vtk_curve(path: Path):
+    import pyvista as pv
+
+    data = _read_quietly(path, "curve")
+    if isinstance(data, pv.UnstructuredGrid):
+        data = data.extract_geometry()
+    if not isinstance(data, pv.PolyData) or data.n_points < 2:
+        msg = f"curve file '{path}' holds no polyline (need a PolyData with lines or points)"
+        raise CommandLineError(msg)
+    if data.n_lines:
+        return data
+    return np.asarray(data.points, dtype=np.float64)  # bare points, in file order
+
+
+def _drop_lower_dimensional_cells(mesh, path: Path, quiet: bool):
+    import pyvista as pv
+
+    if isinstance(mesh, pv.PolyData):
+        return mesh
+    lower = {pv.CellType.VERTEX, pv.CellType.POLY_VERTEX, pv.CellType.LINE, pv.CellType.POLY_LINE}
+    drop = np.isin(mesh.celltypes, list(lower))
+    if not drop.any() or drop.all():
+        return mesh
+    kept = mesh.extract_cells(np.flatnonzero(~drop))
+    for name in ("vtkOriginalCellIds", "vtkOriginalPointIds"):
+        for data in (kept.cell_data, kept.point_data):
+            if name in data and name not in mesh.cell_data and name not in mesh.point_data:
+                del data[name]
+    if not quiet:
+        print(
+            f"{PROG}: note: ignored {int(drop.sum())} vertex/line cells of '{path}'",
+            file=sys.stderr,
+        )
+    return kept
+
+
+def _to_polydata(grid):
+    import pyvista as pv
+
+    poly = pv.PolyData.from_regular_faces(np.asarray(grid.points), grid.cells_dict[5])
+    for source, target in ((grid.point_data, poly.point_data), (grid.cell_data, poly.cell_data)):
+        for name in source:
+            target[name] = source[name]
+    for name in grid.field_data:
+        poly.field_data[name] = grid.field_data[name]
+    return poly
+
+
+def _meshio_ready(mesh):
+    """A shallow copy that meshio's writers accept."""
+    copy = mesh.copy(deep=False)
+    # meshio formats hold no string field data (our option names and values).
+    copy.field_data.clear()
+    # gmsh's node entity tags come back from PyVista as floats, and on new points
+    # they are interpolated nonsense; meshio's gmsh writer wants ints or nothing.
+    if "gmsh:dim_tags" in copy.point_data:
+        del copy.point_data["gmsh:dim_tags"]
+    return copy
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _points_text(points: np.ndarray) -> str:
+    return ", ".join(f"({x:g}, {y:g})" for x, y in np.asarray(points)[:, :2])
+
+
+def _one_line(message) -> str:
+    return " ".join(str(message).split())
+
+
+def _say(args: argparse.Namespace, text: str) -> None:
+    if not args.quiet:
+        print(text)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

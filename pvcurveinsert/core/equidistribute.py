@@ -1,0 +1,353 @@
+"""Where the new vertices go on the curve: initial placement and equidistribution (paper §3.2).
+
+Everything works in arc length ``s``.  The length scale along the curve,
+``LS(s) = field(curve.xy(s))``, is tabulated once on a fine arc-length sampling
+(:class:`CurveLengthScale`) and interpolated linearly, because the Gauss–Seidel
+iteration of eq. (4) is sequential and evaluates it twice per point per sweep.
+
+* :func:`initial_placement` marches from the start with step LS(previous
+  point) and fixes the number of intervals N;
+* :func:`gauss_seidel` iterates eq. (4): at convergence every interval has the
+  same ``length / LS(midpoint)``;
+* :func:`exact` gives the limit directly: equal increments of the integral of
+  ``ds / LS``;
+* :func:`place_curve_points` runs them on each piece between corners.
+"""
+
+from __future__ import annotations
+
+import bisect
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .curve import Curve
+from .errors import CurveInsertError, InvalidCurveError, InvalidOptionError
+
+METHODS = ("gauss-seidel", "exact")
+_MIN_CLOSED_INTERVALS = 3  # a closed curve must become at least a triangle
+
+
+class CurveLengthScale:
+    """The length scale along one curve, tabulated on a fine arc-length sampling.
+
+    Parameters
+    ----------
+    curve : Curve
+    field : callable
+        Maps (k, 2) points to (k,) length scales, e.g. a
+        :class:`~pvcurveinsert.core.lengthscale.LengthScaleField`.
+    spacing : float, optional
+        Table spacing.  Default: the smaller of ``length / 1024`` and 1/32 of
+        the smallest LS seen on a first coarse sampling (so a piecewise-linear
+        LS is reproduced to a small fraction of itself), with at most ~200 000
+        samples.
+
+    Examples
+    --------
+    >>> c = Curve([[0, 0], [2, 0]], kind="polyline")
+    >>> t = CurveLengthScale(c, lambda p: 0.1 + 0.1 * p[:, 0])
+    >>> round(t.at(1.0), 12), round(float(t.integral(2.0)), 4)  # 10 ln 3 = 10.98612
+    (0.2, 10.9861)
+    """
+
+    def __init__(self, curve: Curve, field: Callable, spacing: float | None = None) -> None:
+        self.curve = curve
+        L = curve.length
+        if spacing is None:
+            _, xy = curve.polyline(L / 256.0)
+            spacing = min(L / 1024.0, float(np.min(field(xy))) / 32.0)
+            spacing = max(spacing, L / 200_000.0)
+        s, xy = curve.polyline(spacing)
+        ls = np.asarray(field(xy), dtype=np.float64)
+        bad = np.flatnonzero(~(np.isfinite(ls) & (ls > 0.0)))
+        if len(bad):
+            k = bad[0]
+            msg = (
+                f"the length scale at arc length {s[k]:.6g} of the curve, point "
+                f"({xy[k, 0]:.6g}, {xy[k, 1]:.6g}), is {ls[k]}; it must be positive"
+            )
+            raise CurveInsertError(msg)
+        self.s, self.ls = s, ls
+        inv = 1.0 / ls
+        self.cumulative = np.concatenate(
+            [[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(s))]
+        )
+        self._s_list, self._ls_list = s.tolist(), ls.tolist()
+
+    def __call__(self, s) -> np.ndarray:
+        """LS at arc lengths ``s`` (linear interpolation of the table)."""
+        return np.interp(s, self.s, self.ls)
+
+    def at(self, s: float) -> float:
+        """LS at one arc length, on Python floats (fast inside the Gauss–Seidel loop)."""
+        sl = self._s_list
+        i = bisect.bisect_right(sl, s) - 1
+        if i < 0:
+            return self._ls_list[0]
+        if i >= len(sl) - 1:
+            return self._ls_list[-1]
+        w = (s - sl[i]) / (sl[i + 1] - sl[i])
+        return self._ls_list[i] + w * (self._ls_list[i + 1] - self._ls_list[i])
+
+    def integral(self, s) -> np.ndarray:
+        """Integral of ``ds / LS`` from 0 to ``s`` (cumulative trapezoid, interpolated)."""
+        return np.interp(s, self.s, self.cumulative)
+
+    def inverse_integral(self, value) -> np.ndarray:
+        """Arc length at which :meth:`integral` reaches ``value``."""
+        return np.interp(value, self.cumulative, self.s)
+
+
+@dataclass(frozen=True)
+class PlacementResult:
+    """The curve vertices, as arc lengths, before and after equidistribution.
+
+    Attributes
+    ----------
+    s_initial, s_final : (N + 1,) or (N,) float64
+        Arc lengths of the vertices from the start to the end of the curve.  On
+        a closed curve the end (``s = length``) is the start again and is not
+        repeated: the arrays hold N points and the last curve edge joins
+        ``s[-1]`` back to ``s[0] == 0``.
+    sweeps : int
+        Gauss–Seidel sweeps, summed over the pieces (0 for ``"exact"``).
+    piece_sweeps : tuple of int
+        Sweeps of each piece between consecutive corners.
+    corner_index : (c,) int64
+        Positions in ``s_*`` of the points at ``curve.corner_s``.
+    closed : bool
+    """
+
+    s_initial: np.ndarray
+    s_final: np.ndarray
+    sweeps: int
+    piece_sweeps: tuple = ()
+    corner_index: np.ndarray = None
+    closed: bool = False
+
+
+def _table(curve: Curve, field) -> CurveLengthScale:
+    """Reuse a table already built for this curve, else build one."""
+    if isinstance(field, CurveLengthScale) and field.curve is curve:
+        return field
+    return CurveLengthScale(curve, field)
+
+
+def _span(curve: Curve, s_start: float, s_end: float | None) -> tuple[float, float]:
+    s_end = curve.length if s_end is None else float(s_end)
+    s_start = float(s_start)
+    if not (0.0 <= s_start < s_end <= curve.length * (1.0 + 1e-12)):
+        msg = f"need 0 <= s_start < s_end <= {curve.length:.6g}, got {s_start:.6g}, {s_end:.6g}"
+        raise InvalidCurveError(msg)
+    return s_start, min(s_end, curve.length)
+
+
+def initial_placement(curve: Curve, field, s_start: float = 0.0, s_end=None) -> np.ndarray:
+    """March along the curve with step LS(previous point) (paper §3.2).
+
+    From ``s_start`` each new point lies one LS (at the previous point) further,
+    until the remaining distance is within the LS at ``s_end`` (or the next step
+    would pass it); then ``s_end`` is placed.  This fixes N >= 1.
+
+    Parameters
+    ----------
+    curve : Curve
+    field : callable or CurveLengthScale
+        (k, 2) points -> (k,) LS; a table already built for ``curve`` is reused.
+    s_start, s_end : float
+        The piece of the curve to place points on (default: all of it).
+
+    Returns
+    -------
+    (N + 1,) ndarray of float64, ascending, from ``s_start`` to ``s_end``.
+
+    Examples
+    --------
+    >>> c = Curve([[0, 0], [1.2, 0]], kind="polyline")
+    >>> initial_placement(c, lambda p: np.full(len(p), 0.25)).round(12).tolist()
+    [0.0, 0.25, 0.5, 0.75, 1.0, 1.2]
+    """
+    table = _table(curve, field)
+    a, b = _span(curve, s_start, s_end)
+    ls_end = table.at(b)
+    # ∫ ds / LS bounds N; the guard only stops a runaway loop.
+    limit = 4 * int(float(table.integral(b) - table.integral(a))) + 16
+    out, cur = [a], a
+    while b - cur > ls_end * (1.0 + 1e-9):
+        nxt = cur + table.at(cur)
+        if nxt >= b or len(out) > limit:
+            break
+        out.append(nxt)
+        cur = nxt
+    out.append(b)
+    return np.array(out)
+
+
+def gauss_seidel(
+    curve: Curve, field, s, tol: float = 0.01, max_sweeps: int = 10_000
+) -> tuple[np.ndarray, int]:
+    """Equidistribute LS along the points ``s`` by Gauss–Seidel on eq. (4).
+
+    Interior points are updated in order with
+    ``s_i <- (LS_l * s_{i+1} + LS_r * s_{i-1}) / (LS_l + LS_r)``, where LS_l and
+    LS_r are the LS at the midpoints of the intervals left and right of s_i
+    (the left one from the already updated s_{i-1}); the ends stay fixed.  A
+    sweep ends the iteration when ``sum |Δs_i| / (s[-1] - s[0]) < tol``.
+
+    Returns
+    -------
+    s : ndarray
+        The new positions (a new array).
+    sweeps : int
+        Sweeps done (the converged sweep included); ``max_sweeps`` if capped.
+
+    Examples
+    --------
+    >>> c = Curve([[0, 0], [1, 0]], kind="polyline")
+    >>> s, n = gauss_seidel(c, lambda p: np.ones(len(p)), [0.0, 0.1, 0.2, 1.0], tol=1e-9)
+    >>> s.round(6).tolist()
+    [0.0, 0.333333, 0.666667, 1.0]
+    """
+    x = np.asarray(s, dtype=np.float64).ravel()
+    if len(x) < 2 or not np.all(np.diff(x) > 0.0):
+        msg = f"s must hold at least 2 strictly increasing arc lengths, got {len(x)} values"
+        raise InvalidCurveError(msg)
+    if len(x) == 2 or max_sweeps <= 0:
+        return x.copy(), 0
+    table = _table(curve, field)
+    at = table.at
+    x = x.tolist()
+    n = len(x)
+    span = x[-1] - x[0]
+    for sweep in range(1, max_sweeps + 1):
+        moved = 0.0
+        left = x[0]
+        for i in range(1, n - 1):
+            xi, right = x[i], x[i + 1]
+            ls_l = at(0.5 * (left + xi))
+            ls_r = at(0.5 * (xi + right))
+            new = (ls_l * right + ls_r * left) / (ls_l + ls_r)
+            moved += abs(new - xi)
+            x[i] = left = new
+        if moved / span < tol:
+            return np.array(x), sweep
+    return np.array(x), max_sweeps
+
+
+def exact(curve: Curve, field, n: int, s_start: float = 0.0, s_end=None) -> np.ndarray:
+    """``n`` intervals with equal increments of the integral of ``ds / LS``.
+
+    This is what Gauss–Seidel converges to; the integral is the cumulative
+    trapezoid rule on the fine table, inverted by linear interpolation.
+
+    Returns
+    -------
+    (n + 1,) ndarray of float64 from ``s_start`` to ``s_end``.
+
+    Examples
+    --------
+    >>> c = Curve([[0, 0], [3, 0]], kind="polyline")
+    >>> exact(c, lambda p: np.ones(len(p)), 3).round(12).tolist()
+    [0.0, 1.0, 2.0, 3.0]
+    """
+    if isinstance(n, bool) or int(n) != n or n < 1:
+        msg = f"n must be an integer >= 1, got {n!r}"
+        raise InvalidOptionError(msg)
+    table = _table(curve, field)
+    a, b = _span(curve, s_start, s_end)
+    ia, ib = table.integral(a), table.integral(b)
+    s = table.inverse_integral(np.linspace(ia, ib, int(n) + 1))
+    s[0], s[-1] = a, b
+    return s
+
+
+def place_curve_points(
+    curve: Curve,
+    field,
+    method: str = "gauss-seidel",
+    tol: float = 0.01,
+    max_sweeps: int = 10_000,
+) -> PlacementResult:
+    """Initial placement then equidistribution, piece by piece between corners.
+
+    Every ``curve.corner_s`` stays a vertex: each piece between consecutive
+    corners is placed and equidistributed on its own.  A closed curve runs from
+    0 to ``length`` (its start is a fixed vertex) and, if the march gives fewer
+    than 3 intervals, gets 3 (equal in ``ds / LS``); see :class:`PlacementResult`
+    for how its end is returned.
+
+    Parameters
+    ----------
+    curve : Curve
+    field : callable or CurveLengthScale
+    method : {"gauss-seidel", "exact"}, default: "gauss-seidel"
+    tol : float, default: 0.01
+        Gauss–Seidel stopping tolerance (relative total movement per sweep).
+    max_sweeps : int, default: 10000
+
+    Examples
+    --------
+    >>> c = Curve([[0, 0], [1, 0], [1, 1]], kind="polyline")
+    >>> r = place_curve_points(c, lambda p: np.full(len(p), 0.3), method="exact")
+    >>> r.s_final.round(6).tolist(), r.corner_index.tolist()
+    ([0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0], [0, 4, 8])
+    """
+    if method not in METHODS:
+        msg = f"method must be one of {METHODS}, got {method!r}"
+        raise InvalidOptionError(msg)
+    table = _table(curve, field)
+    bounds = curve.corner_s.tolist()
+    if curve.closed:
+        bounds.append(curve.length)
+    init, final, sweeps, n_int = [], [], [], []
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        s0 = initial_placement(curve, table, a, b)
+        if curve.closed and len(bounds) == 2 and len(s0) - 1 < _MIN_CLOSED_INTERVALS:
+            s0 = exact(curve, table, _MIN_CLOSED_INTERVALS, a, b)
+        if method == "exact":
+            s1, k = exact(curve, table, len(s0) - 1, a, b), 0
+        else:
+            s1, k = gauss_seidel(curve, table, s0, tol=tol, max_sweeps=max_sweeps)
+        # Consecutive pieces share their corner: keep it once.
+        init.append(s0 if not init else s0[1:])
+        final.append(s1 if not final else s1[1:])
+        sweeps.append(k)
+        n_int.append(len(s0) - 1)
+    s_init, s_final = np.concatenate(init), np.concatenate(final)
+    corner_index = np.concatenate([[0], np.cumsum(n_int)])
+    if curve.closed:  # the end is the start again: return it once
+        s_init, s_final, corner_index = s_init[:-1], s_final[:-1], corner_index[:-1]
+    return PlacementResult(
+        s_initial=s_init,
+        s_final=s_final,
+        sweeps=int(sum(sweeps)),
+        piece_sweeps=tuple(sweeps),
+        corner_index=corner_index.astype(np.int64),
+        closed=curve.closed,
+    )
+
+
+def interval_ratios(s: np.ndarray, ls: Callable) -> np.ndarray:
+    """Each interval's length divided by the LS at its midpoint (1 = perfectly sized).
+
+    Examples
+    --------
+    >>> interval_ratios(np.array([0.0, 1.0, 3.0]), lambda m: 2.0 * m).tolist()
+    [1.0, 0.5]
+    """
+    s = np.asarray(s, dtype=np.float64)
+    return np.diff(s) / ls(0.5 * (s[1:] + s[:-1]))
+
+
+__all__ = [
+    "METHODS",
+    "CurveLengthScale",
+    "PlacementResult",
+    "exact",
+    "gauss_seidel",
+    "initial_placement",
+    "interval_ratios",
+    "place_curve_points",
+]

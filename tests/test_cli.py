@@ -1,0 +1,312 @@
+"""The ``pvcurveinsert`` command line: end to end in a subprocess, and its parts in-process."""
+
+from __future__ import annotations
+
+import inspect
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from pvcurveinsert import cli, datasets
+
+ROOT = Path(__file__).resolve().parents[1]
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+FLAG_PARAMETERS = (
+    "kind",
+    "closed",
+    "length_scale_factor",
+    "removal_factor",
+    "equidistribution",
+    "equidistribution_tolerance",
+    "max_sweeps",
+    "smooth",
+    "refine",
+    "min_angle",
+)
+
+
+def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    """Run the command line as a user would, in a fresh interpreter."""
+    env = dict(
+        os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])
+    )
+    command = [sys.executable, "-m", "pvcurveinsert.cli", *args]
+    return subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True, timeout=120)
+
+
+def assert_one_line_error(proc: subprocess.CompletedProcess, *fragments: str) -> None:
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert lines[0].startswith("pvcurveinsert: error: ")
+    for fragment in fragments:
+        assert fragment in lines[0]
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory) -> dict[str, Path]:
+    """Example 1's coarse mesh and the cubic in a few file formats."""
+    folder = tmp_path_factory.mktemp("inputs")
+    mesh = datasets.example_mesh("example1-coarse")
+    mesh.point_data["Temperature"] = mesh.points[:, 0] * 10.0
+    paths = {"vtu": folder / "mesh.vtu", "csv": folder / "cubic.csv", "vtp": folder / "leaf.vtp"}
+    mesh.save(paths["vtu"])
+    points, _ = datasets.example_curve("example1")
+    paths["csv"].write_text("x,y\n" + "".join(f"{x},{y}\n" for x, y in points))
+    leaf, _ = datasets.example_curve("maple-leaf")
+    line = pv.MultipleLines(np.c_[leaf, np.zeros(len(leaf))])  # one polyline cell
+    line.save(paths["vtp"])
+    return paths
+
+
+# ---------------------------------------------------------------------------
+# End to end
+
+
+def test_demo_writes_the_result_and_prints_table1(tmp_path):
+    proc = run_cli("demo", "--screenshot", "shot.png", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    out = pv.read(tmp_path / "example1_result.vtu")
+    for header in ("Initial Verts", "Remove", "Insert", "Smooth", "Refine", "Unchanged Verts"):
+        assert header in proc.stdout
+    ours = next(line for line in proc.stdout.splitlines() if line.startswith("this run"))
+    paper = next(line for line in proc.stdout.splitlines() if line.startswith("paper"))
+    assert ours.split()[3:5] == ["104", "34.14"]  # initial vertices and min angle
+    assert paper.split()[3:5] == ["104", "34.02"]
+    assert f"wrote example1_result.vtu ({out.n_points} points" in proc.stdout
+    assert int(out.field_data["FinalVertices"][0]) == out.n_points
+    assert int(out.field_data["Inserted"][0]) > 5
+    assert {"MinAngle", "CellStatus"} <= set(out.cell_data)
+    assert (tmp_path / "shot.png").read_bytes()[:8] == PNG_MAGIC
+
+
+def test_insert_reads_csv_and_writes_the_format_of_the_extension(files, tmp_path):
+    out_path = tmp_path / "result.vtk"
+    args = ("insert", str(files["vtu"]), str(files["csv"]), "-o", str(out_path), "--progress")
+    proc = run_cli(*args, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "curve insertion" in proc.stderr  # the progress bar
+    out = pv.read(out_path)
+    assert out.n_points == int(out.field_data["FinalVertices"][0])
+    assert "Temperature" in out.point_data  # input data carried over
+    row = next(line for line in proc.stdout.splitlines() if line.startswith("mesh.vtu"))
+    assert row.split()[1] == "104"
+    assert row.split()[7] == str(out.n_points)
+
+
+def test_insert_polyline_from_vtp_into_a_gmsh_file(files, tmp_path):
+    # The mesh goes through meshio both ways (.msh), the curve is a VTK polyline.
+    msh = tmp_path / "mesh.msh"
+    pv.save_meshio(msh, datasets.example_mesh("example3-coarse"), file_format="gmsh")
+    out_path = tmp_path / "leaf.msh"
+    proc = run_cli(
+        "insert",
+        str(msh),
+        str(files["vtp"]),
+        "--kind",
+        "polyline",
+        "-o",
+        str(out_path),
+        "--quiet",
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == ""
+    assert out_path.read_text(errors="replace").startswith("$MeshFormat")  # gmsh, not ANSYS
+    out = pv.read(out_path)
+    assert out.n_points > datasets.example_mesh("example3-coarse").n_points
+    assert "PointStatus" in out.point_data
+
+
+def test_missing_mesh_file_is_a_one_line_error(files, tmp_path):
+    proc = run_cli("insert", "nowhere.vtu", str(files["csv"]), "-o", "out.vtu", cwd=tmp_path)
+    assert_one_line_error(proc, "mesh file 'nowhere.vtu' does not exist")
+    assert not (tmp_path / "out.vtu").exists()
+
+
+def test_unreadable_mesh_file_is_a_one_line_error(files, tmp_path):
+    (tmp_path / "junk.vtu").write_text("this is not a mesh\n")
+    proc = run_cli("insert", "junk.vtu", str(files["csv"]), "-o", "out.vtu", cwd=tmp_path)
+    assert_one_line_error(proc, "junk.vtu")
+
+
+def test_bad_curve_file_is_a_one_line_error(files, tmp_path):
+    (tmp_path / "curve.txt").write_text("x y\n0.1 0.2\n0.3 oops\n")
+    proc = run_cli("insert", str(files["vtu"]), "curve.txt", "-o", "out.vtu", cwd=tmp_path)
+    assert_one_line_error(proc, "curve.txt' line 3", "0.3 oops")
+
+
+def test_curve_outside_the_mesh_is_a_one_line_error(files, tmp_path):
+    (tmp_path / "far.csv").write_text("2,2\n3,3\n4,2\n")
+    proc = run_cli("insert", str(files["vtu"]), "far.csv", "-o", "out.vtu", cwd=tmp_path)
+    assert_one_line_error(proc, "outside")
+    assert not (tmp_path / "out.vtu").exists()
+
+
+# ---------------------------------------------------------------------------
+# In-process: options, parsing, writing
+
+
+def test_every_insertion_flag_reaches_insert_curve(files, tmp_path, monkeypatch, capsys):
+    import pvcurveinsert.api as api
+
+    seen = {}
+    real = api.insert_curve
+
+    def spy(mesh, curve, **kwargs):
+        seen.update(kwargs)
+        return real(mesh, curve, **kwargs)
+
+    monkeypatch.setattr(api, "insert_curve", spy)
+    code = cli.main(
+        [
+            "insert",
+            str(files["vtu"]),
+            str(files["csv"]),
+            "-o",
+            str(tmp_path / "o.vtu"),
+            "--kind",
+            "polyline",
+            "--open",
+            "--length-scale-factor",
+            "1.3",
+            "--removal-factor",
+            "0.4",
+            "--equidistribution",
+            "exact",
+            "--tolerance",
+            "0.001",
+            "--max-sweeps",
+            "50",
+            "--no-smooth",
+            "--no-refine",
+            "--min-angle",
+            "20",
+            "--no-progress",
+        ]
+    )
+    assert code == 0, capsys.readouterr().err
+    expected = {
+        "kind": "polyline",
+        "closed": False,
+        "length_scale_factor": 1.3,
+        "removal_factor": 0.4,
+        "equidistribution": "exact",
+        "equidistribution_tolerance": 0.001,
+        "max_sweeps": 50,
+        "smooth": False,
+        "refine": False,
+        "min_angle": 20.0,
+        "progress_bar": False,
+    }
+    assert {k: seen[k] for k in expected} == expected
+
+
+def test_defaults_are_those_of_insert_curve():
+    from pvcurveinsert.api import insert_curve
+
+    defaults = {name: p.default for name, p in inspect.signature(insert_curve).parameters.items()}
+    for argv in (["insert", "m.vtu", "c.csv", "-o", "o.vtu"], ["demo"]):
+        args = vars(cli.build_parser().parse_args(argv))
+        args["equidistribution_tolerance"] = args.pop("tolerance")
+        for name in FLAG_PARAMETERS:
+            if name in args:
+                assert args[name] == defaults[name], name
+
+
+def test_bad_arguments_exit_with_code_2(capsys):
+    for argv in (
+        ["insert", "m.vtu", "c.csv", "-o", "o.vtu", "--closed", "--open"],
+        ["insert"],
+        ["demo", "--size", "huge"],
+        [],
+    ):
+        with pytest.raises(SystemExit) as exc:
+            cli.main(argv)
+        assert exc.value.code == 2
+    capsys.readouterr()
+
+
+def test_invalid_option_value_is_a_one_line_error(files, tmp_path, capsys):
+    argv = ["insert", str(files["vtu"]), str(files["csv"]), "-o", str(tmp_path / "o.vtu")]
+    assert cli.main([*argv, "--min-angle", "40"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("pvcurveinsert: error: min_angle") and "40" in err
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "x,y\n0,0.5\n0.5,0.25\n1,0.5\n",
+        "# a comment\n0 0.5\n\n0.5\t0.25   # inline\n1 0.5\n",
+        "0;0.5;0\n0.5;0.25;0\n1;0.5;0\n",
+        "X Y Z\n0, 0.5, 0\n0.5, 0.25, 0\n1, 0.5, 0\n",
+    ],
+)
+def test_curve_text_formats(text):
+    points = cli.parse_curve_text(text)
+    np.testing.assert_array_equal(points[:, :2], [[0, 0.5], [0.5, 0.25], [1, 0.5]])
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("0 0\n1\n", "line 2: expected 2 columns, got 1"),
+        ("0 0 0 0\n1 1 1 1\n", "line 1: expected 2 or 3 columns, got 4"),
+        ("0 0\n1 nan\n", "line 2: coordinates must be finite"),
+        ("x,y\n0.5,0.5\n", "has 1 points; a curve needs at least 2"),
+        ("x,y\n", "has 0 points"),
+        ("0 0\nx y\n", "line 2: expected numbers"),
+    ],
+)
+def test_bad_curve_text_is_rejected_with_the_line(text, message):
+    with pytest.raises(cli.CommandLineError, match=message):
+        cli.parse_curve_text(text, "c.txt")
+
+
+def test_vtk_polyline_curve_file(files):
+    curve = cli.read_curve(files["vtp"])
+    assert isinstance(curve, pv.PolyData) and curve.n_lines == 1 and curve.n_points == 34
+
+
+def test_save_converts_between_grid_and_polydata(tmp_path):
+    grid = datasets.example_mesh("example2-coarse")
+    grid.cell_data["Id"] = np.arange(grid.n_cells)
+    cli.save_mesh(grid, tmp_path / "a.vtp")
+    poly = pv.read(tmp_path / "a.vtp")
+    assert isinstance(poly, pv.PolyData)
+    np.testing.assert_array_equal(poly.points, grid.points)
+    np.testing.assert_array_equal(poly.cell_data["Id"], grid.cell_data["Id"])
+    cli.save_mesh(poly, tmp_path / "b.vtu")
+    assert isinstance(pv.read(tmp_path / "b.vtu"), pv.UnstructuredGrid)
+    with pytest.raises(cli.CommandLineError, match="cannot write"):
+        cli.save_mesh(grid, tmp_path / "no-such-dir" / "c.vtu")
+
+
+def test_gmsh_line_cells_are_dropped_from_the_input(tmp_path, capsys):
+    import meshio
+
+    points, triangles = datasets.generate_mesh("example1-coarse")
+    boundary = [("line", np.array([[0, 1]])), ("triangle", triangles)]
+    meshio.Mesh(np.c_[points, np.zeros(len(points))], boundary).write(
+        tmp_path / "m.msh", file_format="gmsh22", binary=False
+    )
+    mesh = cli.read_mesh(tmp_path / "m.msh")
+    assert mesh.n_cells == len(triangles)
+    assert set(mesh.celltypes) == {pv.CellType.TRIANGLE}
+    assert "ignored 1 vertex/line cells" in capsys.readouterr().err
+
+
+def test_format_table_aligns_columns_and_marks_missing_values():
+    table = cli.format_table(
+        [("ours", {"InitialVertices": 104, "InitialMinAngle": 34.137}), ("paper", {})]
+    )
+    header, ours, paper = table.splitlines()
+    assert ours.split() == ["ours", "104", "34.14"] + ["-"] * 8
+    assert paper.split() == ["paper"] + ["-"] * 10
+    assert header.index("Initial Verts") + len("Initial Verts") == ours.index("104") + 3

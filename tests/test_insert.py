@@ -1,0 +1,240 @@
+"""Curve point insertion: 1->3, 2->4, boundary 1->2, reuse, tolerances, errors."""
+
+from __future__ import annotations
+
+import math
+
+import meshes_small as ms
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pvcurveinsert.core.errors import CurveInsertError
+from pvcurveinsert.core.insert import insert_curve_points, insert_point
+from pvcurveinsert.core.trimesh import (
+    BOUNDARY,
+    CURVE,
+    RIM,
+    V_BOUNDARY,
+    V_CURVE,
+    V_INSERTED,
+)
+
+TOL = {"vertex_tol": 0.05, "edge_tol": 1e-9, "wall_edge_tol": 0.05}
+
+
+def star_size(mesh, v):
+    return len(mesh.star(v))
+
+
+def test_inside_triangle_splits_1_to_3():
+    m = ms.square2()
+    v, reused = insert_point(m, 0.7, 0.2, **TOL)
+    m.check_invariants()
+    assert (v, reused) == (4, False)
+    assert m.n_alive == 4 and star_size(m, v) == 3
+    assert m.vflag[v] == V_INSERTED | V_CURVE
+    assert m.point(v) == (0.7, 0.2)
+    assert math.isclose(ms.total_area2(m), 2.0, rel_tol=1e-12)
+
+
+def test_on_interior_edge_splits_2_to_4():
+    m = ms.square2()
+    v, reused = insert_point(m, 0.25, 0.25, **TOL)
+    m.check_invariants()
+    assert not reused and m.n_alive == 4 and star_size(m, v) == 4
+    assert m.is_interior_vertex(v)
+
+
+def test_near_interior_edge_is_projected():
+    m = ms.grid(2)  # diagonal 0-4 from (0, 0) to (1, 1)
+    v, _ = insert_point(m, 0.5, 0.5 + 1e-12, **TOL)
+    m.check_invariants()
+    assert star_size(m, v) == 4
+    x, y = m.point(v)
+    assert abs(x - 0.5) < 1e-12 and abs(y - 0.5) < 1e-12
+    # Beyond edge_tol it is an ordinary 1->3 split at the point itself.
+    v, _ = insert_point(m, 1.5, 1.5 + 1e-6, **TOL)
+    assert star_size(m, v) == 3 and m.point(v) == (1.5, 1.5 + 1e-6)
+    m.check_invariants()
+
+
+def test_on_boundary_edge_splits_1_to_2():
+    m = ms.square2()
+    before = ms.boundary_edges(m)
+    v, _ = insert_point(m, 0.4, 0.0, **TOL)
+    m.check_invariants()
+    assert m.n_alive == 3 and star_size(m, v) == 2
+    assert m.vflag[v] == V_INSERTED | V_CURVE | V_BOUNDARY
+    after = ms.boundary_edges(m)
+    assert after == (before - {(0, 1)}) | {(0, v), (v, 1)}
+    assert m.cons[m.find_edge(0, v)] == BOUNDARY
+
+
+def test_near_boundary_edge_is_projected_exactly():
+    m = ms.square2()
+    v, _ = insert_point(m, 0.6, 0.01, **TOL)  # within wall_edge_tol of y = 0
+    m.check_invariants()
+    assert m.point(v) == (0.6, 0.0)
+    assert not m.is_interior_vertex(v)
+    assert math.isclose(ms.total_area2(m), 2.0, rel_tol=1e-12)
+    # A slanted boundary edge: projected onto its line (up to rounding).
+    m = ms.hexagon_fan()
+    x0, y0 = (np.array(m.point(1)) + m.point(2)) / 2
+    v, _ = insert_point(m, 0.999 * x0, 0.999 * y0, **TOL)
+    m.check_invariants()
+    assert not m.is_interior_vertex(v)
+    assert abs(m.orient(1, 2, v)) <= 1  # on the line or a rounding off it
+    assert math.isclose(ms.total_area2(m), 3 * math.sqrt(3), rel_tol=1e-12)
+
+
+def test_curve_edge_halves_keep_curve_and_id():
+    m = ms.square2()
+    m.mark_edge(m.find_edge(0, 2), CURVE, 7)
+    v, _ = insert_point(m, 0.3, 0.3 + 1e-3, **TOL)  # near the curve edge: split it
+    m.check_invariants()
+    for a, b in ((0, v), (v, 2)):
+        e = m.find_edge(a, b)
+        assert m.cons[e] == CURVE and m.ecurve[e] == 7
+        assert m.cons[m.twin[e]] == CURVE
+    assert m.cons[m.edge_between(1, v)] == 0
+
+
+def test_reuse_vertex_exact_and_near():
+    m = ms.grid(2)
+    v, reused = insert_point(m, 1.0, 1.0, **TOL)
+    assert (v, reused) == (4, True)
+    assert m.vflag[4] & V_CURVE
+    v, reused = insert_point(m, 2.0 - 0.01, 0.02, **TOL)
+    assert (v, reused) == (2, True)
+    # Without vertex tolerance the point goes in.
+    v, reused = insert_point(m, 1.01, 0.999, vertex_tol=0.0, edge_tol=0.0, wall_edge_tol=0.0)
+    assert not reused
+    m.check_invariants()
+
+
+def test_outside_raises():
+    m = ms.square2()
+    with pytest.raises(CurveInsertError, match=r"\(1\.5, 0\.5\) is outside"):
+        insert_point(m, 1.5, 0.5, **TOL)
+
+
+def test_just_outside_is_snapped_onto_the_boundary():
+    m = ms.square2()
+    v, reused = insert_point(m, 0.3, -1e-12, **TOL)
+    m.check_invariants()
+    assert not reused and m.point(v) == (0.3, 0.0) and not m.is_interior_vertex(v)
+    assert m.vflag[v] & V_BOUNDARY
+    assert insert_point(m, 1.0 + 0.01, 1.0 + 0.01, **TOL) == (2, True)  # near corner 2
+    with pytest.raises(CurveInsertError, match="outside"):
+        insert_point(m, 0.5, 1.06, **TOL)  # beyond wall_edge_tol
+    assert math.isclose(ms.total_area2(m), 2.0, rel_tol=1e-12)
+    m.check_invariants()
+
+
+def test_rim_edge_is_not_split():
+    m = ms.square2()
+    for e in range(6):
+        if m.twin[e] < 0:
+            m.cons[e] = RIM
+    with pytest.raises(CurveInsertError, match="band is too small"):
+        insert_point(m, 0.5, 0.0, **TOL)  # exactly on the rim
+    with pytest.raises(CurveInsertError, match="band is too small"):
+        insert_point(m, 0.5, 0.01, **TOL)  # next to it
+    with pytest.raises(CurveInsertError, match="band is too small"):
+        insert_point(m, 0.5, -0.01, **TOL)  # just beyond it
+    m.check_invariants()
+    assert m.n_alive == 2
+    v, _ = insert_point(m, 0.5, 0.2, **TOL)  # far enough: fine
+    m.check_invariants()
+
+
+def test_insert_curve_points_chain_dedup_and_closed():
+    m = ms.grid(3)
+    xy = [(0.5, 0.5), (0.5, 0.5), (1.0, 1.0), (1.02, 1.0), (2.5, 1.5)]
+    chain = insert_curve_points(m, xy, 1.0)
+    m.check_invariants()
+    assert chain == [16, 5, 17]
+    assert insert_curve_points(m, [(0.5, 0.5), (2.5, 2.5), (0.5, 2.5)], 1.0, closed=True) == [
+        16,
+        18,
+        19,
+        16,
+    ]
+    # A closed chain whose last point repeats the first is not doubled.
+    xy = [(0.4, 0.6), (1.6, 0.4), (0.4, 0.6)]
+    chain = insert_curve_points(m, xy, np.array([1.0, 1.0, 1.0]), closed=True)
+    assert chain[0] == chain[-1] and len(chain) == 3
+    m.check_invariants()
+    with pytest.raises(CurveInsertError, match="2 curve points but 3 length scales"):
+        insert_curve_points(m, [(0.1, 0.1), (0.2, 0.1)], [1.0, 1.0, 1.0])
+
+
+def test_insert_curve_points_tolerances_follow_ls():
+    m = ms.grid(3)
+    # 0.03 from vertex 5: reused with ls = 1 (tol 0.05), not with ls = 0.1.
+    assert insert_curve_points(m, [(1.03, 1.0)], 1.0) == [5]
+    assert insert_curve_points(m, [(1.0, 1.03)], 0.1) == [16]
+    m.check_invariants()
+
+
+def test_triangle_mesh_many_points():
+    m = ms.triangle_square(0.01)
+    area = ms.total_area2(m)
+    t = np.linspace(0.0, 1.0, 60)
+    xy = np.column_stack([0.5 + 0.3 * np.cos(2 * np.pi * t), 0.5 + 0.3 * np.sin(2 * np.pi * t)])
+    chain = insert_curve_points(m, xy[:-1], 0.05, closed=True)
+    m.check_invariants()
+    assert chain[0] == chain[-1] and len(set(chain)) == len(chain) - 1
+    assert math.isclose(ms.total_area2(m), area, rel_tol=1e-12)
+
+
+coord = st.integers(0, 64).map(lambda k: k / 64.0)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.lists(st.tuples(coord, coord), min_size=0, max_size=20, unique=True),
+    st.lists(
+        st.tuples(st.floats(0.0, 1.0), st.floats(0.0, 1.0), st.sampled_from([0, 1, 2])),
+        min_size=1,
+        max_size=25,
+    ),
+)
+def test_random_insertions_keep_mesh_valid(lattice, inserts):
+    pts = {(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)} | set(lattice)
+    m = ms.delaunay(sorted(pts))
+    area = ms.total_area2(m)
+    for u, w, mode in inserts:
+        if mode == 0:  # anywhere (possibly on lattice lines / edges)
+            x, y = u, w
+        else:  # on an edge of a live triangle, or at a vertex
+            t = m.alive_triangles()[int(u * 0.999 * m.n_alive)]
+            a, b, _ = m.tri(t)
+            s = 0.5 if mode == 1 else round(w)
+            x = (1 - s) * m.px[a] + s * m.px[b]
+            y = (1 - s) * m.py[a] + s * m.py[b]
+        n = m.n_points
+        v, reused = insert_point(m, x, y, vertex_tol=1e-3, edge_tol=1e-9, wall_edge_tol=1e-3)
+        m.check_invariants()
+        assert reused == (v < n)
+        assert math.hypot(m.px[v] - x, m.py[v] - y) <= 1e-3
+        assert m.vflag[v] & V_CURVE
+    assert math.isclose(ms.total_area2(m), area, rel_tol=1e-12)
+
+
+def test_projection_that_would_invert_a_sliver_keeps_the_point():
+    # Curve edge 0-1 with a sliver on its right: apex 3 lies one ulp off the
+    # edge's line.  The rounded projection of the point onto 0-1 falls on the
+    # wrong side of 3's cell, so the point goes in 1->3 where it is.
+    bx, by = 0.9052895150672337, 2.664465020582245
+    dx, dy = 0.47100715937274334, 1.3862770745768296
+    m = ms.TriMesh([[0, 0], [bx, by], [-1, 2], [dx, dy]], [[0, 1, 2], [1, 0, 3]])
+    m.mark_edge(m.find_edge(0, 1), CURVE, 0)
+    assert m.orient(0, 1, 3) < 0  # 3 is (barely) right of 0->1
+    x, y = 0.312551460148794, 0.9286546918506255
+    v, reused = insert_point(m, x, y, **TOL)
+    m.check_invariants()
+    assert not reused and m.point(v) == (x, y) and len(m.star(v)) == 3
+    assert m.cons[m.edge_between(0, 1)] == CURVE

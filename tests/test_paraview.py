@@ -1,0 +1,232 @@
+"""The ParaView plugin in Debian's real ParaView 5.11, driven headless through pvpython.
+
+Each test runs a script of ``tests/paraview_scripts`` in a pvpython subprocess,
+with only the ``pvcurveinsert`` package on its PYTHONPATH (a venv's
+site-packages would shadow ParaView's VTK). pvpython exits 0 even when a filter
+fails, so the tests check what the scripts write (JSON reports and the fetched
+datasets) and ParaView's error output, never the exit code alone.
+
+Needs ``apt-get install paraview python3-paraview python3-scipy xvfb xauth``.
+Outside CI a missing pvpython skips these tests; with ``CI`` set it fails them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkIOImage import vtkPNGReader
+from vtkmodules.vtkIOXML import vtkXMLGenericDataObjectReader
+
+pytestmark = pytest.mark.paraview
+
+ROOT = Path(__file__).resolve().parents[1]
+PLUGIN = ROOT / "paraview_plugin" / "CurveInsertPlugin.py"
+SCRIPTS = ROOT / "tests" / "paraview_scripts"
+MESH = ROOT / "pvcurveinsert" / "data" / "example1-coarse.vtu"
+SCREENSHOT = ROOT / "docs" / "images" / "paraview_curve_insert.png"
+TIMEOUT = 180
+
+
+def _tool(name: str) -> str:
+    path = shutil.which(name)
+    if path is None:
+        msg = f"{name} not found: apt-get install paraview python3-paraview xvfb xauth"
+        if os.environ.get("CI"):
+            pytest.fail(msg)
+        pytest.skip(msg)
+    return path
+
+
+@pytest.fixture(scope="module")
+def pvpython() -> str:
+    return _tool("pvpython")
+
+
+@pytest.fixture(scope="module")
+def package_path(tmp_path_factory) -> Path:
+    """A folder holding only a link to the pvcurveinsert package: ParaView's PYTHONPATH."""
+    folder = tmp_path_factory.mktemp("pvpath")
+    (folder / "pvcurveinsert").symlink_to(ROOT / "pvcurveinsert", target_is_directory=True)
+    return folder
+
+
+def paraview_env(python_path: Path | None) -> dict[str, str]:
+    """The caller's environment without anything that points at this venv."""
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    venv = env.pop("VIRTUAL_ENV", None)
+    if venv:
+        parts = env.get("PATH", "").split(os.pathsep)
+        env["PATH"] = os.pathsep.join(p for p in parts if not p.startswith(venv))
+    if python_path is not None:
+        env["PYTHONPATH"] = str(python_path)
+    return env
+
+
+def run_pvpython(command, python_path, *args) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [*command, *map(str, args)],
+        env=paraview_env(python_path),
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        check=False,
+    )
+
+
+def read_dataset(path):
+    reader = vtkXMLGenericDataObjectReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    return reader.GetOutput()
+
+
+def array_names(attributes) -> set[str]:
+    return {attributes.GetArrayName(i) for i in range(attributes.GetNumberOfArrays())}
+
+
+def curve_edges_missing(mesh, curve) -> list[tuple[int, int]]:
+    """Consecutive curve points (port 2) that are not joined by an edge of the mesh (port 0)."""
+    xyz = vtk_to_numpy(mesh.GetPoints().GetData())
+    lookup = {tuple(p): i for i, p in enumerate(xyz.tolist())}
+    ids = [lookup[tuple(p)] for p in vtk_to_numpy(curve.GetPoints().GetData()).tolist()]
+    cells = mesh.GetPolys() if mesh.IsA("vtkPolyData") else mesh.GetCells()
+    tris = vtk_to_numpy(cells.GetConnectivityArray()).reshape(-1, 3)
+    edges = {
+        tuple(sorted(e)) for t in tris.tolist() for e in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))
+    }
+    conn = vtk_to_numpy(curve.GetLines().GetConnectivityArray())
+    chain = [ids[k] for k in conn]
+    return [
+        (a, b)
+        for a, b in zip(chain[:-1], chain[1:], strict=True)
+        if tuple(sorted((a, b))) not in edges
+    ]
+
+
+# ----------------------------------------------------------------------------- the main pipeline
+
+
+@pytest.fixture(scope="module")
+def fetched(pvpython, package_path, tmp_path_factory):
+    """Run insert_and_fetch.py once; its report and the fetched datasets."""
+    out = tmp_path_factory.mktemp("fetched")
+    done = run_pvpython(
+        [pvpython], package_path, SCRIPTS / "insert_and_fetch.py", PLUGIN, MESH, out
+    )
+    report_file = out / "report.json"
+    assert report_file.exists(), f"pvpython wrote no report:\n{done.stdout}\n{done.stderr}"
+    report = json.loads(report_file.read_text())
+    assert report["loaded"], f"the plugin did not load:\n{done.stderr}"
+    assert "ERROR" not in done.stderr, done.stderr
+    return report
+
+
+def test_plugin_describes_the_filter_to_paraview(fetched):
+    proxy = fetched["proxy"]
+    assert proxy["label"] == "Curve Insert"
+    assert proxy["menu"] == "pvcurveinsert"
+    assert proxy["output_ports"] == ["Mesh", "Annotated Input", "Curve"]
+    assert proxy["kind_values"] == ["spline", "polyline"]
+    assert proxy["defaults"] == {
+        "Kind": "spline",
+        "Closed": -1,
+        "MinAngle": 25.65,
+        "MaxSweeps": 10000,
+        "Equidistribution": "gauss-seidel",
+    }
+    assert proxy["visibility"]["MinAngle"] == "default"
+    assert proxy["visibility"]["MaxSweeps"] == "advanced"
+    assert proxy["has_docs"]
+
+
+def test_spline_source_curve_into_a_read_grid_gives_all_ports(fetched):
+    ports = fetched["spline"]["ports"]
+    assert [p["class"] for p in ports] == [
+        "vtkUnstructuredGrid",
+        "vtkUnstructuredGrid",
+        "vtkPolyData",
+    ]
+    mesh, annotated, curve = (read_dataset(p["file"]) for p in ports)
+    assert {"LengthScale", "PointStatus", "OriginalPointId"} <= array_names(mesh.GetPointData())
+    assert {"MinAngle", "CellStatus", "OriginalCellId"} <= array_names(mesh.GetCellData())
+    assert {"LengthScale", "Removed"} <= array_names(annotated.GetPointData())
+    assert "MinAngle" in array_names(annotated.GetCellData())
+    assert annotated.GetNumberOfPoints() == 104
+    assert {"LengthScale", "ArcLength", "InitialArcLength"} <= array_names(curve.GetPointData())
+    assert curve.GetNumberOfLines() == 1
+    assert curve_edges_missing(mesh, curve) == []
+    min_angle = vtk_to_numpy(mesh.GetCellData().GetArray("MinAngle"))
+    stats = fetched["spline"]["statistics"]
+    assert stats["FinalMinAngle"] == pytest.approx(min_angle.min())
+    assert stats["Inserted"] == curve.GetNumberOfPoints()
+    assert fetched["spline"]["fetched_statistics"] == stats  # field data survives Fetch
+
+
+def test_polyline_source_into_triangulated_plane_stays_polydata(fetched):
+    ports = fetched["polyline"]["ports"]
+    assert [p["class"] for p in ports] == ["vtkPolyData"] * 3
+    mesh, annotated, curve = (read_dataset(p["file"]) for p in ports)
+    assert mesh.GetNumberOfPolys() == mesh.GetNumberOfCells()
+    assert annotated.GetNumberOfCells() == 200
+    assert curve_edges_missing(mesh, curve) == []
+    curve_xy = vtk_to_numpy(curve.GetPoints().GetData())[:, :2]
+    # polyline kind keeps the corner of the Poly Line Source as a vertex
+    assert np.min(np.linalg.norm(curve_xy - [0.5, 0.62], axis=1)) < 1e-12
+
+
+# ----------------------------------------------------------------------------- failures
+
+
+def test_quad_mesh_reports_the_message_and_gives_empty_outputs(pvpython, package_path, tmp_path):
+    report_file = tmp_path / "bad.json"
+    done = run_pvpython([pvpython], package_path, SCRIPTS / "bad_input.py", PLUGIN, report_file)
+    report = json.loads(report_file.read_text())
+    assert report["loaded"], done.stderr
+    assert "ERROR: CurveInsert: cell 0 is a VTK_QUAD" in done.stderr
+    assert "Triangulate" in done.stderr
+    assert "Traceback" not in done.stderr
+    assert report["cells"] == [0, 0, 0] and report["points"] == [0, 0, 0]
+
+
+def test_plugin_without_the_package_fails_to_load_with_one_sentence(pvpython, tmp_path):
+    report_file = tmp_path / "noload.json"
+    done = run_pvpython([pvpython], None, SCRIPTS / "bad_input.py", PLUGIN, report_file)
+    assert json.loads(report_file.read_text()) == {"loaded": False}
+    assert "the Python package 'pvcurveinsert' is not importable from ParaView's Python" in (
+        done.stderr
+    )
+    assert "PYTHONPATH" in done.stderr
+
+
+# ----------------------------------------------------------------------------- the picture
+
+
+def test_screenshot_coloured_by_min_angle_with_the_curve(pvpython, package_path):
+    xvfb = _tool("xvfb-run")
+    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+    SCREENSHOT.unlink(missing_ok=True)
+    command = [xvfb, "-a", pvpython]
+    for _attempt in range(2):  # xvfb-run -a can lose a race for a display number
+        done = run_pvpython(
+            command, package_path, SCRIPTS / "screenshot.py", PLUGIN, MESH, SCREENSHOT
+        )
+        if SCREENSHOT.exists():
+            break
+    assert SCREENSHOT.exists(), f"no screenshot:\n{done.stdout}\n{done.stderr[-3000:]}"
+    reader = vtkPNGReader()
+    reader.SetFileName(str(SCREENSHOT))
+    reader.Update()
+    image = reader.GetOutput()
+    assert image.GetDimensions()[:2] == (1200, 1000)
+    rgb = vtk_to_numpy(image.GetPointData().GetScalars())[:, :3].astype(int)
+    colours = np.unique(rgb[:, 0] * 65536 + rgb[:, 1] * 256 + rgb[:, 2])
+    assert len(colours) > 50  # a coloured mesh, not a blank frame
+    red = (rgb[:, 0] > 120) & (rgb[:, 1] < 60) & (rgb[:, 2] < 60)
+    assert red.sum() > 1500  # the curve drawn on top

@@ -1,0 +1,122 @@
+"""Seeded Lawson flipping: fixes what it is given, respects walls, stays local."""
+
+import random
+
+import numpy as np
+import triangle
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pvcurveinsert.core.swap import SwapResult, delaunay_swap, is_locally_delaunay
+from pvcurveinsert.core.trimesh import CURVE, TriMesh
+
+
+def delaunay_mesh(n, seed, curve_edges=0):
+    """Delaunay mesh of n random points in the unit square (+ its corners)."""
+    rng = np.random.default_rng(seed)
+    pts = np.vstack([[[0, 0], [1, 0], [1, 1], [0, 1]], rng.random((n, 2))])
+    out = triangle.triangulate({"vertices": pts}, "")
+    m = TriMesh(out["vertices"], out["triangles"])
+    # Mark a random walk along interior edges as a curve.
+    r = random.Random(seed)
+    v = r.choice(range(4, len(out["vertices"])))
+    for _ in range(curve_edges):
+        w = r.choice(m.neighbors(v))
+        e = m.edge_between(v, w)
+        if m.twin[e] >= 0:
+            m.mark_edge(e, CURVE, 0)
+        v = w
+    return m
+
+
+def scramble(mesh, flips, seed, region=None):
+    """Flip random flippable edges (optionally only inside a box) to break Delaunay."""
+    r = random.Random(seed)
+    done = 0
+    for _ in range(50 * flips):
+        if done == flips:
+            break
+        t = r.choice(mesh.alive_triangles())
+        if region is not None:
+            x = sum(mesh.px[v] for v in mesh.tri(t)) / 3
+            y = sum(mesh.py[v] for v in mesh.tri(t)) / 3
+            if not (region[0] <= x <= region[1] and region[2] <= y <= region[3]):
+                continue
+        e = 3 * t + r.randrange(3)
+        if mesh.flippable(e):
+            mesh.flip(e)
+            done += 1
+    return done
+
+
+def test_flat_quad_is_flipped_and_result_is_reported():
+    m = TriMesh([[0, 0], [2, -0.2], [4, 0], [2, 0.2]], [[0, 1, 2], [0, 2, 3]])
+    r = delaunay_swap(m, [0])
+    assert isinstance(r, SwapResult)
+    assert r.flips == 1 and not r.capped
+    assert all(m.alive[t] for t in r.triangles) and len(r.triangles) == 2
+    assert m.find_edge(1, 3) >= 0 or m.find_edge(3, 1) >= 0
+    m.check_invariants()
+
+
+def test_constrained_or_cocircular_edges_are_not_flipped():
+    m = TriMesh([[0, 0], [2, -0.2], [4, 0], [2, 0.2]], [[0, 1, 2], [0, 2, 3]], [[0, 2]])
+    assert delaunay_swap(m, [0, 1]).flips == 0
+    square = TriMesh([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2], [0, 2, 3]])
+    assert delaunay_swap(square, [0, 1]).flips == 0  # strict incircle: no flip
+    square.check_invariants()
+
+
+def test_dead_and_out_of_range_seeds_are_ignored():
+    m = TriMesh([[0, 0], [2, -0.2], [4, 0], [2, 0.2]], [[0, 1, 2], [0, 2, 3]])
+    m.alive[1] = False  # pretend slot 1 is dead: its edge is then never seeded
+    assert delaunay_swap(m, [1, 7, -3]).flips == 0
+
+
+def test_scrambled_mesh_becomes_locally_delaunay():
+    m = delaunay_mesh(120, seed=1)
+    assert scramble(m, 60, seed=2) == 60
+    assert not is_locally_delaunay(m)
+    r = delaunay_swap(m, m.alive_triangles())
+    assert r.flips > 0 and not r.capped
+    assert is_locally_delaunay(m)
+    assert r.triangles == {t for t in r.triangles if m.alive[t]}
+    m.check_invariants()
+
+
+def test_only_the_seeded_region_changes():
+    m = delaunay_mesh(200, seed=3)
+    scramble(m, 5, seed=4, region=(0.05, 0.3, 0.05, 0.3))
+    scramble(m, 5, seed=5, region=(0.7, 0.95, 0.7, 0.95))
+    far = [t for t in m.alive_triangles() if min(m.px[v] for v in m.tri(t)) > 0.6]
+    far_before = sorted(m.tri(t) for t in far)
+    assert not is_locally_delaunay(m, far)
+    near = [t for t in m.alive_triangles() if max(m.px[v] for v in m.tri(t)) < 0.4]
+    r = delaunay_swap(m, near)
+    assert r.flips > 0
+    near_after = [t for t in m.alive_triangles() if max(m.px[v] for v in m.tri(t)) < 0.4]
+    assert is_locally_delaunay(m, near_after)
+    # The far defects were neither seeded nor reached.
+    assert sorted(m.tri(t) for t in far if m.alive[t]) == far_before
+    assert not is_locally_delaunay(m, far)
+    m.check_invariants()
+
+
+def test_flip_budget_is_respected():
+    m = delaunay_mesh(80, seed=6)
+    scramble(m, 40, seed=7)
+    r = delaunay_swap(m, m.alive_triangles(), max_flips=3)
+    assert r.flips == 3 and r.capped
+    m.check_invariants()
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000), st.integers(0, 30), st.integers(1, 40))
+def test_curve_edges_survive_and_mesh_stays_valid(seed, n_curve, n_scramble):
+    m = delaunay_mesh(40, seed, curve_edges=n_curve)
+    curve = sorted(m.constrained_edges(CURVE))
+    scramble(m, n_scramble, seed + 1)
+    delaunay_swap(m, m.alive_triangles())
+    m.check_invariants()
+    assert sorted(m.constrained_edges(CURVE)) == curve
+    assert is_locally_delaunay(m)

@@ -1,0 +1,498 @@
+"""CurveInsertFilter in real VTK pipelines: reader -> filter -> writers, and vtkio's conversions."""
+
+from __future__ import annotations
+
+from itertools import pairwise
+from pathlib import Path
+
+import numpy as np
+import pytest
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+from vtkmodules.util.vtkConstants import VTK_STRING
+from vtkmodules.vtkCommonComputationalGeometry import vtkParametricSpline
+from vtkmodules.vtkCommonCore import (
+    vtkCommand,
+    vtkOutputWindow,
+    vtkPoints,
+    vtkStringArray,
+    vtkStringOutputWindow,
+)
+from vtkmodules.vtkCommonDataModel import (
+    VTK_QUAD,
+    VTK_TRIANGLE,
+    vtkCellArray,
+    vtkPolyData,
+    vtkUnstructuredGrid,
+)
+from vtkmodules.vtkFiltersCore import vtkTriangleFilter
+from vtkmodules.vtkFiltersSources import (
+    vtkLineSource,
+    vtkParametricFunctionSource,
+    vtkPlaneSource,
+    vtkPolyLineSource,
+)
+from vtkmodules.vtkIOXML import (
+    vtkXMLPolyDataReader,
+    vtkXMLPolyDataWriter,
+    vtkXMLUnstructuredGridReader,
+    vtkXMLUnstructuredGridWriter,
+)
+
+from pvcurveinsert.algorithm import CurveInsertFilter
+from pvcurveinsert.core.errors import InvalidCurveError, InvalidMeshError
+from pvcurveinsert.core.options import Options
+from pvcurveinsert.vtkio import cell_types, curves_from_polydata, insert_curve_vtk, mesh_to_arrays
+
+DATA = Path(__file__).resolve().parents[1] / "pvcurveinsert" / "data"
+EXAMPLE1_CURVE = [(0.0, 0.5), (0.3, 0.4), (0.7, 0.6), (1.0, 0.5)]
+RESULT_POINT_ARRAYS = ("LengthScale", "PointStatus", "OriginalPointId")
+RESULT_CELL_ARRAYS = ("MinAngle", "CellStatus", "OriginalCellId")
+
+
+# ----------------------------------------------------------------------------- helpers
+
+
+def read_vtu(path) -> vtkUnstructuredGrid:
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    return reader.GetOutput()
+
+
+@pytest.fixture(scope="module")
+def mesh_file(tmp_path_factory) -> Path:
+    """Example 1's coarse mesh plus a point array, a cell array, a string array, field data."""
+    grid = read_vtu(DATA / "example1-coarse.vtu")
+    xyz = vtk_to_numpy(grid.GetPoints().GetData())
+    temperature = numpy_to_vtk(xyz[:, 0] + 2 * xyz[:, 1], deep=True)
+    temperature.SetName("Temperature")
+    grid.GetPointData().AddArray(temperature)
+    material = numpy_to_vtk(np.arange(grid.GetNumberOfCells(), dtype=np.int32) % 3, deep=True)
+    material.SetName("Material")
+    grid.GetCellData().AddArray(material)
+    labels = vtkStringArray()
+    labels.SetName("Label")
+    for i in range(grid.GetNumberOfPoints()):
+        labels.InsertNextValue(f"p{i}")
+    grid.GetPointData().AddArray(labels)
+    origin = vtkStringArray()
+    origin.SetName("Origin")
+    origin.InsertNextValue("example1-coarse")
+    grid.GetFieldData().AddArray(origin)
+    path = tmp_path_factory.mktemp("mesh") / "example1.vtu"
+    writer = vtkXMLUnstructuredGridWriter()
+    writer.SetFileName(str(path))
+    writer.SetInputData(grid)
+    assert writer.Write() == 1
+    return path
+
+
+def polyline_source(points) -> vtkPolyLineSource:
+    source = vtkPolyLineSource()
+    source.SetNumberOfPoints(len(points))
+    for i, (x, y) in enumerate(points):
+        source.SetPoint(i, x, y, 0.0)
+    return source
+
+
+def make_filter(mesh_source, curve_source) -> CurveInsertFilter:
+    """The filter fed by two upstream algorithms (kept alive with it: an output port
+    does not own its producer)."""
+    f = CurveInsertFilter()
+    f.SetInputConnection(0, mesh_source.GetOutputPort())
+    f.SetInputConnection(1, curve_source.GetOutputPort())
+    f.upstream = (mesh_source, curve_source)
+    return f
+
+
+def string_observer(messages: list):
+    @calldata_type(VTK_STRING)
+    def observe(_obj, _event, text):
+        messages.append(text)
+
+    return observe
+
+
+def names(attributes) -> set[str]:
+    return {attributes.GetArrayName(i) for i in range(attributes.GetNumberOfArrays())}
+
+
+def array(attributes, name) -> np.ndarray:
+    data = attributes.GetAbstractArray(name)
+    assert data is not None, f"missing array {name}"
+    return vtk_to_numpy(data)
+
+
+def field_value(dataset, name) -> float:
+    return float(vtk_to_numpy(dataset.GetFieldData().GetArray(name))[0])
+
+
+def edges_of(dataset) -> set[tuple[int, int]]:
+    cells = dataset.GetPolys() if dataset.IsA("vtkPolyData") else dataset.GetCells()
+    tris = vtk_to_numpy(cells.GetConnectivityArray()).reshape(-1, 3)
+    pairs = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    return {(int(min(a, b)), int(max(a, b))) for a, b in pairs}
+
+
+def assert_curve_is_chain_of_edges(mesh, curve) -> None:
+    mesh_xyz = vtk_to_numpy(mesh.GetPoints().GetData())
+    lookup = {tuple(p): i for i, p in enumerate(mesh_xyz.tolist())}
+    ids = [lookup[tuple(p)] for p in vtk_to_numpy(curve.GetPoints().GetData()).tolist()]
+    edges = edges_of(mesh)
+    lines = curve.GetLines()
+    conn = vtk_to_numpy(lines.GetConnectivityArray())
+    offsets = vtk_to_numpy(lines.GetOffsetsArray())
+    for start, stop in pairwise(offsets):
+        chain = [ids[k] for k in conn[start:stop]]
+        for a, b in pairwise(chain):
+            assert (min(a, b), max(a, b)) in edges, f"curve segment {a}-{b} is not a mesh edge"
+
+
+# ----------------------------------------------------------------------------- the pipeline
+
+
+@pytest.fixture(scope="module")
+def pipeline_outputs(mesh_file, tmp_path_factory):
+    """Reader -> CurveInsertFilter -> one XML writer per port; the files read back."""
+    out = tmp_path_factory.mktemp("out")
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(mesh_file))
+    f = make_filter(reader, polyline_source(EXAMPLE1_CURVE))
+    writers = [vtkXMLUnstructuredGridWriter(), vtkXMLUnstructuredGridWriter()]
+    writers.append(vtkXMLPolyDataWriter())
+    files = [out / "result.vtu", out / "annotated.vtu", out / "curve.vtp"]
+    for port, (writer, path) in enumerate(zip(writers, files, strict=True)):
+        writer.SetInputConnection(f.GetOutputPort(port))
+        writer.SetFileName(str(path))
+        assert writer.Write() == 1, f"writing port {port} failed"
+    curve_reader = vtkXMLPolyDataReader()
+    curve_reader.SetFileName(str(files[2]))
+    curve_reader.Update()
+    reader.Update()
+    return read_vtu(files[0]), read_vtu(files[1]), curve_reader.GetOutput(), reader.GetOutput()
+
+
+def test_port0_is_a_triangle_grid_with_result_and_input_arrays(pipeline_outputs):
+    result, _, _, source = pipeline_outputs
+    assert result.GetNumberOfCells() > source.GetNumberOfCells()
+    assert set(cell_types(result).tolist()) == {VTK_TRIANGLE}
+    point_names, cell_names = names(result.GetPointData()), names(result.GetCellData())
+    assert {*RESULT_POINT_ARRAYS, "Temperature"} <= point_names
+    assert {*RESULT_CELL_ARRAYS, "Material"} <= cell_names
+    assert "Label" not in point_names  # a string array cannot be interpolated: skipped
+    assert array(result.GetPointData(), "LengthScale").dtype == np.float64
+    assert array(result.GetPointData(), "PointStatus").dtype == np.uint8
+    assert array(result.GetCellData(), "MinAngle").min() > 20.0
+    assert field_value(result, "Inserted") >= 8
+    assert result.GetFieldData().GetAbstractArray("Origin").GetValue(0) == "example1-coarse"
+
+
+def test_port0_keeps_unchanged_points_and_their_data_exactly(pipeline_outputs):
+    result, _, _, source = pipeline_outputs
+    status = array(result.GetPointData(), "PointStatus")
+    original = array(result.GetPointData(), "OriginalPointId")
+    kept = (status == 0) & (original >= 0)
+    assert kept.sum() > source.GetNumberOfPoints() // 2
+    xyz = vtk_to_numpy(result.GetPoints().GetData())
+    source_xyz = vtk_to_numpy(source.GetPoints().GetData())
+    np.testing.assert_array_equal(xyz[kept], source_xyz[original[kept]])
+    temperature = array(result.GetPointData(), "Temperature")
+    np.testing.assert_array_equal(
+        temperature[kept], array(source.GetPointData(), "Temperature")[original[kept]]
+    )
+
+
+def test_port0_contains_the_curve_of_port2_as_edges(pipeline_outputs):
+    result, _, curve, _ = pipeline_outputs
+    assert curve.GetNumberOfLines() == 1
+    assert_curve_is_chain_of_edges(result, curve)
+    curve_xyz = vtk_to_numpy(curve.GetPoints().GetData())
+    np.testing.assert_allclose(curve_xyz[0, :2], EXAMPLE1_CURVE[0], atol=1e-12)
+    np.testing.assert_allclose(curve_xyz[-1, :2], EXAMPLE1_CURVE[-1], atol=1e-12)
+
+
+def test_port1_is_the_input_annotated(pipeline_outputs):
+    result, annotated, _, source = pipeline_outputs
+    assert annotated.GetNumberOfPoints() == source.GetNumberOfPoints()
+    assert annotated.GetNumberOfCells() == source.GetNumberOfCells()
+    assert {"LengthScale", "Removed", "Temperature"} <= names(annotated.GetPointData())
+    assert {"MinAngle", "Material"} <= names(annotated.GetCellData())
+    removed = array(annotated.GetPointData(), "Removed")
+    assert removed.dtype == np.uint8
+    assert int(removed.sum()) == field_value(result, "Removed")
+    assert array(annotated.GetCellData(), "MinAngle").min() > 30.0  # the input is good
+    assert "LengthScale" not in names(source.GetPointData())  # the input itself is untouched
+
+
+def test_port2_is_the_curve_with_arc_lengths(pipeline_outputs):
+    result, _, curve, _ = pipeline_outputs
+    assert {"LengthScale", "ArcLength", "InitialArcLength"} <= names(curve.GetPointData())
+    assert "CurveId" in names(curve.GetCellData())
+    arc = array(curve.GetPointData(), "ArcLength")
+    assert arc[0] == pytest.approx(0.0, abs=1e-12)
+    assert np.all(np.diff(arc) > 0)
+    assert curve.GetNumberOfPoints() == field_value(result, "Inserted")
+
+
+def test_polydata_in_gives_polydata_out_with_line_source_curve():
+    plane = vtkPlaneSource()
+    plane.SetResolution(12, 12)
+    triangulate = vtkTriangleFilter()
+    triangulate.SetInputConnection(plane.GetOutputPort())
+    line = vtkLineSource()
+    line.SetPoint1(-0.5, -0.05, 0.0)
+    line.SetPoint2(0.5, 0.1, 0.0)
+    f = make_filter(triangulate, line)
+    f.SetKind("polyline")
+    f.Update()
+    result, annotated, curve = (f.GetOutputDataObject(p) for p in range(3))
+    assert [o.GetClassName() for o in (result, annotated, curve)] == ["vtkPolyData"] * 3
+    assert result.GetNumberOfPolys() == result.GetNumberOfCells() > 288
+    assert_curve_is_chain_of_edges(result, curve)
+
+
+# ----------------------------------------------------------------------------- behaviour
+
+
+def test_changing_an_option_reexecutes_and_setting_the_same_value_does_not(mesh_file):
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(mesh_file))
+    f = make_filter(reader, polyline_source(EXAMPLE1_CURVE))
+    runs = []
+    f.AddObserver(vtkCommand.StartEvent, lambda *_: runs.append(1))
+    f.Update()
+    f.Update()
+    assert len(runs) == 1
+    inserted = field_value(f.GetOutputDataObject(0), "Inserted")
+    f.SetLengthScaleFactor(1.0)  # the default: no change, no Modified()
+    f.Update()
+    assert len(runs) == 1
+    f.SetLengthScaleFactor(0.5)
+    f.Update()
+    assert len(runs) == 2
+    assert field_value(f.GetOutputDataObject(0), "Inserted") > inserted
+
+
+def test_progress_events_rise_to_one_and_name_the_stages(mesh_file):
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(mesh_file))
+    f = make_filter(reader, polyline_source(EXAMPLE1_CURVE))
+    seen, stages = [], set()
+
+    def on_progress(obj, _event):
+        seen.append(obj.GetProgress())
+        stages.add(obj.GetProgressText())
+
+    f.AddObserver(vtkCommand.ProgressEvent, on_progress)
+    f.Update()
+    inside = [p for p in seen if 0.0 < p < 1.0]
+    assert len(inside) >= 3
+    assert seen == sorted(seen)
+    assert seen[-1] == 1.0
+    assert len(stages - {None, ""}) >= 3
+
+
+def test_abort_during_execution_fails_with_empty_outputs(mesh_file):
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(mesh_file))
+    f = make_filter(reader, polyline_source(EXAMPLE1_CURVE))
+    warnings: list[str] = []
+    f.AddObserver(vtkCommand.WarningEvent, string_observer(warnings))
+
+    def abort_when_started(obj, _event):
+        if 0.0 < obj.GetProgress() < 1.0:
+            obj.SetAbortExecute(1)
+
+    f.AddObserver(vtkCommand.ProgressEvent, abort_when_started)
+    assert f.GetExecutive().Update() == 0
+    assert any("aborted" in w for w in warnings)
+    assert all(f.GetOutputDataObject(p).GetNumberOfPoints() == 0 for p in range(3))
+
+
+def short_curve() -> vtkPolyLineSource:
+    return polyline_source([(-0.4, 0), (0.4, 0.1)])
+
+
+def quad_plane() -> vtkPlaneSource:
+    plane = vtkPlaneSource()
+    plane.SetResolution(4, 4)
+    return plane
+
+
+def test_quad_mesh_gives_an_error_event_and_a_failed_update():
+    f = make_filter(quad_plane(), short_curve())
+    errors: list[str] = []
+    f.AddObserver(vtkCommand.ErrorEvent, string_observer(errors))
+    assert f.GetExecutive().Update() == 0
+    assert len(errors) == 1
+    assert "cell 0 is a VTK_QUAD" in errors[0]
+    assert "Triangulate" in errors[0]
+    assert all(f.GetOutputDataObject(p).GetNumberOfPoints() == 0 for p in range(3))
+    assert f.LastResult is None
+
+
+def test_without_observer_the_error_goes_to_the_vtk_output_window():
+    f = make_filter(quad_plane(), short_curve())
+    previous = vtkOutputWindow.GetInstance()
+    window = vtkStringOutputWindow()
+    vtkOutputWindow.SetInstance(window)
+    try:
+        assert f.GetExecutive().Update() == 0
+    finally:
+        vtkOutputWindow.SetInstance(previous)
+    text = window.GetOutput()
+    assert "ERROR: CurveInsertFilter: cell 0 is a VTK_QUAD" in text
+
+
+def test_invalid_option_fails_the_update_with_the_option_message(mesh_file):
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(mesh_file))
+    f = make_filter(reader, polyline_source(EXAMPLE1_CURVE))
+    errors: list[str] = []
+    f.AddObserver(vtkCommand.ErrorEvent, string_observer(errors))
+    f.SetMinAngle(50.0)
+    assert f.GetExecutive().Update() == 0
+    assert "min_angle must be in [0, 33], got 50.0" in errors[0]
+    assert f.GetOutputDataObject(0).GetNumberOfCells() == 0
+
+
+def test_engine_quality_warning_goes_to_the_vtk_warning_output(mesh_file):
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(mesh_file))
+    hairpin = [(0.1, 0.45), (0.9, 0.5), (0.1, 0.55)]  # a 7 degree corner no refinement can fix
+    f = make_filter(reader, polyline_source(hairpin))
+    f.SetKind("polyline")
+    warnings: list[str] = []
+    f.AddObserver(vtkCommand.WarningEvent, string_observer(warnings))
+    assert f.GetExecutive().Update() == 1
+    assert len(warnings) == 1
+    assert "QualityWarning" in warnings[0] and "min_angle=25.65" in warnings[0]
+    assert f.GetOutputDataObject(0).GetNumberOfCells() > 174
+
+
+def test_every_option_has_a_setter_and_getter_with_modified_only_on_change():
+    f = CurveInsertFilter()
+    defaults = Options()
+    assert f.GetOptions() == defaults
+    new_values = {
+        "Kind": "polyline",
+        "Closed": 1,
+        "LengthScaleFactor": 2.0,
+        "RemovalFactor": 0.25,
+        "Equidistribution": "exact",
+        "EquidistributionTolerance": 1e-4,
+        "MaxSweeps": 50,
+        "Smooth": 0,
+        "Refine": 0,
+        "MinAngle": 20.0,
+        "MaxRefinementPoints": 10,
+    }
+    assert len(new_values) == len(Options.names())
+    for name, value in new_values.items():
+        setter, getter = getattr(f, f"Set{name}"), getattr(f, f"Get{name}")
+        before = f.GetMTime()
+        setter(value)
+        assert f.GetMTime() > before, name
+        after = f.GetMTime()
+        setter(value)
+        assert f.GetMTime() == after, name
+        assert getter() == value, name
+    options = f.GetOptions()
+    assert options.closed is True and options.smooth is False and options.kind == "polyline"
+    f.SetClosed(-1)
+    assert f.GetClosed() is None
+    f.SetOptions(defaults)
+    assert f.GetOptions() == defaults
+
+
+def test_insert_curve_vtk_leaves_the_input_untouched(mesh_file):
+    grid = read_vtu(mesh_file)
+    before = vtk_to_numpy(grid.GetPoints().GetData()).copy()
+    arrays_before = names(grid.GetPointData()), names(grid.GetCellData())
+    out, annotated, curve, result = insert_curve_vtk(grid, np.array(EXAMPLE1_CURVE))
+    np.testing.assert_array_equal(vtk_to_numpy(grid.GetPoints().GetData()), before)
+    assert (names(grid.GetPointData()), names(grid.GetCellData())) == arrays_before
+    assert out.GetNumberOfPoints() == len(result.points)
+    assert annotated.GetPoints() is not None and curve.GetNumberOfLines() == 1
+
+
+# ----------------------------------------------------------------------------- vtkio
+
+
+def test_mesh_to_arrays_reads_zero_copy_and_read_only(mesh_file):
+    grid = read_vtu(mesh_file)
+    points, triangles, point_data, cell_data = mesh_to_arrays(grid)
+    assert points.shape == (104, 3) and triangles.shape == (174, 3)
+    assert np.shares_memory(points, vtk_to_numpy(grid.GetPoints().GetData()))
+    assert not points.flags.writeable and not triangles.flags.writeable
+    assert set(point_data) == {"Temperature"} and set(cell_data) == {"Material"}
+    assert not point_data["Temperature"].flags.writeable
+
+
+def test_mesh_to_arrays_names_the_first_non_triangle_cell():
+    grid = vtkUnstructuredGrid()
+    points = vtkPoints()
+    for xy in [(0, 0), (1, 0), (1, 1), (0, 1), (2, 0), (2, 1)]:
+        points.InsertNextPoint(*xy, 0.0)
+    grid.SetPoints(points)
+    grid.InsertNextCell(VTK_TRIANGLE, 3, [0, 1, 2])
+    grid.InsertNextCell(VTK_TRIANGLE, 3, [0, 2, 3])
+    grid.InsertNextCell(VTK_QUAD, 4, [1, 4, 5, 2])
+    with pytest.raises(InvalidMeshError, match="cell 2 is a VTK_QUAD.*Triangulate"):
+        mesh_to_arrays(grid)
+    poly = vtkPolyData()
+    poly.SetPoints(points)
+    cells = vtkCellArray()
+    cells.InsertNextCell(3, [0, 1, 2])
+    cells.InsertNextCell(4, [1, 4, 5, 2])
+    poly.SetPolys(cells)
+    with pytest.raises(InvalidMeshError, match="cell 1 is a VTK_QUAD"):
+        mesh_to_arrays(poly)
+    with pytest.raises(InvalidMeshError, match="no cells"):
+        mesh_to_arrays(vtkUnstructuredGrid())
+
+
+def test_curves_from_line_polyline_and_spline_sources():
+    line = vtkLineSource()
+    line.SetResolution(5)
+    poly = polyline_source(EXAMPLE1_CURVE)
+    spline = vtkParametricSpline()
+    spline_points = vtkPoints()
+    for x, y in EXAMPLE1_CURVE:
+        spline_points.InsertNextPoint(x, y, 0.0)
+    spline.SetPoints(spline_points)
+    spline_source = vtkParametricFunctionSource()
+    spline_source.SetParametricFunction(spline)
+    spline_source.SetUResolution(40)
+    shapes = []
+    for source in (line, poly, spline_source):
+        source.Update()
+        (curve,) = curves_from_polydata(source.GetOutput())
+        shapes.append(curve.shape)
+    assert shapes == [(6, 3), (4, 3), (41, 3)]
+
+
+def test_curves_from_points_only_closed_cells_and_chained_segments():
+    points = vtkPoints()
+    for xy in [(0, 0), (1, 0), (1, 1), (0, 1)]:
+        points.InsertNextPoint(*xy, 0.0)
+    cloud = vtkPolyData()
+    cloud.SetPoints(points)
+    (curve,) = curves_from_polydata(cloud)
+    np.testing.assert_array_equal(curve[:, :2], [(0, 0), (1, 0), (1, 1), (0, 1)])
+    segments = vtkPolyData()
+    segments.SetPoints(points)
+    lines = vtkCellArray()
+    for a, b in [(0, 1), (1, 2), (2, 3), (3, 0)]:
+        lines.InsertNextCell(2, [a, b])
+    segments.SetLines(lines)
+    (ring,) = curves_from_polydata(segments)
+    assert len(ring) == 5 and np.array_equal(ring[0], ring[-1])  # closed: first point repeated
+    two = vtkCellArray()
+    two.InsertNextCell(2, [0, 1])
+    two.InsertNextCell(3, [2, 3, 0])
+    segments.SetLines(two)
+    assert [len(c) for c in curves_from_polydata(segments)] == [2, 3]
+    with pytest.raises(InvalidCurveError, match="no points"):
+        curves_from_polydata(vtkPolyData())
