@@ -574,13 +574,28 @@ def _read_vtk_curve(path: Path):
 
     data = _read_quietly(path, "curve")
     if isinstance(data, pv.UnstructuredGrid):
-        data = data.extract_geometry()
+        data = _lines_of_grid(data, path)
     if not isinstance(data, pv.PolyData) or data.n_points < 2:
         msg = f"curve file '{path}' holds no polyline (need a PolyData with lines or points)"
+        raise CommandLineError(msg)
+    if data.GetNumberOfPolys() or data.GetNumberOfStrips():
+        msg = f"curve file '{path}' holds surface cells; a curve file needs lines or points"
         raise CommandLineError(msg)
     if data.n_lines:
         return data
     return np.asarray(data.points, dtype=np.float64)  # bare points, in file order
+
+
+def _lines_of_grid(grid, path: Path):
+    """An unstructured grid of line cells as the equivalent polyline PolyData."""
+    import pyvista as pv
+
+    lines = {pv.CellType.LINE, pv.CellType.POLY_LINE}
+    if grid.n_cells == 0 or not set(np.unique(grid.celltypes).tolist()) <= lines:
+        msg = f"curve file '{path}' holds cells other than lines; a curve file needs lines"
+        raise CommandLineError(msg)
+    # Both store cells as [n, id_1, ..., id_n, ...].
+    return pv.PolyData(np.asarray(grid.points), lines=np.asarray(grid.cells))
 
 
 def _drop_lower_dimensional_cells(mesh, path: Path, quiet: bool):

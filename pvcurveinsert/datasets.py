@@ -1,9 +1,12 @@
 """The paper's example meshes and curves (Zaide & Ollivier-Gooch, Examples 1-4).
 
 Every mesh is a triangulation of the unit square [0, 1]² made with Shewchuk's
-Triangle (the ``triangle`` package), the quality Delaunay refiner the paper's
-meshes also come from.  Triangle is deterministic: the same switches give the
-same mesh, bit for bit.  The switches of every mesh:
+Triangle (the ``triangle`` package), whose quality Delaunay refinement is the
+algorithm behind the paper's GRUMMP meshes too.  Triangle is deterministic: the
+same switches give the same mesh, bit for bit.  All the unit-square meshes have
+vertices at exactly (0, 0.5), (0.5, 0.5) and (1, 0.5), which the cubic of
+Example 1 passes through: a degenerate case the engine must (and does) handle.
+The switches of every mesh:
 
 =================  ==============================================  ========  =========
 name               Triangle switches                               vertices  min angle

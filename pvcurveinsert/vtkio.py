@@ -88,7 +88,7 @@ def points_to_numpy(dataset: vtkDataSet) -> np.ndarray:
     Examples
     --------
     >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
-    >>> plane = vtkPlaneSource(); plane.Update()
+    >>> plane = vtkPlaneSource(); _ = plane.Update()  # VTK >= 9.4 returns a flag
     >>> points_to_numpy(plane.GetOutput()).shape
     (4, 3)
     """
@@ -211,7 +211,7 @@ def mesh_to_arrays(
     >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
     >>> from vtkmodules.vtkFiltersCore import vtkTriangleFilter
     >>> tri = vtkTriangleFilter(); plane = vtkPlaneSource()
-    >>> tri.SetInputConnection(plane.GetOutputPort()); tri.Update()
+    >>> tri.SetInputConnection(plane.GetOutputPort()); _ = tri.Update()
     >>> points, triangles, pd, cd = mesh_to_arrays(tri.GetOutput())
     >>> points.shape, triangles.shape
     ((4, 3), (2, 3))
@@ -272,7 +272,7 @@ def curves_from_polydata(curve: vtkPolyData) -> list[np.ndarray]:
     Examples
     --------
     >>> from vtkmodules.vtkFiltersSources import vtkLineSource
-    >>> line = vtkLineSource(); line.SetResolution(4); line.Update()
+    >>> line = vtkLineSource(); line.SetResolution(4); _ = line.Update()
     >>> [c.shape for c in curves_from_polydata(line.GetOutput())]
     [(5, 3)]
     """
@@ -493,11 +493,12 @@ def insert_curve_vtk(
     >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
     >>> from vtkmodules.vtkFiltersCore import vtkTriangleFilter
     >>> plane = vtkPlaneSource(); plane.SetResolution(8, 8)
-    >>> tri = vtkTriangleFilter(); tri.SetInputConnection(plane.GetOutputPort()); tri.Update()
+    >>> tri = vtkTriangleFilter(); tri.SetInputConnection(plane.GetOutputPort())
+    >>> _ = tri.Update()
     >>> curve = np.array([[-0.5, 0.1], [0.0, -0.1], [0.5, 0.1]])
-    >>> out, annotated, line, result = insert_curve_vtk(tri.GetOutput(), curve)  # doctest: +SKIP
-    >>> out.GetNumberOfCells() > 128  # doctest: +SKIP
-    True
+    >>> out, annotated, line, result = insert_curve_vtk(tri.GetOutput(), curve)
+    >>> out.GetClassName(), out.GetNumberOfCells() > 128, result.statistics["Inserted"] > 5
+    ('vtkPolyData', True, True)
     """
     points, triangles, point_data, cell_data = mesh_to_arrays(mesh)
     if isinstance(curve, vtkPolyData):

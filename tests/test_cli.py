@@ -59,7 +59,8 @@ def files(tmp_path_factory) -> dict[str, Path]:
     points, _ = datasets.example_curve("example1")
     paths["csv"].write_text("x,y\n" + "".join(f"{x},{y}\n" for x, y in points))
     leaf, _ = datasets.example_curve("maple-leaf")
-    line = pv.MultipleLines(np.c_[leaf, np.zeros(len(leaf))])  # one polyline cell
+    # one polyline cell, float64 points (pv.MultipleLines would round them to float32)
+    line = pv.PolyData(np.c_[leaf, np.zeros(len(leaf))], lines=[len(leaf), *range(len(leaf))])
     line.save(paths["vtp"])
     return paths
 
@@ -272,6 +273,22 @@ def test_bad_curve_text_is_rejected_with_the_line(text, message):
 def test_vtk_polyline_curve_file(files):
     curve = cli.read_curve(files["vtp"])
     assert isinstance(curve, pv.PolyData) and curve.n_lines == 1 and curve.n_points == 34
+
+
+def test_vtk_curve_files_of_other_shapes(tmp_path):
+    points = np.array([[0.1, 0.2, 0.0], [0.5, 0.6, 0.0], [0.9, 0.2, 0.0]])
+    pv.PolyData(points, lines=[3, 0, 1, 2]).cast_to_unstructured_grid().save(tmp_path / "lines.vtu")
+    curve = cli.read_curve(tmp_path / "lines.vtu")
+    assert isinstance(curve, pv.PolyData) and curve.n_lines == 1
+    np.testing.assert_array_equal(curve.points, points)
+    pv.PolyData(points).save(tmp_path / "cloud.vtp")  # bare points: a curve through them
+    np.testing.assert_array_equal(cli.read_curve(tmp_path / "cloud.vtp"), points)
+    pv.Plane().save(tmp_path / "plane.vtp")
+    with pytest.raises(cli.CommandLineError, match="surface cells"):
+        cli.read_curve(tmp_path / "plane.vtp")
+    datasets.example_mesh("example2-coarse").save(tmp_path / "mesh.vtu")
+    with pytest.raises(cli.CommandLineError, match="cells other than lines"):
+        cli.read_curve(tmp_path / "mesh.vtu")
 
 
 def test_save_converts_between_grid_and_polydata(tmp_path):

@@ -238,3 +238,13 @@ def test_projection_that_would_invert_a_sliver_keeps_the_point():
     m.check_invariants()
     assert not reused and m.point(v) == (x, y) and len(m.star(v)) == 3
     assert m.cons[m.edge_between(0, 1)] == CURVE
+
+
+def test_non_convex_mesh_walk_from_far_hint():
+    # From the right arm's top cell the straight walk to the left arm leaves
+    # the U through the notch; the point is inside all the same.
+    m = ms.u_shape()
+    t = next(t for t in m.alive_triangles() if set(m.tri(t)) == {6, 7, 8})
+    v, reused = insert_point(m, 0.5, 1.8, hint=t, **TOL)
+    m.check_invariants()
+    assert not reused and m.point(v) == (0.5, 1.8)

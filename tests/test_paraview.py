@@ -181,6 +181,35 @@ def test_polyline_source_into_triangulated_plane_stays_polydata(fetched):
     assert np.min(np.linalg.norm(curve_xy - [0.5, 0.62], axis=1)) < 1e-12
 
 
+def test_documented_install_pth_file_and_pv_plugin_path(pvpython, package_path, tmp_path):
+    """docs/paraview.md: a .pth in ParaView's user site-packages + PV_PLUGIN_PATH."""
+    home = tmp_path / "home"
+    env = paraview_env(None) | {"HOME": str(home), "PV_PLUGIN_PATH": str(PLUGIN.parent)}
+    ask = [pvpython, "-c", "import site; print(site.getusersitepackages())"]
+    where = subprocess.run(ask, env=env, capture_output=True, text=True, timeout=TIMEOUT)
+    site = Path(where.stdout.strip().splitlines()[-1])
+    assert site.is_relative_to(home), where.stdout
+    site.mkdir(parents=True)
+    (site / "pvcurveinsert-paraview.pth").write_text(
+        f"{package_path}\n"
+        'import inspect; inspect.getargspec = getattr(inspect, "getargspec", '
+        "inspect.getfullargspec)\n"
+    )
+    report_file = tmp_path / "autoloaded.json"
+    done = subprocess.run(
+        [pvpython, str(SCRIPTS / "autoloaded.py"), str(MESH), str(report_file)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        check=False,
+    )
+    assert report_file.exists(), done.stderr
+    report = json.loads(report_file.read_text())
+    assert report["autoloaded"], done.stderr
+    assert report["cells"] > 174
+
+
 # ----------------------------------------------------------------------------- failures
 
 

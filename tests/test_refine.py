@@ -165,3 +165,33 @@ def test_random_meshes_stay_valid_and_keep_their_walls(seed, n_points, n_curve, 
     assert not res.capped
     bad = {t for t in m.alive_triangles() if tri_min_angle(m, t) < 25.65}
     assert set(res.unresolved_triangles) == bad  # everything bad is reported
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 100_000), st.integers(5, 40), st.integers(0, 25))
+def test_never_worsen_keeps_the_minimum_angle(seed, n_points, n_curve):
+    m = random_mesh(seed, n_points, n_curve)
+    before = mesh_min_angle(m)
+    walls = wall_edges(m)
+    refine(m, m.alive_triangles(), never_worsen=True, max_points=500)
+    m.check_invariants()
+    assert wall_edges(m) == walls
+    assert mesh_min_angle(m) >= min(before, 25.65) - 1e-9
+
+
+def test_points_are_never_inserted_beyond_a_wall():
+    # A long thin triangle under a curve edge: its circumcentre lies across
+    # the curve, so the only candidates are blocked or encroaching.
+    pts = [[-3, -3], [4, -3], [4, 3], [-3, 3], [0, 0], [1, 0], [0.5, -0.05]]
+    out = triangle.triangulate(
+        {"vertices": np.array(pts, float), "segments": [[0, 1], [1, 2], [2, 3], [3, 0], [4, 5]]},
+        "p",
+    )
+    m = TriMesh(out["vertices"], out["triangles"], constrained_edges=[[4, 5]])
+    sliver = [t for t in m.alive_triangles() if set(m.tri(t)) == {4, 5, 6}]
+    assert sliver
+    r = refine(m, sliver)
+    m.check_invariants()
+    assert m.find_edge(4, 5) >= 0 or m.find_edge(5, 4) >= 0
+    assert r.new_vertices == [] and r.rejected == 3  # circumcentre and both off-centres
+    assert r.unresolved_triangles == sliver

@@ -64,6 +64,16 @@ def test_vertex_on_a_constrained_edge_or_rim_does_not_move():
     assert m.point(6) == (0.3, 0.1)
 
 
+def test_threshold_leaves_good_stars_alone():
+    m = hexagon([0.1, 0.0])
+    low = mesh_min_angle(m)
+    assert 50 < low < 60
+    assert smooth_vertices(m, [6], threshold=low) == []  # not below: keep it
+    assert m.point(6) == (0.1, 0.0)
+    assert smooth_vertices(m, [6], threshold=low + 0.01) == [6]
+    assert mesh_min_angle(m) > 59.9
+
+
 def test_min_norm_direction():
     assert min_norm_direction([(3.0, 4.0)]) == (3.0, 4.0)
     assert min_norm_direction([(1.0, 1.0), (1.0, -1.0)]) == pytest.approx((1.0, 0.0))

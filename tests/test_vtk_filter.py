@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import doctest
 from itertools import pairwise
 from pathlib import Path
 
@@ -39,6 +40,7 @@ from vtkmodules.vtkIOXML import (
     vtkXMLUnstructuredGridWriter,
 )
 
+from pvcurveinsert import algorithm, vtkio
 from pvcurveinsert.algorithm import CurveInsertFilter
 from pvcurveinsert.core.errors import InvalidCurveError, InvalidMeshError
 from pvcurveinsert.core.options import Options
@@ -418,6 +420,12 @@ def test_insert_curve_vtk_leaves_the_input_untouched(mesh_file):
 
 
 # ----------------------------------------------------------------------------- vtkio
+
+
+@pytest.mark.parametrize("module", [vtkio, algorithm])
+def test_docstring_examples_run(module):
+    failed, attempted = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert attempted > 0 and failed == 0
 
 
 def test_mesh_to_arrays_reads_zero_copy_and_read_only(mesh_file):

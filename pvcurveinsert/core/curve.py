@@ -26,6 +26,7 @@ _GL_X, _GL_W = leggauss(10)
 _MAX_TURN = np.pi / 24  # dense sampling: at most this tangent turn per segment
 _MAX_SAMPLES_PER_PIECE = 64
 _QUERY_CHUNK = 2048
+_GUESS_NODES = 16  # sub-intervals per panel in the table of first guesses for s -> t
 
 
 class Curve:
@@ -196,6 +197,20 @@ class Curve:
             self._S = np.concatenate([[0.0], np.cumsum(lens)])
         first = np.flatnonzero(ua == 0.0)  # first panel of each piece
         self._knot_s = np.concatenate([self._S[first], self._S[-1:]])
+        if self._kind == "spline":
+            self._build_guess_table()
+
+    def _build_guess_table(self) -> None:
+        """(s, u, speed) at equally spaced parameters in every panel, for Newton's first guess."""
+        npan, k = len(self._p_piece), _GUESS_NODES
+        frac = np.linspace(0.0, 1.0, k + 1)
+        j = np.repeat(self._p_piece, k + 1)
+        ua = np.repeat(self._p_ua, k + 1)
+        u = ua + np.tile(frac, npan) * np.repeat(self._p_ub - self._p_ua, k + 1)
+        self._g_u = u
+        self._g_s = np.repeat(self._S[:-1], k + 1) + self._speed_integral(j, ua, u)
+        self._g_s[k :: k + 1] = self._S[1:]  # panel ends exactly as in the table
+        self._g_sp = np.sqrt(np.sum(self._deriv(j, u) ** 2, axis=1))
 
     # ---------------------------------------------------- s <-> (piece, u)
     def _wrap_s(self, s) -> np.ndarray:
@@ -217,24 +232,45 @@ class Curve:
             return j, np.clip(s - self._S[p], 0.0, self._h[j])
         r = s - self._S[p]
         start = lo.copy()
-        plen = self._S[p + 1] - self._S[p]
-        u = lo + (hi - lo) * np.clip(r / np.where(plen > 0, plen, 1.0), 0.0, 1.0)
-        tol = 4e-16 * max(self.length, 1e-300)
-        for _ in range(60):  # Newton, falling back to bisection outside the bracket
-            f = self._speed_integral(j, start, u) - r
-            lo = np.where(f < 0.0, u, lo)
-            hi = np.where(f < 0.0, hi, u)
-            if np.all(np.abs(f) <= tol):
+        width = hi - lo
+        u = self._guess_u(p, s)
+        eps = 4e-16 * max(float(self._t[-1]), 1e-300)
+        ftol = 4e-16 * max(self.length, 1e-300)
+        act = np.arange(len(s))
+        for _ in range(80):  # Newton, bisection when a step leaves the bracket
+            if len(act) == 0:
                 break
-            sp = np.sqrt(np.sum(self._deriv(j, u) ** 2, axis=1))
+            ja, ua = j[act], u[act]
+            f = self._speed_integral(ja, start[act], ua) - r[act]
+            la = np.where(f < 0.0, ua, lo[act])
+            ha = np.where(f < 0.0, hi[act], ua)
+            sp = np.sqrt(np.sum(self._deriv(ja, ua) ** 2, axis=1))
             with np.errstate(divide="ignore", invalid="ignore"):
-                un = u - f / sp
-            bad = ~((un > lo) & (un < hi)) | ~np.isfinite(un)
-            un = np.where(bad, 0.5 * (lo + hi), un)
-            if np.all(un == u):
-                break
-            u = un
+                un = ua - f / sp
+            bad = ~((un >= la) & (un <= ha)) | ~np.isfinite(un)
+            un = np.where(bad, 0.5 * (la + ha), un)
+            # A Newton step below 1e-10 of the panel leaves an error below ~1e-20 of it.
+            small = ~bad & (np.abs(un - ua) <= 1e-10 * width[act])
+            done = (np.abs(f) <= ftol) | small | (np.abs(un - ua) <= eps) | (ha - la <= eps)
+            lo[act], hi[act], u[act] = la, ha, np.where(np.abs(f) <= ftol, ua, un)
+            act = act[~done]
         return j, u
+
+    def _guess_u(self, p, s) -> np.ndarray:
+        """Cubic Hermite guess of u(s) from the guess table (slopes du/ds = 1/speed)."""
+        k = np.searchsorted(self._g_s, s, side="right") - 1
+        k = np.clip(k, p * (_GUESS_NODES + 1), p * (_GUESS_NODES + 1) + _GUESS_NODES - 1)
+        s0, s1 = self._g_s[k], self._g_s[k + 1]
+        u0, u1 = self._g_u[k], self._g_u[k + 1]
+        ds = s1 - s0
+        x = np.clip((s - s0) / np.where(ds > 0, ds, 1.0), 0.0, 1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            m0, m1 = ds / self._g_sp[k], ds / self._g_sp[k + 1]
+        h00, h10 = (1 + 2 * x) * (1 - x) ** 2, x * (1 - x) ** 2
+        h01, h11 = x * x * (3 - 2 * x), x * x * (x - 1)
+        u = h00 * u0 + h10 * m0 + h01 * u1 + h11 * m1
+        ok = np.isfinite(u) & (u >= u0) & (u <= u1)
+        return np.where(ok, u, u0 + (u1 - u0) * x)
 
     def _t_to_s(self, t) -> np.ndarray:
         """Arc length at global parameters t (already inside [0, T])."""

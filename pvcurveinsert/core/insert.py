@@ -82,7 +82,7 @@ def insert_point(
     >>> m.n_alive
     4
     """
-    t, kind, i = _locate(mesh, x, y, hint)
+    t, kind, i = mesh.locate(x, y, hint)
     if t < 0:
         return _snap_from_outside(mesh, x, y, vertex_tol, wall_edge_tol)
     tv = mesh.tv
@@ -101,40 +101,6 @@ def insert_point(
             raise CurveInsertError(msg)
         # The projection would invert a cell (extreme sliver): keep the point.
     return _split_triangle(mesh, t, x, y), False
-
-
-def _locate(mesh: TriMesh, x: float, y: float, hint: int) -> tuple[int, int, int]:
-    """:meth:`TriMesh.locate`, with a scan when the walk leaves the mesh.
-
-    The band is not convex, so a visibility walk may hit its rim although the
-    point is inside; the scan (exact tests, bounding boxes first) settles it.
-    """
-    found = mesh.locate(x, y, hint)
-    if found[0] >= 0:
-        return found
-    tv, px, py = mesh.tv, mesh.px, mesh.py
-    for t in mesh.alive_triangles():
-        b = 3 * t
-        a, c, d = tv[b], tv[b + 1], tv[b + 2]
-        if x < min(px[a], px[c], px[d]) or x > max(px[a], px[c], px[d]):
-            continue
-        if y < min(py[a], py[c], py[d]) or y > max(py[a], py[c], py[d]):
-            continue
-        zeros = []
-        for i in (0, 1, 2):
-            u, w = tv[b + NEXT[i]], tv[b + PREV[i]]
-            s = orient2d(px[u], py[u], px[w], py[w], x, y)
-            if s < 0:
-                break
-            if s == 0:
-                zeros.append(i)
-        else:
-            if not zeros:
-                return t, 0, -1
-            if len(zeros) == 1:
-                return t, 1, zeros[0]
-            return t, 2, 3 - zeros[0] - zeros[1]
-    return -1, 0, -1
 
 
 def _refuse_rim(mesh: TriMesh, e: int, x: float, y: float) -> None:

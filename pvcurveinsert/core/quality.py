@@ -17,6 +17,7 @@ Angles are unsigned: an inverted triangle gets the angles of its mirror image.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -165,7 +166,7 @@ def smallest_angle_index(mesh: TriMesh, t: int) -> int:
     return 1 if l1 <= l2 else 2
 
 
-def mesh_min_angle(mesh: TriMesh, triangles=None) -> float:
+def mesh_min_angle(mesh: TriMesh, triangles: Iterable[int] | None = None) -> float:
     """Smallest angle over ``triangles`` (default: all live ones); 180 if none.
 
     Examples

@@ -72,6 +72,7 @@ def refine(
     size: SizeFunction | None = None,
     max_points: int = 100_000,
     protect_input_angles: bool = True,
+    never_worsen: bool = False,
 ) -> RefineResult:
     """Insert circumcentres (or off-centres) into the bad triangles near ``seeds``.
 
@@ -91,7 +92,14 @@ def refine(
         Maximum number of vertices to insert.
     protect_input_angles : bool, default: True
         Report, instead of refining, a triangle whose smallest angle lies
-        between two constrained edges (unless it is bad by size).
+        between two constrained edges -- curve, boundary or rim (unless it is
+        bad by size).
+    never_worsen : bool, default: False
+        Reject a point whose new triangles include one with a smaller angle
+        than both the target and the worst triangle it replaces, so the
+        region's minimum angle never drops.  Classic refinement passes
+        through such states and usually repairs them, so this inserts fewer
+        points but leaves more cells unresolved next to walls.
 
     Returns
     -------
@@ -99,22 +107,32 @@ def refine(
 
     Examples
     --------
+    A grid of right triangles with one vertex pushed close to a neighbour:
+
+    >>> from pvcurveinsert.core.quality import mesh_min_angle
     >>> from pvcurveinsert.core.trimesh import TriMesh
-    >>> pts = [[0, 0], [4, 0], [4, 4], [0, 4], [2, 2.2], [2, 1.8]]
-    >>> m = TriMesh(pts, [[0, 1, 5], [1, 2, 4], [2, 3, 4], [3, 0, 4], [0, 5, 4], [1, 4, 5]])
-    >>> r = refine(m, range(6), min_angle=20.0)
-    >>> len(r.new_vertices) > 0, r.unresolved_triangles
-    (True, [])
+    >>> n = 8
+    >>> pts = [[i, j] for j in range(n) for i in range(n)]
+    >>> cells = [k for k in range(n * n - n) if k % n < n - 1]
+    >>> tris = [[k, k + 1, k + n + 1] for k in cells] + [[k, k + n + 1, k + n] for k in cells]
+    >>> m = TriMesh(pts, tris)
+    >>> m.set_point(27, 3.8, 3.05)
+    >>> round(mesh_min_angle(m), 1)
+    7.7
+    >>> r = refine(m, m.star(27))
+    >>> r.unresolved_triangles, mesh_min_angle(m) >= 25.65
+    ([], True)
     >>> m.check_invariants()
     """
-    state = _Refiner(mesh, min_angle, size, protect_input_angles)
+    state = _Refiner(mesh, min_angle, size, never_worsen)
     for t in dict.fromkeys(seeds):
         if 0 <= t < mesh.n_triangles and mesh.alive[t]:
             state.push(t)
     result = RefineResult()
     # Each pop either discards an entry or ends in an insertion (which pushes
     # at most the size of its fan); this cap is only a safety net.
-    budget = 4 * len(state.heap) + 64 * max(max_points, 0) + 1000
+    max_points = max(int(max_points), 0)
+    budget = 4 * len(state.heap) + 64 * max_points + 1000
     while state.heap and budget > 0:
         budget -= 1
         _, _, t, verts, by_size = heapq.heappop(state.heap)
@@ -132,6 +150,10 @@ def refine(
             state.unresolved[t] = verts
         else:
             result.new_vertices.append(v)
+    if state.heap:  # the safety net fired: report what is left
+        result.capped = True
+        for _, _, t, verts, _ in state.heap:
+            state.unresolved[t] = verts
     result.rejected = state.rejected
     result.unresolved_triangles = sorted(
         t for t, verts in state.unresolved.items() if mesh.alive[t] and mesh.tri(t) == verts
@@ -143,11 +165,11 @@ def refine(
 class _Refiner:
     """The queue and the bookkeeping of one :func:`refine` call."""
 
-    def __init__(self, mesh, min_angle, size, protect) -> None:
+    def __init__(self, mesh, min_angle, size, never_worsen) -> None:
         self.mesh = mesh
         self.min_angle = float(min_angle)
         self.size = size
-        self.protect = protect
+        self.never_worsen = never_worsen
         self.heap: list = []
         self.count = 0  # tie-breaker: FIFO among equal angles
         self.unresolved: dict[int, tuple[int, int, int]] = {}
@@ -171,7 +193,7 @@ class _Refiner:
                 self.rejected += 1
                 continue
             cavity, rim = plan
-            if GUARD and _worsens(mesh, cavity, rim, x, y, self.min_angle):
+            if self.never_worsen and _worsens(mesh, cavity, rim, x, y, self.min_angle):
                 self.rejected += 1
                 continue
             v = mesh.add_point(x, y, V_INSERTED | V_REFINED)
@@ -184,15 +206,11 @@ class _Refiner:
         return -1
 
 
-GUARD = "wall"
-
-
-def _worsens(mesh, cavity, rim, x, y, target) -> bool:
+def _worsens(mesh: TriMesh, cavity, rim, x: float, y: float, target: float) -> bool:
+    """True when a fan triangle would be worse than the cavity (and than the target)."""
     floor = min(target, min(tri_min_angle(mesh, t) for t in cavity))
     px, py = mesh.px, mesh.py
     for e in rim:
-        if GUARD == "wall" and not mesh.cons[e]:
-            continue
         a, b = mesh.edge_vertices(e)
         if corner_min_angle(px[a], py[a], px[b], py[b], x, y) < floor:
             return True

@@ -38,7 +38,12 @@ _PINNED = V_FROZEN | V_BOUNDARY | V_CURVE | V_REMOVED
 
 
 def smooth_vertices(
-    mesh: TriMesh, vertices: Iterable[int], *, max_iterations: int = 20, passes: int = 3
+    mesh: TriMesh,
+    vertices: Iterable[int],
+    *,
+    max_iterations: int = 20,
+    passes: int = 3,
+    threshold: float | None = None,
 ) -> list[int]:
     """Move each free vertex of ``vertices`` to maximise its star's minimum angle.
 
@@ -57,6 +62,12 @@ def smooth_vertices(
         Ascent steps per vertex and sweep.
     passes : int, default: 3
         Maximum number of sweeps over ``vertices``.
+    threshold : float, optional
+        Only move a vertex whose star's smallest angle (degrees) is below
+        this.  Every vertex of a bad triangle has it in its star, so no bad
+        cell is missed, while vertices whose cells are already good keep
+        their exact input position (the unchanged-vertex count of Table 1).
+        Default: no threshold.
 
     Returns
     -------
@@ -80,7 +91,7 @@ def smooth_vertices(
         changed = False
         for v in order:
             ring = _free_ring(mesh, v)
-            if ring is not None and _optimise(mesh, v, ring, max_iterations):
+            if ring is not None and _optimise(mesh, v, ring, max_iterations, threshold):
                 changed = True
                 moved.setdefault(v)
         if not changed:
@@ -189,7 +200,9 @@ def min_norm_direction(gs: list[tuple[float, float]]) -> tuple[float, float]:
     return best
 
 
-def _optimise(mesh: TriMesh, v: int, ids: list[tuple[int, int]], max_iterations: int) -> bool:
+def _optimise(
+    mesh: TriMesh, v: int, ids: list[tuple[int, int]], max_iterations: int, threshold
+) -> bool:
     """Ascent on the star's minimum angle; True if v moved."""
     px, py = mesh.px, mesh.py
     ring = [(px[p], py[p], px[q], py[q]) for p, q in ids]
@@ -197,6 +210,8 @@ def _optimise(mesh: TriMesh, v: int, ids: list[tuple[int, int]], max_iterations:
     x, y = px[v], py[v]
     angles, grads = _star_angles(x, y, ring)
     current = min(angles)
+    if threshold is not None and math.degrees(current) >= threshold:
+        return False
     moved = False
     for _ in range(max_iterations):
         active = [k for k, a in enumerate(angles) if a <= current + _ACTIVE_TOL]

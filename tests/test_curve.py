@@ -1,0 +1,297 @@
+"""Curve geometry: spline and polyline, arc length, inverse, closest point, self-intersection."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.interpolate import CubicSpline
+
+from pvcurveinsert.core.curve import Curve, solve_cyclic_tridiagonal, solve_tridiagonal
+from pvcurveinsert.core.errors import InvalidCurveError
+
+EXAMPLE1 = np.array([[0.0, 0.5], [0.3, 0.4], [0.7, 0.6], [1.0, 0.5]])
+
+
+def circle(n: int, r: float = 1.0, close: bool = False) -> np.ndarray:
+    th = np.linspace(0.0, 2.0 * np.pi, n + 1)[: (n + 1 if close else n)]
+    return np.c_[r * np.cos(th), r * np.sin(th)]
+
+
+def chord_params(p: np.ndarray) -> np.ndarray:
+    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
+
+
+def scipy_length(cs: CubicSpline, t: np.ndarray) -> float:
+    d = cs.derivative()
+    return sum(
+        quad(lambda u: float(np.hypot(*d(u))), t[i], t[i + 1], epsabs=1e-14, epsrel=1e-13)[0]
+        for i in range(len(t) - 1)
+    )
+
+
+def brute_closest(curve: Curve, q: np.ndarray, n: int = 20001) -> tuple[np.ndarray, np.ndarray]:
+    """Distances to a fine sampling: to its segments (within a sagitta of the truth)
+    and to its points (never below the truth)."""
+    _, p = curve.polyline(curve.length / n)
+    a, e = p[:-1], np.diff(p, axis=0)
+    seg, pts = np.empty(len(q)), np.empty(len(q))
+    for k, x in enumerate(q):
+        w = np.clip(np.sum((x - a) * e, axis=1) / np.sum(e * e, axis=1), 0.0, 1.0)
+        seg[k] = np.sqrt(np.min(np.sum((a + w[:, None] * e - x) ** 2, axis=1)))
+        pts[k] = np.sqrt(np.min(np.sum((p - x) ** 2, axis=1)))
+    return seg, pts
+
+
+# --------------------------------------------------------------- Example 1
+def test_example1_interpolates_control_points_exactly():
+    c = Curve(EXAMPLE1)
+    assert not c.closed and c.kind == "spline"
+    np.testing.assert_allclose(c.xy(c.control_s), EXAMPLE1, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(c.xy([0.0, c.length]), EXAMPLE1[[0, -1]])
+    np.testing.assert_array_equal(c.corner_s, [0.0, c.length])
+
+
+def test_example1_passes_through_centre_by_symmetry():
+    c = Curve(EXAMPLE1)
+    np.testing.assert_allclose(c.xy([0.5 * c.length])[0], [0.5, 0.5], atol=1e-13)
+    s, d = c.closest([[0.5, 0.5]])
+    assert d[0] < 1e-13
+    assert s[0] == pytest.approx(0.5 * c.length, abs=1e-12)
+
+
+def test_example1_length_natural_chord_spline_matches_scipy():
+    c = Curve(EXAMPLE1)
+    t = chord_params(EXAMPLE1)
+    ref = scipy_length(CubicSpline(t, EXAMPLE1, bc_type="natural"), t)
+    assert c.length == pytest.approx(ref, rel=1e-12)
+    assert c.length == pytest.approx(1.09489, abs=1e-5)
+
+
+def test_paper_length_1126_is_the_cubic_function_y_of_x():
+    """The paper's 1.126 is the cubic *polynomial* y(x) through the 4 points, not a chord spline."""
+    x = np.linspace(0.0, 1.0, 129)
+    y = np.polyval(np.polyfit(EXAMPLE1[:, 0], EXAMPLE1[:, 1], 3), x)
+    assert Curve(np.c_[x, y]).length == pytest.approx(1.126, abs=5e-4)
+    assert Curve(EXAMPLE1).length < 1.1  # the natural chord-length spline is shorter
+
+
+# ------------------------------------------------------------------ closed
+def test_circle_from_16_points_closed_periodic():
+    c = Curve(circle(16), closed=True)
+    assert c.closed and len(c.control_points) == 16
+    _, p = c.polyline(1e-3)
+    assert np.max(np.abs(np.hypot(*p.T) - 1.0)) < 1e-3
+    assert c.length == pytest.approx(2.0 * np.pi, rel=1e-4)
+    # Periodic: the seam is as smooth as any knot (C1 visible through the tangent).
+    t0, t1 = c.tangent([0.0])[0], c.tangent([c.length - 1e-9])[0]
+    np.testing.assert_allclose(t0, t1, atol=1e-8)
+    np.testing.assert_allclose(t0, [0.0, 1.0], atol=1e-3)
+
+
+def test_closed_detected_from_repeated_end_point():
+    c = Curve(circle(16, close=True))
+    assert c.closed and len(c.control_points) == 16
+    assert Curve(circle(16, close=True), closed=False).closed is False
+    assert not Curve(circle(16)).closed
+
+
+def test_closed_spline_matches_scipy_periodic():
+    p = circle(12) * [2.0, 1.0] + [0.3, -0.1]
+    c = Curve(p, closed=True)
+    pc = np.vstack([p, p[:1]])
+    t = chord_params(pc)
+    cs = CubicSpline(t, pc, bc_type="periodic")
+    assert c.length == pytest.approx(scipy_length(cs, t), rel=1e-12)
+    # scipy's points lie on our curve.
+    _, d = c.closest(cs(np.linspace(0, t[-1], 200)))
+    assert d.max() < 1e-12
+    assert c.corner_s.tolist() == [0.0]
+
+
+def test_closed_xy_wraps_modulo_length():
+    c = Curve(circle(8), closed=True)
+    np.testing.assert_allclose(c.xy([0.3 + c.length]), c.xy([0.3]), atol=1e-14)
+    np.testing.assert_array_equal(c.xy([c.length]), c.xy([0.0]))
+
+
+# ------------------------------------------------------ arc length, inverse
+@pytest.mark.parametrize(
+    "pts,closed",
+    [
+        (EXAMPLE1, False),
+        (circle(16), True),
+        (np.array([[0, 0], [1, 2], [1.1, 2.05], [3, 0]]), False),
+    ],
+)
+def test_arc_length_matches_fine_polyline(pts, closed):
+    c = Curve(pts, closed=closed)
+    s = np.linspace(0.0, c.length, 200_001)
+    chords = np.hypot(*np.diff(c.xy(s), axis=0).T)
+    assert chords.sum() == pytest.approx(c.length, rel=1e-9)
+    # s is an arc length: every small chord equals its arc-length step.
+    np.testing.assert_allclose(chords, np.diff(s), rtol=1e-6)
+
+
+def test_inverse_round_trip_through_closest():
+    c = Curve([[0, 0], [1, 1], [2, -1], [3, 0.5], [4, 0]])
+    s = np.random.default_rng(1).uniform(0.0, c.length, 500)
+    s2, d = c.closest(c.xy(s))
+    assert d.max() < 1e-12
+    np.testing.assert_allclose(s2, s, atol=1e-10 * c.length)
+
+
+def test_tangent_is_unit_and_matches_finite_differences():
+    c = Curve(EXAMPLE1)
+    s = np.linspace(0.01, c.length - 0.01, 50)
+    t = c.tangent(s)
+    np.testing.assert_allclose(np.hypot(*t.T), 1.0, atol=1e-14)
+    fd = (c.xy(s + 1e-6) - c.xy(s - 1e-6)) / 2e-6
+    np.testing.assert_allclose(t, fd, atol=1e-6)
+
+
+def test_strongly_curved_piece_still_accurate():
+    # Sharp turn: the quadrature panels split where the speed varies.
+    p = np.array([[0, 0], [1, 0], [1.001, 0.001], [1, 0.002], [0, 0.002]])
+    c = Curve(p)
+    t = chord_params(p)
+    assert c.length == pytest.approx(
+        scipy_length(CubicSpline(t, p, bc_type="natural"), t), rel=1e-9
+    )
+
+
+# ---------------------------------------------------------------- closest
+@pytest.mark.parametrize("kind", ["spline", "polyline"])
+def test_closest_matches_brute_force(kind):
+    rng = np.random.default_rng(0)
+    c = Curve([[0, 0], [0.5, 0.8], [1.0, 0.2], [1.6, 0.9], [2.0, 0.0]], kind=kind)
+    q = rng.uniform([-0.5, -0.5], [2.5, 1.5], (300, 2))
+    s, d = c.closest(q)
+    seg, pts = brute_closest(c, q)
+    assert np.all(d <= pts + 1e-14)  # never farther than a sample point
+    np.testing.assert_allclose(d, seg, atol=1e-7)
+    # The reported s is the reported distance.
+    np.testing.assert_allclose(np.hypot(*(c.xy(s) - q).T), d, atol=1e-14)
+
+
+def test_closest_is_orthogonal_to_tangent():
+    c = Curve(circle(20) * [1.5, 1.0], closed=True)
+    q = np.random.default_rng(2).uniform(-2, 2, (1000, 2))
+    s, d = c.closest(q)
+    r = q - c.xy(s)
+    assert np.max(np.abs(np.sum(r * c.tangent(s), axis=1))) < 1e-10 * max(1.0, d.max())
+
+
+def test_closest_on_long_curve_is_fast_and_consistent():
+    th = np.linspace(0, 2 * np.pi, 2001)[:-1]
+    r = 1 + 0.3 * np.sin(7 * th)
+    c = Curve(np.c_[r * np.cos(th), r * np.sin(th)], closed=True)
+    q = np.random.default_rng(3).uniform(-1.4, 1.4, (5000, 2))
+    s, d = c.closest(q)
+    np.testing.assert_allclose(np.hypot(*(c.xy(s) - q).T), d, atol=1e-13)
+    k = np.arange(0, 5000, 50)
+    seg, pts = brute_closest(c, q[k], 100_000)
+    assert np.all(d[k] <= pts + 1e-14)
+    np.testing.assert_allclose(d[k], seg, atol=1e-7)
+
+
+# --------------------------------------------------------------- polyline
+def test_polyline_corners_and_exact_vertices():
+    p = np.array([[0, 0], [3, 0], [3, 4], [0, 4.0]])
+    c = Curve(p, kind="polyline")
+    np.testing.assert_array_equal(c.corner_s, [0.0, 3.0, 7.0, 10.0])
+    np.testing.assert_array_equal(c.xy(c.corner_s), p)
+    assert c.length == 10.0
+    np.testing.assert_allclose(c.xy([1.5, 5.0, 8.5]), [[1.5, 0], [3, 2], [1.5, 4]])
+    np.testing.assert_array_equal(c.tangent([3.0]), [[0.0, 1.0]])  # outgoing piece
+    s, xy = c.polyline(0.7)
+    assert set(c.corner_s.tolist()) <= set(s.tolist())
+    assert np.max(np.diff(s)) <= 0.7 + 1e-12
+    np.testing.assert_allclose(np.hypot(*np.diff(xy, axis=0).T), np.diff(s), atol=1e-12)
+
+
+def test_closed_polyline_corners():
+    c = Curve([[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]], kind="polyline")
+    assert c.closed and c.length == 4.0
+    np.testing.assert_array_equal(c.corner_s, [0.0, 1.0, 2.0, 3.0])
+    s, xy = c.polyline(0.5)
+    assert s[-1] == 4.0 and np.array_equal(xy[-1], xy[0])
+
+
+def test_spline_polyline_sampling_includes_ends():
+    c = Curve(EXAMPLE1)
+    s, xy = c.polyline(0.05)
+    assert s[0] == 0.0 and s[-1] == c.length
+    np.testing.assert_array_equal(xy[[0, -1]], EXAMPLE1[[0, -1]])
+    assert np.max(np.diff(s)) <= 0.05 + 1e-12
+
+
+# ---------------------------------------------------------- bbox, validity
+def test_bbox_is_exact_including_overshoot():
+    c = Curve([[0, 0], [1, 1], [2, 1], [3, 0]])
+    lo, hi = c.bbox
+    _, p = c.polyline(1e-5)
+    np.testing.assert_allclose(lo, p.min(axis=0), atol=1e-12)
+    np.testing.assert_allclose(hi, p.max(axis=0), atol=1e-12)
+    assert hi[1] > 1.0
+
+
+def test_validation():
+    with pytest.raises(InvalidCurveError, match="not finite"):
+        Curve([[0, 0], [np.nan, 1], [2, 2]])
+    with pytest.raises(InvalidCurveError, match="at least 2 distinct"):
+        Curve([[1, 1], [1, 1], [1, 1]])
+    with pytest.raises(InvalidCurveError, match="closed curve needs at least 3"):
+        Curve([[0, 0], [1, 0]], closed=True)
+    with pytest.raises(InvalidCurveError, match="shape"):
+        Curve([[0, 0, 0, 0], [1, 1, 1, 1]])
+    with pytest.raises(InvalidCurveError, match="kind"):
+        Curve([[0, 0], [1, 1]], kind="bezier")
+    with pytest.raises(InvalidCurveError):
+        Curve([[0, 0], [1, 1]]).xy([np.inf])
+    assert issubclass(InvalidCurveError, ValueError)
+
+
+def test_duplicates_dropped_and_z_ignored():
+    c = Curve([[0, 0, 5], [0, 0, 5], [1, 0, 5], [1, 0, 7], [2, 1, 5]])
+    np.testing.assert_array_equal(c.control_points, [[0, 0], [1, 0], [2, 1]])
+    two = Curve([[0, 0], [2, 0]])  # two points: a natural spline is the segment
+    np.testing.assert_allclose(two.xy([0.5]), [[0.5, 0.0]])
+    assert two.length == pytest.approx(2.0)
+
+
+def test_self_intersection():
+    assert not Curve(EXAMPLE1).self_intersects()
+    assert not Curve(circle(16), closed=True).self_intersects()
+    th = np.linspace(0, 2 * np.pi, 17)[:-1]
+    eight = np.c_[np.sin(2 * th), np.sin(th)]
+    assert Curve(eight, closed=True).self_intersects()
+    assert Curve([[0, 0], [2, 0], [2, 1], [1, -1]], kind="polyline").self_intersects()
+    assert Curve([[0, 0], [2, 0], [1, 0]], kind="polyline").self_intersects()  # folds back
+    loop = np.vstack([circle(8), circle(8)[:1]])  # returns exactly to its start
+    assert Curve(loop, closed=False, kind="polyline").self_intersects()
+    square = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    assert not Curve(square, kind="polyline", closed=True).self_intersects()
+    # A long wavy closed curve is simple.
+    th = np.linspace(0, 2 * np.pi, 3001)[:-1]
+    r = 1 + 0.3 * np.sin(7 * th)
+    assert not Curve(np.c_[r * np.cos(th), r * np.sin(th)], closed=True).self_intersects()
+
+
+def test_tridiagonal_solvers_against_dense():
+    rng = np.random.default_rng(5)
+    n = 9
+    lo, up = rng.uniform(0.1, 1, n), rng.uniform(0.1, 1, n)
+    di = lo + up + rng.uniform(0.5, 1, n)
+    rhs = rng.normal(size=(n, 2))
+    a = np.diag(di) + np.diag(lo[1:], -1) + np.diag(up[:-1], 1)
+    np.testing.assert_allclose(solve_tridiagonal(lo, di, up, rhs), np.linalg.solve(a, rhs))
+    a[0, -1], a[-1, 0] = lo[0], up[-1]
+    np.testing.assert_allclose(solve_cyclic_tridiagonal(lo, di, up, rhs), np.linalg.solve(a, rhs))
+    np.testing.assert_allclose(
+        solve_cyclic_tridiagonal(lo[:3], di[:3], up[:3], rhs[:3, 0]),
+        np.linalg.solve(
+            np.array([[di[0], up[0], lo[0]], [lo[1], di[1], up[1]], [up[2], lo[2], di[2]]]),
+            rhs[:3, 0],
+        ),
+    )
