@@ -84,6 +84,7 @@ class Context:
     timings: dict = field(default_factory=dict)
     snapshots: dict = field(default_factory=dict)
     band_local_tris: np.ndarray | None = None
+    band_min_angle: float | None = None
 
     @property
     def mesh(self) -> TriMesh:
@@ -318,27 +319,64 @@ def _smooth(ctx: Context) -> None:
     seen: set[int] = set()
     for run_ in ctx.curves:
         for v in run_.chain:
-            for w in mesh.neighbors(v):
-                f = mesh.vflag[w]
-                if w in seen or f & (V_FROZEN | V_CURVE | V_BOUNDARY | V_REMOVED):
-                    continue
-                seen.add(w)
-                todo.append(w)
-    ctx.moved = list(smooth_vertices(mesh, todo))
+            _add_free_neighbours(mesh, v, todo, seen)
+    ctx.moved = list(smooth_vertices(mesh, todo, threshold=_smoothing_threshold(ctx)))
+
+
+def _add_free_neighbours(mesh: TriMesh, v: int, todo: list, seen: set) -> None:
+    for w in mesh.neighbors(v):
+        if w in seen or mesh.vflag[w] & (V_FROZEN | V_CURVE | V_BOUNDARY | V_REMOVED):
+            continue
+        seen.add(w)
+        todo.append(w)
+
+
+def _smoothing_threshold(ctx: Context) -> float:
+    """Smooth only stars worse than both the quality target and the band's
+    original quality: vertices whose cells are already as good as the input
+    keep their exact position (the paper's small "Smooth" counts), while on a
+    poor input mesh everything below the target is still improved."""
+    if ctx.band_min_angle is None:
+        ctx.band_min_angle = float(min_angles(ctx.xy, ctx.tris[ctx.band.cells]).min())
+    return max(ctx.options.min_angle, ctx.band_min_angle)
 
 
 def _refine(ctx: Context) -> None:
     mesh = ctx.mesh
+    if not ctx.options.refine:
+        return  # refinement off: no quality promise, no warning
     seeds = set(_modified_triangles(mesh))
     for v in ctx.moved:
         seeds.update(mesh.star(v))
-    if not ctx.options.refine:
-        return  # refinement off: no quality promise, no warning
+    res = _refine_once(ctx, seeds)
+    if res.unresolved_triangles and ctx.options.smooth:
+        # One more round: smoothing around what refinement could not fix
+        # often frees it (the fixed curve vertices are not the only culprits).
+        todo: list[int] = []
+        seen: set[int] = set()
+        for t in res.unresolved_triangles:
+            if mesh.alive[t]:
+                for v in mesh.tri(t):
+                    _add_free_neighbours(mesh, v, todo, seen)
+                    if not mesh.vflag[v] & (V_FROZEN | V_CURVE | V_BOUNDARY):
+                        if v not in seen:
+                            seen.add(v)
+                            todo.append(v)
+        moved = smooth_vertices(mesh, todo, threshold=ctx.options.min_angle)
+        ctx.moved = sorted(set(ctx.moved) | set(moved))
+        again = {t for t in res.unresolved_triangles if mesh.alive[t]}
+        for v in moved:
+            again.update(mesh.star(v))
+        res = _refine_once(ctx, again)
+
+
+def _refine_once(ctx: Context, seeds):
     res = refine(
-        mesh,
+        ctx.mesh,
         sorted(seeds),
         min_angle=ctx.options.min_angle,
-        max_points=ctx.options.max_refinement_points,
+        max_points=max(0, ctx.options.max_refinement_points - len(ctx.refined)),
     )
-    ctx.refined = list(res.new_vertices)
-    ctx.unresolved = list(res.unresolved_triangles)
+    ctx.refined.extend(res.new_vertices)
+    ctx.unresolved = [t for t in res.unresolved_triangles if ctx.mesh.alive[t]]
+    return res

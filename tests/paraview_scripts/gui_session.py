@@ -24,7 +24,7 @@ from paraview.simple import (
     XMLUnstructuredGridReader,
 )
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.getcwd()  # the GUI runs --script without __file__: start it in the repository root
 mesh = XMLUnstructuredGridReader(
     registrationName="example1-coarse.vtu",
     FileName=[os.path.join(ROOT, "pvcurveinsert", "data", "example1-coarse.vtu")],

@@ -1,0 +1,181 @@
+"""Length scale: eq. (1) at vertices, the frozen field with eq. (2) and its point locator."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import triangle
+
+from pvcurveinsert.core.errors import InvalidMeshError
+from pvcurveinsert.core.lengthscale import LengthScaleField, corner_angles, vertex_length_scale
+
+EQUILATERAL_FACTOR = np.sqrt(np.sqrt(3.0) / np.pi)  # 0.74254...
+
+
+def equilateral_lattice(n: int, m: int, h: float):
+    """Rhombus of n x m cells of two equilateral triangles of edge h (all CCW)."""
+    i, j = np.meshgrid(np.arange(n + 1), np.arange(m + 1), indexing="ij")
+    pts = np.c_[((i + 0.5 * j) * h).ravel(), (j * h * np.sqrt(3) / 2).ravel()]
+    vid = lambda a, b: a * (m + 1) + b  # noqa: E731
+    ci, cj = np.meshgrid(np.arange(n), np.arange(m), indexing="ij")
+    ci, cj = ci.ravel(), cj.ravel()
+    t1 = np.c_[vid(ci, cj), vid(ci + 1, cj), vid(ci, cj + 1)]
+    t2 = np.c_[vid(ci + 1, cj), vid(ci + 1, cj + 1), vid(ci, cj + 1)]
+    return pts, np.vstack([t1, t2])
+
+
+def l_shape_mesh(max_area: float = 0.002):
+    """Triangle quality mesh of an L-shaped (non-convex) domain."""
+    v = np.array([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2.0]])
+    seg = np.c_[np.arange(6), (np.arange(6) + 1) % 6]
+    m = triangle.triangulate({"vertices": v, "segments": seg}, f"pq30a{max_area}")
+    return m["vertices"], m["triangles"].astype(np.int64)
+
+
+def test_equilateral_factor_value():
+    assert EQUILATERAL_FACTOR == pytest.approx(0.7425, abs=1e-4)
+
+
+def test_equilateral_mesh_interior_and_straight_boundary():
+    h = 0.3
+    pts, tris = equilateral_lattice(6, 5, h)
+    ls = vertex_length_scale(pts, tris)
+    m = 5 + 1
+    interior = [a * m + b for a in range(1, 6) for b in range(1, 5)]
+    bottom = [a * m for a in range(1, 6)]  # straight boundary, angle sum pi
+    np.testing.assert_allclose(ls[interior], EQUILATERAL_FACTOR * h, rtol=1e-13)
+    np.testing.assert_allclose(ls[bottom], EQUILATERAL_FACTOR * h, rtol=1e-13)
+    # Every vertex of an all-equilateral mesh gets the same value (corners too).
+    np.testing.assert_allclose(ls, EQUILATERAL_FACTOR * h, rtol=1e-13)
+
+
+def test_hand_computed_right_triangles():
+    # Unit square split along its diagonal 0-2: vertex 0 has both triangles,
+    # areas 1/2 each, angles 45 + 45 degrees.
+    pts = np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])
+    tris = np.array([[0, 1, 2], [0, 2, 3]])
+    ls = vertex_length_scale(pts, tris)
+    assert ls[0] == pytest.approx(np.sqrt(4 * (1 / 3) / (np.pi / 2)))
+    assert ls[1] == pytest.approx(np.sqrt(4 * (1 / 6) / (np.pi / 2)))
+    np.testing.assert_allclose(np.degrees(corner_angles(pts, tris)), [[45, 90, 45], [45, 45, 90]])
+
+
+def test_subset_uses_only_the_given_cells():
+    pts, tris = l_shape_mesh()
+    full = vertex_length_scale(pts, tris)
+    rng = np.random.default_rng(0)
+    want = rng.choice(len(pts), 40, replace=False)
+    np.testing.assert_allclose(vertex_length_scale(pts, tris, want), full[want], rtol=1e-14)
+    # The cells of the stars suffice (a band).
+    star = np.flatnonzero(np.isin(tris, want).any(axis=1))
+    np.testing.assert_allclose(vertex_length_scale(pts, tris[star], want), full[want], rtol=1e-14)
+    # Repeats and order are kept.
+    np.testing.assert_allclose(vertex_length_scale(pts, tris, [5, 5, 2]), full[[5, 5, 2]])
+
+
+def test_vertex_in_no_cell_is_nan():
+    pts = np.array([[0, 0], [1, 0], [0, 1], [5, 5.0]])
+    ls = vertex_length_scale(pts, [[0, 1, 2]])
+    assert np.isnan(ls[3]) and np.all(np.isfinite(ls[:3]))
+
+
+# ------------------------------------------------------------------ field
+def test_linear_length_scale_reproduced_exactly_inside():
+    pts, tris = l_shape_mesh()
+    lin = lambda p: 0.1 + 0.2 * p[:, 0] - 0.03 * p[:, 1]  # noqa: E731
+    f = LengthScaleField(pts, tris, lin(pts))
+    rng = np.random.default_rng(1)
+    q = rng.uniform(0, 2, (5000, 2))
+    cell, _ = f.locate(q)
+    inside = cell >= 0
+    np.testing.assert_allclose(f(q[inside]), lin(q[inside]), atol=1e-14)
+    f.factor = 2.5
+    np.testing.assert_allclose(f(q[inside]), 2.5 * lin(q[inside]), atol=1e-14)
+
+
+def brute_locate(pts, tris, q, tol=1e-12):
+    a, b, c = pts[tris[:, 0]], pts[tris[:, 1]], pts[tris[:, 2]]
+    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    out = []
+    for x in q:
+        l1 = ((x[0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (x[1] - a[:, 1]) * (c[:, 0] - a[:, 0])) / det
+        l2 = ((b[:, 0] - a[:, 0]) * (x[1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (x[0] - a[:, 0])) / det
+        lam = np.c_[1 - l1 - l2, l1, l2]
+        out.append((set(np.flatnonzero(lam.min(axis=1) >= -tol).tolist()), lam))
+    return out
+
+
+def test_locate_matches_brute_force():
+    pts, tris = l_shape_mesh(0.01)
+    f = LengthScaleField(pts, tris, np.ones(len(pts)))
+    rng = np.random.default_rng(2)
+    q = rng.uniform(-0.1, 2.1, (1500, 2))
+    cell, bary = f.locate(q)
+    for k, (hits, lam) in enumerate(brute_locate(pts, tris, q)):
+        if hits:
+            assert cell[k] in hits
+            np.testing.assert_allclose(bary[k], lam[cell[k]], atol=1e-12)
+        else:
+            assert cell[k] == -1 and np.all(np.isnan(bary[k]))
+    # The notch of the L is outside.
+    assert np.all(f.locate([[1.5, 1.5], [1.9, 1.9]])[0] == -1)
+
+
+def test_points_on_edges_and_vertices_are_found():
+    pts, tris = l_shape_mesh(0.01)
+    f = LengthScaleField(pts, tris, np.arange(len(pts), dtype=float))
+    mids = 0.5 * (pts[tris[:, 0]] + pts[tris[:, 1]])
+    for q in (pts, mids):
+        cell, bary = f.locate(q)
+        assert np.all(cell >= 0)
+        assert np.all(bary.min(axis=1) >= -1e-12)
+    # At a vertex the interpolation returns that vertex's value.
+    np.testing.assert_allclose(f(pts), np.arange(len(pts)), atol=1e-9)
+
+
+def test_outside_points_take_the_nearest_boundary_value():
+    pts = np.array([[0, 0], [1, 0], [0, 1.0]])
+    f = LengthScaleField(pts, [[0, 1, 2]], [1.0, 3.0, 5.0], factor=2.0)
+    # Below the edge 0-1 at x = 0.25: value on that edge is 1.5.
+    # Beyond vertex 1: its value 3.  Beyond the hypotenuse midpoint: (3 + 5) / 2.
+    np.testing.assert_allclose(f([[0.25, -1.0], [3.0, -0.5], [2.0, 2.0]]), [3.0, 6.0, 8.0])
+    assert f.locate([[0.25, -1.0]])[0][0] == -1
+
+
+def test_band_subset_with_unused_points():
+    # The field may live on a subset of the cells while points holds the whole mesh.
+    pts, tris = l_shape_mesh(0.01)
+    ls = vertex_length_scale(pts, tris)
+    sub = tris[: len(tris) // 3]
+    ls_band = np.full(len(pts), np.nan)
+    used = np.unique(sub)
+    ls_band[used] = ls[used]
+    f = LengthScaleField(pts, sub, ls_band)
+    c = pts[sub].mean(axis=1)
+    cell, _ = f.locate(c)
+    np.testing.assert_array_equal(cell, np.arange(len(sub)))
+    assert np.all(np.isfinite(f(c)))
+
+
+def test_locate_many_points_is_vectorised():
+    pts, tris = equilateral_lattice(150, 150, 0.01)  # 45 000 triangles
+    f = LengthScaleField(pts, tris, np.ones(len(pts)))
+    q = pts[tris].mean(axis=1)
+    cell, _ = f.locate(q)
+    np.testing.assert_array_equal(cell, np.arange(len(tris)))
+
+
+def test_validation():
+    pts = np.array([[0, 0], [1, 0], [0, 1.0]])
+    with pytest.raises(InvalidMeshError, match="3 points"):
+        LengthScaleField(pts, [[0, 1, 2]], [1.0, 1.0])
+    with pytest.raises(InvalidMeshError, match="not finite"):
+        LengthScaleField(pts, [[0, 1, 2]], [1.0, np.nan, 1.0])
+    with pytest.raises(InvalidMeshError, match="factor"):
+        LengthScaleField(pts, [[0, 1, 2]], [1.0] * 3, factor=0.0)
+    with pytest.raises(InvalidMeshError, match="vertex ids"):
+        LengthScaleField(pts, [[0, 1, 3]], [1.0] * 3)
+    with pytest.raises(InvalidMeshError, match="at least one triangle"):
+        LengthScaleField(pts, np.zeros((0, 3), dtype=int), [1.0] * 3)
+    with pytest.raises(InvalidMeshError, match="integer"):
+        vertex_length_scale(pts, [[0.0, 1.0, 2.0]])
