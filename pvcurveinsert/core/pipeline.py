@@ -249,15 +249,26 @@ def _run_stages(xy, tris, ls, curves, options, rings, progress, keep_stages) -> 
 
 
 def _snapshot(ctx: Context) -> dict:
-    pts, tri, _ = ctx.mesh.arrays()
+    """The whole mesh as it stands after a stage, for pictures (Fig. 3).
+
+    ``points``/``triangles`` is the untouched rest of the mesh plus the band's
+    current state (removed points stay in ``points``, unused).
+    """
+    mesh = ctx.mesh
+    pts, tri, _ = mesh.arrays()
+    outside = np.ones(len(ctx.tris), dtype=bool)
+    outside[ctx.band.cells] = False
+    n = len(ctx.xy)
+    flags = np.asarray(mesh.vflag)
+    on_curve = np.flatnonzero(flags & V_CURVE)
     return {
-        "band_points": pts.copy(),
-        "band_triangles": tri.copy(),
-        "curve_edges": np.asarray(ctx.mesh.constrained_edges(), dtype=np.int64).reshape(-1, 2),
-        "removed_points": ctx.xy[ctx.band.vertices[ctx.removed]]
-        if ctx.removed
-        else np.zeros((0, 2)),
-        "curves": [(c.s_initial.copy(), c.s_final.copy()) for c in ctx.curves],
+        "points": np.vstack([ctx.xy, pts]),
+        "triangles": np.vstack([ctx.tris[outside], tri + n]),
+        "curve_edges": np.asarray(mesh.constrained_edges(), dtype=np.int64).reshape(-1, 2) + n,
+        "removed_points": ctx.xy[ctx.band.vertices[ctx.removed]] if ctx.removed else np.zeros((0, 2)),
+        "curve_vertices": pts[on_curve],
+        "initial_points": [c.curve.xy(c.s_initial) for c in ctx.curves],
+        "final_points": [c.curve.xy(c.s_final) for c in ctx.curves],
     }
 
 

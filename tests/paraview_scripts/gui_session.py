@@ -1,8 +1,9 @@
 """paraview --script=gui_session.py: the GUI state of docs/images/paraview_gui.png.
 
-Not run by the tests (it needs the GUI, a display and a window grab). With the
-install of docs/paraview.md in place (the .pth file and PV_PLUGIN_PATH), from the
-repository root:
+Not run by the tests (it needs the GUI, a display and a window grab: apt-get
+install x11-apps imagemagick). With the install of docs/paraview.md in place (the
+.pth file and PV_PLUGIN_PATH) and the welcome dialog off (ParaView5.11.0.ini,
+[General] GeneralSettings.ShowWelcomeDialog=0), from the repository root:
 
     xvfb-run -a -s "-screen 0 1600x1000x24" bash -c '
         paraview -geometry 1600x1000+0+0 --script=tests/paraview_scripts/gui_session.py &

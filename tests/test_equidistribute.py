@@ -1,0 +1,230 @@
+"""Initial placement and equidistribution of the curve vertices (paper §3.2, eq. 4)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import triangle
+
+from pvcurveinsert.core.curve import Curve
+from pvcurveinsert.core.equidistribute import (
+    CurveLengthScale,
+    exact,
+    gauss_seidel,
+    initial_placement,
+    interval_ratios,
+    place_curve_points,
+)
+from pvcurveinsert.core.errors import CurveInsertError, InvalidCurveError, InvalidOptionError
+from pvcurveinsert.core.lengthscale import LengthScaleField, vertex_length_scale
+
+EXAMPLE1 = np.array([[0.0, 0.5], [0.3, 0.4], [0.7, 0.6], [1.0, 0.5]])
+
+
+def constant(h: float):
+    return lambda p: np.full(len(p), h)
+
+
+def linear_x(a: float, b: float):
+    return lambda p: a + b * p[:, 0]
+
+
+def sweep_movement(curve, field, s):
+    """Relative movement of one more Gauss–Seidel sweep from s."""
+    s1, _ = gauss_seidel(curve, field, s, tol=0.0, max_sweeps=1)
+    return np.sum(np.abs(s1 - s)) / (s[-1] - s[0])
+
+
+# ------------------------------------------------------------ the LS table
+def test_table_reproduces_field_along_curve():
+    c = Curve(EXAMPLE1)
+    f = linear_x(0.05, 0.1)
+    t = CurveLengthScale(c, f)
+    s = np.linspace(0, c.length, 97)
+    np.testing.assert_allclose(t(s), f(c.xy(s)), rtol=1e-6)
+    assert t.at(0.3) == pytest.approx(float(t(0.3)), rel=1e-14)
+    # The cumulative integral of 1/LS and its inverse.
+    np.testing.assert_allclose(t.inverse_integral(t.integral(s)), s, atol=1e-12)
+
+
+def test_table_rejects_non_positive_length_scale():
+    c = Curve([[0, 0], [1, 0]], kind="polyline")
+    with pytest.raises(CurveInsertError, match="must be positive"):
+        CurveLengthScale(c, lambda p: 0.5 - p[:, 0])
+
+
+# ------------------------------------------------------- initial placement
+def test_initial_placement_uniform_field():
+    c = Curve([[0, 0], [1.05, 0]], kind="polyline")
+    s = initial_placement(c, constant(0.1))
+    np.testing.assert_allclose(np.diff(s)[:-1], 0.1, rtol=1e-12)
+    assert len(s) - 1 == int(np.ceil(1.05 / 0.1))  # N = ceil(L / h)
+    assert s[0] == 0.0 and s[-1] == c.length
+    # Exactly divisible: no sliver interval at the end.
+    s = initial_placement(Curve([[0, 0], [1, 0]], kind="polyline"), constant(0.125))
+    assert len(s) - 1 == 8 and np.diff(s).min() > 0.12
+
+
+def test_initial_placement_steps_by_the_previous_points_ls():
+    c = Curve(EXAMPLE1)
+    f = linear_x(0.05, 0.1)
+    t = CurveLengthScale(c, f)
+    s = initial_placement(c, t)
+    np.testing.assert_allclose(np.diff(s)[:-1], t(s[:-2]), rtol=1e-12)
+    assert s[-1] - s[-2] <= t.at(c.length) * (1 + 1e-9) or s[-2] + t.at(s[-2]) >= c.length
+
+
+def test_initial_placement_short_curve_has_one_interval():
+    c = Curve([[0, 0], [0.05, 0]], kind="polyline")
+    np.testing.assert_array_equal(initial_placement(c, constant(1.0)), [0.0, 0.05])
+
+
+def test_initial_placement_on_a_sub_range():
+    c = Curve([[0, 0], [4, 0]], kind="polyline")
+    s = initial_placement(c, constant(0.5), 1.0, 3.0)
+    np.testing.assert_allclose(s, np.arange(1.0, 3.01, 0.5))
+    with pytest.raises(InvalidCurveError):
+        initial_placement(c, constant(0.5), 3.0, 1.0)
+
+
+# ------------------------------------------------------------ Gauss–Seidel
+def test_gauss_seidel_uniform_field_gives_uniform_spacing():
+    c = Curve([[0, 0], [1, 0]], kind="polyline")
+    s0 = np.array([0.0, 0.05, 0.1, 0.2, 0.5, 0.6, 1.0])
+    s, sweeps = gauss_seidel(c, constant(0.2), s0, tol=1e-12)
+    np.testing.assert_allclose(s, np.linspace(0, 1, 7), atol=1e-10)
+    assert 1 < sweeps < 10_000
+    assert s[0] == 0.0 and s[-1] == 1.0
+
+
+def test_gauss_seidel_graded_field_spacing_follows_ls():
+    c = Curve([[0, 0], [2, 0]], kind="polyline")
+    f = linear_x(0.05, 0.2)
+    t = CurveLengthScale(c, f)
+    s0 = initial_placement(c, t)
+    s, _ = gauss_seidel(c, t, s0, tol=1e-10, max_sweeps=100_000)
+    d = np.diff(s)
+    mids = t(0.5 * (s[1:] + s[:-1]))
+    # Eq. (4)'s fixed point: every interval has the same length / LS(midpoint) ...
+    r = d / mids
+    assert np.ptp(r) / r.mean() < 1e-6
+    # ... so neighbouring intervals grow like the LS at their midpoints.
+    np.testing.assert_allclose(d[1:] / d[:-1], mids[1:] / mids[:-1], rtol=1e-6)
+    assert np.all(np.diff(d) > 0)
+
+
+def test_gauss_seidel_stopping_rule_is_the_papers():
+    c = Curve(EXAMPLE1)
+    t = CurveLengthScale(c, linear_x(0.03, 0.1))
+    s0 = initial_placement(c, t)
+    for tol in (0.01, 1e-3):
+        s, k = gauss_seidel(c, t, s0, tol=tol)
+        assert k >= 1
+        before, _ = gauss_seidel(c, t, s0, tol=0.0, max_sweeps=k - 1)
+        # Sweep k moved less than tol (relative to the length), sweep k - 1 did not.
+        assert sweep_movement(c, t, before) < tol
+        if k > 1:
+            prev, _ = gauss_seidel(c, t, s0, tol=0.0, max_sweeps=k - 2)
+            assert sweep_movement(c, t, prev) >= tol
+        np.testing.assert_allclose(gauss_seidel(c, t, before, tol=0.0, max_sweeps=1)[0], s)
+
+
+def test_gauss_seidel_sweeps_capped_and_order_kept():
+    c = Curve([[0, 0], [1, 0]], kind="polyline")
+    s0 = np.concatenate([np.linspace(0, 0.1, 40), [1.0]])
+    s, k = gauss_seidel(c, constant(0.02), s0, tol=1e-14, max_sweeps=7)
+    assert k == 7
+    assert np.all(np.diff(s) > 0)
+    s, k = gauss_seidel(c, constant(0.02), s0, max_sweeps=0)
+    assert k == 0 and np.array_equal(s, s0)
+    s, k = gauss_seidel(c, constant(0.02), [0.0, 1.0])
+    assert k == 0
+    with pytest.raises(InvalidCurveError, match="strictly increasing"):
+        gauss_seidel(c, constant(0.02), [0.0, 0.5, 0.5, 1.0])
+
+
+# ------------------------------------------------------------------ exact
+def test_exact_uniform_and_graded():
+    c = Curve([[0, 0], [2, 0]], kind="polyline")
+    np.testing.assert_allclose(exact(c, constant(1.0), 8), np.linspace(0, 2, 9), atol=1e-12)
+    # LS = 0.1 (1 + s): equal steps of ln(1 + s) -> geometric points.
+    s = exact(c, linear_x(0.1, 0.1), 6)
+    np.testing.assert_allclose(s, 3.0 ** (np.arange(7) / 6) - 1, atol=1e-6)
+    with pytest.raises(InvalidOptionError):
+        exact(c, constant(1.0), 0)
+
+
+def test_exact_and_gauss_seidel_agree():
+    c = Curve(EXAMPLE1)
+    t = CurveLengthScale(c, linear_x(0.02, 0.15))
+    s0 = initial_placement(c, t)
+    gs, _ = gauss_seidel(c, t, s0, tol=1e-9, max_sweeps=100_000)
+    ex = exact(c, t, len(s0) - 1)
+    np.testing.assert_allclose(gs, ex, atol=1e-4 * c.length)
+    # With the paper's 1 % rule they are still close, relative to the local LS.
+    gs, _ = gauss_seidel(c, t, s0, tol=0.01)
+    assert np.max(np.abs(gs - ex) / t(ex)) < 0.5
+
+
+# ----------------------------------------------------------------- driver
+def test_place_uniform_field():
+    c = Curve([[0, 0], [1, 0]], kind="polyline")
+    for method in ("gauss-seidel", "exact"):
+        r = place_curve_points(c, constant(0.07), method=method, tol=1e-8)
+        assert len(r.s_final) == len(r.s_initial) == 16  # ceil(1 / 0.07) = 15 intervals
+        np.testing.assert_allclose(np.diff(r.s_final), 1 / 15, rtol=1e-5)
+        assert (r.sweeps == 0) == (method == "exact")
+    with pytest.raises(InvalidOptionError):
+        place_curve_points(c, constant(0.07), method="newton")
+
+
+def test_place_keeps_polyline_corners():
+    p = np.array([[0, 0], [1, 0], [1, 0.35], [2.2, 0.35]])
+    c = Curve(p, kind="polyline")
+    r = place_curve_points(c, constant(0.1))
+    np.testing.assert_array_equal(r.s_final[r.corner_index], c.corner_s)
+    np.testing.assert_array_equal(r.s_initial[r.corner_index], c.corner_s)
+    np.testing.assert_array_equal(c.xy(r.s_final[r.corner_index]), p)
+    assert len(r.piece_sweeps) == 3 and r.sweeps == sum(r.piece_sweeps)
+    assert np.all(np.diff(r.s_final) > 0)
+
+
+def test_place_closed_curves_return_the_start_once():
+    th = np.linspace(0, 2 * np.pi, 17)[:-1]
+    c = Curve(np.c_[np.cos(th), np.sin(th)], closed=True)
+    r = place_curve_points(c, constant(0.5), tol=1e-9)
+    assert r.closed and r.s_final[0] == 0.0 and r.s_final[-1] < c.length
+    gaps = np.diff(np.concatenate([r.s_final, [c.length]]))
+    np.testing.assert_allclose(gaps, c.length / len(r.s_final), rtol=1e-4)
+    # Too coarse a field still gives a triangle.
+    r = place_curve_points(c, constant(10.0))
+    assert len(r.s_final) == 3
+    sq = Curve([[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]], kind="polyline")
+    r = place_curve_points(sq, constant(0.25))
+    assert len(r.s_final) == 16 and r.corner_index.tolist() == [0, 4, 8, 12]
+
+
+def mesh_unit_square(max_area: float):
+    v = np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])
+    seg = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
+    m = triangle.triangulate({"vertices": v, "segments": seg}, f"pq34a{max_area}")
+    return m["vertices"], m["triangles"].astype(np.int64)
+
+
+def test_example1_on_uniform_mesh():
+    """Paper Example 1: ~104-vertex uniform mesh of the unit square (h ~ 0.12)."""
+    pts, tris = mesh_unit_square(0.01)
+    assert 90 <= len(pts) <= 120
+    ls = vertex_length_scale(pts, tris)
+    c = Curve(EXAMPLE1)
+    counts = {}
+    for factor in (1.0, 1.0 / 0.7425):
+        f = LengthScaleField(pts, tris, ls, factor=factor)
+        r = place_curve_points(c, f)
+        counts[factor] = len(r.s_final)
+        assert r.sweeps < 50
+        # After equidistribution every interval is within ~15 % of its LS.
+        ratio = interval_ratios(r.s_final, CurveLengthScale(c, f))
+        assert 0.85 < ratio.min() and ratio.max() < 1.15
+    assert 13 <= counts[1.0] <= 17  # eq. (1) exactly: LS ~ 0.74 h
+    assert 10 <= counts[1.0 / 0.7425] <= 12  # LS ~ h: the paper's eleven points
