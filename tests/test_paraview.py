@@ -16,6 +16,7 @@ import json
 import os
 import shutil
 import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +39,7 @@ def _tool(name: str) -> str:
     path = shutil.which(name)
     if path is None:
         msg = f"{name} not found: apt-get install paraview python3-paraview xvfb xauth"
-        if os.environ.get("CI"):
+        if os.environ.get("CI", "").lower() not in ("", "0", "false", "no"):
             pytest.fail(msg)
         pytest.skip(msg)
     return path
@@ -237,20 +238,23 @@ def test_plugin_without_the_package_fails_to_load_with_one_sentence(pvpython, tm
 # ----------------------------------------------------------------------------- the picture
 
 
-def test_screenshot_coloured_by_min_angle_with_the_curve(pvpython, package_path):
+def test_screenshot_coloured_by_min_angle_with_the_curve(pvpython, package_path, tmp_path):
+    """ParaView renders the picture of docs/paraview.md; checked, then copied to docs/images."""
     xvfb = _tool("xvfb-run")
-    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-    SCREENSHOT.unlink(missing_ok=True)
+    image_file = tmp_path / SCREENSHOT.name
     command = [xvfb, "-a", pvpython]
-    for _attempt in range(2):  # xvfb-run -a can lose a race for a display number
+    failures = []
+    for attempt in range(3):  # xvfb-run -a can lose a race for a display to another X server
         done = run_pvpython(
-            command, package_path, SCRIPTS / "screenshot.py", PLUGIN, MESH, SCREENSHOT
+            command, package_path, SCRIPTS / "screenshot.py", PLUGIN, MESH, image_file
         )
-        if SCREENSHOT.exists():
+        if image_file.exists():
             break
-    assert SCREENSHOT.exists(), f"no screenshot:\n{done.stdout}\n{done.stderr[-3000:]}"
+        failures.append(f"attempt {attempt + 1}: exit {done.returncode}\n{done.stderr[-1500:]}")
+        time.sleep(2)
+    assert image_file.exists(), "no screenshot:\n" + "\n".join(failures)
     reader = vtkPNGReader()
-    reader.SetFileName(str(SCREENSHOT))
+    reader.SetFileName(str(image_file))
     reader.Update()
     image = reader.GetOutput()
     assert image.GetDimensions()[:2] == (1200, 1000)
@@ -259,3 +263,7 @@ def test_screenshot_coloured_by_min_angle_with_the_curve(pvpython, package_path)
     assert len(colours) > 50  # a coloured mesh, not a blank frame
     red = (rgb[:, 0] > 120) & (rgb[:, 1] < 60) & (rgb[:, 2] < 60)
     assert red.sum() > 1500  # the curve drawn on top
+    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+    staged = SCREENSHOT.with_name(f".{SCREENSHOT.name}.{os.getpid()}")
+    shutil.copyfile(image_file, staged)
+    os.replace(staged, SCREENSHOT)  # atomic: a concurrent run never sees half a file
