@@ -23,9 +23,7 @@ Examples
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -34,91 +32,54 @@ import pyvista as pv
 from .core import names
 from .core.quality import min_angles
 from .core.result import InsertionResult
+from .panels import (
+    BACKGROUND,
+    CURVE_COLOR,
+    DEFAULT_CLIM,
+    DEFAULT_CMAP,
+    MARKER_COLORS,
+    PANEL_SIZE,
+    REMOVED_COLOR,
+    STATUS_COLORS,
+    Markers,
+    Panel,
+    add_colorbar,
+    draw_panel,
+    quiet_vtk,
+)
 
-DEFAULT_CLIM = (20.0, 60.0)
-"""MinAngle range of the colour bar, degrees: the same for every panel."""
-DEFAULT_CMAP = "viridis"
-"""A perceptually uniform colour map (dark = poor cells, yellow = equilateral)."""
-PANEL_SIZE = (800, 800)
-"""Pixels of a single-panel picture."""
-
-CURVE_COLOR = "#e41a1c"
-EDGE_COLOR = "#303030"
-BACKGROUND = "white"
-STATUS_COLORS = ("#d9d9d9", "#ff7f00")  # CellStatus 0 unchanged, 1 new or modified
-
-# Heights above the mesh plane: later layers must win the depth test.
-_Z_CURVE = 0.01
-_Z_MARKERS = 0.02
-
-# Fractions of the viewport kept free for the title (top) and colour bar (bottom).
-_TITLE_FRACTION = 0.085
-_MARGIN_FRACTION = 0.02
-_BAR_FRACTION = 0.13
+__all__ = [
+    "CURVE_COLOR",
+    "DEFAULT_CLIM",
+    "DEFAULT_CMAP",
+    "MARKER_COLORS",
+    "PANEL_SIZE",
+    "STAGES",
+    "STATUS_COLORS",
+    "Markers",
+    "Panel",
+    "changed_region_outline",
+    "compare",
+    "curve_lines",
+    "edge_lines",
+    "plot_mesh",
+    "plot_stages",
+    "rectangle",
+    "region_outline",
+    "render",
+    "stage_panels",
+    "to_grid",
+]
 
 # Fig. 3's six panels: (stage snapshot, letter, caption).
 STAGES = (
     ("initial", "a", "initial mesh and curve"),
     ("placement", "b", "initial (white) and final (black) points"),
-    ("removal", "c", "vertices too close removed"),
+    ("removal", "c", "vertices near the curve removed"),
     ("insertion", "d", "points inserted as vertices"),
     ("recovery", "e", "curve edges recovered"),
     ("final", "f", "final mesh"),
 )
-
-
-@dataclass
-class Markers:
-    """Points drawn as dots with a dark outline.
-
-    Attributes
-    ----------
-    points : (k, 2) or (k, 3) array
-        Positions (z is ignored).
-    color : str
-        Fill colour.
-    size : float
-        Dot diameter in pixels at the default panel size (scaled with it).
-    """
-
-    points: np.ndarray
-    color: str = "black"
-    size: float = 14.0
-
-
-@dataclass
-class Panel:
-    """One view of a planar mesh: what to draw and how.
-
-    Attributes
-    ----------
-    mesh : pyvista.DataSet
-        Planar triangle mesh; coloured by its cell array ``scalars``.
-    title : str
-        Text at the top of the panel.
-    scalars : str
-        Cell array that colours the cells: ``"MinAngle"`` (continuous, fixed
-        range ``clim``) or ``"CellStatus"`` (unchanged grey, modified orange).
-    curves : list of (k, 2) arrays
-        Polylines drawn thick on top of the mesh.
-    thin_curves : list of (k, 2) arrays
-        Polylines drawn thin and translucent (a curve not yet in the mesh).
-    markers : list of Markers
-        Point sets drawn on top of everything, in order.
-    bounds : (xmin, xmax, ymin, ymax), optional
-        Region to frame; default the whole mesh.
-    clim : (float, float)
-        Colour range of ``MinAngle``.
-    """
-
-    mesh: pv.DataSet
-    title: str = ""
-    scalars: str = names.MIN_ANGLE
-    curves: list = field(default_factory=list)
-    thin_curves: list = field(default_factory=list)
-    markers: list = field(default_factory=list)
-    bounds: tuple | None = None
-    clim: tuple = DEFAULT_CLIM
 
 
 # ---------------------------------------------------------------------------
@@ -138,8 +99,8 @@ def to_grid(mesh) -> pv.UnstructuredGrid:
     Returns
     -------
     pyvista.UnstructuredGrid
-        A new grid (the input is not modified); ``MinAngle`` is computed when
-        the input has none.
+        A new grid in the plane z = 0 (the input is not modified); ``MinAngle``
+        is computed when the input has none.
 
     Examples
     --------
@@ -158,7 +119,11 @@ def to_grid(mesh) -> pv.UnstructuredGrid:
     elif isinstance(mesh, dict):
         grid = _grid(mesh["points"], mesh["triangles"])
     else:
-        grid = pv.wrap(mesh).cast_to_unstructured_grid()
+        # A shallow copy shares the input's points: give it its own, flattened.
+        grid = pv.wrap(mesh).cast_to_unstructured_grid().copy(deep=False)
+        xyz = np.array(grid.points, dtype=np.float64)
+        xyz[:, 2] = 0.0  # the curve and markers are drawn just above z = 0
+        grid.SetPoints(pv.vtk_points(xyz))  # a new vtkPoints: assigning .points would write through
     if names.MIN_ANGLE not in grid.cell_data:
         tris = grid.cells_dict.get(int(pv.CellType.TRIANGLE), np.zeros((0, 3), dtype=np.int64))
         if len(tris) != grid.n_cells:
@@ -213,10 +178,64 @@ def _polylines(curve) -> list[np.ndarray]:
     return [np.asarray(curve, dtype=np.float64)[:, :2]]
 
 
-def _edge_lines(points: np.ndarray, edges: np.ndarray) -> list[np.ndarray]:
-    """Mesh edges (pairs of point ids) as two-point polylines."""
+def edge_lines(points: np.ndarray, edges: np.ndarray) -> list[np.ndarray]:
+    """Mesh edges (pairs of point ids) as two-point polylines, for :attr:`Panel.curves`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> edge_lines(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0]]), [[0, 1], [1, 2]])[1].tolist()
+    [[1.0, 0.0], [1.0, 1.0]]
+    """
     pts = np.asarray(points)[:, :2]
     return [pts[e] for e in np.asarray(edges, dtype=np.int64).reshape(-1, 2)]
+
+
+def region_outline(points, triangles, mask) -> list[np.ndarray]:
+    """Edges between the triangles selected by ``mask`` and the others, as 2-point polylines.
+
+    The domain boundary is not part of it: the outline only separates the
+    selected cells from the rest.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> pts = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> region_outline(pts, [[0, 1, 2], [0, 2, 3]], [True, False])[0].tolist()
+    [[0.0, 0.0], [1.0, 1.0]]
+    """
+    tris = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    inside = np.repeat(np.asarray(mask, dtype=bool), 3)
+    edges = np.sort(np.stack([tris, np.roll(tris, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
+    unique, index, counts = np.unique(edges, axis=0, return_inverse=True, return_counts=True)
+    selected = np.bincount(index.reshape(-1), weights=inside, minlength=len(unique))
+    # An interior edge (two cells) with exactly one selected cell is on the border.
+    return edge_lines(points, unique[(counts == 2) & (selected == 1)])
+
+
+def changed_region_outline(result: InsertionResult) -> list[np.ndarray]:
+    """Border between the cells the insertion created or modified and the unchanged ones.
+
+    Outside it the output is the input, bit for bit; drawn over the input mesh
+    it encloses the input cells that were replaced.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pvcurveinsert.core.pipeline import run
+    >>> g = np.linspace(0.0, 1.0, 6)
+    >>> X, Y = np.meshgrid(g, g)
+    >>> pts = np.column_stack([X.ravel(), Y.ravel()])
+    >>> i, j = np.meshgrid(np.arange(5), np.arange(5))
+    >>> v = (j * 6 + i).ravel()
+    >>> tris = np.concatenate([np.column_stack([v, v + 1, v + 7]),
+    ...                        np.column_stack([v, v + 7, v + 6])])
+    >>> res = run(pts, tris, [np.array([[0.1, 0.27], [0.5, 0.41], [0.9, 0.33]])])
+    >>> len(changed_region_outline(res)) > 4
+    True
+    """
+    changed = np.asarray(result.cell_data[names.CELL_STATUS]) != names.CELL_UNCHANGED
+    return region_outline(result.points, result.triangles, changed)
 
 
 # ---------------------------------------------------------------------------
@@ -258,7 +277,8 @@ def stage_panels(result: InsertionResult, curve=None) -> list[Panel]:
     >>> v = (j * 6 + i).ravel()
     >>> tris = np.concatenate([np.column_stack([v, v + 1, v + 7]),
     ...                        np.column_stack([v, v + 7, v + 6])])
-    >>> res = run(pts, tris, [np.array([[0.1, 0.33], [0.9, 0.41]])], keep_stages=True)
+    >>> curve = np.array([[0.1, 0.27], [0.5, 0.41], [0.9, 0.33]])
+    >>> res = run(pts, tris, [curve], keep_stages=True)
     >>> [p.title[:3] for p in stage_panels(res)]
     ['(a)', '(b)', '(c)', '(d)', '(e)', '(f)']
     """
@@ -287,7 +307,7 @@ def stage_panels(result: InsertionResult, curve=None) -> list[Panel]:
             to_grid(removal),
             titles["removal"],
             thin_curves=exact,
-            markers=[Markers(removal["removed_points"], "#ff00ff")],
+            markers=[Markers(removal["removed_points"], REMOVED_COLOR)],
         ),
         Panel(
             to_grid(insertion),
@@ -298,13 +318,13 @@ def stage_panels(result: InsertionResult, curve=None) -> list[Panel]:
         Panel(
             to_grid(recovery),
             titles["recovery"],
-            curves=_edge_lines(recovery["points"], recovery["curve_edges"]),
+            curves=edge_lines(recovery["points"], recovery["curve_edges"]),
             markers=[Markers(recovery["curve_vertices"], "black", size=8.0)],
         ),
         Panel(
             to_grid(result),
             titles["final"],
-            curves=_edge_lines(result.points, result.curve_edges),
+            curves=edge_lines(result.points, result.curve_edges),
         ),
     ]
 
@@ -313,176 +333,20 @@ def stage_panels(result: InsertionResult, curve=None) -> list[Panel]:
 # Drawing
 
 
-@contextlib.contextmanager
-def _quiet_vtk() -> Iterator[None]:
-    """Without a display VTK warns once before it falls back to off-screen EGL."""
-    from vtkmodules.vtkCommonCore import vtkLogger
+def rectangle(bounds: tuple[float, float, float, float]) -> np.ndarray:
+    """The closed polyline around ``(xmin, xmax, ymin, ymax)``, e.g. to mark a zoom.
 
-    verbosity = vtkLogger.GetCurrentVerbosityCutoff()
-    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_ERROR)
-    try:
-        yield
-    finally:
-        vtkLogger.SetStderrVerbosity(verbosity)
-
-
-def _lines_polydata(lines: Sequence[np.ndarray], z: float) -> pv.PolyData:
-    pts = np.vstack([np.asarray(line)[:, :2] for line in lines])
-    xyz = np.column_stack([pts, np.full(len(pts), z)])
-    sizes = [len(line) for line in lines]
-    starts = np.cumsum([0, *sizes[:-1]])
-    cells = np.concatenate([[n, *range(s, s + n)] for n, s in zip(sizes, starts, strict=True)])
-    return pv.PolyData(xyz, lines=cells.astype(np.int64))
-
-
-def _draw_panel(plotter: pv.Plotter, panel: Panel, scale: float, colorbar: bool):
-    """Draw ``panel`` into the plotter's active renderer; return the mesh actor."""
-    pixel = _frame(plotter, panel, colorbar)
-    mesh = panel.mesh
-    style = {
-        "show_edges": True,
-        "edge_color": EDGE_COLOR,
-        "line_width": max(1.0, 0.8 * scale),
-        "show_scalar_bar": False,
-        "lighting": False,
-    }
-    if panel.scalars == names.CELL_STATUS:
-        mesh = mesh.copy(deep=False)
-        status = np.asarray(mesh.cell_data[names.CELL_STATUS]) != 0
-        mesh.cell_data["_status"] = status.astype(np.float64)
-        actor = plotter.add_mesh(
-            mesh, scalars="_status", cmap=list(STATUS_COLORS), clim=(0.0, 1.0), **style
-        )
-    else:
-        actor = plotter.add_mesh(
-            mesh,
-            scalars=panel.scalars,
-            preference="cell",
-            cmap=DEFAULT_CMAP,
-            clim=panel.clim,
-            **style,
-        )
-    if panel.thin_curves:
-        plotter.add_mesh(
-            _lines_polydata(panel.thin_curves, _Z_CURVE),
-            color=CURVE_COLOR,
-            line_width=2.5 * scale,
-            opacity=0.8,
-            lighting=False,
-        )
-    if panel.curves:
-        plotter.add_mesh(
-            _lines_polydata(panel.curves, _Z_CURVE),
-            color=CURVE_COLOR,
-            line_width=5.0 * scale,
-            lighting=False,
-        )
-    for k, m in enumerate(panel.markers):
-        _draw_markers(plotter, m, pixel * scale, _Z_MARKERS + 0.002 * k)
-    if panel.title:
-        plotter.add_text(
-            panel.title, position="upper_edge", font_size=int(round(13 * scale)), color="black"
-        )
-    return actor
-
-
-def _discs(centres: np.ndarray, radius: float, z: float, sides: int = 24) -> pv.PolyData:
-    """Flat filled discs (polygons), crisp at any zoom unlike VTK point sprites."""
-    phi = np.linspace(0.0, 2.0 * np.pi, sides, endpoint=False)
-    ring = radius * np.column_stack([np.cos(phi), np.sin(phi)])
-    pts = (centres[:, None, :2] + ring[None, :, :]).reshape(-1, 2)
-    xyz = np.column_stack([pts, np.full(len(pts), z)])
-    ids = np.arange(len(pts)).reshape(-1, sides)
-    faces = np.column_stack([np.full(len(ids), sides), ids]).ravel()
-    return pv.PolyData(xyz, faces=faces)
-
-
-def _draw_markers(plotter: pv.Plotter, markers: Markers, pixel: float, z: float) -> None:
-    """Dots of ``markers.size`` pixels; ``pixel`` is the world size of one pixel."""
-    pts = np.asarray(markers.points, dtype=np.float64)
-    if pts.size == 0:
-        return
-    pts = pts.reshape(len(pts), -1)
-    radius = 0.5 * markers.size * pixel
-    # A dark disc under a smaller coloured one: an outline visible on any cell colour.
-    plotter.add_mesh(_discs(pts, radius + 1.8 * pixel, z), color="black", lighting=False)
-    plotter.add_mesh(_discs(pts, radius, z + 0.001), color=markers.color, lighting=False)
-
-
-def _frame(plotter: pv.Plotter, panel: Panel, colorbar: bool) -> float:
-    """Look straight down z with parallel projection, the region filling the free band.
-
-    Returns the world size of one pixel (to size markers in pixels).
+    Examples
+    --------
+    >>> rectangle((0, 1, 0, 2)).tolist()
+    [[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [0.0, 2.0], [0.0, 0.0]]
     """
-    if panel.bounds is not None:
-        x0, x1, y0, y1 = panel.bounds
-    else:
-        x0, x1, y0, y1 = panel.mesh.bounds[:4]
-    top = (_TITLE_FRACTION if panel.title else 0.0) + _MARGIN_FRACTION
-    bottom = (_BAR_FRACTION if colorbar else 0.0) + _MARGIN_FRACTION
-    side = _MARGIN_FRACTION
-    width, height = _viewport_pixels(plotter)
-    aspect = width / height
-    # Visible height is 2*ps; the region gets the band between title and colour bar.
-    ps = max(
-        (y1 - y0) / (2.0 * (1.0 - top - bottom)), (x1 - x0) / (2.0 * aspect * (1.0 - 2 * side))
-    )
-    cx = 0.5 * (x0 + x1)
-    cy = 0.5 * (y0 + y1) + ps * (top - bottom)
-    cam = plotter.camera
-    cam.parallel_projection = True
-    cam.focal_point = (cx, cy, 0.0)
-    cam.position = (cx, cy, 10.0)
-    cam.up = (0.0, 1.0, 0.0)
-    cam.parallel_scale = ps
-    plotter.renderer.ResetCameraClippingRange()
-    return 2.0 * ps / height
+    x0, x1, y0, y1 = (float(b) for b in bounds)
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])
 
 
-def _viewport_pixels(plotter: pv.Plotter) -> tuple[float, float]:
-    """Pixel size of the active renderer's viewport."""
-    w, h = plotter.window_size
-    x0, y0, x1, y1 = plotter.renderer.GetViewport()
-    return max(1.0, (x1 - x0) * w), max(1.0, (y1 - y0) * h)
-
-
-def _add_colorbar(plotter: pv.Plotter, actor, scalars: str, scale: float, *, strip: bool) -> None:
-    """The shared colour bar (or legend) in the active renderer: a panel or a bottom strip."""
-    # Normalised viewport box of the bar: the whole strip, or the panel's bottom band.
-    y, h = (0.25, 0.5) if strip else (0.03, 0.07)
-    font = int(round((15 if not strip else 24) * scale))
-    if scalars == names.CELL_STATUS:
-        legend = [["unchanged input cell", STATUS_COLORS[0]], ["new or modified", STATUS_COLORS[1]]]
-        plotter.add_legend(
-            legend,
-            bcolor="white",
-            border=True,
-            face="rectangle",
-            loc="lower center",
-            size=(0.5, h * 1.6) if not strip else (0.5, 0.9),
-        )
-        return
-    plotter.add_text(
-        "min angle",
-        position=(0.04 if not strip else 0.1, y),
-        viewport=True,
-        font_size=int(round(0.8 * font)),
-        color="black",
-    )
-    plotter.add_scalar_bar(
-        "",
-        mapper=actor.mapper,
-        n_labels=5,
-        fmt="%.0f\u00b0",
-        vertical=False,
-        color="black",
-        label_font_size=font,
-        unconstrained_font_size=True,
-        position_x=0.25,
-        position_y=y,
-        width=0.68,
-        height=h,
-    )
+# ---------------------------------------------------------------------------
+# Pictures
 
 
 def render(
@@ -541,7 +405,7 @@ def render(
     window = (cols * panel_size[0], rows * panel_size[1] + strip_height)
     if off_screen is None:
         off_screen = filename is not None or bool(pv.OFF_SCREEN)
-    with _quiet_vtk():
+    with quiet_vtk():
         if strip:
             plotter = pv.Plotter(
                 shape=(rows + 1, cols),
@@ -555,20 +419,29 @@ def render(
             plotter = pv.Plotter(
                 shape=(rows, cols), window_size=window, off_screen=off_screen, border=False
             )
-        plotter.set_background(BACKGROUND)
-        first = None
-        for k, panel in enumerate(panels):
-            plotter.subplot(k // cols, k % cols)
-            actor = _draw_panel(plotter, panel, scale, colorbar and single)
-            first = first or (actor, panel.scalars)
-        if colorbar and first is not None:
-            if strip:
-                plotter.subplot(rows, 0)
-            _add_colorbar(plotter, first[0], first[1], scale, strip=strip)
+        try:
+            _draw_all(plotter, panels, cols, scale, colorbar=colorbar, single=single, strip=strip)
+            if filename is not None:
+                plotter.screenshot(str(filename))
+        except Exception:
+            plotter.close()  # free the render window; the caller gets the error only
+            raise
         if filename is not None:
-            plotter.screenshot(str(filename))
             plotter.close()
     return plotter
+
+
+def _draw_all(plotter, panels, cols, scale, *, colorbar, single, strip) -> None:
+    plotter.set_background(BACKGROUND)
+    first = None
+    for k, panel in enumerate(panels):
+        plotter.subplot(k // cols, k % cols)
+        actor = draw_panel(plotter, panel, scale, colorbar and single)
+        first = first or (actor, panel.scalars)
+    if colorbar and first is not None:
+        if strip:
+            plotter.subplot(plotter.shape[0] - 1, 0)  # the merged bottom row
+        add_colorbar(plotter, first[0], first[1], scale, strip=strip)
 
 
 # ---------------------------------------------------------------------------
@@ -639,7 +512,7 @@ def plot_mesh(
     grid = to_grid(mesh)
     lines = _polylines(curve)
     if not lines and isinstance(mesh, InsertionResult):
-        lines = _edge_lines(mesh.points, mesh.curve_edges)
+        lines = edge_lines(mesh.points, mesh.curve_edges)
     panel = Panel(
         grid, title, scalars=scalars, curves=lines, markers=list(markers), bounds=bounds, clim=clim
     )
@@ -757,7 +630,7 @@ def compare(
     for mesh, title, curve in zip((left, right), titles, curves, strict=True):
         lines = _polylines(curve)
         if not lines and isinstance(mesh, InsertionResult):
-            lines = _edge_lines(mesh.points, mesh.curve_edges)
+            lines = edge_lines(mesh.points, mesh.curve_edges)
         panels.append(Panel(to_grid(mesh), title, scalars=scalars, curves=lines, clim=clim))
     return render(
         panels,

@@ -60,12 +60,12 @@ def test_example1_passes_through_centre_by_symmetry():
     assert s[0] == pytest.approx(0.5 * c.length, abs=1e-12)
 
 
-def test_example1_length_natural_chord_spline_matches_scipy():
+def test_example1_length_not_a_knot_chord_spline_matches_scipy():
     c = Curve(EXAMPLE1)
     t = chord_params(EXAMPLE1)
-    ref = scipy_length(CubicSpline(t, EXAMPLE1, bc_type="natural"), t)
+    ref = scipy_length(CubicSpline(t, EXAMPLE1, bc_type="not-a-knot"), t)
     assert c.length == pytest.approx(ref, rel=1e-12)
-    assert c.length == pytest.approx(1.09489, abs=1e-5)
+    assert c.length == pytest.approx(1.1199, abs=1e-4)
 
 
 def test_paper_length_1126_is_the_cubic_function_y_of_x():
@@ -73,7 +73,7 @@ def test_paper_length_1126_is_the_cubic_function_y_of_x():
     x = np.linspace(0.0, 1.0, 129)
     y = np.polyval(np.polyfit(EXAMPLE1[:, 0], EXAMPLE1[:, 1], 3), x)
     assert Curve(np.c_[x, y]).length == pytest.approx(1.126, abs=5e-4)
-    assert Curve(EXAMPLE1).length < 1.1  # the natural chord-length spline is shorter
+    assert Curve(EXAMPLE1).length < 1.122  # the chord-length spline is a little shorter
 
 
 # ------------------------------------------------------------------ closed
@@ -156,7 +156,7 @@ def test_strongly_curved_piece_still_accurate():
     c = Curve(p)
     t = chord_params(p)
     assert c.length == pytest.approx(
-        scipy_length(CubicSpline(t, p, bc_type="natural"), t), rel=1e-9
+        scipy_length(CubicSpline(t, p, bc_type="not-a-knot"), t), rel=1e-9
     )
 
 
@@ -255,7 +255,7 @@ def test_validation():
 def test_duplicates_dropped_and_z_ignored():
     c = Curve([[0, 0, 5], [0, 0, 5], [1, 0, 5], [1, 0, 7], [2, 1, 5]])
     np.testing.assert_array_equal(c.control_points, [[0, 0], [1, 0], [2, 1]])
-    two = Curve([[0, 0], [2, 0]])  # two points: a natural spline is the segment
+    two = Curve([[0, 0], [2, 0]])  # two points: the spline is the segment
     np.testing.assert_allclose(two.xy([0.5]), [[0.5, 0.0]])
     assert two.length == pytest.approx(2.0)
 
@@ -295,3 +295,14 @@ def test_tridiagonal_solvers_against_dense():
             rhs[:3, 0],
         ),
     )
+
+
+def test_cusp_is_cheap_accurate_and_refused():
+    # Collinear points that turn back: the spline stops and reverses (speed 0).
+    p = np.array([[0.75, 0.5], [0.75, 0.75], [0.75, 0.25]])
+    c = Curve(p)
+    assert len(c._p_piece) < 200  # the quadrature panels do not explode at the cusp
+    t = chord_params(p)
+    ref = scipy_length(CubicSpline(t, p, bc_type="not-a-knot"), t)
+    assert c.length == pytest.approx(ref, rel=1e-9)
+    assert c.self_intersects()

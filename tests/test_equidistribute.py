@@ -160,7 +160,7 @@ def test_exact_and_gauss_seidel_agree():
     s0 = initial_placement(c, t)
     gs, _ = gauss_seidel(c, t, s0, tol=1e-9, max_sweeps=100_000)
     ex = exact(c, t, len(s0) - 1)
-    np.testing.assert_allclose(gs, ex, atol=1e-4 * c.length)
+    np.testing.assert_allclose(gs, ex, atol=5e-4 * c.length)  # exact()'s quadrature error
     # With the paper's 1 % rule they are still close, relative to the local LS.
     gs, _ = gauss_seidel(c, t, s0, tol=0.01)
     assert np.max(np.abs(gs - ex) / t(ex)) < 0.5
@@ -171,8 +171,10 @@ def test_place_uniform_field():
     c = Curve([[0, 0], [1, 0]], kind="polyline")
     for method in ("gauss-seidel", "exact"):
         r = place_curve_points(c, constant(0.07), method=method, tol=1e-8)
-        assert len(r.s_final) == len(r.s_initial) == 16  # ceil(1 / 0.07) = 15 intervals
-        np.testing.assert_allclose(np.diff(r.s_final), 1 / 15, rtol=1e-5)
+        # 14 steps reach 0.98; the 0.02 left is under half an LS, so it merges
+        # into the last step: 14 intervals.
+        assert len(r.s_final) == len(r.s_initial) == 15
+        np.testing.assert_allclose(np.diff(r.s_final), 1 / 14, rtol=1e-5)
         assert (r.sweeps == 0) == (method == "exact")
     with pytest.raises(InvalidOptionError):
         place_curve_points(c, constant(0.07), method="newton")
@@ -228,3 +230,10 @@ def test_example1_on_uniform_mesh():
         assert 0.85 < ratio.min() and ratio.max() < 1.15
     assert 13 <= counts[1.0] <= 17  # eq. (1) exactly: LS ~ 0.74 h
     assert 10 <= counts[1.0 / 0.7425] <= 12  # LS ~ h: the paper's eleven points
+
+
+def test_table_of_another_curve_is_refused():
+    a = Curve([[0, 0], [1, 0]], kind="polyline")
+    b = Curve([[0, 0], [2, 0]], kind="polyline")
+    with pytest.raises(InvalidCurveError, match="another curve"):
+        initial_placement(b, CurveLengthScale(a, constant(0.1)))

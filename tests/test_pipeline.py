@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from shapes import EXAMPLE1_CUBIC, circle, square_mesh
 
 from pvcurveinsert.core import names
 from pvcurveinsert.core.curve import Curve
@@ -12,8 +13,6 @@ from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
 from pvcurveinsert.core.quality import min_angles
 from pvcurveinsert.core.validate import check_result
-
-from shapes import EXAMPLE1_CUBIC, circle, square_mesh
 
 
 def _insert(points, tris, control, **opts):

@@ -31,6 +31,7 @@ from .trimesh import (
 )
 
 DEFAULT_RINGS = 3
+CHUNK = 1 << 16  # cells per chunk of the whole-mesh pass
 
 
 @dataclass
@@ -54,18 +55,60 @@ def curve_cells(xy: np.ndarray, tris: np.ndarray, curve: Curve) -> np.ndarray:
     The curve is sampled adaptively until consecutive samples are closer than
     a third of the size of the cells containing them, so no crossed cell is
     skipped.  Raises :class:`InvalidCurveError` if a sample lies outside.
+
+    Only the cells near the curve are searched: those with a vertex in a
+    tube around it (one vectorised pass over the points and one over the
+    cells).  The tube is wide enough when every cell found has all three
+    vertices inside it -- then every cell that could also contain a sample
+    (it shares a vertex with the one found) was searched too, and the answer
+    is the one a search of the whole mesh would give; otherwise it widens.
     """
     lo, hi = curve.bbox
+    radius = 1.5 * _typical_edge(xy, len(tris))
+    while True:
+        samples = curve.polyline(0.5 * radius)[1]
+        near = _points_near(xy, samples, 1.25 * radius)
+        cand = _cells_touching(tris, near)
+        whole = len(cand) == len(tris)
+        if len(cand) == 0 and not _overlaps(xy, lo, hi):
+            msg = "the curve lies entirely outside the mesh (no cell overlaps its bounding box)"
+            raise InvalidCurveError(msg)
+        found = _locate_crossed(xy, tris, cand, curve, raise_outside=whole)
+        if found is not None and (whole or near[tris[found]].all()):
+            return found
+        radius *= 2.0  # a cell reached beyond the tube: widen it
+
+
+def _bbox(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # Per column: numpy reduces a strided 1-d column ~20x faster than axis=0.
+    lo = np.array([xy[:, 0].min(), xy[:, 1].min()])
+    return lo, np.array([xy[:, 0].max(), xy[:, 1].max()])
+
+
+def _typical_edge(xy: np.ndarray, m: int) -> float:
+    """Edge length of m equal cells filling the points' bounding box."""
+    lo, hi = _bbox(xy)
+    ext = hi - lo
+    area = float(ext[0] * ext[1]) or float(np.max(ext)) ** 2 or 1.0
+    return float(np.sqrt(2.0 * area / max(m, 1)))
+
+
+def _overlaps(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> bool:
     pad = 1e-9 * max(float(np.max(hi - lo)), 1e-300)
-    cmin = xy[tris].min(axis=1)
-    cmax = xy[tris].max(axis=1)
-    cand = np.flatnonzero(((cmax >= lo - pad) & (cmin <= hi + pad)).all(axis=1))
+    plo, phi = _bbox(xy)
+    return bool(((phi >= lo - pad) & (plo <= hi + pad)).all())
+
+
+def _locate_crossed(xy, tris, cand, curve: Curve, *, raise_outside: bool):
+    """Crossed cells among ``cand`` by adaptive sampling; None if a sample
+    falls outside them (unless ``raise_outside``: then it is outside the mesh)."""
     if len(cand) == 0:
-        msg = "the curve lies entirely outside the mesh (no cell overlaps its bounding box)"
-        raise InvalidCurveError(msg)
+        return None
     sub = tris[cand]
-    locator = LengthScaleField(xy, sub, np.zeros(len(xy)))
-    a, b, c = xy[sub[:, 0]], xy[sub[:, 1]], xy[sub[:, 2]]
+    verts, local = np.unique(sub.reshape(-1), return_inverse=True)
+    pts = xy[verts]
+    locator = LengthScaleField(pts, local.reshape(-1, 3), np.zeros(len(verts)))
+    a, b, c = pts[local[0::3]], pts[local[1::3]], pts[local[2::3]]
     area2 = np.abs(
         (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     )
@@ -75,6 +118,8 @@ def curve_cells(xy: np.ndarray, tris: np.ndarray, curve: Curve) -> np.ndarray:
         cell, _bary = locator.locate(curve.xy(s))
         outside = np.flatnonzero(cell < 0)
         if len(outside):
+            if not raise_outside:
+                return None
             p = curve.xy(s[outside[:1]])[0]
             msg = (
                 f"the curve leaves the mesh: the point ({p[0]:.6g}, {p[1]:.6g}) at arc length "
@@ -84,10 +129,47 @@ def curve_cells(xy: np.ndarray, tris: np.ndarray, curve: Curve) -> np.ndarray:
         h = size[cell]
         need = np.diff(s) > 0.3 * np.minimum(h[:-1], h[1:])
         if not need.any():
-            return np.unique(cand[cell])
+            break
         mids = 0.5 * (s[:-1][need] + s[1:][need])
         s = np.union1d(s, mids)
     return np.unique(cand[cell])
+
+
+def _points_near(xy: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarray:
+    """Mask of the points within ``radius`` of some centre (and a few more).
+
+    A grid of squares of side ``radius`` over the centres: the squares
+    holding a centre and their eight neighbours contain every point within
+    ``radius`` of it.  One pass over the points, none over the cells.
+    """
+    lo = centres.min(axis=0) - 2.0 * radius
+    hi = centres.max(axis=0) + 2.0 * radius
+    side = max(radius, float(np.max(hi - lo)) / 2048.0, 1e-300)  # at most ~2048^2 squares
+    shape = np.floor((hi - lo) / side).astype(np.int64) + 1
+    grid = np.zeros((shape[1] + 2, shape[0] + 2), dtype=bool)  # a spare ring for the dilation
+    ij = np.floor((centres - lo) / side).astype(np.int64) + 1
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            grid[ij[:, 1] + dj, ij[:, 0] + di] = True
+    x, y = xy[:, 0], xy[:, 1]
+    inside = np.flatnonzero((x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1]))
+    pi = np.minimum(((x[inside] - lo[0]) / side).astype(np.int64), shape[0] - 1) + 1
+    pj = np.minimum(((y[inside] - lo[1]) / side).astype(np.int64), shape[1] - 1) + 1
+    near = np.zeros(len(xy), dtype=bool)
+    near[inside[grid[pj, pi]]] = True
+    return near
+
+
+def _cells_touching(tris: np.ndarray, mark: np.ndarray) -> np.ndarray:
+    """Ids of the cells with at least one marked vertex (chunked: the byte
+    gather of each chunk stays in cache)."""
+    out = []
+    for lo in range(0, len(tris), CHUNK):
+        g = np.take(mark, tris[lo : lo + CHUNK])
+        hit = np.flatnonzero(g[:, 0] | g[:, 1] | g[:, 2])
+        if len(hit):
+            out.append(hit + lo)
+    return np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
 
 
 def grow_rings(tris: np.ndarray, cell_mask: np.ndarray, n_points: int, rings: int) -> np.ndarray:
@@ -110,20 +192,52 @@ def grow_rings(tris: np.ndarray, cell_mask: np.ndarray, n_points: int, rings: in
 def build_band(
     xy: np.ndarray, tris: np.ndarray, crossed: np.ndarray, rings: int = DEFAULT_RINGS
 ) -> Band:
-    """Band = crossed cells grown by ``rings`` vertex rings, as a TriMesh."""
-    n = len(xy)
-    seed = np.zeros(len(tris), dtype=bool)
-    seed[crossed] = True
-    band_mask = grow_rings(tris, seed, n, rings)
-    halo_mask = grow_rings(tris, band_mask, n, 1)
-    cells = np.flatnonzero(band_mask)
-    outer = np.flatnonzero(halo_mask & ~band_mask)
-    vertices = np.unique(tris[cells].reshape(-1))
-    local = np.searchsorted(vertices, tris[cells])
+    """Band = crossed cells grown by ``rings`` vertex rings, as a TriMesh.
+
+    The rings grow inside the cells near the crossed ones (a tube found by
+    one pass over the points and one over the cells).  Growth inside the tube
+    is exact as long as every vertex of the band is in it -- then all cells
+    around those vertices were candidates; otherwise the tube widens.
+    """
+    crossed = np.asarray(crossed, dtype=np.int64)
+    seeds = np.unique(tris[crossed].reshape(-1))
+    radius = 1.5 * (rings + 1) * _longest_edge(xy, tris[crossed])
+    while True:
+        near = _points_near(xy, xy[seeds], radius)
+        sub_ids = _cells_touching(tris, near)
+        grown = _grown_inside(tris, sub_ids, crossed, rings, near, len(sub_ids) < len(tris))
+        if grown is not None:
+            break
+        radius *= 2.0  # the band reached beyond the tube: widen it
+    band_cells, outer = grown
+    vertices = np.unique(tris[band_cells].reshape(-1))
+    local = np.searchsorted(vertices, tris[band_cells])
     mesh = TriMesh(xy[vertices], local)
-    _mark_rim(mesh, tris, cells, outer)
+    _mark_rim(mesh, tris, band_cells, outer)
     _mark_vertices(mesh)
-    return Band(cells=cells, vertices=vertices, mesh=mesh, crossed=np.asarray(crossed))
+    return Band(cells=band_cells, vertices=vertices, mesh=mesh, crossed=crossed)
+
+
+def _longest_edge(xy: np.ndarray, t: np.ndarray) -> float:
+    p = xy[t]
+    d = p - np.roll(p, 1, axis=1)
+    return float(np.sqrt(np.max(np.sum(d * d, axis=2))))
+
+
+def _grown_inside(tris, sub_ids, crossed, rings, near, check: bool):
+    """(band cells, halo cells) grown inside the candidate cells ``sub_ids``,
+    as sorted global ids; None if ``check`` and the band has a vertex
+    outside ``near`` (cells around it may be missing from the candidates)."""
+    sub = tris[sub_ids]
+    verts, inv = np.unique(sub.reshape(-1), return_inverse=True)
+    local = inv.reshape(-1, 3)
+    seed = np.zeros(len(sub_ids), dtype=bool)
+    seed[np.searchsorted(sub_ids, crossed)] = True
+    band_mask = grow_rings(local, seed, len(verts), rings)
+    if check and not near[verts[np.unique(local[band_mask])]].all():
+        return None
+    halo_mask = grow_rings(local, band_mask, len(verts), 1)
+    return sub_ids[band_mask], sub_ids[halo_mask & ~band_mask]
 
 
 def _mark_rim(mesh: TriMesh, tris: np.ndarray, cells: np.ndarray, outer: np.ndarray) -> None:

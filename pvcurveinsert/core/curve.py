@@ -39,7 +39,7 @@ class Curve:
         dropped.
     kind : {"spline", "polyline"}, default: "spline"
         ``"spline"``: parametric cubic interpolating spline in the chord-length
-        parameter, natural end conditions when open, periodic when closed.
+        parameter, not-a-knot end conditions when open, periodic when closed.
         ``"polyline"``: straight pieces; every control point is a corner.
     closed : bool or None, default: None
         ``None`` means closed if and only if the first and last points coincide.
@@ -179,8 +179,10 @@ class Curve:
                 whole = self._speed_integral(piece, ua, ub)
                 mid = 0.5 * (ua + ub)
                 halves = self._speed_integral(piece, ua, mid) + self._speed_integral(piece, mid, ub)
-                bad = np.abs(whole - halves) > 1e-14 * halves + 1e-300
-                if not bad.any():
+                # Relative accuracy, plus an absolute floor: near a cusp the speed
+                # is computed with cancellation and no rule gets below roundoff.
+                bad = np.abs(whole - halves) > 1e-14 * halves + 1e-15 * self._h[piece]
+                if not bad.any() or len(piece) > 64 * m + 1024:
                     break
                 # Replace each bad panel by its two halves, keeping the panels in order.
                 piece = np.concatenate([piece, piece[bad]])
@@ -416,8 +418,8 @@ class Curve:
             d2 = np.sum((self._eval(j, u) - q) ** 2, axis=1)
             better = d2n < d2
             t0, d2 = np.where(better, t1, t0), np.where(better, d2n, d2)
-            if self._closed:
-                t0 = np.mod(t0, self._t[-1])
+        if self._closed:  # s in [0, length): the end of a closed curve is its start
+            t0 = np.mod(t0, self._t[-1])
         return self._t_to_s(t0), np.sqrt(d2)
 
     def _refine_closest(self, q, t0, lo, hi) -> tuple[np.ndarray, np.ndarray]:
@@ -536,14 +538,42 @@ def _spline_coefficients(ends, h, closed) -> tuple[np.ndarray, ...]:
         rhs = 6.0 * (slope - np.roll(slope, 1, axis=0))
         moments[:m] = solve_cyclic_tridiagonal(hp, 2.0 * (hp + h), h, rhs)
         moments[m] = moments[0]
-    elif m >= 2:  # natural: M_0 = M_m = 0, interior unknowns M_1..M_{m-1}
-        rhs = 6.0 * (slope[1:] - slope[:-1])
-        moments[1:m] = solve_tridiagonal(h[:-1], 2.0 * (h[:-1] + h[1:]), h[1:], rhs)
+    elif m == 2:  # not-a-knot through 3 points: one parabola, M constant
+        rhs = 6.0 * (slope[1] - slope[0])
+        moments[:] = rhs / (3.0 * (h[0] + h[1]))
+    elif m >= 3:
+        moments[:] = _not_a_knot_moments(h, slope)
     a = ends[:-1].copy()
     b = slope - h[:, None] * (2.0 * moments[:-1] + moments[1:]) / 6.0
     c = 0.5 * moments[:-1]
     d = (moments[1:] - moments[:-1]) / (6.0 * h[:, None])
     return a, b, c, d
+
+
+def _not_a_knot_moments(h: np.ndarray, slope: np.ndarray) -> np.ndarray:
+    """Moments of the open not-a-knot spline (m >= 3 pieces).
+
+    The third derivative is continuous at the second and the last-but-one
+    control point, which eliminates M_0 and M_m: M_0 = (1 + r0) M_1 - r0 M_2
+    with r0 = h_0 / h_1, and symmetrically at the end.  This is the end
+    condition of MATLAB's ``spline`` and SciPy's ``CubicSpline``; through four
+    points it gives a single cubic.
+    """
+    m = len(h)
+    rhs = 6.0 * (slope[1:] - slope[:-1])
+    lower = h[:-1].copy()
+    diag = 2.0 * (h[:-1] + h[1:])
+    upper = h[1:].copy()
+    r0, r1 = h[0] / h[1], h[m - 1] / h[m - 2]
+    diag[0] += h[0] * (1.0 + r0)
+    upper[0] -= h[0] * r0
+    diag[-1] += h[m - 1] * (1.0 + r1)
+    lower[-1] -= h[m - 1] * r1
+    moments = np.zeros((m + 1, 2))
+    moments[1:m] = solve_tridiagonal(lower, diag, upper, rhs)
+    moments[0] = (1.0 + r0) * moments[1] - r0 * moments[2]
+    moments[m] = (1.0 + r1) * moments[m - 1] - r1 * moments[m - 2]
+    return moments
 
 
 def solve_tridiagonal(lower, diag, upper, rhs) -> np.ndarray:

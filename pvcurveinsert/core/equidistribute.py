@@ -130,7 +130,10 @@ class PlacementResult:
 
 def _table(curve: Curve, field) -> CurveLengthScale:
     """Reuse a table already built for this curve, else build one."""
-    if isinstance(field, CurveLengthScale) and field.curve is curve:
+    if isinstance(field, CurveLengthScale):
+        if field.curve is not curve:
+            msg = "the CurveLengthScale table was built for another curve"
+            raise InvalidCurveError(msg)
         return field
     return CurveLengthScale(curve, field)
 
@@ -149,7 +152,10 @@ def initial_placement(curve: Curve, field, s_start: float = 0.0, s_end=None) -> 
 
     From ``s_start`` each new point lies one LS (at the previous point) further,
     until the remaining distance is within the LS at ``s_end`` (or the next step
-    would pass it); then ``s_end`` is placed.  This fixes N >= 1.
+    would pass it); then ``s_end`` is placed.  This fixes N >= 1.  One change
+    from the paper: when the last interval would be shorter than half the LS
+    at the end, the last marched point is dropped, so no curve edge starts as
+    a sliver.
 
     Parameters
     ----------
@@ -181,6 +187,11 @@ def initial_placement(curve: Curve, field, s_start: float = 0.0, s_end=None) -> 
             break
         out.append(nxt)
         cur = nxt
+    if len(out) > 1 and b - out[-1] < 0.5 * ls_end:
+        # A last interval under half a length scale would be a sliver that
+        # Gauss-Seidel (whose 1 % rule loosens as N grows) barely spreads:
+        # merge it into the previous one, which is then 1 to 1.5 LS long.
+        out.pop()
     out.append(b)
     return np.array(out)
 
@@ -292,7 +303,7 @@ def place_curve_points(
     >>> c = Curve([[0, 0], [1, 0], [1, 1]], kind="polyline")
     >>> r = place_curve_points(c, lambda p: np.full(len(p), 0.3), method="exact")
     >>> r.s_final.round(6).tolist(), r.corner_index.tolist()
-    ([0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0], [0, 4, 8])
+    ([0.0, 0.333333, 0.666667, 1.0, 1.333333, 1.666667, 2.0], [0, 3, 6])
     """
     if method not in METHODS:
         msg = f"method must be one of {METHODS}, got {method!r}"

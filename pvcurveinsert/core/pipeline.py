@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import names
 from .assemble import assemble
 from .band import Band, build_band, curve_cells
 from .curve import Curve
@@ -26,22 +25,22 @@ from .insert import insert_curve_points
 from .lengthscale import LengthScaleField, vertex_length_scale
 from .meshcheck import check_triangles, planar_coordinates
 from .options import Options
-from .quality import min_angles, tri_min_angle
+from .quality import min_angles
 from .recover import recover_chain
 from .refine import refine
 from .remove import remove_near_curve
 from .result import InsertionResult
 from .smooth import smooth_vertices
 from .swap import delaunay_swap
-from .trimesh import V_BOUNDARY, V_CURVE, V_FROZEN, V_REMOVED, TriMesh
+from .trimesh import V_CURVE, V_FROZEN, V_REMOVED, TriMesh
 
 Progress = Callable[[float, str], None]
 
 RING_SCHEDULE = (3, 5, 8, 12)
 
 STAGES = (
-    ("band", 0.05),
-    ("length scale", 0.10),
+    ("length scale", 0.03),
+    ("band", 0.10),
     ("placement", 0.20),
     ("removal", 0.35),
     ("insertion", 0.45),
@@ -336,7 +335,7 @@ def _smooth(ctx: Context) -> None:
 
 def _add_free_neighbours(mesh: TriMesh, v: int, todo: list, seen: set) -> None:
     for w in mesh.neighbors(v):
-        if w in seen or mesh.vflag[w] & (V_FROZEN | V_CURVE | V_BOUNDARY | V_REMOVED):
+        if w in seen or mesh.vflag[w] & (V_FROZEN | V_CURVE | V_REMOVED):
             continue
         seen.add(w)
         todo.append(w)
@@ -369,7 +368,7 @@ def _refine(ctx: Context) -> None:
             if mesh.alive[t]:
                 for v in mesh.tri(t):
                     _add_free_neighbours(mesh, v, todo, seen)
-                    if not mesh.vflag[v] & (V_FROZEN | V_CURVE | V_BOUNDARY):
+                    if not mesh.vflag[v] & (V_FROZEN | V_CURVE | V_REMOVED):
                         if v not in seen:
                             seen.add(v)
                             todo.append(v)

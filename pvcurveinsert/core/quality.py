@@ -21,6 +21,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from .measure import smallest_angles
 from .trimesh import NEXT, PREV, TriMesh
 
 _DEG = 180.0 / math.pi
@@ -68,6 +69,11 @@ def triangle_angles(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
 def min_angles(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """Smallest interior angle of every triangle, in degrees.
 
+    The chunked pass of :func:`.measure.smallest_angles` (one ``atan2`` per
+    cell, by the law of cosines at the corner opposite the shortest edge):
+    several times faster than :func:`triangle_angles` on large meshes, and
+    it agrees with it to rounding.
+
     Examples
     --------
     >>> import numpy as np
@@ -75,10 +81,10 @@ def min_angles(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     >>> min_angles(pts, np.array([[0, 1, 2], [0, 3, 2]])).round(4).tolist()
     [60.0, 30.0]
     """
-    ang = triangle_angles(points, tris)
-    if len(ang) == 0:
+    t = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
+    if len(t) == 0:
         return np.zeros(0)
-    return ang.min(axis=1)
+    return smallest_angles(points, t)
 
 
 def _angle(ox: float, oy: float, ax: float, ay: float, bx: float, by: float) -> float:

@@ -17,6 +17,10 @@ max-min problem:
 
 Moving a vertex changes only the angles of its own star, so each accepted
 move raises the local minimum and never lowers the mesh's.
+
+A vertex on a straight, axis-parallel run of the domain boundary may slide
+along it (the gradients are projected onto the boundary direction): the
+domain is unchanged exactly, because one coordinate never changes.
 """
 
 from __future__ import annotations
@@ -25,7 +29,18 @@ import math
 from collections.abc import Iterable
 
 from .predicates import orient2d
-from .trimesh import NEXT, PREV, V_BOUNDARY, V_CURVE, V_FROZEN, V_MOVED, V_REMOVED, TriMesh
+from .trimesh import (
+    BOUNDARY,
+    NEXT,
+    PREV,
+    V_BOUNDARY,
+    V_CORNER,
+    V_CURVE,
+    V_FROZEN,
+    V_MOVED,
+    V_REMOVED,
+    TriMesh,
+)
 
 # Angles closer than this to the minimum are active (radians, ~0.006 deg).
 _ACTIVE_TOL = 1e-4
@@ -34,7 +49,7 @@ _MIN_GAIN = 1e-6 * math.pi / 180.0
 # Longest move in one step, as a fraction of the shortest incident edge.
 _STEP_FRACTION = 0.5
 _HALVINGS = 16
-_PINNED = V_FROZEN | V_BOUNDARY | V_CURVE | V_REMOVED
+_PINNED = V_FROZEN | V_CURVE | V_REMOVED | V_CORNER
 
 
 def smooth_vertices(
@@ -90,8 +105,8 @@ def smooth_vertices(
     for _ in range(max(passes, 0)):
         changed = False
         for v in order:
-            ring = _free_ring(mesh, v)
-            if ring is not None and _optimise(mesh, v, ring, max_iterations, threshold):
+            ring, axis = _movable_ring(mesh, v)
+            if ring is not None and _optimise(mesh, v, ring, max_iterations, threshold, axis):
                 changed = True
                 moved.setdefault(v)
         if not changed:
@@ -99,6 +114,44 @@ def smooth_vertices(
     for v in moved:
         mesh.vflag[v] |= V_MOVED
     return list(moved)
+
+
+def _movable_ring(mesh: TriMesh, v: int):
+    """(ring, axis): axis None for a free interior vertex, 0 or 1 for a vertex
+    that may slide along an axis-parallel boundary line (the coordinate that
+    changes); ring None when v may not move at all."""
+    if not 0 <= v < mesh.n_points or mesh.vflag[v] & _PINNED:
+        return None, None
+    if not mesh.vflag[v] & V_BOUNDARY:
+        return _free_ring(mesh, v), None
+    return _boundary_ring(mesh, v)
+
+
+def _boundary_ring(mesh: TriMesh, v: int):
+    """Star of a boundary vertex whose two boundary edges lie on one
+    axis-parallel line and carry no mark but BOUNDARY."""
+    star = mesh.star(v)
+    tv, twin, cons = mesh.tv, mesh.twin, mesh.cons
+    ring = []
+    for k, t in enumerate(star):
+        j = mesh.local_index(t, v)
+        e_in, e_out = 3 * t + NEXT[j], 3 * t + PREV[j]
+        first, last = k == 0, k == len(star) - 1
+        for e, rim_ok in ((e_out, first), (e_in, last)):
+            if twin[e] < 0:
+                if not rim_ok or cons[e] != BOUNDARY:
+                    return None, None
+            elif cons[e]:
+                return None, None
+        ring.append((tv[3 * t + NEXT[j]], tv[3 * t + PREV[j]]))
+    a = ring[0][0]  # boundary neighbour after v
+    b = ring[-1][1]  # boundary neighbour before v
+    px, py = mesh.px, mesh.py
+    if px[a] == px[v] == px[b]:
+        return ring, 1  # vertical line: y may change
+    if py[a] == py[v] == py[b]:
+        return ring, 0
+    return None, None
 
 
 def _free_ring(mesh: TriMesh, v: int) -> list[tuple[int, int]] | None:
@@ -200,8 +253,27 @@ def min_norm_direction(gs: list[tuple[float, float]]) -> tuple[float, float]:
     return best
 
 
+def _project(grads, axis):
+    """Gradients restricted to moving along one coordinate axis."""
+    if axis is None:
+        return grads
+    if axis == 0:
+        return [(gx, 0.0) for gx, _ in grads]
+    return [(0.0, gy) for _, gy in grads]
+
+
+def _direction(grads, axis) -> tuple[float, float]:
+    if axis is None:
+        return min_norm_direction(grads)
+    comp = [g[axis] for g in grads]
+    if min(comp) <= 0.0 <= max(comp):
+        return 0.0, 0.0  # optimal along the line
+    c = min(comp, key=abs)
+    return (c, 0.0) if axis == 0 else (0.0, c)
+
+
 def _optimise(
-    mesh: TriMesh, v: int, ids: list[tuple[int, int]], max_iterations: int, threshold
+    mesh: TriMesh, v: int, ids: list[tuple[int, int]], max_iterations: int, threshold, axis=None
 ) -> bool:
     """Ascent on the star's minimum angle; True if v moved."""
     px, py = mesh.px, mesh.py
@@ -215,13 +287,13 @@ def _optimise(
     moved = False
     for _ in range(max_iterations):
         active = [k for k, a in enumerate(angles) if a <= current + _ACTIVE_TOL]
-        dx, dy = min_norm_direction([grads[k] for k in active])
+        dx, dy = _direction(_project([grads[k] for k in active], axis), axis)
         dd = dx * dx + dy * dy
         norm = math.sqrt(dd)
         # Gradients scale like 1/length: compare |d| * length with 1.
         if norm * shortest < 1e-9:
             break
-        step = _predicted_step(angles, grads, active, current, dx, dy, dd)
+        step = _predicted_step(angles, _project(grads, axis), active, current, dx, dy, dd)
         step = min(step, _STEP_FRACTION * shortest / norm)
         accepted = _line_search(ring, x, y, dx, dy, step, current)
         if accepted is None:

@@ -1,0 +1,299 @@
+"""Whole-mesh measures in one chunked pass: orientation, smallest angles, eq. (1).
+
+Everything an insertion must know about *every* cell -- that all cells turn
+the same way (exactly), the ``MinAngle`` of each cell, the sums of eq. (1) at
+each vertex -- derives from the same corner coordinates and edge vectors.
+:func:`measure_mesh` gathers them once and works through the cells in
+cache-sized chunks: no (m, 3, 2) fancy-index gather, and no fresh mesh-sized
+temporaries, whose first-touch page faults cost more than the arithmetic.
+
+Angles come from the law of cosines: with ``L_i`` the squared length of the
+edge opposite corner ``i`` and ``C`` twice the cell's area, the angle at
+corner ``i`` is ``atan2(2 C, sum(L) - 2 L_i)`` (``2 (b.c)`` of the two edges
+leaving the corner is ``sum(L) - 2 L_i``).  For the smallest angle this is
+as accurate as ``atan2(|cross|, dot)``: its two adjacent edges differ by less
+than a factor of 2, so ``sum(L) - 2 L_min >= (b^2 + c^2) / 2`` never cancels.
+(Near-right angles of needle-like cells lose a few digits; they only enter the
+length scale's angle sums.)  A degenerate cell gets finite angles (0 where an
+edge has zero length) and no floating-point warning.
+
+The orientation uses the same edge vectors as :func:`~.predicates.orient2d`
+(pivot at the third corner) and Shewchuk's error bound; the rare uncertain
+cells are decided exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InvalidMeshError
+from .predicates import _CCW_BOUND, orient2d_exact
+
+CHUNK = 16384  # cells per chunk: a chunk's temporaries stay in the CPU caches
+_BOUND = 0.5 * _CCW_BOUND * (1.0 + 2.0**-48)  # see _chunk_geometry
+_DEG = 180.0 / np.pi
+
+
+@dataclass(frozen=True)
+class MeshMeasures:
+    """What :func:`measure_mesh` found.
+
+    ``orientation`` is +1 (all cells counter-clockwise) or -1 (all
+    clockwise); ``min_angle`` (m,) degrees and ``length_scale`` (n,) eq. (1)
+    are ``None`` when not requested; ``max_edge`` is the longest edge.
+    """
+
+    orientation: int
+    min_angle: np.ndarray | None
+    length_scale: np.ndarray | None
+    max_edge: float
+
+
+def measure_mesh(
+    points, tris, *, min_angle: bool = True, length_scale: bool = True
+) -> MeshMeasures:
+    """Check a triangle mesh and measure all its cells in one pass.
+
+    Parameters
+    ----------
+    points : (n, 2) or (n, 3) array_like of float
+        Coordinates (a z column is ignored).
+    tris : (m, 3) array_like of int
+        Triangles, all counter-clockwise or all clockwise.
+    min_angle, length_scale : bool, default: True
+        Compute the smallest angle of every cell (degrees) and the length
+        scale of eq. (1), ``sqrt(4 sum(A_i / 3) / sum(theta_i))``, at every
+        vertex (``nan`` at a vertex in no cell).
+
+    Returns
+    -------
+    MeshMeasures
+
+    Raises
+    ------
+    InvalidMeshError
+        Bad shape, an index out of range, a cell repeating a point, a
+        zero-area cell or mixed orientation (the message names the cell).
+
+    Examples
+    --------
+    >>> pts = np.array([[0.0, 0], [1, 0], [0.5, np.sqrt(3) / 2], [1.5, np.sqrt(3) / 2]])
+    >>> m = measure_mesh(pts, [[0, 1, 2], [1, 3, 2]])
+    >>> m.orientation, m.min_angle.round(6).tolist(), m.length_scale.round(4).tolist()
+    (1, [60.0, 60.0], [0.7425, 0.7425, 0.7425, 0.7425])
+    """
+    xy = np.asarray(points, dtype=np.float64)
+    xy = xy.reshape(len(xy), -1)
+    t = _check_shape(tris)
+    n, m = len(xy), len(t)
+    x = np.ascontiguousarray(xy[:, 0])
+    y = np.ascontiguousarray(xy[:, 1])
+    min_ang = np.empty(m) if min_angle else None
+    sums = _Eq1Sums(t, n) if length_scale else None
+    n_pos = n_neg = 0
+    unsure: list[np.ndarray] = []
+    longest = 0.0
+    with np.errstate(all="ignore"):  # inf/nan coordinates give nan, silently
+        for lo in range(0, m, CHUNK):
+            c = t[lo : lo + CHUNK]
+            if int(c.min()) < 0 or int(c.max()) >= n:
+                _raise_bad_index(t, n)
+            det, bound, sq = _chunk_geometry(x, y, c)
+            pos = int(np.count_nonzero(det > bound))
+            neg = int(np.count_nonzero(-det > bound)) if pos < len(c) else 0
+            absdet = np.abs(det, out=det)
+            if pos + neg < len(c):
+                unsure.append(lo + np.flatnonzero(~(absdet > bound)))
+            n_pos += pos
+            n_neg += neg
+            longest = max(longest, float(np.max(sq)))
+            rows = slice(lo, lo + len(c))
+            if length_scale:
+                ang = sums.add(lo, c, absdet, sq)
+                if min_angle:
+                    np.minimum(np.minimum(ang[:, 0], ang[:, 1]), ang[:, 2], out=min_ang[rows])
+                    min_ang[rows] *= _DEG
+            elif min_angle:
+                _smallest_angle(absdet, sq, min_ang[rows])
+    orientation = _orientation(xy, t, n_pos, n_neg, unsure)
+    ls = sums.length_scale() if length_scale else None
+    return MeshMeasures(orientation, min_ang, ls, float(np.sqrt(longest)))
+
+
+def smallest_angles(points, tris) -> np.ndarray:
+    """Smallest angle (degrees) of every triangle, of any orientation or shape.
+
+    No validation: degenerate and inverted cells are measured as they are.
+
+    Examples
+    --------
+    >>> smallest_angles(np.array([[0.0, 0], [2, 0], [0, 1]]), np.array([[0, 1, 2]])).round(4)
+    array([26.5651])
+    """
+    xy = np.asarray(points, dtype=np.float64)
+    xy = xy.reshape(len(xy), -1)
+    t = np.asarray(tris).reshape(-1, 3)
+    if not np.issubdtype(t.dtype, np.integer):
+        t = t.astype(np.int64)
+    x = np.ascontiguousarray(xy[:, 0])
+    y = np.ascontiguousarray(xy[:, 1])
+    out = np.empty(len(t))
+    with np.errstate(all="ignore"):
+        for lo in range(0, len(t), CHUNK):
+            c = t[lo : lo + CHUNK]
+            det, _bound, sq = _chunk_geometry(x, y, c)
+            _smallest_angle(np.abs(det), sq, out[lo : lo + len(c)])
+    return out
+
+
+def _corner_angles(absdet: np.ndarray, sq: np.ndarray, out: np.ndarray) -> None:
+    """Angle (radians) at each corner into ``out`` (k, 3), by the law of cosines."""
+    two_c = absdet + absdet
+    total = sq[0] + sq[1] + sq[2]
+    for i in range(3):
+        np.arctan2(two_c, total - (sq[i] + sq[i]), out=out[:, i])
+
+
+def _smallest_angle(absdet: np.ndarray, sq: np.ndarray, out: np.ndarray) -> None:
+    """Smallest angle (degrees) into ``out`` (k,): the one opposite the shortest edge."""
+    total = sq[0] + sq[1] + sq[2]
+    short = np.minimum(np.minimum(sq[0], sq[1]), sq[2])
+    np.arctan2(absdet + absdet, total - (short + short), out=out)
+    out *= _DEG
+
+
+def _check_shape(tris) -> np.ndarray:
+    t = np.asarray(tris)
+    if t.ndim != 2 or t.shape[1] != 3:
+        msg = f"triangles must be an (m, 3) array, got shape {t.shape}"
+        raise InvalidMeshError(msg)
+    if len(t) == 0:
+        raise InvalidMeshError("the mesh is empty: it has no cells")
+    if not np.issubdtype(t.dtype, np.integer):
+        msg = f"triangles must be integer vertex ids, got {t.dtype}"
+        raise InvalidMeshError(msg)
+    return t
+
+
+def _chunk_geometry(x: np.ndarray, y: np.ndarray, c: np.ndarray):
+    """Orientation determinant, an error bound for it and the squared edge lengths.
+
+    ``det`` is ``orient2d(p0, p1, p2)`` computed as the scalar predicate does
+    (pivot p2: its products are ``-right`` and ``-left`` below, so ``det``
+    is bit for bit the same).  Shewchuk's bound ``B (|left| + |right|)`` is
+    replaced by the larger ``B (|u|^2 + |v|^2) / 2`` (Cauchy-Schwarz and
+    AM-GM, with a margin for the rounding of the squares), which costs one
+    multiplication: a larger bound only sends more cells to the exact test.
+    ``sq[i]`` (3, k) is the squared length of the edge opposite corner ``i``.
+    """
+    cx, cy = np.take(x, c), np.take(y, c)  # (k, 3): one gather per coordinate
+    ux, uy = cx[:, 2] - cx[:, 1], cy[:, 2] - cy[:, 1]  # p1 -> p2, opposite corner 0
+    vx, vy = cx[:, 0] - cx[:, 2], cy[:, 0] - cy[:, 2]  # p2 -> p0, opposite corner 1
+    wx, wy = cx[:, 1] - cx[:, 0], cy[:, 1] - cy[:, 0]  # p0 -> p1, opposite corner 2
+    det = ux * vy
+    det -= uy * vx
+    sq = np.empty((3, len(c)))
+    for row, (px, py) in enumerate(((ux, uy), (vx, vy), (wx, wy))):
+        np.multiply(px, px, out=sq[row])
+        py *= py
+        sq[row] += py
+    bound = sq[0] + sq[1]
+    bound *= _BOUND
+    return det, bound, sq
+def _orientation(xy, t, n_pos: int, n_neg: int, unsure: list) -> int:
+    """+1 or -1, after deciding the uncertain cells exactly; raise otherwise."""
+    zero = []
+    if unsure:
+        ids = np.concatenate(unsure)
+        for k in ids.tolist():
+            a, b, c = (int(v) for v in t[k])
+            s = orient2d_exact(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1])
+            if s > 0:
+                n_pos += 1
+            elif s < 0:
+                n_neg += 1
+            else:
+                zero.append(k)
+    if not zero and n_neg == 0:
+        return 1
+    if not zero and n_pos == 0:
+        return -1
+    _raise_bad_cells(xy, t, zero, n_pos, n_neg)
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def _raise_bad_index(t: np.ndarray, n: int) -> None:
+    cell = int(np.flatnonzero((t < 0).any(1) | (t >= n).any(1))[0])
+    msg = f"cell {cell} refers to point ids {t[cell].tolist()} outside 0..{n - 1}"
+    raise InvalidMeshError(msg)
+
+
+def _raise_bad_cells(xy, t, zero: list, n_pos: int, n_neg: int) -> None:
+    """The message for the first offending cell (the slow path, failures only)."""
+    rep = np.flatnonzero((t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2]))
+    if len(rep):
+        msg = f"cell {int(rep[0])} repeats a point: {t[rep[0]].tolist()}"
+        raise InvalidMeshError(msg)
+    if zero:
+        c = min(zero)
+        msg = f"cell {c} has zero area (points {t[c].tolist()} are collinear)"
+        raise InvalidMeshError(msg)
+    from .predicates import orient2d_array
+
+    sign = orient2d_array(xy[t[:, 0], :2], xy[t[:, 1], :2], xy[t[:, 2], :2])
+    minority = 1 if n_pos < n_neg else -1
+    c = int(np.flatnonzero(sign == minority)[0])
+    msg = (
+        f"cell {c} is inverted: its orientation differs from {max(n_pos, n_neg)} "
+        f"of the {len(t)} cells (points {t[c].tolist()})"
+    )
+    raise InvalidMeshError(msg)
+
+
+# numpy >= 1.25 has a fast ``ufunc.at``: both sums of eq. (1) then accumulate
+# chunk by chunk as one complex scatter (angle + 1j * 2A), with no mesh-sized
+# temporaries.  Older numpy keeps the corner values and runs two bincounts.
+_FAST_UFUNC_AT = np.lib.NumpyVersion(np.__version__) >= "1.25.0"
+
+
+class _Eq1Sums:
+    """Per-vertex sums of the corner angles and of twice the cell areas."""
+
+    def __init__(self, t: np.ndarray, n: int) -> None:
+        self.t, self.n = t, n
+        self.buf = np.empty((CHUNK, 3), dtype=np.complex128)
+        if _FAST_UFUNC_AT:
+            self.acc = np.zeros(n, dtype=np.complex128)
+        else:
+            self.theta = np.empty((len(t), 3))
+            self.area2 = np.empty(len(t))
+
+    def add(self, lo: int, c: np.ndarray, absdet: np.ndarray, sq: np.ndarray) -> np.ndarray:
+        """Account for the chunk of cells ``c`` starting at row ``lo``; return its angles."""
+        k = len(c)
+        if _FAST_UFUNC_AT:
+            w = self.buf[:k]
+            _corner_angles(absdet, sq, w.real)
+            w.imag[:] = absdet[:, None]
+            np.add.at(self.acc, c.reshape(-1), w.reshape(-1))
+            return w.real
+        ang = self.theta[lo : lo + k]
+        _corner_angles(absdet, sq, ang)
+        self.area2[lo : lo + k] = absdet
+        return ang
+
+    def length_scale(self) -> np.ndarray:
+        """Eq. (1): ``sqrt(4 sum(A_i / 3) / sum(theta_i))``; nan where no angle."""
+        if _FAST_UFUNC_AT:
+            angle_sum, area_sum = self.acc.real, self.acc.imag  # area_sum: sum of 2 A_i
+        else:
+            flat = self.t.reshape(-1)
+            angle_sum = np.bincount(flat, weights=self.theta.reshape(-1), minlength=self.n)
+            self.theta[:] = self.area2[:, None]  # reuse the buffer: each corner weighs 2 A
+            area_sum = np.bincount(flat, weights=self.theta.reshape(-1), minlength=self.n)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ls = np.sqrt((2.0 / 3.0) * area_sum / angle_sum)  # 4 (A_i / 3) = (2 / 3) 2 A_i
+        ls[angle_sum == 0.0] = np.nan
+        return ls

@@ -1,0 +1,164 @@
+"""Off-screen pictures: right size, not blank, what was asked is drawn, inputs untouched."""
+
+from __future__ import annotations
+
+import doctest
+
+import numpy as np
+import pytest
+import pyvista as pv
+from PIL import Image
+
+from pvcurveinsert import insert_curve, plotting
+from pvcurveinsert.core.pipeline import run
+
+pv.OFF_SCREEN = True
+
+CURVE = np.array([[0.1, 0.27], [0.5, 0.41], [0.9, 0.33]])
+
+
+def grid_mesh(n: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """A structured triangulation of the unit square, n x n squares cut in two."""
+    g = np.linspace(0.0, 1.0, n + 1)
+    x, y = np.meshgrid(g, g)
+    pts = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    i, j = np.meshgrid(np.arange(n), np.arange(n))
+    v = (j * (n + 1) + i).ravel()
+    tris = np.concatenate(
+        [np.column_stack([v, v + 1, v + n + 2]), np.column_stack([v, v + n + 2, v + n + 1])]
+    )
+    return pts, tris
+
+
+@pytest.fixture(scope="module")
+def staged():
+    pts, tris = grid_mesh()
+    return run(pts, tris, [CURVE], keep_stages=True)
+
+
+def pixels(path) -> np.ndarray:
+    return np.asarray(Image.open(path).convert("RGB"), dtype=np.int64)
+
+
+def count_color(image: np.ndarray, hex_color: str, tol: int = 40) -> int:
+    rgb = np.array([int(hex_color[i : i + 2], 16) for i in (1, 3, 5)])
+    return int(np.count_nonzero(np.abs(image - rgb).max(axis=2) <= tol))
+
+
+def test_plot_mesh_writes_a_picture_of_the_requested_size_with_the_curve(tmp_path):
+    pts, tris = grid_mesh()
+    mesh = pv.UnstructuredGrid({pv.CellType.TRIANGLE: tris}, pts)
+    out = insert_curve(mesh, CURVE)
+    path = tmp_path / "mesh.png"
+    plotting.plot_mesh(out, curve=CURVE, title="inserted", window_size=(320, 280), filename=path)
+    image = pixels(path)
+    assert image.shape == (280, 320, 3)
+    assert image.std() > 20.0  # not blank
+    assert count_color(image, plotting.CURVE_COLOR) > 100  # the curve is drawn
+    assert count_color(image, "#ffffff", tol=0) > 0.05 * 320 * 280  # white margins and title
+    assert "_status" not in out.cell_data
+
+
+def test_to_grid_flattens_a_copy_and_adds_min_angle():
+    pts, tris = grid_mesh(2)
+    pts[:, 2] = 2.0
+    mesh = pv.UnstructuredGrid({pv.CellType.TRIANGLE: tris}, pts)
+    grid = plotting.to_grid(mesh)
+    assert np.all(grid.points[:, 2] == 0.0) and np.all(mesh.points[:, 2] == 2.0)
+    assert np.allclose(grid.cell_data["MinAngle"], 45.0)
+    assert "MinAngle" not in mesh.cell_data
+
+
+def test_render_grid_has_one_strip_for_the_shared_colour_bar(tmp_path, staged):
+    panels = plotting.stage_panels(staged)[:2]
+    path = tmp_path / "two.png"
+    plotter = plotting.render(panels, panel_size=(200, 200), filename=path)
+    assert plotter.shape == (2, 2)  # two panels over one merged colour-bar strip
+    assert pixels(path).shape == (200 + 28, 400, 3)
+
+
+def test_compare_by_cell_status_uses_two_colours_and_keeps_input(tmp_path):
+    pts, tris = grid_mesh()
+    mesh = pv.UnstructuredGrid({pv.CellType.TRIANGLE: tris}, pts)
+    out = insert_curve(mesh, CURVE)
+    before = out.copy()
+    path = tmp_path / "status.png"
+    zoom = plotting.Panel(out, "zoom", scalars="CellStatus", bounds=(0.3, 0.7, 0.2, 0.6))
+    plotting.render(
+        [plotting.Panel(out, "all", scalars="CellStatus", curves=[CURVE]), zoom],
+        panel_size=(240, 240),
+        filename=path,
+    )
+    image = pixels(path)
+    assert count_color(image, plotting.STATUS_COLORS[1], tol=10) > 50  # modified cells
+    assert count_color(image, plotting.STATUS_COLORS[0], tol=10) > 50  # unchanged cells
+    assert out.cell_data.keys() == before.cell_data.keys()
+    assert out == before
+
+
+def test_missing_cell_array_is_named():
+    pts, tris = grid_mesh(2)
+    mesh = pv.UnstructuredGrid({pv.CellType.TRIANGLE: tris}, pts)
+    with pytest.raises(KeyError, match="no cell array 'CellStatus'"):
+        plotting.compare(mesh, mesh, scalars="CellStatus", off_screen=True)
+
+
+def test_compare_rejects_non_triangles():
+    quads = pv.Plane(i_resolution=2, j_resolution=2)
+    with pytest.raises(ValueError, match="only triangles"):
+        plotting.compare(quads, quads, off_screen=True)
+
+
+def test_stage_panels_show_each_stage(staged):
+    panels = plotting.stage_panels(staged)
+    stats = staged.statistics
+    assert [p.title[:3] for p in panels] == ["(a)", "(b)", "(c)", "(d)", "(e)", "(f)"]
+    white, black = panels[1].markers
+    assert len(white.points) == len(black.points) == stats["Inserted"]
+    assert len(panels[2].markers[0].points) == stats["Removed"]
+    assert len(panels[3].markers[0].points) == stats["Inserted"]
+    assert len(panels[4].curves) == stats["Inserted"] - 1  # recovered curve edges
+    assert panels[5].mesh.n_points == stats["FinalVertices"]
+
+
+def test_stage_panels_need_snapshots():
+    pts, tris = grid_mesh(5)
+    with pytest.raises(ValueError, match="keep_stages=True"):
+        plotting.stage_panels(run(pts, tris, [CURVE]))
+
+
+def test_region_outline_is_the_interface_only():
+    pts, tris = grid_mesh(2)  # 8 triangles
+    mask = np.zeros(len(tris), dtype=bool)
+    mask[0] = True  # one corner triangle: two of its edges are interior
+    outline = plotting.region_outline(pts, tris, mask)
+    assert len(outline) == 2
+    assert plotting.region_outline(pts, tris, np.ones(len(tris), dtype=bool)) == []
+
+
+def test_changed_region_outline_separates_status(staged):
+    lines = plotting.changed_region_outline(staged)
+    assert lines
+    status = np.asarray(staged.cell_data["CellStatus"])
+    assert 0 < status.sum() < len(status)
+
+
+def test_zoom_clips_to_its_box(tmp_path):
+    pts, tris = grid_mesh()
+    mesh = pv.UnstructuredGrid({pv.CellType.TRIANGLE: tris}, pts)
+    path = tmp_path / "zoom.png"
+    plotting.plot_mesh(
+        mesh, bounds=(0.25, 0.5, 0.25, 0.5), colorbar=False, window_size=(200, 200), filename=path
+    )
+    image = pixels(path)
+    # Square box in a square window: the cells fill the middle row edge to edge,
+    # but not beyond the margins.
+    middle = image[100]
+    assert (np.abs(middle[10:190] - 255).max(axis=1) > 0).all()
+    assert (middle[:2] == 255).all()
+
+
+def test_docstring_examples():
+    result = doctest.testmod(plotting, optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0
+    assert result.attempted >= 8
