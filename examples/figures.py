@@ -194,6 +194,8 @@ def stage_captions(r: Run) -> list[str]:
     s = r.stats
     snaps = r.result.stage_snapshots
     n_initial = sum(len(p) for p in snaps["placement"]["initial_points"])
+    smoothed = plural(s["Smoothed"], "vertex", "vertices")
+    refined = plural(s["RefinementPoints"], "point", "points")
     return [
         f"(a) The input mesh and the curve; min angle {deg(s['InitialMinAngle'])}.",
         (
@@ -213,9 +215,8 @@ def stage_captions(r: Run) -> list[str]:
             f"edges (red) are mesh edges; min angle {deg(snapshot_min_angle(r, 'recovery'))}."
         ),
         (
-            f"(f) After local Delaunay swaps, smoothing ({plural(s['Smoothed'], 'vertex', 'vertices')}) and "
-            f"refinement ({plural(s['RefinementPoints'], 'point', 'points')}): {s['FinalVertices']} vertices, "
-            f"min angle {deg(s['FinalMinAngle'])}."
+            f"(f) After local Delaunay swaps, smoothing ({smoothed}) and refinement "
+            f"({refined}): {s['FinalVertices']} vertices, min angle {deg(s['FinalMinAngle'])}."
         ),
     ]
 

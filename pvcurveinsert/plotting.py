@@ -299,7 +299,7 @@ def stage_panels(result: InsertionResult, curve=None) -> list[Panel]:
             titles["placement"],
             thin_curves=exact,
             markers=[
-                Markers(np.vstack(place["initial_points"]), "white"),
+                Markers(np.vstack(place["initial_points"]), "white", size=17.0),
                 Markers(np.vstack(place["final_points"]), "black", size=10.0),
             ],
         ),

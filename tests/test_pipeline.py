@@ -26,8 +26,15 @@ def _insert(points, tris, control, **opts):
     assert all(np.array_equal(pd[k], before[2][k]) for k in pd)
     curve = Curve(control, kind=options.kind, closed=options.closed)
     ls = res.curve_point_data[names.LENGTH_SCALE]
-    check_result(points, tris, res, in_point_data=pd, in_cell_data=cd, curve=curve,
-                 curve_tolerance=0.06 * float(ls.max()))
+    check_result(
+        points,
+        tris,
+        res,
+        in_point_data=pd,
+        in_cell_data=cd,
+        curve=curve,
+        curve_tolerance=0.06 * float(ls.max()),
+    )
     return res, curve
 
 
@@ -51,7 +58,10 @@ def test_example1(mesh, request):
     assert st["InitialVertices"] == len(points)
     assert st["FinalVertices"] == len(res.points)
     assert st["FinalVertices"] == (
-        st["InitialVertices"] - st["Removed"] + st["Inserted"] + st["RefinementPoints"]
+        st["InitialVertices"]
+        - st["Removed"]
+        + st["Inserted"]
+        + st["RefinementPoints"]
         - st["ReusedVertices"]
     )
     # Each vertex of the curve has status 2, the end points lie on x = 0 and x = 1.
@@ -96,8 +106,10 @@ def test_polyline_with_sharp_corners(medium_square):
         assert np.min(np.linalg.norm(res.points[ids, :2] - p, axis=1)) < 1e-12
     ma = res.cell_data[names.MIN_ANGLE]
     corners = np.flatnonzero(
-        np.isin(res.triangles, ids[[np.argmin(np.linalg.norm(res.points[ids, :2] - p, axis=1))
-                                    for p in zigzag[1:-1]]]).any(axis=1)
+        np.isin(
+            res.triangles,
+            ids[[np.argmin(np.linalg.norm(res.points[ids, :2] - p, axis=1)) for p in zigzag[1:-1]]],
+        ).any(axis=1)
     )
     rest = np.setdiff1d(np.arange(len(ma)), corners)
     assert ma[rest].min() >= 25.65 - 1e-9

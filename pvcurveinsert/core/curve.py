@@ -65,6 +65,8 @@ class Curve:
             msg = f"curve kind must be one of {KINDS}, got {kind!r}"
             raise InvalidCurveError(msg)
         pts, closed = _clean_points(points, closed)
+        if kind == "polyline":
+            pts = _drop_straight_points(pts, closed)
         self._kind = kind
         self._closed = closed
         self._pts = pts
@@ -482,6 +484,36 @@ class Curve:
 
 
 # ---------------------------------------------------------------- helpers
+def _drop_straight_points(pts: np.ndarray, closed: bool) -> np.ndarray:
+    """Polyline control points where the line does not turn are no corners.
+
+    A VTK Line Source samples its segment at 1000 points; keeping them all
+    as corners would put 1000 vertices on a line a few cells long.  A point
+    is dropped when the turn there is below 1e-9 rad (and the line goes on
+    forwards, not back).
+
+    Examples
+    --------
+    >>> _drop_straight_points(np.array([[0.0, 0], [0.5, 0], [1, 0], [1, 1]]), False).tolist()
+    [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+    """
+    if len(pts) < 3:
+        return pts
+    prev = np.roll(pts, 1, axis=0)
+    nxt = np.roll(pts, -1, axis=0)
+    a, b = pts - prev, nxt - pts
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = (a * b).sum(axis=1)
+    norm = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
+    straight = (np.abs(cross) <= 1e-9 * norm) & (dot > 0)
+    if not closed:
+        straight[[0, -1]] = False
+    keep = ~straight
+    if closed and keep.sum() < 3:
+        return pts
+    return pts[keep]
+
+
 def _as_points(pts, what: str) -> np.ndarray:
     arr = np.asarray(pts, dtype=np.float64)
     if arr.ndim == 1 and arr.shape[0] in (2, 3):

@@ -20,7 +20,7 @@ from .assemble import assemble
 from .band import Band, build_band, curve_cells
 from .curve import Curve
 from .equidistribute import place_curve_points
-from .errors import BandTooSmallError, CurveInsertError, QualityWarning
+from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError, QualityWarning
 from .insert import insert_curve_points
 from .lengthscale import LengthScaleField, vertex_length_scale
 from .meshcheck import check_triangles, planar_coordinates
@@ -152,6 +152,13 @@ def run(
     curve_objs = [Curve(c, kind=options.kind, closed=options.closed) for c in curves]
     if not curve_objs:
         raise CurveInsertError("no curve was given")
+    for k, c in enumerate(curve_objs):
+        if c.self_intersects():
+            msg = (
+                f"curve {k} intersects itself: a curve inserted as a chain of edges must be "
+                "simple (split it into pieces that do not cross)"
+            )
+            raise InvalidCurveError(msg)
     _report(progress, "length scale")
     ls = vertex_length_scale(xy, work)
     input_min = min_angles(xy, work)
@@ -264,7 +271,9 @@ def _snapshot(ctx: Context) -> dict:
         "points": np.vstack([ctx.xy, pts]),
         "triangles": np.vstack([ctx.tris[outside], tri + n]),
         "curve_edges": np.asarray(mesh.constrained_edges(), dtype=np.int64).reshape(-1, 2) + n,
-        "removed_points": ctx.xy[ctx.band.vertices[ctx.removed]] if ctx.removed else np.zeros((0, 2)),
+        "removed_points": ctx.xy[ctx.band.vertices[ctx.removed]]
+        if ctx.removed
+        else np.zeros((0, 2)),
         "curve_vertices": pts[on_curve],
         "initial_points": [c.curve.xy(c.s_initial) for c in ctx.curves],
         "final_points": [c.curve.xy(c.s_final) for c in ctx.curves],

@@ -487,7 +487,7 @@ class TriMesh:
         Euler characteristic of every component of the surface is 1 (a disk)
         unless the mesh has holes.
         """
-        tv, twin = self.tv, self.twin
+        twin = self.twin
         used = set()
         for t, a in enumerate(self.alive):
             if not a:
