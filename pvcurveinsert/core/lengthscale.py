@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InvalidMeshError
+from .measure import eq1_length_scale
 
 _BARY_TOL = 1e-12  # a point this far (in barycentric terms) outside a cell is still in it
 _OUTSIDE_CHUNK = 1 << 20
@@ -92,28 +93,18 @@ def vertex_length_scale(points, tris, vertices=None) -> np.ndarray:
     pts = _as_xy(points)
     t = _as_tris(tris, len(pts))
     if vertices is None:
-        slot, nbin = t, len(pts)
-    else:
-        want = np.asarray(vertices, dtype=np.int64).ravel()
-        # Bins are positions in the sorted request, found by searchsorted: the
-        # cost stays proportional to the cells given, not to the whole mesh.
-        uniq, back = np.unique(want, return_inverse=True)
-        nbin = len(uniq)
-        pos = np.clip(np.searchsorted(uniq, t), 0, max(nbin - 1, 0))
-        match = uniq[pos] == t if nbin else np.zeros(t.shape, dtype=bool)
-        rows = np.flatnonzero(match.any(axis=1))  # only the cells that touch a request
-        t, pos, match = t[rows], pos[rows], match[rows]
-        slot = np.where(match, pos, nbin)  # corners of other vertices go to a spare bin
-    cross, dot = _corner_products(pts, t)
-    area = 0.5 * cross[:, 0]  # |cross| at any corner is twice the area
-    theta = np.arctan2(cross, dot)
-    share = np.repeat(area[:, None] / 3.0, 3, axis=1)
-    area_sum = np.bincount(slot.ravel(), weights=share.ravel(), minlength=nbin + 1)[:nbin]
-    angle_sum = np.bincount(slot.ravel(), weights=theta.ravel(), minlength=nbin + 1)[:nbin]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ls = np.sqrt(4.0 * area_sum / angle_sum)
-    ls[angle_sum == 0.0] = np.nan
-    return ls if vertices is None else ls[back].reshape(np.shape(vertices))
+        return eq1_length_scale(pts, t)
+    want = np.asarray(vertices, dtype=np.int64).ravel()
+    # Bins are positions in the sorted request, found by searchsorted: the
+    # cost stays proportional to the cells given, not to the whole mesh.
+    uniq, back = np.unique(want, return_inverse=True)
+    nbin = len(uniq)
+    pos = np.clip(np.searchsorted(uniq, t), 0, max(nbin - 1, 0))
+    match = uniq[pos] == t if nbin else np.zeros(t.shape, dtype=bool)
+    rows = np.flatnonzero(match.any(axis=1))  # only the cells that touch a request
+    slot = np.where(match[rows], pos[rows], nbin)  # corners of other vertices: a spare bin
+    ls = eq1_length_scale(pts, t[rows], slot, nbin)
+    return ls[back].reshape(np.shape(vertices))
 
 
 class LengthScaleField:
@@ -262,10 +253,12 @@ class _TriangleGrid:
         self.items = item[order]
         nb = int(self.shape[0] * self.shape[1])
         self.start = np.concatenate([[0], np.cumsum(np.bincount(cell, minlength=nb))])
-        # Corner coordinates relative to a corner (smaller cancellation).
-        self.a = p[:, 0]
-        self.ab = p[:, 1] - p[:, 0]
-        self.ac = p[:, 2] - p[:, 0]
+        # Corner coordinates relative to a corner (smaller cancellation), as
+        # 1-d arrays: gathering them per query is much cheaper than (k, 2) rows.
+        self.ax, self.ay = p[:, 0, 0].copy(), p[:, 0, 1].copy()
+        self.abx, self.aby = p[:, 1, 0] - p[:, 0, 0], p[:, 1, 1] - p[:, 0, 1]
+        self.acx, self.acy = p[:, 2, 0] - p[:, 0, 0], p[:, 2, 1] - p[:, 0, 1]
+        self.det = self.abx * self.acy - self.aby * self.acx
 
     def _cell_xy(self, xy: np.ndarray) -> np.ndarray:
         ij = np.floor((xy - self.origin) / self.size).astype(np.int64)
@@ -282,39 +275,41 @@ class _TriangleGrid:
     def _locate_chunk(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         cell = np.full(len(q), -1, dtype=np.int64)
         bary = np.full((len(q), 3), np.nan)
-        rel = (q - self.origin) / self.size
-        ingrid = np.all((rel >= 0.0) & (rel < self.shape), axis=1)
-        ij = self._cell_xy(q[ingrid])
-        b = ij[:, 1] * self.shape[0] + ij[:, 0]
+        qx, qy = q[:, 0], q[:, 1]
+        rx = (qx - self.origin[0]) / self.size
+        ry = (qy - self.origin[1]) / self.size
+        ingrid = (rx >= 0.0) & (rx < self.shape[0]) & (ry >= 0.0) & (ry < self.shape[1])
+        gi = np.clip(np.floor(rx[ingrid]).astype(np.int64), 0, self.shape[0] - 1)
+        gj = np.clip(np.floor(ry[ingrid]).astype(np.int64), 0, self.shape[1] - 1)
+        b = gj * self.shape[0] + gi
         cnt = self.start[b + 1] - self.start[b]
-        qi = np.flatnonzero(ingrid)[cnt > 0]
-        b, cnt = b[cnt > 0], cnt[cnt > 0]
+        some = cnt > 0
+        qi = np.flatnonzero(ingrid)[some]
+        b, cnt = b[some], cnt[some]
         if len(qi) == 0:
             return cell, bary
         first = np.cumsum(cnt) - cnt  # where each query's candidates start
         pq = np.repeat(qi, cnt)
         t = self.items[np.repeat(self.start[b] - first, cnt) + np.arange(int(cnt.sum()))]
-        lam = self._bary(t, q[pq])
-        score = np.min(lam, axis=1)
+        l0, l1, l2 = self._bary(t, qx[pq], qy[pq])
+        score = np.minimum(np.minimum(l0, l1), l2)
         score[~np.isfinite(score)] = -np.inf
         # Best candidate of each query: the cell it is most inside (first one on ties).
         best = np.maximum.reduceat(score, first)
         top = np.flatnonzero(score == np.repeat(best, cnt))
         top = top[np.concatenate([[True], np.diff(pq[top]) != 0])]
         hit = top[score[top] >= -_BARY_TOL]
-        cell[pq[hit]] = t[hit]
-        bary[pq[hit]] = lam[hit]
+        rows = pq[hit]
+        cell[rows] = t[hit]
+        bary[rows, 0], bary[rows, 1], bary[rows, 2] = l0[hit], l1[hit], l2[hit]
         return cell, bary
 
-    def _bary(self, t: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """Barycentric coordinates of q[i] in triangle t[i]; rows sum to 1 exactly-ish."""
-        ab, ac, d = self.ab[t], self.ac[t], q - self.a[t]
-        det = ab[:, 0] * ac[:, 1] - ab[:, 1] * ac[:, 0]
-        l1 = d[:, 0] * ac[:, 1] - d[:, 1] * ac[:, 0]
-        l2 = ab[:, 0] * d[:, 1] - ab[:, 1] * d[:, 0]
-        out = np.empty((len(t), 3))
+    def _bary(self, t: np.ndarray, qx: np.ndarray, qy: np.ndarray):
+        """Barycentric coordinates (three (k,) arrays) of (qx[i], qy[i]) in triangle t[i]."""
+        acx, acy, abx, aby = self.acx[t], self.acy[t], self.abx[t], self.aby[t]
+        dx, dy = qx - self.ax[t], qy - self.ay[t]
+        det = self.det[t]
         with np.errstate(divide="ignore", invalid="ignore"):
-            np.divide(l1, det, out=out[:, 1])
-            np.divide(l2, det, out=out[:, 2])
-        np.subtract(1.0 - out[:, 1], out[:, 2], out=out[:, 0])
-        return out
+            l1 = (dx * acy - dy * acx) / det
+            l2 = (abx * dy - aby * dx) / det
+        return (1.0 - l1) - l2, l1, l2

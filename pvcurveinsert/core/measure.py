@@ -111,7 +111,7 @@ def measure_mesh(
             longest = max(longest, float(np.max(sq)))
             rows = slice(lo, lo + len(c))
             if length_scale:
-                ang = sums.add(lo, c, absdet, sq)
+                ang = sums.add(lo, absdet, sq)
                 if min_angle:
                     np.minimum(np.minimum(ang[:, 0], ang[:, 1]), ang[:, 2], out=min_ang[rows])
                     min_ang[rows] *= _DEG
@@ -259,25 +259,29 @@ _FAST_UFUNC_AT = np.lib.NumpyVersion(np.__version__) >= "1.25.0"
 
 
 class _Eq1Sums:
-    """Per-vertex sums of the corner angles and of twice the cell areas."""
+    """Per-bin sums of the corner angles and of twice the cell areas.
 
-    def __init__(self, t: np.ndarray, n: int) -> None:
-        self.t, self.n = t, n
+    Corner ``j`` of cell ``r`` goes to bin ``slots[r, j]`` (the vertex id, or
+    a spare bin ``nbin`` for corners that are not wanted).
+    """
+
+    def __init__(self, slots: np.ndarray, nbin: int) -> None:
+        self.slots, self.nbin = slots, nbin
         self.buf = np.empty((CHUNK, 3), dtype=np.complex128)
         if _FAST_UFUNC_AT:
-            self.acc = np.zeros(n, dtype=np.complex128)
+            self.acc = np.zeros(nbin + 1, dtype=np.complex128)
         else:
-            self.theta = np.empty((len(t), 3))
-            self.area2 = np.empty(len(t))
+            self.theta = np.empty((len(slots), 3))
+            self.area2 = np.empty(len(slots))
 
-    def add(self, lo: int, c: np.ndarray, absdet: np.ndarray, sq: np.ndarray) -> np.ndarray:
-        """Account for the chunk of cells ``c`` starting at row ``lo``; return its angles."""
-        k = len(c)
+    def add(self, lo: int, absdet: np.ndarray, sq: np.ndarray) -> np.ndarray:
+        """Account for the chunk of cells starting at row ``lo``; return its angles."""
+        k = len(absdet)
         if _FAST_UFUNC_AT:
             w = self.buf[:k]
             _corner_angles(absdet, sq, w.real)
             w.imag[:] = absdet[:, None]
-            np.add.at(self.acc, c.reshape(-1), w.reshape(-1))
+            np.add.at(self.acc, self.slots[lo : lo + k].reshape(-1), w.reshape(-1))
             return w.real
         ang = self.theta[lo : lo + k]
         _corner_angles(absdet, sq, ang)
@@ -287,13 +291,41 @@ class _Eq1Sums:
     def length_scale(self) -> np.ndarray:
         """Eq. (1): ``sqrt(4 sum(A_i / 3) / sum(theta_i))``; nan where no angle."""
         if _FAST_UFUNC_AT:
-            angle_sum, area_sum = self.acc.real, self.acc.imag  # area_sum: sum of 2 A_i
+            acc = self.acc[: self.nbin]
+            angle_sum, area_sum = acc.real, acc.imag  # area_sum: sum of 2 A_i
         else:
-            flat = self.t.reshape(-1)
-            angle_sum = np.bincount(flat, weights=self.theta.reshape(-1), minlength=self.n)
+            flat = self.slots.reshape(-1)
+            m = self.nbin + 1
+            angle_sum = np.bincount(flat, weights=self.theta.reshape(-1), minlength=m)
             self.theta[:] = self.area2[:, None]  # reuse the buffer: each corner weighs 2 A
-            area_sum = np.bincount(flat, weights=self.theta.reshape(-1), minlength=self.n)
+            area_sum = np.bincount(flat, weights=self.theta.reshape(-1), minlength=m)
+            angle_sum, area_sum = angle_sum[: self.nbin], area_sum[: self.nbin]
         with np.errstate(divide="ignore", invalid="ignore"):
             ls = np.sqrt((2.0 / 3.0) * area_sum / angle_sum)  # 4 (A_i / 3) = (2 / 3) 2 A_i
         ls[angle_sum == 0.0] = np.nan
         return ls
+
+
+def eq1_length_scale(points, tris, slots: np.ndarray | None = None, nbin: int | None = None):
+    """Eq. (1) summed over the corners of ``tris`` into bins (default: vertex ids).
+
+    ``slots`` (m, 3) gives each corner's bin in ``0..nbin`` (``nbin`` itself
+    is a discarded spare bin).  No validation: the caller checks the ids.
+
+    Examples
+    --------
+    >>> pts = np.array([[0.0, 0], [1, 0], [0.5, np.sqrt(3) / 2]])
+    >>> eq1_length_scale(pts, np.array([[0, 1, 2]])).round(4).tolist()
+    [0.7425, 0.7425, 0.7425]
+    """
+    xy = np.asarray(points, dtype=np.float64)
+    xy = xy.reshape(len(xy), -1)
+    t = np.asarray(tris).reshape(-1, 3)
+    x = np.ascontiguousarray(xy[:, 0])
+    y = np.ascontiguousarray(xy[:, 1])
+    sums = _Eq1Sums(t if slots is None else slots, len(xy) if nbin is None else nbin)
+    with np.errstate(all="ignore"):
+        for lo in range(0, len(t), CHUNK):
+            det, _bound, sq = _chunk_geometry(x, y, t[lo : lo + CHUNK])
+            sums.add(lo, np.abs(det, out=det), sq)
+    return sums.length_scale()

@@ -18,14 +18,14 @@ import numpy as np
 
 from .assemble import assemble
 from .band import Band, build_band, curve_cells
-from .curve import Curve
+from .curve import Curve  # noqa: F401  (type of CurveRun.curve)
 from .equidistribute import place_curve_points
-from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError, QualityWarning
+from .errors import BandTooSmallError, CurveInsertError, QualityWarning
 from .insert import insert_curve_points
 from .lengthscale import LengthScaleField, vertex_length_scale
-from .meshcheck import check_triangles, planar_coordinates
 from .options import Options
-from .quality import min_angles
+from .prepare import prepare_curves, prepare_mesh
+from .quality import min_angles, tri_min_angle
 from .recover import recover_chain
 from .refine import refine
 from .remove import remove_near_curve
@@ -145,20 +145,8 @@ def run(
     """
     options = options or Options()
     t0 = time.perf_counter()
-    xy, z0 = planar_coordinates(points)
-    tris = np.asarray(triangles, dtype=np.int64)
-    orientation = check_triangles(xy, tris)
-    work = tris if orientation > 0 else np.ascontiguousarray(tris[:, ::-1])
-    curve_objs = [Curve(c, kind=options.kind, closed=options.closed) for c in curves]
-    if not curve_objs:
-        raise CurveInsertError("no curve was given")
-    for k, c in enumerate(curve_objs):
-        if c.self_intersects():
-            msg = (
-                f"curve {k} intersects itself: a curve inserted as a chain of edges must be "
-                "simple (split it into pieces that do not cross)"
-            )
-            raise InvalidCurveError(msg)
+    xy, z0, work, orientation = prepare_mesh(points, triangles)
+    curve_objs = prepare_curves(curves, options, xy, work)
     _report(progress, "length scale")
     ls = vertex_length_scale(xy, work)
     input_min = min_angles(xy, work)
@@ -187,7 +175,7 @@ def run(
         result.timings["total"] = time.perf_counter() - t0
         result.stage_snapshots = ctx.snapshots
         if ctx.unresolved:
-            worst = result.statistics["FinalMinAngle"]
+            worst = min(tri_min_angle(ctx.mesh, t) for t in ctx.unresolved)
             msg = (
                 f"{len(ctx.unresolved)} cell(s) near the curve stay below min_angle="
                 f"{options.min_angle:g} degrees (smallest angle now {worst:.2f}); the curve's own "
