@@ -160,16 +160,14 @@ def matched(
     mesh seen is kept.  Deterministic.
     """
     sizes = reference.compute_cell_sizes(length=False, volume=False)
-    mean_area = float(np.mean(sizes["Area"]))
+    # Start from the input's mean cell area (uniform) or from its own cells (graded).
+    start = 1.0 if grade else float(np.mean(sizes["Area"]))
 
     def make(x: float) -> FromScratch:
         return graded(lines, reference, x) if grade else uniform(lines, x)
 
-    lo, hi = (
-        math.log(0.05 * (1.0 if grade else mean_area)),
-        math.log(20.0 * (1.0 if grade else mean_area)),
-    )
-    best = make(1.0 if grade else mean_area)
+    lo, hi = math.log(0.05 * start), math.log(20.0 * start)
+    best = make(start)
     for _ in range(BISECTIONS):
         mid = 0.5 * (lo + hi)
         mesh = make(math.exp(mid))

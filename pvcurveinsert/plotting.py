@@ -135,8 +135,8 @@ def to_grid(mesh) -> pv.UnstructuredGrid:
 
 def _grid(points, triangles) -> pv.UnstructuredGrid:
     pts = np.asarray(points, dtype=np.float64)
-    xyz = np.zeros((len(pts), 3))
-    xyz[:, : min(pts.shape[1], 3)] = pts[:, :3]
+    xyz = np.zeros((len(pts), 3))  # z = 0: the curve and markers are drawn just above it
+    xyz[:, :2] = pts[:, :2]
     cells = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
     return pv.UnstructuredGrid({pv.CellType.TRIANGLE: cells}, xyz)
 
@@ -238,6 +238,18 @@ def changed_region_outline(result: InsertionResult) -> list[np.ndarray]:
     return region_outline(result.points, result.triangles, changed)
 
 
+def rectangle(bounds: tuple[float, float, float, float]) -> np.ndarray:
+    """The closed polyline around ``(xmin, xmax, ymin, ymax)``, e.g. to mark a zoom.
+
+    Examples
+    --------
+    >>> rectangle((0, 1, 0, 2)).tolist()
+    [[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [0.0, 2.0], [0.0, 0.0]]
+    """
+    x0, x1, y0, y1 = (float(b) for b in bounds)
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])
+
+
 # ---------------------------------------------------------------------------
 # Panels of the stages
 
@@ -330,22 +342,6 @@ def stage_panels(result: InsertionResult, curve=None) -> list[Panel]:
 
 
 # ---------------------------------------------------------------------------
-# Drawing
-
-
-def rectangle(bounds: tuple[float, float, float, float]) -> np.ndarray:
-    """The closed polyline around ``(xmin, xmax, ymin, ymax)``, e.g. to mark a zoom.
-
-    Examples
-    --------
-    >>> rectangle((0, 1, 0, 2)).tolist()
-    [[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [0.0, 2.0], [0.0, 0.0]]
-    """
-    x0, x1, y0, y1 = (float(b) for b in bounds)
-    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])
-
-
-# ---------------------------------------------------------------------------
 # Pictures
 
 
@@ -371,7 +367,8 @@ def render(
         a size that keeps the picture at most 1600 pixels wide.
     colorbar : bool, default: True
         One colour bar for all panels: inside a single panel, else in a strip
-        under the grid.  All panels share the colour range of the first.
+        under the grid.  It shows the first panel's colours, so give every
+        panel the same ``scalars`` and ``clim``.
     filename : str or Path, optional
         Write the picture to this PNG and close the plotter.
     off_screen : bool, optional
@@ -541,8 +538,7 @@ def plot_stages(
     ----------
     result : InsertionResult
         From :func:`pvcurveinsert.core.pipeline.run` with ``keep_stages=True``
-        (or ``insert_curve(..., return_result=True)`` is not enough: it keeps
-        no stages).
+        (the result of ``insert_curve(..., return_result=True)`` has no stages).
     curve : array_like or list of arrays, optional
         The exact curve, densely sampled (see :func:`stage_panels`).
     shape : (rows, cols), default: (2, 3)

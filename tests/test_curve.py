@@ -306,3 +306,16 @@ def test_cusp_is_cheap_accurate_and_refused():
     ref = scipy_length(CubicSpline(t, p, bc_type="not-a-knot"), t)
     assert c.length == pytest.approx(ref, rel=1e-9)
     assert c.self_intersects()
+
+
+def test_closest_after_a_sharp_turn():
+    # Found by the property test: the nearest chord of the dense sampling is
+    # beside a sharp turn, and a refinement bracket spanning the turn missed
+    # the true closest point (0.0107 instead of 1.9e-5).
+    c = Curve([[0.25, 0.375], [0.75, 0.25], [0.5, 0.5], [0.25, 0.75]])
+    q = np.array([[0.7045, 0.306]])
+    s, d = c.closest(q)
+    ss = np.linspace(0.0, c.length, 400_001)
+    brute = np.linalg.norm(c.xy(ss) - q, axis=1)
+    assert d[0] == pytest.approx(brute.min(), abs=1e-8)
+    assert s[0] == pytest.approx(ss[brute.argmin()], abs=1e-4)

@@ -3,6 +3,11 @@
 Unchanged points and cells are copied by slicing, in input order; new points
 and cells are appended.  Every array follows the same index maps, so outside
 the band the output is bit-for-bit the input.
+
+The input is copied as runs of consecutive kept rows (one ``memcpy`` each:
+only a few rows per run are dropped, all in the band) rather than through
+boolean masks over the whole mesh; the one unavoidable whole-mesh gather,
+renumbering the kept cells' points, writes straight into the output.
 """
 
 from __future__ import annotations
@@ -12,8 +17,69 @@ import numpy as np
 from . import names
 from .quality import min_angles
 from .result import InsertionResult
-from .transfer import assemble_cell_array, assemble_point_array, interpolate_point_array
+from .transfer import interpolate_point_array
 from .trimesh import CURVE, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
+
+_MASK_ABOVE = 20_000  # more dropped rows than this: a boolean mask beats the Python loop
+
+
+class Runs:
+    """The rows ``0..n-1`` without the sorted, unique ``drop``, as slices.
+
+    Examples
+    --------
+    >>> r = Runs(6, np.array([1, 4]))
+    >>> r.n_kept, r.take(np.arange(6) * 10).tolist(), r.kept().tolist()
+    (4, [0, 20, 30, 50], [0, 2, 3, 5])
+    """
+
+    def __init__(self, n: int, drop: np.ndarray) -> None:
+        drop = np.asarray(drop, dtype=np.int64)
+        self.n, self.drop = n, drop
+        self.n_kept = n - len(drop)
+        lo = np.concatenate([[0], drop + 1])
+        hi = np.concatenate([drop, [n]])
+        some = hi > lo
+        self.lo, self.hi = lo[some], hi[some]
+        self.dst = np.concatenate([[0], np.cumsum(self.hi - self.lo)[:-1]]).astype(np.int64)
+        self.slices = list(zip(self.lo.tolist(), self.hi.tolist(), self.dst.tolist()))
+        self.mask = None
+        if len(drop) > _MASK_ABOVE:
+            self.mask = np.ones(n, dtype=bool)
+            self.mask[drop] = False
+
+    def take(self, values: np.ndarray, extra: int = 0) -> np.ndarray:
+        """The kept rows of ``values`` in order, with room for ``extra`` rows after."""
+        values = np.asarray(values)
+        out = np.empty((self.n_kept + extra,) + values.shape[1:], dtype=values.dtype)
+        if self.mask is not None:
+            out[: self.n_kept] = values[self.mask]
+            return out
+        for a, b, d in self.slices:
+            out[d : d + b - a] = values[a:b]
+        return out
+
+    def kept(self, extra: int = 0, fill: int = -1) -> np.ndarray:
+        """Ids of the kept rows (int64), then ``extra`` entries of ``fill``."""
+        out = np.full(self.n_kept + extra, fill, dtype=np.int64)
+        for a, b, d in self.slices:
+            out[d : d + b - a] = np.arange(a, b)
+        return out
+
+    def position(self, rows: np.ndarray) -> np.ndarray:
+        """Where kept input rows ``rows`` land in the output."""
+        return rows - np.searchsorted(self.drop, rows)
+
+    def renumbered(self, tris: np.ndarray, new_id: np.ndarray, extra: int) -> np.ndarray:
+        """The kept rows of ``tris`` through the point map ``new_id`` (int64), with
+        room for ``extra`` rows after; the gather writes straight into the output."""
+        out = np.empty((self.n_kept + extra, 3), dtype=np.int64)
+        if self.mask is not None:
+            out[: self.n_kept] = new_id[tris[self.mask]]
+            return out
+        for a, b, d in self.slices:
+            np.take(new_id, tris[a:b], out=out[d : d + b - a], mode="clip")  # ids are valid
+        return out
 
 
 def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) -> InsertionResult:
@@ -25,39 +91,40 @@ def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) 
 
     # ---- points: kept input points in order, then the new ones
     removed_local = np.flatnonzero(flags[:nbv] & V_REMOVED)
-    keep_pt = np.ones(n, dtype=bool)
-    keep_pt[band.vertices[removed_local]] = False
-    out_of_old = np.cumsum(keep_pt) - 1
-    n_kept = int(keep_pt.sum())
+    removed_global = band.vertices[removed_local]  # sorted: band.vertices is
+    prow = Runs(n, removed_global)
+    n_kept = prow.n_kept
     new_local = np.arange(nbv, mesh.n_points)
     new_local = new_local[(flags[nbv:] & V_REMOVED) == 0]
+    nq = len(new_local)
+    out_of_old = np.cumsum(_keep_mask(n, removed_global)) - 1
     local_to_out = np.full(mesh.n_points, -1, dtype=np.int64)
-    local_to_out[:nbv] = np.where(keep_pt[band.vertices], out_of_old[band.vertices], -1)
-    local_to_out[new_local] = n_kept + np.arange(len(new_local))
+    band_kept = (flags[:nbv] & V_REMOVED) == 0
+    local_to_out[:nbv] = np.where(band_kept, out_of_old[band.vertices], -1)
+    local_to_out[new_local] = n_kept + np.arange(nq)
     moved_local = np.flatnonzero((flags[:nbv] & V_MOVED) & ~(flags[:nbv] & V_REMOVED))
-
-    out_points = np.empty((n_kept + len(new_local), points.shape[1]), dtype=np.float64)
-    out_points[:n_kept] = points[keep_pt]
-    out_points[n_kept:, :2] = lpts[new_local]
     moved_out = local_to_out[moved_local]
+
+    out_points = prow.take(np.asarray(points, dtype=np.float64), nq)
+    out_points[n_kept:, :2] = lpts[new_local]
     out_points[moved_out, :2] = lpts[moved_local]
     if points.shape[1] == 3:
         out_points[n_kept:, 2] = z0
     # ---- cells: surviving input cells in order, then the new ones
     src = np.asarray(mesh.tsrc, dtype=np.int64)[lids]
     survive = src >= 0
-    keep_cell = np.ones(m, dtype=bool)
-    keep_cell[band.cells] = False
-    keep_cell[band.cells[src[survive]]] = True
+    gone = np.ones(len(band.cells), dtype=bool)
+    gone[src[survive]] = False
+    crow = Runs(m, band.cells[gone])  # band.cells is sorted
     new_tris = local_to_out[ltri[~survive]]
     if (new_tris < 0).any():  # pragma: no cover - would be an engine bug
         raise RuntimeError("a new triangle uses a removed vertex")
-    input_tris = tris if orientation > 0 else tris[:, ::-1]
-    kept_tris = out_of_old[input_tris[keep_cell]]
     if orientation < 0:
         new_tris = new_tris[:, ::-1]
-    out_tris = np.concatenate([kept_tris, new_tris]).astype(np.int64)
-    n_keep_cells = len(kept_tris)
+    input_tris = tris if orientation > 0 else tris[:, ::-1]
+    out_tris = crow.renumbered(input_tris, out_of_old, len(new_tris))
+    out_tris[crow.n_kept :] = new_tris
+    n_keep_cells = crow.n_kept
 
     # ---- where new and moved points and new cells come from in the input
     query_local = np.concatenate([new_local, moved_local])
@@ -79,44 +146,53 @@ def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) 
     status[cur] = names.ON_CURVE
     ref = local_to_out[np.flatnonzero(flags & V_REFINED)]
     status[ref[ref >= 0]] = names.REFINED
-    opid = np.concatenate([np.flatnonzero(keep_pt), np.full(len(new_local), -1)]).astype(np.int64)
+    opid = prow.kept(nq)
 
-    scaled_ls = ctx.ls * ctx.options.length_scale_factor
-    new_ls = ctx.field(lpts[new_local]) if len(new_local) else np.zeros(0)
-    moved_ls = ctx.field(lpts[moved_local]) if len(moved_local) else np.zeros(0)
-    ls_out = np.concatenate([scaled_ls[keep_pt], new_ls])
-    ls_out[moved_out] = moved_ls
+    factor = ctx.options.length_scale_factor
+    scaled_ls = ctx.ls if factor == 1.0 else ctx.ls * factor
+    ls_out = prow.take(scaled_ls, nq)
+    if nq:
+        ls_out[n_kept:] = ctx.field(lpts[new_local])
+    if len(moved_local):
+        ls_out[moved_out] = ctx.field(lpts[moved_local])
 
     cell_status = np.zeros(len(out_tris), dtype=np.uint8)
     cell_status[n_keep_cells:] = names.CELL_MODIFIED
-    moved_mark = np.zeros(n, dtype=bool)
-    moved_mark[band.vertices[moved_local]] = True
-    touched = moved_mark[tris[keep_cell]].any(axis=1)
-    cell_status[:n_keep_cells][touched] = names.CELL_MODIFIED
-    min_ang = np.concatenate([input_min[keep_cell], min_angles(out_points[:, :2], new_tris)])
-    if touched.any():
-        rows = np.flatnonzero(touched)
-        min_ang[rows] = min_angles(out_points[:, :2], kept_tris[rows])
-    ocid = np.concatenate([np.flatnonzero(keep_cell), np.full(len(new_tris), -1)])
+    min_ang = crow.take(input_min, len(new_tris))
+    min_ang[n_keep_cells:] = min_angles(out_points[:, :2], new_tris)
+    # Kept cells with a moved point: all in the band (a moved point is never on
+    # its rim, so its whole star is band cells), found among the survivors.
+    kept_local = ltri[survive]
+    moved_flag = (flags & V_MOVED) != 0
+    touched_cells = band.cells[src[survive][moved_flag[kept_local].any(axis=1)]]
+    if len(touched_cells):
+        rows = crow.position(np.sort(touched_cells))
+        cell_status[rows] = names.CELL_MODIFIED
+        min_ang[rows] = min_angles(out_points[:, :2], out_tris[rows])
+    ocid = crow.kept(len(new_tris))
 
     pd = {}
-    nq = len(new_local)
     for key, arr in point_data.items():
         arr = np.asarray(arr)
         vals = interpolate_point_array(arr, qverts, qbary)
-        pd[key] = assemble_point_array(arr, keep_pt, vals[:nq], moved_out, vals[nq:])
-    cd = {
-        key: assemble_cell_array(np.asarray(a), keep_cell, source_cells)
-        for key, a in cell_data.items()
-    }
+        out = prow.take(arr, nq)
+        out[n_kept:] = vals[:nq].astype(arr.dtype, copy=False)
+        if len(moved_out):
+            out[moved_out] = vals[nq:]
+        pd[key] = out
+    cd = {}
+    for key, arr in cell_data.items():
+        arr = np.asarray(arr)
+        out = crow.take(arr, len(source_cells))
+        out[n_keep_cells:] = arr[source_cells]
+        cd[key] = out
     pd[names.LENGTH_SCALE] = ls_out
     pd[names.POINT_STATUS] = status
     pd[names.ORIGINAL_POINT_ID] = opid
     cd[names.MIN_ANGLE] = min_ang
     cd[names.CELL_STATUS] = cell_status
-    cd[names.ORIGINAL_CELL_ID] = ocid.astype(np.int64)
+    cd[names.ORIGINAL_CELL_ID] = ocid
 
-    removed_global = band.vertices[removed_local]
     removed_flag = np.zeros(n, dtype=np.uint8)
     removed_flag[removed_global] = 1
     n_moved = len(moved_local)
@@ -158,6 +234,12 @@ def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) 
         curve_edges=local_to_out[ce],
         curve_point_ids=curve_ids,
     )
+
+
+def _keep_mask(n: int, drop: np.ndarray) -> np.ndarray:
+    keep = np.ones(n, dtype=bool)
+    keep[drop] = False
+    return keep
 
 
 def _nearest_cell_fallback(ctx, qxy, cell, bary):

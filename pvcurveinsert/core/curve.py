@@ -411,15 +411,26 @@ class Curve:
         seg, w, d2 = _nearest_segment(q, pseg)
         t0 = tseg[seg] + w * (tseg[seg + 1] - tseg[seg])
         if self._kind == "spline":
-            dt = tseg[seg + 1] - tseg[seg]
-            lo, hi = tseg[seg] - dt, tseg[seg + 1] + dt
-            if not self._closed:
-                lo, hi = np.maximum(lo, 0.0), np.minimum(hi, self._t[-1])
-            t1, d2n = self._refine_closest(q, t0, lo, hi)
             j, u = self._t_to_piece(t0)  # the chord's distance is not the curve's
             d2 = np.sum((self._eval(j, u) - q) ** 2, axis=1)
-            better = d2n < d2
-            t0, d2 = np.where(better, t1, t0), np.where(better, d2n, d2)
+            # Refine on the nearest segment and on each neighbour separately:
+            # one dense segment turns little, so the distance is unimodal on
+            # it, while a bracket spanning a sharp turn may hide the minimum.
+            last = len(tseg) - 1
+            for k in (-1, 0, 1):
+                i = seg + k
+                if self._closed:
+                    period = self._t[-1]
+                    shift = np.where(i < 0, -period, np.where(i >= last, period, 0.0))
+                    i = np.mod(i, last)
+                    lo, hi = tseg[i] + shift, tseg[i + 1] + shift
+                else:
+                    ok = (i >= 0) & (i < last)
+                    i = np.clip(i, 0, last - 1)
+                    lo, hi = tseg[i], tseg[i + 1]
+                t1, d2n = self._refine_closest(q, np.clip(t0, lo, hi), lo, hi)
+                better = d2n < d2 if self._closed else ok & (d2n < d2)
+                t0, d2 = np.where(better, t1, t0), np.where(better, d2n, d2)
         if self._closed:  # s in [0, length): the end of a closed curve is its start
             t0 = np.mod(t0, self._t[-1])
         return self._t_to_s(t0), np.sqrt(d2)

@@ -19,7 +19,7 @@ from .measure import eq1_length_scale
 
 _BARY_TOL = 1e-12  # a point this far (in barycentric terms) outside a cell is still in it
 _OUTSIDE_CHUNK = 1 << 20
-_LOCATE_CHUNK = 1 << 16  # (query, edge) pairs per batch in the outside fallback
+_LOCATE_CHUNK = 1 << 13  # queries per batch: the pair temporaries stay small and in cache
 
 
 def _as_xy(points) -> np.ndarray:
