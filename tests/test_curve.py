@@ -317,5 +317,5 @@ def test_closest_after_a_sharp_turn():
     s, d = c.closest(q)
     ss = np.linspace(0.0, c.length, 400_001)
     brute = np.linalg.norm(c.xy(ss) - q, axis=1)
-    assert d[0] == pytest.approx(brute.min(), abs=1e-8)
+    assert brute.min() - 1e-6 < d[0] <= brute.min()  # brute force only samples
     assert s[0] == pytest.approx(ss[brute.argmin()], abs=1e-4)
