@@ -88,8 +88,7 @@ def measure_mesh(
     xy = xy.reshape(len(xy), -1)
     t = _check_shape(tris)
     n, m = len(xy), len(t)
-    x = np.ascontiguousarray(xy[:, 0])
-    y = np.ascontiguousarray(xy[:, 1])
+    x, y = _columns(xy, m)
     min_ang = np.empty(m) if min_angle else None
     sums = _Eq1Sums(t, n) if length_scale else None
     n_pos = n_neg = 0
@@ -137,8 +136,7 @@ def smallest_angles(points, tris) -> np.ndarray:
     t = np.asarray(tris).reshape(-1, 3)
     if not np.issubdtype(t.dtype, np.integer):
         t = t.astype(np.int64)
-    x = np.ascontiguousarray(xy[:, 0])
-    y = np.ascontiguousarray(xy[:, 1])
+    x, y = _columns(xy, len(t))
     out = np.empty(len(t))
     with np.errstate(all="ignore"):
         for lo in range(0, len(t), CHUNK):
@@ -162,6 +160,14 @@ def _smallest_angle(absdet: np.ndarray, sq: np.ndarray, out: np.ndarray) -> None
     short = np.minimum(np.minimum(sq[0], sq[1]), sq[2])
     np.arctan2(absdet + absdet, total - (short + short), out=out)
     out *= _DEG
+
+
+def _columns(xy: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The x and y columns, contiguous (faster gathers) unless few cells are
+    measured among many points (then the copy would cost more than it saves)."""
+    if 3 * m < len(xy):
+        return xy[:, 0], xy[:, 1]
+    return np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1])
 
 
 def _check_shape(tris) -> np.ndarray:
@@ -321,8 +327,7 @@ def eq1_length_scale(points, tris, slots: np.ndarray | None = None, nbin: int | 
     xy = np.asarray(points, dtype=np.float64)
     xy = xy.reshape(len(xy), -1)
     t = np.asarray(tris).reshape(-1, 3)
-    x = np.ascontiguousarray(xy[:, 0])
-    y = np.ascontiguousarray(xy[:, 1])
+    x, y = _columns(xy, len(t))
     sums = _Eq1Sums(t if slots is None else slots, len(xy) if nbin is None else nbin)
     with np.errstate(all="ignore"):
         for lo in range(0, len(t), CHUNK):
