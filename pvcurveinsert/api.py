@@ -8,9 +8,10 @@ import numpy as np
 import pyvista as pv
 
 from .core.options import Options
+from .core.pipeline import run
 from .core.result import InsertionResult
 from .progress import ProgressBar
-from .vtkio import curves_from_polydata, insert_curve_vtk
+from .vtkio import curves_from_polydata, mesh_to_arrays, result_to_vtk
 
 
 def insert_curve(
@@ -102,9 +103,21 @@ def insert_curve(
         min_angle=min_angle,
     )
     curves = _curves(curve)
+    points, triangles, point_data, cell_data = mesh_to_arrays(mesh)
     with ProgressBar(enabled=progress_bar) as bar:
-        out, _annotated, _line, result = insert_curve_vtk(mesh, curves, options, progress=bar)
-    wrapped = pv.wrap(out)
+        result = run(
+            points,
+            triangles,
+            curves,
+            options,
+            point_data=point_data,
+            cell_data=cell_data,
+            progress=bar,
+        )
+    # Conversion costs matter on large meshes: the output shares the result's
+    # arrays instead of copying them (deep=False), and the annotated input and
+    # the curve polyline of the VTK filter's other ports are not built.
+    wrapped = pv.wrap(result_to_vtk(result, mesh, deep=False))
     return (wrapped, result) if return_result else wrapped
 
 

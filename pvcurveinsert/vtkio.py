@@ -4,7 +4,9 @@ Only ``vtkmodules.*`` and the core are imported, and only API that VTK 9.2 alrea
 has, so this module runs unchanged in pip's VTK and in ParaView 5.11's Python.
 Input arrays are read zero-copy (read-only numpy views of the VTK buffers);
 output arrays are deep copies, so a VTK object never depends on the lifetime
-of a numpy array.
+of a numpy array -- except with ``deep=False`` (the PyVista front door), where
+the VTK arrays share the result's numpy buffers (VTK keeps a reference to each
+buffer): on a million cells that saves ~170 MB of copies.
 """
 
 from __future__ import annotations
@@ -294,8 +296,9 @@ def curves_from_polydata(curve: vtkPolyData) -> list[np.ndarray]:
 # --------------------------------------------------------------------------- numpy -> VTK
 
 
-def _vtk_array(name: str, values):
-    """A deep-copied VTK array named ``name`` (strings become a vtkStringArray)."""
+def _vtk_array(name: str, values, deep: bool = True):
+    """A VTK array named ``name``, deep-copied unless ``deep=False`` (then it
+    shares the contiguous numpy buffer); strings become a vtkStringArray."""
     array = np.asarray(values)
     if array.ndim == 0:
         array = array.reshape(1)
@@ -306,14 +309,16 @@ def _vtk_array(name: str, values):
     else:
         if array.dtype.kind == "b":
             array = array.astype(np.uint8)
-        out = numpy_to_vtk(np.ascontiguousarray(array), deep=True)
+        # numpy_to_vtk keeps a reference to the array it is given: pass the
+        # contiguous one, so a shallow VTK array never outlives its buffer.
+        out = numpy_to_vtk(np.ascontiguousarray(array), deep=deep)
     out.SetName(name)
     return out
 
 
-def _fill_attributes(attributes, arrays: dict | None) -> None:
+def _fill_attributes(attributes, arrays: dict | None, deep: bool = True) -> None:
     for name, values in (arrays or {}).items():
-        attributes.AddArray(_vtk_array(name, values))
+        attributes.AddArray(_vtk_array(name, values, deep))
 
 
 def field_data_from_dict(values: dict, base: vtkFieldData | None = None) -> vtkFieldData:
@@ -336,25 +341,28 @@ def field_data_from_dict(values: dict, base: vtkFieldData | None = None) -> vtkF
     return out
 
 
-def _vtk_points(points: np.ndarray) -> vtkPoints:
+def _vtk_points(points: np.ndarray, deep: bool = True) -> vtkPoints:
     pts = vtkPoints()
-    pts.SetData(numpy_to_vtk(np.ascontiguousarray(points, dtype=np.float64), deep=True))
+    pts.SetData(numpy_to_vtk(np.ascontiguousarray(points, dtype=np.float64), deep=deep))
     return pts
 
 
-def _cell_array(cells: Sequence[np.ndarray] | np.ndarray) -> vtkCellArray:
+def _cell_array(cells: Sequence[np.ndarray] | np.ndarray, deep: bool = True) -> vtkCellArray:
     """A vtkCellArray from an (m, k) array or a list of index arrays."""
     if isinstance(cells, np.ndarray):
-        sizes = np.full(len(cells), cells.shape[1] if cells.ndim == 2 else 0, dtype=np.int64)
+        k = cells.shape[1] if cells.ndim == 2 else 0
+        offsets = np.arange(len(cells) + 1, dtype=np.int64)
+        offsets *= k  # in place: one fresh array, not four
         connectivity = cells.reshape(-1)
     else:
         sizes = np.array([len(c) for c in cells], dtype=np.int64)
         connectivity = np.concatenate(cells) if len(cells) else np.zeros(0)
-    offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    connectivity = np.ascontiguousarray(connectivity, dtype=np.int64)
     array = vtkCellArray()
     array.SetData(
-        numpy_to_vtkIdTypeArray(offsets, deep=True),
-        numpy_to_vtkIdTypeArray(np.ascontiguousarray(connectivity, dtype=np.int64), deep=True),
+        numpy_to_vtkIdTypeArray(offsets, deep=deep),
+        numpy_to_vtkIdTypeArray(connectivity, deep=deep),
     )
     return array
 
@@ -365,8 +373,11 @@ def arrays_to_unstructured_grid(
     point_data: dict | None = None,
     cell_data: dict | None = None,
     field_data: vtkFieldData | None = None,
+    *,
+    deep: bool = True,
 ) -> vtkUnstructuredGrid:
-    """A vtkUnstructuredGrid of VTK_TRIANGLE cells from arrays (all deep-copied).
+    """A vtkUnstructuredGrid of VTK_TRIANGLE cells from arrays (deep-copied unless
+    ``deep=False``: then the grid shares the numpy buffers).
 
     Examples
     --------
@@ -377,10 +388,10 @@ def arrays_to_unstructured_grid(
     (1, 5, 'MinAngle')
     """
     grid = vtkUnstructuredGrid()
-    grid.SetPoints(_vtk_points(points))
-    grid.SetCells(VTK_TRIANGLE, _cell_array(np.asarray(triangles, dtype=np.int64)))
-    _fill_attributes(grid.GetPointData(), point_data)
-    _fill_attributes(grid.GetCellData(), cell_data)
+    grid.SetPoints(_vtk_points(points, deep))
+    grid.SetCells(VTK_TRIANGLE, _cell_array(np.asarray(triangles, dtype=np.int64), deep))
+    _fill_attributes(grid.GetPointData(), point_data, deep)
+    _fill_attributes(grid.GetCellData(), cell_data, deep)
     if field_data is not None:
         grid.SetFieldData(field_data)
     return grid
@@ -394,8 +405,10 @@ def arrays_to_polydata(
     field_data: vtkFieldData | None = None,
     *,
     lines: Sequence[np.ndarray] | None = None,
+    deep: bool = True,
 ) -> vtkPolyData:
-    """A vtkPolyData of triangles (``triangles``) or of polylines (``lines``), deep-copied.
+    """A vtkPolyData of triangles (``triangles``) or of polylines (``lines``), deep-copied
+    (unless ``deep=False``: then it shares the numpy buffers).
 
     Examples
     --------
@@ -405,13 +418,13 @@ def arrays_to_polydata(
     (1, 0)
     """
     poly = vtkPolyData()
-    poly.SetPoints(_vtk_points(points))
+    poly.SetPoints(_vtk_points(points, deep))
     if triangles is not None:
-        poly.SetPolys(_cell_array(np.asarray(triangles, dtype=np.int64)))
+        poly.SetPolys(_cell_array(np.asarray(triangles, dtype=np.int64), deep))
     if lines is not None:
-        poly.SetLines(_cell_array([np.asarray(c, dtype=np.int64) for c in lines]))
-    _fill_attributes(poly.GetPointData(), point_data)
-    _fill_attributes(poly.GetCellData(), cell_data)
+        poly.SetLines(_cell_array([np.asarray(c, dtype=np.int64) for c in lines], deep))
+    _fill_attributes(poly.GetPointData(), point_data, deep)
+    _fill_attributes(poly.GetCellData(), cell_data, deep)
     if field_data is not None:
         poly.SetFieldData(field_data)
     return poly
@@ -425,14 +438,17 @@ def statistics_field_data(result: InsertionResult, base: vtkFieldData | None = N
     return field_data_from_dict(values, base)
 
 
-def result_to_vtk(result: InsertionResult, like: vtkDataSet) -> vtkDataSet:
+def result_to_vtk(result: InsertionResult, like: vtkDataSet, *, deep: bool = True) -> vtkDataSet:
     """The result mesh (output port 0): a vtkPolyData if ``like`` is one, else a grid.
 
     ``like``'s field data is passed through; the statistics are added to it.
+    With ``deep=False`` the output shares the result's numpy arrays.
     """
     field = statistics_field_data(result, like.GetFieldData())
     build = arrays_to_polydata if like.IsA("vtkPolyData") else arrays_to_unstructured_grid
-    return build(result.points, result.triangles, result.point_data, result.cell_data, field)
+    return build(
+        result.points, result.triangles, result.point_data, result.cell_data, field, deep=deep
+    )
 
 
 def annotated_input(mesh: vtkDataSet, result: InsertionResult) -> vtkDataSet:

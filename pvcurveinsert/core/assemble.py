@@ -42,7 +42,7 @@ class Runs:
         some = hi > lo
         self.lo, self.hi = lo[some], hi[some]
         self.dst = np.concatenate([[0], np.cumsum(self.hi - self.lo)[:-1]]).astype(np.int64)
-        self.slices = list(zip(self.lo.tolist(), self.hi.tolist(), self.dst.tolist()))
+        self.slices = list(zip(self.lo.tolist(), self.hi.tolist(), self.dst.tolist(), strict=True))
         self.mask = None
         if len(drop) > _MASK_ABOVE:
             self.mask = np.ones(n, dtype=bool)
@@ -61,7 +61,8 @@ class Runs:
 
     def kept(self, extra: int = 0, fill: int = -1) -> np.ndarray:
         """Ids of the kept rows (int64), then ``extra`` entries of ``fill``."""
-        out = np.full(self.n_kept + extra, fill, dtype=np.int64)
+        out = np.empty(self.n_kept + extra, dtype=np.int64)  # each entry written once
+        out[self.n_kept :] = fill
         for a, b, d in self.slices:
             out[d : d + b - a] = np.arange(a, b)
         return out
@@ -97,7 +98,8 @@ def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) 
     new_local = np.arange(nbv, mesh.n_points)
     new_local = new_local[(flags[nbv:] & V_REMOVED) == 0]
     nq = len(new_local)
-    out_of_old = np.cumsum(_keep_mask(n, removed_global)) - 1
+    out_of_old = np.cumsum(_keep_mask(n, removed_global))
+    out_of_old -= 1  # (in place: one fresh mesh-sized array, not two)
     local_to_out = np.full(mesh.n_points, -1, dtype=np.int64)
     band_kept = (flags[:nbv] & V_REMOVED) == 0
     local_to_out[:nbv] = np.where(band_kept, out_of_old[band.vertices], -1)

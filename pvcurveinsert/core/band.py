@@ -27,7 +27,6 @@ from .trimesh import (
     V_CORNER,
     V_FROZEN,
     TriMesh,
-    build_twins,
 )
 
 DEFAULT_RINGS = 3
@@ -66,8 +65,9 @@ def curve_cells(xy: np.ndarray, tris: np.ndarray, curve: Curve) -> np.ndarray:
     lo, hi = curve.bbox
     radius = 1.5 * _typical_edge(xy, len(tris))
     while True:
-        samples = curve.polyline(0.5 * radius)[1]
-        near = _points_near(xy, samples, 1.25 * radius)
+        spacing = max(0.5 * radius, curve.length / 8192.0)  # every curve point is this
+        samples = curve.polyline(spacing)[1]  # close to a sample, to within half of it
+        near = _points_near(xy, samples, radius + 0.5 * spacing)
         cand = _cells_touching(tris, near)
         whole = len(cand) == len(tris)
         if len(cand) == 0 and not _overlaps(xy, lo, hi):
@@ -185,7 +185,8 @@ def grow_rings(tris: np.ndarray, cell_mask: np.ndarray, n_points: int, rings: in
     for _ in range(rings):
         vmark = np.zeros(n_points, dtype=bool)
         vmark[tris[mask].reshape(-1)] = True
-        mask = vmark[tris].any(axis=1)
+        hit = vmark[tris]
+        mask = hit[:, 0] | hit[:, 1] | hit[:, 2]  # (much faster than .any(axis=1))
     return mask
 
 
@@ -209,13 +210,15 @@ def build_band(
         if grown is not None:
             break
         radius *= 2.0  # the band reached beyond the tube: widen it
-    band_cells, outer = grown
-    vertices = np.unique(tris[band_cells].reshape(-1))
-    local = np.searchsorted(vertices, tris[band_cells])
-    mesh = TriMesh(xy[vertices], local)
-    _mark_rim(mesh, tris, band_cells, outer)
+    verts, local, band_mask, outer_mask = grown
+    used = np.zeros(len(verts), dtype=bool)
+    used[local[band_mask]] = True
+    pos = np.cumsum(used) - 1  # candidate-local vertex -> band-local vertex
+    band_local = pos[local[band_mask]]
+    mesh = TriMesh(xy[verts[used]], band_local)
+    _mark_rim(mesh, local[band_mask], local[outer_mask], used, pos)
     _mark_vertices(mesh)
-    return Band(cells=band_cells, vertices=vertices, mesh=mesh, crossed=crossed)
+    return Band(cells=sub_ids[band_mask], vertices=verts[used], mesh=mesh, crossed=crossed)
 
 
 def _longest_edge(xy: np.ndarray, t: np.ndarray) -> float:
@@ -225,9 +228,13 @@ def _longest_edge(xy: np.ndarray, t: np.ndarray) -> float:
 
 
 def _grown_inside(tris, sub_ids, crossed, rings, near, check: bool):
-    """(band cells, halo cells) grown inside the candidate cells ``sub_ids``,
-    as sorted global ids; None if ``check`` and the band has a vertex
-    outside ``near`` (cells around it may be missing from the candidates)."""
+    """Grow the band inside the candidate cells ``sub_ids`` (sorted global ids).
+
+    Returns the candidates' sorted global vertex ids, their triangles in those
+    (candidate-local) ids, and the masks of the band and of its halo (the
+    cells outside it that share a vertex with it) -- or None if ``check`` and
+    the band has a vertex outside ``near`` (cells around it may be missing).
+    """
     sub = tris[sub_ids]
     verts, inv = np.unique(sub.reshape(-1), return_inverse=True)
     local = inv.reshape(-1, 3)
@@ -237,22 +244,32 @@ def _grown_inside(tris, sub_ids, crossed, rings, near, check: bool):
     if check and not near[verts[np.unique(local[band_mask])]].all():
         return None
     halo_mask = grow_rings(local, band_mask, len(verts), 1)
-    return sub_ids[band_mask], sub_ids[halo_mask & ~band_mask]
+    return verts, local, band_mask, halo_mask & ~band_mask
 
 
-def _mark_rim(mesh: TriMesh, tris: np.ndarray, cells: np.ndarray, outer: np.ndarray) -> None:
-    """Unmatched band edges shared with a cell outside the band are RIM walls."""
-    both = np.concatenate([tris[cells], tris[outer]])
-    verts, inv = np.unique(both.reshape(-1), return_inverse=True)
-    twin = build_twins(inv.reshape(-1, 3))
-    nb = 3 * len(cells)
-    is_rim = twin[:nb] >= nb
-    frozen_global = np.unique(tris[outer].reshape(-1))
-    for e in np.flatnonzero(is_rim).tolist():
-        mesh.cons[e] = RIM
-    band_vertices = np.unique(tris[cells].reshape(-1))
-    frozen_local = np.searchsorted(band_vertices, np.intersect1d(frozen_global, band_vertices))
-    for v in frozen_local.tolist():
+def _mark_rim(mesh: TriMesh, band_tris, outer_tris, in_band, band_id) -> None:
+    """Band edges shared with a halo cell are RIM walls, their vertices FROZEN.
+
+    ``band_tris`` and ``outer_tris`` are in candidate-local vertex ids;
+    ``in_band`` marks the band's vertices and ``band_id`` maps them to the
+    mesh's ids.  A band half-edge without a twin in the band is a rim edge
+    when a halo cell has the reversed half-edge (else it is the domain's
+    boundary, as the mesh already marks it).
+    """
+    twin = np.asarray(mesh.twin, dtype=np.int64)
+    e = np.flatnonzero(twin < 0)
+    t, i = e // 3, e % 3
+    org = band_tris[t, np.take([1, 2, 0], i)]
+    dst = band_tris[t, np.take([2, 0, 1], i)]
+    n = len(in_band)
+    o_org = outer_tris[:, [1, 2, 0]].reshape(-1)
+    o_dst = outer_tris[:, [2, 0, 1]].reshape(-1)
+    rim = e[np.isin(dst * n + org, o_org * n + o_dst)]
+    for k in rim.tolist():
+        mesh.cons[k] = RIM
+    in_outer = np.zeros(n, dtype=bool)
+    in_outer[outer_tris.reshape(-1)] = True
+    for v in band_id[np.flatnonzero(in_outer & in_band)].tolist():
         mesh.vflag[v] |= V_FROZEN
 
 

@@ -147,9 +147,12 @@ class Curve:
         a, b, c, d = self._coef
         u = np.asarray(u)[:, None]
         if self._kind == "polyline":
-            # Convex combination: exact at both ends of a piece.
+            # Convex combination: exact at both ends of a piece; a coordinate
+            # the piece keeps (an axis-parallel piece) stays exact all along,
+            # where (1 - w) a + w a may round off it by an ulp.
             w = u / self._h[j][:, None]
-            return (1.0 - w) * self._ends[j] + w * self._ends[j + 1]
+            a, b = self._ends[j], self._ends[j + 1]
+            return np.where(a == b, a, (1.0 - w) * a + w * b)
         return a[j] + u * (b[j] + u * (c[j] + u * d[j]))
 
     def _deriv(self, j, u) -> np.ndarray:
@@ -406,8 +409,47 @@ class Curve:
             s[sl], dist[sl] = self._closest_chunk(q[sl])
         return s, dist
 
-    def _closest_chunk(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        tseg, pseg = self._dense()
+    def closest_between(self, pts, s_lo: float, s_hi: float) -> tuple[np.ndarray, np.ndarray]:
+        """Closest point on the part of the curve from arc length ``s_lo`` to ``s_hi``.
+
+        As :meth:`closest`, but only points of that part count.  On a closed
+        curve the part may wrap through the start (``s_hi <= s_lo``).  The
+        returned ``s`` is the curve's own arc length.
+
+        Examples
+        --------
+        >>> c = Curve([[0, 0], [2, 0], [2, 2]], kind="polyline")
+        >>> s, d = c.closest_between([[2.5, 1.0], [3.0, 0.0]], 0.0, 1.5)
+        >>> s.tolist(), d.round(6).tolist()
+        ([1.5, 1.5], [1.414214, 1.5])
+        """
+        q = _as_points(pts, "query points")
+        t_lo, t_hi = (float(v) for v in self._s_to_t(np.array([s_lo, s_hi], dtype=np.float64)))
+        period = float(self._t[-1])
+        if self._closed and t_hi <= t_lo:
+            t_hi += period
+        tseg, _ = self._dense()
+        if self._closed:  # the samples of two turns, so that a wrapping part is covered
+            tseg = np.concatenate([tseg, tseg[1:] + period])
+        inner = tseg[(tseg > t_lo) & (tseg < t_hi)]
+        t_sub = np.concatenate([[t_lo], inner, [t_hi]])
+        dense = (t_sub, self._eval(*self._t_to_piece(t_sub)))
+        s = np.empty(len(q))
+        dist = np.empty(len(q))
+        for lo in range(0, len(q), _QUERY_CHUNK):
+            sl = slice(lo, lo + _QUERY_CHUNK)
+            s[sl], dist[sl] = self._closest_chunk(q[sl], dense)
+        return s, dist
+
+    def _s_to_t(self, s) -> np.ndarray:
+        """Global parameter at arc lengths ``s``."""
+        j, u = self._s_to_piece(s)
+        return self._t[j] + u
+
+    def _closest_chunk(self, q: np.ndarray, dense=None) -> tuple[np.ndarray, np.ndarray]:
+        # ``dense``: the samples of a part of the curve (an open chain) instead of all of it.
+        tseg, pseg = self._dense() if dense is None else dense
+        periodic = self._closed and dense is None
         seg, w, d2 = _nearest_segment(q, pseg)
         t0 = tseg[seg] + w * (tseg[seg + 1] - tseg[seg])
         if self._kind == "spline":
@@ -419,7 +461,7 @@ class Curve:
             last = len(tseg) - 1
             for k in (-1, 0, 1):
                 i = seg + k
-                if self._closed:
+                if periodic:
                     period = self._t[-1]
                     shift = np.where(i < 0, -period, np.where(i >= last, period, 0.0))
                     i = np.mod(i, last)
@@ -429,7 +471,7 @@ class Curve:
                     i = np.clip(i, 0, last - 1)
                     lo, hi = tseg[i], tseg[i + 1]
                 t1, d2n = self._refine_closest(q, np.clip(t0, lo, hi), lo, hi)
-                better = d2n < d2 if self._closed else ok & (d2n < d2)
+                better = d2n < d2 if periodic else ok & (d2n < d2)
                 t0, d2 = np.where(better, t1, t0), np.where(better, d2n, d2)
         if self._closed:  # s in [0, length): the end of a closed curve is its start
             t0 = np.mod(t0, self._t[-1])

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from .errors import CurveInsertError
+from .errors import CurveInsertError, InvalidCurveError
 from .predicates import orient2d
 from .trimesh import (
     BOUNDARY,
@@ -314,6 +314,17 @@ def insert_curve_points(
         hint = mesh.vtri[v]
         if not chain or chain[-1] != v:
             chain.append(v)
+    distinct = len(set(chain))
+    if len(pts) > 1 and distinct < (3 if closed else 2):
+        # The points fell on too few vertices (each is reused within
+        # vertex_factor * LS of the previous one): no edge is left to insert.
+        span = max(math.dist(p, q) for p in pts for q in pts[:1])
+        msg = (
+            f"the curve is too small for this mesh: its {len(pts)} points, {span:.3g} apart at "
+            f"most, fall on {distinct} vertex(es) (each point within {vertex_factor:g} length "
+            f"scale, {vertex_factor * min(scales):.3g}, of a vertex is put on it)"
+        )
+        raise InvalidCurveError(msg)
     if closed and chain and chain[-1] != chain[0]:
         chain.append(chain[0])
     return chain

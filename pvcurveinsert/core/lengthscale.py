@@ -18,18 +18,22 @@ from .errors import InvalidMeshError
 from .measure import eq1_length_scale
 
 _BARY_TOL = 1e-12  # a point this far (in barycentric terms) outside a cell is still in it
+# ... plus the rounding of coordinates of this magnitude: far from the origin a
+# point computed on an edge is off it by an ulp of its coordinates, which can
+# be many times _BARY_TOL of a small cell (a relative 1e-10 at 1e6).
+_ROUND = 128 * 2.0**-53
 _OUTSIDE_CHUNK = 1 << 20
 _LOCATE_CHUNK = 1 << 13  # queries per batch: the pair temporaries stay small and in cache
 
 
-def _as_xy(points) -> np.ndarray:
+def _as_xy(points, copy: bool = True) -> np.ndarray:
     arr = np.asarray(points, dtype=np.float64)
     if arr.ndim == 1 and arr.shape[0] in (2, 3):
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] not in (2, 3):
         msg = f"points must have shape (k, 2) or (k, 3), got {arr.shape}"
         raise InvalidMeshError(msg)
-    return np.ascontiguousarray(arr[:, :2])
+    return np.ascontiguousarray(arr[:, :2]) if copy else arr[:, :2]
 
 
 def _as_tris(tris, n_points: int) -> np.ndarray:
@@ -90,7 +94,7 @@ def vertex_length_scale(points, tris, vertices=None) -> np.ndarray:
     >>> vertex_length_scale(pts, [[0, 1, 2]]).round(4).tolist()
     [0.7425, 0.7425, 0.7425]
     """
-    pts = _as_xy(points)
+    pts = _as_xy(points, copy=False)  # the pass below takes its own contiguous columns
     t = _as_tris(tris, len(pts))
     if vertices is None:
         return eq1_length_scale(pts, t)
@@ -230,14 +234,21 @@ class _TriangleGrid:
 
     def __init__(self, pts: np.ndarray, tris: np.ndarray) -> None:
         p = pts[tris]
-        lo, hi = p.min(axis=1), p.max(axis=1)
-        pad = 1e-9 * np.max(hi - lo, axis=1, keepdims=True)  # near-edge points still hit
+        # (Reductions over the short axes written out: numpy's axis=1 reductions
+        # of (m, 3, 2) arrays are many times slower than elementwise min/max.)
+        lo = np.minimum(np.minimum(p[:, 0], p[:, 1]), p[:, 2])
+        hi = np.maximum(np.maximum(p[:, 0], p[:, 1]), p[:, 2])
+        span = hi - lo
+        mag = float(np.max(np.abs(p))) if p.size else 0.0
+        # Near-edge points still hit (rounding of the coordinates included).
+        pad = 1e-9 * np.maximum(span[:, 0], span[:, 1])[:, None] + _ROUND * mag
         lo, hi = lo - pad, hi + pad
-        self.origin = lo.min(axis=0)
-        extent = np.maximum(hi.max(axis=0) - self.origin, 1e-300)
+        self.origin = np.array([lo[:, 0].min(), lo[:, 1].min()])
+        extent = np.maximum(np.array([hi[:, 0].max(), hi[:, 1].max()]) - self.origin, 1e-300)
         m = len(tris)
         # About one triangle per bucket, but never more than ~4m buckets in all.
-        size = max(float(np.sqrt(np.mean(np.prod(hi - lo, axis=1)))), 1e-300)
+        box = hi - lo
+        size = max(float(np.sqrt(np.mean(box[:, 0] * box[:, 1]))), 1e-300)
         size = max(size, float(np.sqrt(np.prod(extent) / (4.0 * m + 16.0))))
         size = max(size, float(np.max(extent)) / (4.0 * m + 16.0))
         self.size = size
@@ -259,6 +270,18 @@ class _TriangleGrid:
         self.abx, self.aby = p[:, 1, 0] - p[:, 0, 0], p[:, 1, 1] - p[:, 0, 1]
         self.acx, self.acy = p[:, 2, 0] - p[:, 0, 0], p[:, 2, 1] - p[:, 0, 1]
         self.det = self.abx * self.acy - self.aby * self.acx
+        # Barycentric tolerance of each cell: _BARY_TOL, plus the rounding of
+        # the coordinates relative to the cell's height.
+        bcx, bcy = self.acx - self.abx, self.acy - self.aby
+        longest = np.sqrt(
+            np.maximum(
+                np.maximum(self.abx**2 + self.aby**2, self.acx**2 + self.acy**2),
+                bcx**2 + bcy**2,
+            )
+        )
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self.tol = _BARY_TOL + _ROUND * mag * longest / np.abs(self.det)
+        self.tol[~np.isfinite(self.tol)] = _BARY_TOL
 
     def _cell_xy(self, xy: np.ndarray) -> np.ndarray:
         ij = np.floor((xy - self.origin) / self.size).astype(np.int64)
@@ -298,7 +321,7 @@ class _TriangleGrid:
         best = np.maximum.reduceat(score, first)
         top = np.flatnonzero(score == np.repeat(best, cnt))
         top = top[np.concatenate([[True], np.diff(pq[top]) != 0])]
-        hit = top[score[top] >= -_BARY_TOL]
+        hit = top[score[top] >= -self.tol[t[top]]]
         rows = pq[hit]
         cell[rows] = t[hit]
         bary[rows, 0], bary[rows, 1], bary[rows, 2] = l0[hit], l1[hit], l2[hit]

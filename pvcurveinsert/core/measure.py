@@ -208,6 +208,8 @@ def _chunk_geometry(x: np.ndarray, y: np.ndarray, c: np.ndarray):
     bound = sq[0] + sq[1]
     bound *= _BOUND
     return det, bound, sq
+
+
 def _orientation(xy, t, n_pos: int, n_neg: int, unsure: list) -> int:
     """+1 or -1, after deciding the uncertain cells exactly; raise otherwise."""
     zero = []
@@ -306,8 +308,10 @@ class _Eq1Sums:
             self.theta[:] = self.area2[:, None]  # reuse the buffer: each corner weighs 2 A
             area_sum = np.bincount(flat, weights=self.theta.reshape(-1), minlength=m)
             angle_sum, area_sum = angle_sum[: self.nbin], area_sum[: self.nbin]
+        ls = area_sum * (2.0 / 3.0)  # 4 (A_i / 3) = (2 / 3) 2 A_i; in place from here on
         with np.errstate(divide="ignore", invalid="ignore"):
-            ls = np.sqrt((2.0 / 3.0) * area_sum / angle_sum)  # 4 (A_i / 3) = (2 / 3) 2 A_i
+            ls /= angle_sum
+            np.sqrt(ls, out=ls)
         ls[angle_sum == 0.0] = np.nan
         return ls
 

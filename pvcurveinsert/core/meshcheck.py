@@ -7,10 +7,13 @@ chunked pass of :mod:`.measure`); each failure raises
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 from .errors import InvalidMeshError
 from .measure import measure_mesh
+from .predicates import orient2d_array
 
 
 def planar_coordinates(points: np.ndarray) -> tuple[np.ndarray, float]:
@@ -49,7 +52,7 @@ def planar_coordinates(points: np.ndarray) -> tuple[np.ndarray, float]:
         z = pts[:, 2]
         far = int(np.argmax(np.abs(z - z0)))
         msg = (
-            f"the mesh is not planar in z: point {far} has z = {z[far]!r} but point 0 has "
+            f"the mesh is not planar in z: point {far} has z = {float(z[far])!r} but point 0 has "
             f"z = {z0!r}; only meshes in a plane z = const are supported"
         )
         raise InvalidMeshError(msg)
@@ -70,3 +73,284 @@ def check_triangles(xy: np.ndarray, tris: np.ndarray) -> int:
     (1, -1)
     """
     return measure_mesh(xy, tris, min_angle=False, length_scale=False).orientation
+
+
+# ---------------------------------------------------------------- conformity
+def check_conforming(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Check that counter-clockwise triangles form a conforming manifold mesh.
+
+    One sort of the edge keys decides the topology: every edge must be used
+    by one cell (a boundary edge) or by two cells on opposite sides.  The
+    boundary -- usually a tiny fraction of the edges -- must then be closed
+    loops that meet nowhere: a vertex on two loops (a pinch), two points at
+    the same coordinates (a crack between cells that share no edge), a vertex
+    lying on a boundary edge (a T-junction) or crossing boundary edges
+    (overlapping cells) are all refused.
+
+    Parameters
+    ----------
+    xy : (n, 2) float array
+    tris : (m, 3) int array
+        Triangles, all counter-clockwise (see :func:`check_triangles`).
+
+    Returns
+    -------
+    (k, 2) int64 array
+        The directed boundary edges: the domain lies on their left.
+
+    Raises
+    ------
+    InvalidMeshError
+        Naming the offending edge, cells or points.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> check_conforming(xy, np.array([[0, 1, 2], [0, 2, 3]])).tolist()
+    [[0, 1], [1, 2], [2, 3], [3, 0]]
+    >>> check_conforming(np.vstack([xy, xy[2]]), np.array([[0, 1, 2], [0, 4, 3]]))
+    Traceback (most recent call last):
+    ...
+    pvcurveinsert.core.errors.InvalidMeshError: points 2 and 4 are both at (1.0, 1.0) ...
+    """
+    xy = np.asarray(xy, dtype=np.float64)
+    t = np.asarray(tris, dtype=np.int64)
+    n = len(xy)
+    if n >= 1 << 31:  # pragma: no cover - the key below would overflow
+        msg = f"meshes of more than 2**31 points are not supported, got {n}"
+        raise InvalidMeshError(msg)
+    key = _edge_keys(t, n)
+    key.sort()
+    if len(key) > 1:
+        twice = key[1:] == key[:-1]
+        if twice.any():
+            _raise_same_side(xy, t, int(key[int(np.argmax(twice))]), n)
+        del twice
+    # Few fresh mesh-sized temporaries (their first touch costs more than the
+    # arithmetic): the direction bits, then the undirected keys in place.
+    bits = key.view(np.uint8)[:: key.itemsize] if _LITTLE else key  # the low byte of each key
+    flipped = bits & 1
+    np.right_shift(key, 1, out=key)
+    single = np.ones(len(key), dtype=bool)
+    if len(key) > 1:
+        same = key[1:] == key[:-1]
+        single[1:] &= ~same
+        single[:-1] &= ~same
+    a, b = np.divmod(key[single], n)
+    flip = flipped[single].astype(bool)  # org > dst: the edge runs from the larger id
+    edges = np.column_stack([np.where(flip, b, a), np.where(flip, a, b)])
+    if len(edges):
+        _check_boundary_loops(xy, edges)
+    # Sorted by origin, then destination: a deterministic order for callers.
+    return edges[np.lexsort((edges[:, 1], edges[:, 0]))]
+
+
+_LITTLE = sys.byteorder == "little"
+
+
+def _edge_keys(t: np.ndarray, n: int) -> np.ndarray:
+    """``(min * n + max) * 2 + (org > dst)`` for every edge of every cell.
+
+    Written column by column into one array: the two uses of an interior
+    edge get the same key but for the direction bit.
+    """
+    m = len(t)
+    key = np.empty(3 * m, dtype=np.int64)
+    for k in range(3):
+        u, w = t[:, k], t[:, (k + 1) % 3]
+        out = key[k * m : (k + 1) * m]
+        np.minimum(u, w, out=out)
+        out *= n
+        out += np.maximum(u, w)
+        out *= 2
+        out += u > w
+    return key
+
+
+def _cells_with_edge(t: np.ndarray, a: int, b: int) -> np.ndarray:
+    return np.flatnonzero((t == a).any(axis=1) & (t == b).any(axis=1))
+
+
+def _raise_same_side(xy, t, key: int, n: int) -> None:
+    """Two cells use an edge in the same direction: a non-manifold edge or a fold."""
+    a, b = divmod(key >> 1, n)
+    cells = _cells_with_edge(t, a, b)
+    if len(cells) >= 3:
+        msg = (
+            f"edge ({a}, {b}) is shared by {len(cells)} cells {cells[:6].tolist()}: the mesh is "
+            "non-manifold (an edge may be used by at most two cells)"
+        )
+    else:
+        msg = (
+            f"cells {cells.tolist()} lie on the same side of their common edge ({a}, {b}): "
+            "they overlap (the mesh folds over itself)"
+        )
+    raise InvalidMeshError(msg)
+
+
+def _check_boundary_loops(xy: np.ndarray, edges: np.ndarray) -> None:
+    """Boundary edges must form disjoint simple loops (exact tests)."""
+    _check_duplicate_points(xy, np.unique(edges))
+    _check_touching(xy, edges)
+    org, cnt = np.unique(edges[:, 0], return_counts=True)
+    if (cnt > 1).any():
+        v = int(org[np.argmax(cnt > 1)])
+        msg = (
+            f"point {v} {_fmt(xy[v])} joins {int(cnt.max())} separate fans of cells (the "
+            "boundary passes through it twice): the mesh is non-manifold there"
+        )
+        raise InvalidMeshError(msg)
+
+
+def _check_touching(xy: np.ndarray, edges: np.ndarray) -> None:
+    """Boundary edges may meet only at a shared end point (exact tests)."""
+    p, q = xy[edges[:, 0]], xy[edges[:, 1]]
+    blo, bhi = np.minimum(p, q), np.maximum(p, q)
+    i, j = box_pairs(blo, bhi)
+    # Only edges whose closed boxes overlap can meet (exact comparisons).
+    hit = (np.maximum(blo[i], blo[j]) <= np.minimum(bhi[i], bhi[j])).all(axis=1)
+    i, j = i[hit], j[hit]
+    ea, eb = edges[i], edges[j]
+    shared = (ea[:, :, None] == eb[:, None, :]).any(axis=(1, 2))
+    # Edges sharing a vertex meet there; they are wrong only if they also run
+    # along each other from it (the boundary folds back onto itself).
+    k = np.flatnonzero(shared)
+    back = k[_fold_back(p[i[k]], q[i[k]], p[j[k]], q[j[k]], ea[k], eb[k])]
+    k = np.flatnonzero(~shared)
+    o1 = orient2d_array(p[i[k]], q[i[k]], p[j[k]]).astype(np.int64)
+    o2 = orient2d_array(p[i[k]], q[i[k]], q[j[k]]).astype(np.int64)
+    o3 = orient2d_array(p[j[k]], q[j[k]], p[i[k]]).astype(np.int64)
+    o4 = orient2d_array(p[j[k]], q[j[k]], q[i[k]]).astype(np.int64)
+    # With overlapping boxes, collinear segments do meet; others when they straddle.
+    touch = k[((o1 * o2 <= 0) & (o3 * o4 <= 0)) | ((o1 == 0) & (o2 == 0))]
+    bad = np.concatenate([touch, back])
+    if len(bad):
+        r = int(bad.min())
+        _raise_touching(xy, edges[i[r]], edges[j[r]])
+
+
+def _fmt(p) -> str:
+    return f"({float(p[0])!r}, {float(p[1])!r})"
+
+
+def _check_duplicate_points(xy: np.ndarray, ids: np.ndarray) -> None:
+    """Two boundary points at the same place: cells on either side share no edge."""
+    order = np.lexsort((xy[ids, 1], xy[ids, 0]))
+    p = xy[ids[order]]
+    same = np.flatnonzero((p[1:] == p[:-1]).all(axis=1))
+    if len(same):
+        u, w = sorted((int(ids[order[same[0]]]), int(ids[order[same[0] + 1]])))
+        msg = (
+            f"points {u} and {w} are both at {_fmt(xy[u])} and both used by cells, which "
+            "therefore share no edge there (a crack in the mesh); merge duplicate points "
+            "first (e.g. pyvista's clean())"
+        )
+        raise InvalidMeshError(msg)
+
+
+def _fold_back(pi, qi, pj, qj, ea, eb) -> np.ndarray:
+    """For edges sharing a vertex: do they run along each other from it?"""
+    # Direction of each edge away from the shared vertex.
+    s_org = (ea[:, :1] == eb).any(axis=1)  # the shared vertex is edge i's origin
+    di = np.where(s_org[:, None], qi - pi, pi - qi)
+    j_org = (eb[:, :1] == ea).any(axis=1)
+    dj = np.where(j_org[:, None], qj - pj, pj - qj)
+    ahead = np.flatnonzero((di * dj).sum(axis=1) > 0)  # less than 90 degrees apart
+    out = np.zeros(len(pi), dtype=bool)
+    if len(ahead):
+        tip = np.where(j_org[ahead, None], qj[ahead], pj[ahead])  # j's far end
+        out[ahead] = orient2d_array(pi[ahead], qi[ahead], tip) == 0
+    return out
+
+
+def _raise_touching(xy, e: np.ndarray, f: np.ndarray) -> None:
+    """The message for two boundary edges that meet where they should not."""
+    ends = [int(v) for v in e] + [int(v) for v in f]
+    for v, (a, b) in ((ends[0], f), (ends[1], f), (ends[2], e), (ends[3], e)):
+        if v in (a, b):
+            continue
+        o = orient2d_array(xy[[a]], xy[[b]], xy[[v]])[0]
+        lo, hi = np.minimum(xy[a], xy[b]), np.maximum(xy[a], xy[b])
+        if o == 0 and (lo <= xy[v]).all() and (xy[v] <= hi).all():
+            msg = (
+                f"point {v} {_fmt(xy[v])} lies on the boundary edge ({a}, {b}) "
+                "without being one of its ends: the mesh is not conforming there (a "
+                "T-junction, or duplicate points along a seam)"
+            )
+            raise InvalidMeshError(msg)
+    msg = (
+        f"boundary edges ({ends[0]}, {ends[1]}) and ({ends[2]}, {ends[3]}) cross: cells of the "
+        "mesh overlap"
+    )
+    raise InvalidMeshError(msg)
+
+
+def box_pairs(lo, hi, lo2=None, hi2=None, max_entries: int = 1 << 22):
+    """Pairs of axis-aligned boxes that may overlap, found through a uniform grid.
+
+    With one set of boxes, the pairs ``i < j`` of boxes that share a grid
+    cell; with two sets, the pairs ``(i, j)`` of a box of the first and one
+    of the second that do.  Every overlapping pair is found (and some others
+    that only share a cell); each pair once.
+
+    Parameters
+    ----------
+    lo, hi : (k, 2) float arrays
+        Corners of the boxes.
+    lo2, hi2 : (l, 2) float arrays, optional
+        A second set of boxes.
+    max_entries : int
+        Bound on the grid entries: the cells grow until the boxes fit.
+
+    Returns
+    -------
+    (i, j) : two int64 arrays
+
+    Examples
+    --------
+    >>> lo = np.array([[0.0, 0.0], [0.5, 0.5], [5.0, 5.0]])
+    >>> i, j = box_pairs(lo, lo + 1.0)
+    >>> list(zip(i.tolist(), j.tolist()))
+    [(0, 1)]
+    """
+    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    two = lo2 is not None
+    lo2 = lo if not two else np.asarray(lo2, dtype=np.float64)
+    hi2 = hi if not two else np.asarray(hi2, dtype=np.float64)
+    empty = np.zeros(0, dtype=np.int64)
+    if len(lo) == 0 or len(lo2) == 0:
+        return empty, empty
+    origin = np.minimum(lo.min(axis=0), lo2.min(axis=0))
+    extent = float(np.max(np.maximum(hi.max(axis=0), hi2.max(axis=0)) - origin))
+    sizes = np.concatenate([np.max(hi - lo, axis=1), np.max(hi2 - lo2, axis=1)])
+    size = max(2.0 * float(np.median(sizes)), extent / 2048.0, 1e-300)
+    for _ in range(64):
+        ea, ca = _grid_cells(lo, hi, origin, size)
+        eb, cb = (ea, ca) if not two else _grid_cells(lo2, hi2, origin, size)
+        if len(ea) + len(eb) <= max_entries:
+            break
+        size *= 2.0
+    oa, ob = np.argsort(ca, kind="stable"), np.argsort(cb, kind="stable")
+    ea, ca, eb, cb = ea[oa], ca[oa], eb[ob], cb[ob]
+    first = np.searchsorted(cb, ca, side="left")
+    count = np.searchsorted(cb, ca, side="right") - first
+    i = np.repeat(ea, count)
+    j = eb[np.repeat(first - np.cumsum(count) + count, count) + np.arange(int(count.sum()))]
+    if not two:
+        keep = i < j
+        i, j = i[keep], j[keep]
+    pair = np.unique(i * len(lo2) + j)
+    return pair // len(lo2), pair % len(lo2)
+
+
+def _grid_cells(lo, hi, origin, size) -> tuple[np.ndarray, np.ndarray]:
+    """(box, cell key) for every grid cell each box overlaps."""
+    i0 = np.floor((lo - origin) / size).astype(np.int64)
+    i1 = np.floor((hi - origin) / size).astype(np.int64)
+    w = i1 - i0 + 1
+    cnt = w[:, 0] * w[:, 1]
+    box = np.repeat(np.arange(len(lo)), cnt)
+    r = np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+    cx = i0[box, 0] + r % w[box, 0]
+    cy = i0[box, 1] + r // w[box, 0]
+    return box, cy * (1 << 32) + cx

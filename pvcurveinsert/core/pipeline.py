@@ -24,7 +24,7 @@ from .errors import BandTooSmallError, CurveInsertError, QualityWarning
 from .insert import insert_curve_points
 from .lengthscale import LengthScaleField, vertex_length_scale
 from .options import Options
-from .prepare import prepare_curves, prepare_mesh
+from .prepare import chords_inside, prepare_curves, prepare_mesh
 from .quality import min_angles, tri_min_angle
 from .recover import recover_chain
 from .refine import refine
@@ -278,7 +278,9 @@ def _place(ctx: Context, curves: list) -> None:
             tol=opt.equidistribution_tolerance,
             max_sweeps=opt.max_sweeps,
         )
-        ctx.curves.append(CurveRun(c, placed.s_initial, placed.s_final, placed.sweeps))
+        # Extra points where a chord would cut through a hole or a concave corner.
+        s0, s1 = chords_inside(c, placed.s_initial, placed.s_final, ctx.xy, ctx.tris)
+        ctx.curves.append(CurveRun(c, s0, s1, placed.sweeps))
         ctx.sweeps += int(placed.sweeps)
 
 

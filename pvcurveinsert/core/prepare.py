@@ -1,23 +1,47 @@
 """Check and prepare the inputs of a run: the mesh arrays and the curves.
 
 Everything the engine refuses is refused here, before any work, with a
-message that names the problem.
+message that names the problem: the cell checks of :mod:`.meshcheck`
+(shape, indices, finite and planar points, orientation, zero area), the
+topology (non-manifold edges, cracks from duplicate points, T-junctions),
+and the curves (shape, finite points, at least two distinct points, no
+self-intersection).  A curve that runs outside the domain is clipped to it
+(:mod:`.clip`) with a :class:`~.errors.CurveClippedWarning`; each piece
+inside becomes a curve of its own.
 """
 
 from __future__ import annotations
 
+import warnings
+import weakref
 from collections.abc import Sequence
 
 import numpy as np
 
+from .clip import ClipResult, Domain, clip_curve, keep_chords_inside
 from .curve import Curve
-from .errors import CurveInsertError, InvalidCurveError
-from .meshcheck import check_triangles, planar_coordinates
+from .errors import CurveClippedWarning, CurveInsertError, InvalidCurveError, InvalidMeshError
+from .lengthscale import vertex_length_scale
+from .meshcheck import check_conforming, check_triangles, planar_coordinates
 from .options import Options
+
+# A piece of a clipped curve shorter than this many length scales (at its
+# ends on the boundary) is dropped: its end points would merge into one vertex.
+MIN_PIECE = 0.25
+
+# The boundary found by the last prepare_mesh, for the prepare_curves that
+# follows it on the same triangle array (one sort of the edges, not two).
+_last_boundary: tuple = (lambda: None, None)
+_last_domain: tuple = (lambda: None, None)
 
 
 def prepare_mesh(points, triangles) -> tuple[np.ndarray, float, np.ndarray, int]:
     """Validate the mesh; return (xy, z0, CCW triangles, input orientation).
+
+    Raises
+    ------
+    InvalidMeshError
+        Naming the offending point, cell or edge.
 
     Examples
     --------
@@ -25,27 +49,113 @@ def prepare_mesh(points, triangles) -> tuple[np.ndarray, float, np.ndarray, int]
     >>> tris.tolist(), orientation
     ([[1, 2, 0]], -1)
     """
+    global _last_boundary, _last_domain
     xy, z0 = planar_coordinates(points)
-    tris = np.asarray(triangles, dtype=np.int64)
+    tris = np.asarray(triangles)
+    if tris.dtype.kind == "f" and tris.size and not np.array_equal(tris, np.round(tris)):
+        msg = f"triangles must be integer vertex ids, got non-integer values of {tris.dtype}"
+        raise InvalidMeshError(msg)
+    tris = np.asarray(tris, dtype=np.int64) if tris.dtype.kind in "fiu" else tris
     orientation = check_triangles(xy, tris)
     work = tris if orientation > 0 else np.ascontiguousarray(tris[:, ::-1])
+    boundary = check_conforming(xy, work)
+    _last_boundary = (weakref.ref(work), boundary)
+    _last_domain = (lambda: None, None)  # ``work`` may be the caller's array, changed since
     return xy, z0, work, orientation
 
 
-def prepare_curves(
-    curves: Sequence, options: Options, xy: np.ndarray, tris: np.ndarray
-) -> list[Curve]:
-    """The curves to insert, validated.
+def boundary_edges(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Directed boundary edges of the CCW triangles (checked by :func:`check_conforming`).
+
+    Reuses the result of the :func:`prepare_mesh` call that returned ``tris``.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [0, 1]])
+    >>> boundary_edges(xy, np.array([[0, 1, 2]])).tolist()
+    [[0, 1], [1, 2], [2, 0]]
+    """
+    ref, edges = _last_boundary
+    if ref() is tris:
+        return edges
+    return check_conforming(xy, tris)
+
+
+def domain(xy: np.ndarray, tris: np.ndarray) -> Domain:
+    """The inside/outside tests of the domain of ``tris`` (built once per mesh).
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [0, 1]])
+    >>> domain(xy, np.array([[0, 1, 2]])).contains(np.array([[0.2, 0.2], [1.0, 1.0]])).tolist()
+    [True, False]
+    """
+    global _last_domain
+    ref, dom = _last_domain
+    if ref() is tris:
+        return dom
+    dom = Domain(xy, boundary_edges(xy, tris))
+    _last_domain = (weakref.ref(tris), dom)
+    return dom
+
+
+def chords_inside(curve, s_initial, s_final, xy: np.ndarray, tris: np.ndarray):
+    """The placed points of ``curve`` plus those that keep its chords inside the domain.
+
+    See :func:`.clip.keep_chords_inside`; returns ``(s_initial, s_final)``.
 
     Examples
     --------
     >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
-    >>> [c.kind for c in prepare_curves([[[0.2, 0.2], [0.8, 0.7]]], Options(), xy, None)]
+    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> c = Curve([[0.2, 0.2], [0.8, 0.7]])
+    >>> s0, s1 = chords_inside(c, [0.0, c.length], [0.0, c.length], xy, tris)
+    >>> len(s1)
+    2
+    """
+    return keep_chords_inside(curve, s_initial, s_final, domain(xy, tris))
+
+
+def prepare_curves(
+    curves: Sequence, options: Options, xy: np.ndarray, tris: np.ndarray | None
+) -> list:
+    """The curves to insert, validated and clipped to the domain.
+
+    Parameters
+    ----------
+    curves : sequence of (k, 2) or (k, 3) arrays
+        Control points of each curve (a single array is one curve).
+    options : Options
+        ``kind``, ``closed`` and ``length_scale_factor`` matter here.
+    xy : (n, 2) float array
+    tris : (m, 3) int array or None
+        The CCW triangles from :func:`prepare_mesh`; None skips clipping.
+
+    Returns
+    -------
+    list of Curve or SubCurve
+        One per curve inside the domain, one per piece of a clipped curve.
+
+    Warns
+    -----
+    CurveClippedWarning
+        When part of a curve lies outside the domain (the message says how
+        much was dropped and into how many pieces the rest was split).
+
+    Raises
+    ------
+    InvalidCurveError
+        A bad shape, non-finite points, fewer than two distinct points, a
+        self-intersecting curve, or a curve with nothing inside the domain.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> [c.kind for c in prepare_curves([[[0.2, 0.2], [0.8, 0.7]]], Options(), xy, tris)]
     ['spline']
     """
-    objs = [Curve(c, kind=options.kind, closed=options.closed) for c in curves]
-    if not objs:
-        raise CurveInsertError("no curve was given")
+    objs = [_make_curve(k, c, options) for k, c in enumerate(_curve_list(curves))]
     for k, c in enumerate(objs):
         if c.self_intersects():
             msg = (
@@ -53,4 +163,94 @@ def prepare_curves(
                 "simple (split it into pieces that do not cross)"
             )
             raise InvalidCurveError(msg)
-    return objs
+    if tris is None:
+        return objs
+    dom = domain(xy, tris)
+    out: list = []
+    for k, c in enumerate(objs):
+        clipped = clip_curve(c, dom)
+        if not clipped.clipped:
+            out.extend(clipped.pieces)
+            continue
+        out.extend(_keep_pieces(k, c, clipped, dom, xy, tris, options, first_id=len(out)))
+    return out
+
+
+def _curve_list(curves) -> list:
+    """A list of control-point arrays; a single (k, 2|3) array is one curve."""
+    if isinstance(curves, np.ndarray) and curves.dtype != object and curves.ndim == 2:
+        return [curves]
+    items = list(curves)
+    if not items:
+        raise InvalidCurveError("no curve was given")
+    if all(np.ndim(c) == 1 and len(c) in (2, 3) for c in items) and np.ndim(items[0]) == 1:
+        try:  # a plain list of points, not of curves
+            return [np.asarray(items, dtype=np.float64)]
+        except (TypeError, ValueError):
+            pass
+    return items
+
+
+def _make_curve(k: int, points, options: Options) -> Curve:
+    try:
+        return Curve(points, kind=options.kind, closed=options.closed)
+    except InvalidCurveError as exc:
+        raise InvalidCurveError(f"curve {k}: {exc}") from None
+    except (TypeError, ValueError) as exc:
+        msg = f"curve {k}: control points must be an (n, 2) or (n, 3) array of numbers ({exc})"
+        raise InvalidCurveError(msg) from None
+
+
+def _keep_pieces(k, curve, clipped: ClipResult, dom, xy, tris, options, first_id: int):
+    """The pieces long enough to insert; warn about what is dropped."""
+    if not clipped.pieces:
+        lo, hi = curve.bbox
+        mlo, mhi = xy.min(axis=0), xy.max(axis=0)
+        msg = (
+            f"curve {k} lies entirely outside the mesh (curve box [{lo[0]:.6g}, {hi[0]:.6g}] x "
+            f"[{lo[1]:.6g}, {hi[1]:.6g}], mesh box [{mlo[0]:.6g}, {mhi[0]:.6g}] x "
+            f"[{mlo[1]:.6g}, {mhi[1]:.6g}])"
+        )
+        raise InvalidCurveError(msg)
+    scale = _end_length_scale(clipped.ends, dom, xy, tris) * options.length_scale_factor
+    keep = [p for p, ls in zip(clipped.pieces, scale, strict=True) if p.length >= MIN_PIECE * ls]
+    short = sum(p.length for p in clipped.pieces if p not in keep)
+    if not keep:
+        msg = (
+            f"only {len(clipped.pieces)} sliver(s) of curve {k}, {short:.3g} long in all, lie "
+            f"inside the mesh (each shorter than {MIN_PIECE:g} length scale): nothing to insert"
+        )
+        raise InvalidCurveError(msg)
+    ids = list(range(first_id, first_id + len(keep)))
+    total = curve.length
+    msg = (
+        f"curve {k} leaves the mesh: {clipped.outside:.4g} of its length {total:.4g} "
+        f"({100.0 * clipped.outside / total:.1f}%) lies outside and was dropped"
+    )
+    if short > 0.0:
+        msg += f", and {short:.3g} inside in pieces too short to insert"
+    if len(keep) > 1:
+        msg += f"; the {len(keep)} pieces inside are inserted as curves {ids}"
+    else:
+        msg += f"; the piece inside is inserted as curve {ids[0]}"
+    warnings.warn(msg, CurveClippedWarning, stacklevel=4)
+    return keep
+
+
+def _end_length_scale(ends: np.ndarray, dom: Domain, xy, tris) -> np.ndarray:
+    """The length scale of eq. (1) at the crossing ends of each piece (the larger one).
+
+    Interpolated along the boundary edge nearest to each end; a piece end
+    that is an end of the curve itself does not count.
+    """
+    flat = ends.reshape(-1, 2)
+    real = np.flatnonzero(np.isfinite(flat[:, 0]))
+    out = np.zeros(len(flat))
+    if len(real):
+        edge, w = dom.nearest_edge(flat[real])
+        a, b = dom.edges[edge, 0], dom.edges[edge, 1]
+        ls = vertex_length_scale(xy, tris, np.concatenate([a, b]))
+        out[real] = (1.0 - w) * ls[: len(a)] + w * ls[len(a) :]
+    if not np.all(np.isfinite(out)):  # pragma: no cover - boundary vertices have cells
+        raise CurveInsertError("the length scale at a boundary point is not finite")
+    return out.reshape(-1, 2).max(axis=1)

@@ -15,7 +15,7 @@ from collections import deque
 from collections.abc import Sequence
 
 from .errors import CurveInsertError
-from .trimesh import BOUNDARY, CURVE, NEXT, PREV, RIM, TriMesh
+from .trimesh import BOUNDARY, CURVE, NEXT, PREV, RIM, V_CURVE, TriMesh
 
 
 def recover_segment(mesh: TriMesh, a: int, b: int, curve_id: int = 0) -> list[int]:
@@ -40,7 +40,9 @@ def recover_segment(mesh: TriMesh, a: int, b: int, curve_id: int = 0) -> list[in
     """
     chain = [a]
     cur = a
-    while cur != b:
+    for _ in range(mesh.n_points + 1):  # each step reaches a new vertex of the segment
+        if cur == b:
+            return chain
         stop, crossing = _walk(mesh, cur, b, a)
         if crossing:
             _flip_out(mesh, cur, stop, crossing)
@@ -51,9 +53,11 @@ def recover_segment(mesh: TriMesh, a: int, b: int, curve_id: int = 0) -> list[in
             msg = f"recovery of edge ({cur}, {stop}) failed"
             raise CurveInsertError(msg)
         mesh.mark_edge(e, CURVE, curve_id)
+        mesh.vflag[stop] |= V_CURVE  # a vertex found on the segment is a curve vertex too
         chain.append(stop)
         cur = stop
-    return chain
+    msg = f"recovery of the segment ({a}, {b}) did not reach its end"  # pragma: no cover
+    raise CurveInsertError(msg)  # pragma: no cover
 
 
 def recover_chain(mesh: TriMesh, chain: Sequence[int], curve_id: int = 0) -> list[int]:
@@ -164,7 +168,9 @@ def _fail_leaves(mesh: TriMesh, a: int, b: int, v: int) -> None:
     px, py = mesh.px, mesh.py
     msg = (
         f"curve segment ({px[a]:.6g}, {py[a]:.6g}) - ({px[b]:.6g}, {py[b]:.6g}) leaves the "
-        f"mesh at vertex {v} ({px[v]:.6g}, {py[v]:.6g})"
+        f"mesh at vertex {v} ({px[v]:.6g}, {py[v]:.6g}): the curve passes the domain boundary "
+        "closer than its point spacing there (try a smaller length_scale_factor, or keep the "
+        "curve a little away from the boundary)"
     )
     raise CurveInsertError(msg)
 
@@ -185,4 +191,6 @@ def _fail_crosses(mesh: TriMesh, a: int, b: int, e: int) -> None:
         f"curve segment ({px[a]:.6g}, {py[a]:.6g}) - ({px[b]:.6g}, {py[b]:.6g}) crosses "
         f"{what} ({px[u]:.6g}, {py[u]:.6g}) - ({px[w]:.6g}, {py[w]:.6g})"
     )
+    if c & BOUNDARY:
+        msg += "; the curve passes the domain boundary closer than its point spacing there"
     raise CurveInsertError(msg)

@@ -41,8 +41,13 @@ def signed_area(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
     )
 
 
-def check_triangulation(xy: np.ndarray, tris: np.ndarray, orientation: int = 1) -> None:
+def check_triangulation(
+    xy: np.ndarray, tris: np.ndarray, orientation: int = 1, unused_ok: np.ndarray | None = None
+) -> None:
     """Strictly oriented cells, manifold edges, no unused points.
+
+    ``unused_ok`` (bool, one per point) marks points that may be used by no
+    cell (input points that no input cell used either).
 
     Examples
     --------
@@ -60,6 +65,8 @@ def check_triangulation(xy: np.ndarray, tris: np.ndarray, orientation: int = 1) 
         _fail(f"non-conforming output: {exc}")
     used = np.zeros(len(xy), dtype=bool)
     used[tris.reshape(-1)] = True
+    if unused_ok is not None:
+        used |= unused_ok
     if not used.all():
         _fail(f"point {int(np.flatnonzero(~used)[0])} is used by no cell")
 
@@ -87,11 +94,26 @@ def check_result(
     in_xy = in_points[:, :2]
     out_xy = result.points[:, :2]
     tris = result.triangles
-    orient = 1 if signed_area(in_xy, in_tris).sum() > 0 else -1
-    check_triangulation(out_xy, tris, orient)
-    a_in = abs(signed_area(in_xy, in_tris).sum())
-    a_out = abs(signed_area(out_xy, tris).sum())
-    if abs(a_in - a_out) > 1e-12 * a_in:
+    # Areas from coordinates relative to a corner of the box: far from the
+    # origin, absolute coordinates would cost the area sums their accuracy.
+    origin = in_xy.min(axis=0)
+    in_rel, out_rel = in_xy - origin, out_xy - origin
+    orient = 1 if signed_area(in_rel, in_tris).sum() > 0 else -1
+    in_used = np.zeros(len(in_xy), dtype=bool)
+    in_used[in_tris.reshape(-1)] = True
+    opid = result.point_data[names.ORIGINAL_POINT_ID]
+    unused_ok = np.zeros(len(out_xy), dtype=bool)
+    kept = opid >= 0
+    unused_ok[kept] = ~in_used[opid[kept]]
+    check_triangulation(out_xy, tris, orient, unused_ok)
+    a_in = abs(signed_area(in_rel, in_tris).sum())
+    a_out = abs(signed_area(out_rel, tris).sum())
+    # A point inserted on a sloped boundary edge is off it by the rounding of
+    # its coordinates (an ulp of 1e6 is 1e-10): allow that along the whole boundary.
+    magnitude = float(np.abs(in_xy).max())
+    be = boundary_edges(in_tris if orient > 0 else in_tris[:, ::-1])
+    perimeter = float(np.linalg.norm(in_rel[be[:, 1]] - in_rel[be[:, 0]], axis=1).sum())
+    if abs(a_in - a_out) > 1e-12 * a_in + 4.0 * 2.0**-53 * magnitude * perimeter:
         _fail(f"total area changed from {a_in!r} to {a_out!r}")
     _check_boundary(in_xy, in_tris, out_xy, tris)
     _check_locality(in_points, in_tris, result, in_point_data or {}, in_cell_data or {})
@@ -142,12 +164,22 @@ def _check_locality(in_points, in_tris, result, in_pd, in_cd) -> None:
     in_unchanged = np.unique(result.triangles[same].reshape(-1))
     if (pstat[in_unchanged] == names.MOVED).any():
         _fail("a cell marked unchanged has a moved vertex")
-    for key, arr in in_pd.items():
-        if not np.array_equal(np.asarray(pd[key])[fixed], np.asarray(arr)[opid[fixed]]):
-            _fail(f"point array {key!r} changed on unchanged points")
-    for key, arr in in_cd.items():
-        if not np.array_equal(np.asarray(cd[key])[same], np.asarray(arr)[ocid[same]]):
-            _fail(f"cell array {key!r} changed on unchanged cells")
+    for what, ins, outs, count, rows, src in (
+        ("point", in_pd, pd, len(result.points), fixed, opid[fixed]),
+        ("cell", in_cd, cd, len(result.triangles), same, ocid[same]),
+    ):
+        for key, arr in ins.items():
+            arr = np.asarray(arr)
+            if key not in outs:
+                _fail(f"{what} array {key!r} is missing from the result")
+            out = np.asarray(outs[key])
+            if out.dtype != arr.dtype or out.shape != (count,) + arr.shape[1:]:
+                _fail(
+                    f"{what} array {key!r} is {out.dtype} {out.shape}, expected {arr.dtype} "
+                    f"{(count,) + arr.shape[1:]}"
+                )
+            if not np.array_equal(out[rows], arr[src], equal_nan=arr.dtype.kind in "fc"):
+                _fail(f"{what} array {key!r} changed on unchanged {what}s")
 
 
 def _check_curve(result, curve, tol) -> None:

@@ -1,0 +1,458 @@
+"""Clip a curve to the domain: the parts of it inside the mesh, as curves of their own.
+
+A curve drawn by hand often runs past the edge of the domain, or leaves it
+and comes back.  :func:`clip_curve` finds where it crosses the domain
+boundary and returns the pieces inside, each a :class:`SubCurve` that the
+stages use exactly like a :class:`~.curve.Curve` (same arc-length interface).
+
+The domain is what the boundary edges enclose (even-odd rule, exact
+orientation tests), so holes, concave outlines and several components need
+no special case, and no point location in the cells is needed.  The curve is
+sampled densely; a sample interval is bisected while its two ends disagree
+(inside/outside) or its chord properly crosses a boundary edge (the curve may
+leave and come back between the samples).  A piece ends at the last sample
+inside, within a relative ``1e-12`` of the boundary; the insertion then
+snaps it onto the boundary edge.  Points *on* the boundary count as inside,
+so a curve that runs along the boundary or ends exactly on it is kept whole.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .curve import Curve
+from .meshcheck import box_pairs
+from .predicates import orient2d_array
+
+_SAMPLES = 256  # initial samples along the curve (at least)
+_MAX_SAMPLES = 1 << 16
+_REL_TOL = 1e-12  # bisection stops at chords this long, relative to the curve length
+_MAX_LEVELS = 64  # bisection levels (from the initial spacing down to the tolerance)
+_PAIR_CHUNK = 1 << 18  # (point, edge) pairs per batch of the inside test
+_ROUND = 32 * 2.0**-53  # "on the boundary": within this many ulps of the coordinates
+
+
+class SubCurve:
+    """The part of a curve between two of its arc lengths, with its own arc length.
+
+    Parameters
+    ----------
+    parent : Curve
+    s_start, s_end : float
+        Arc lengths on ``parent``; on a closed parent ``s_end <= s_start``
+        means the part wraps through the parent's start.
+
+    A piece is always open.  Its corners are its two ends and, for a
+    polyline, the parent's corners strictly inside it.
+
+    Examples
+    --------
+    >>> c = Curve([[0, 0], [2, 0], [2, 2]], kind="polyline")
+    >>> piece = SubCurve(c, 1.0, 3.0)
+    >>> piece.length, piece.corner_s.tolist(), piece.xy([0.0, 2.0]).tolist()
+    (2.0, [0.0, 1.0, 2.0], [[1.0, 0.0], [2.0, 1.0]])
+    """
+
+    def __init__(self, parent: Curve, s_start: float, s_end: float) -> None:
+        total = parent.length
+        s0, s1 = float(s_start), float(s_end)
+        if parent.closed:
+            s0 = s0 % total
+            length = (s1 - s0) % total
+            if length == 0.0:
+                length = total
+            s1 = s0 + length
+        else:
+            if not 0.0 <= s0 < s1 <= total:
+                msg = f"need 0 <= s_start < s_end <= {total:.6g}, got {s0:.6g}, {s1:.6g}"
+                raise ValueError(msg)
+            length = s1 - s0
+        self._parent = parent
+        self._s0, self._s1, self._len = s0, s1, float(length)
+        margin = 1e-9 * total  # corners this near an end merge into it
+        cs = parent.corner_s if parent.kind == "polyline" else np.zeros(0)
+        if parent.closed:
+            cs = np.concatenate([cs, cs + total])
+        inner = cs[(cs > s0 + margin) & (cs < s1 - margin)] - s0
+        self._corners = np.concatenate([[0.0], inner, [self._len]])
+
+    # ------------------------------------------------------------ properties
+    @property
+    def parent(self) -> Curve:
+        return self._parent
+
+    @property
+    def s_start(self) -> float:
+        """Where the piece starts on the parent (arc length)."""
+        return self._s0
+
+    @property
+    def s_end(self) -> float:
+        """Where it ends on the parent (may exceed the parent's length when it wraps)."""
+        return self._s1
+
+    @property
+    def kind(self) -> str:
+        return self._parent.kind
+
+    @property
+    def closed(self) -> bool:
+        return False
+
+    @property
+    def length(self) -> float:
+        return self._len
+
+    @property
+    def corner_s(self) -> np.ndarray:
+        """Arc lengths (on the piece) of the points that must become vertices."""
+        return self._corners.copy()
+
+    @property
+    def bbox(self) -> tuple[np.ndarray, np.ndarray]:
+        """Bounding box ``(lo, hi)`` of a dense sampling of the piece."""
+        _, p = self.polyline(self._len / 512.0)
+        return p.min(axis=0), p.max(axis=0)
+
+    def __repr__(self) -> str:
+        return f"SubCurve({self._parent!r}, s_start={self._s0:.6g}, s_end={self._s1:.6g})"
+
+    # ------------------------------------------------------------ evaluation
+    def _to_parent(self, s) -> np.ndarray:
+        s = np.clip(np.atleast_1d(np.asarray(s, dtype=np.float64)), 0.0, self._len)
+        # The ends exactly: they were found inside the domain as these numbers.
+        return np.where(s >= self._len, self._s1, self._s0 + s)
+
+    def xy(self, s) -> np.ndarray:
+        """Points at arc lengths ``s`` of the piece (clipped to ``[0, length]``); (k, 2)."""
+        return self._parent.xy(self._to_parent(s))
+
+    def tangent(self, s) -> np.ndarray:
+        """Unit tangents at arc lengths ``s`` of the piece; (k, 2)."""
+        return self._parent.tangent(self._to_parent(s))
+
+    def polyline(self, max_spacing: float) -> tuple[np.ndarray, np.ndarray]:
+        """Dense sampling with the corners included, as :meth:`Curve.polyline`."""
+        if not (np.isfinite(max_spacing) and max_spacing > 0):
+            msg = f"max_spacing must be a positive number, got {max_spacing!r}"
+            raise ValueError(msg)
+        a, b = self._corners[:-1], self._corners[1:]
+        n = np.maximum(1, np.ceil((b - a) / max_spacing)).astype(np.int64)
+        first = np.cumsum(n) - n
+        k = np.arange(int(n.sum())) - np.repeat(first, n)
+        s = np.repeat(a, n) + k * np.repeat((b - a) / n, n)
+        s = np.concatenate([s, [self._len]])
+        return s, self.xy(s)
+
+    def closest(self, pts) -> tuple[np.ndarray, np.ndarray]:
+        """Closest point of the piece to each query point: ``(s, dist)`` on the piece."""
+        s, d = self._parent.closest_between(pts, self._s0, self._s1)
+        local = s - self._s0
+        if self._parent.closed:
+            total = self._parent.length
+            local = np.mod(local, total)
+            # Rounding at the start can land just before it, i.e. near ``total``.
+            local = np.where(local > self._len + 0.5 * (total - self._len), 0.0, local)
+        return np.clip(local, 0.0, self._len), d
+
+    def self_intersects(self) -> bool:
+        """A piece of a simple curve is simple: the parent decides."""
+        return self._parent.self_intersects()
+
+
+class Domain:
+    """Exact inside/outside tests against the directed boundary edges of a mesh.
+
+    Parameters
+    ----------
+    xy : (n, 2) float array
+    boundary : (k, 2) int array
+        Boundary edges (any direction; the even-odd rule ignores it).
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> d = Domain(xy, np.array([[0, 1], [1, 2], [2, 3], [3, 0]]))
+    >>> d.contains(np.array([[0.5, 0.5], [1.0, 0.3], [1.5, 0.5]])).tolist()
+    [True, True, False]
+    """
+
+    def __init__(self, xy: np.ndarray, boundary: np.ndarray) -> None:
+        e = np.asarray(boundary, dtype=np.int64).reshape(-1, 2)
+        self.a = np.ascontiguousarray(xy[e[:, 0], :2], dtype=np.float64)
+        self.b = np.ascontiguousarray(xy[e[:, 1], :2], dtype=np.float64)
+        self.edges = e
+        self.lo = np.minimum(self.a, self.b)
+        self.hi = np.maximum(self.a, self.b)
+        length = np.sqrt(np.sum((self.b - self.a) ** 2, axis=1))
+        self.typical_edge = float(np.median(length)) if len(e) else 0.0
+        # Points this near the boundary are on it: far from the origin a point
+        # computed on a boundary edge is off it by an ulp of its coordinates.
+        mag = float(max(np.abs(self.lo).max(), np.abs(self.hi).max())) if len(e) else 0.0
+        self.on_tol = _ROUND * mag
+        self._build_strips()
+
+    def _build_strips(self) -> None:
+        """Horizontal strips, each listing the edges whose y-range meets it."""
+        k = len(self.edges)
+        if k == 0:
+            self.y0, self.dy, self.nstrip = 0.0, 1.0, 1
+            self.start, self.items = np.zeros(2, dtype=np.int64), np.zeros(0, dtype=np.int64)
+            return
+        self.y0 = float(self.lo[:, 1].min())
+        span = float(self.hi[:, 1].max()) - self.y0
+        self.nstrip = int(np.clip(k // 2, 1, 1 << 16))
+        self.dy = max(span / self.nstrip, 1e-300)
+        s0 = self._strip(self.lo[:, 1] - self.on_tol)
+        s1 = self._strip(self.hi[:, 1] + self.on_tol)
+        cnt = s1 - s0 + 1
+        item = np.repeat(np.arange(k), cnt)
+        strip = (
+            np.repeat(s0, cnt) + np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        )
+        order = np.argsort(strip, kind="stable")
+        self.items = item[order]
+        self.start = np.searchsorted(strip[order], np.arange(self.nstrip + 1))
+
+    def _strip(self, y: np.ndarray) -> np.ndarray:
+        return np.clip(np.floor((y - self.y0) / self.dy), 0, self.nstrip - 1).astype(np.int64)
+
+    def contains(self, pts: np.ndarray) -> np.ndarray:
+        """Inside or on the boundary, for each point (exact)."""
+        q = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+        out = np.zeros(len(q), dtype=bool)
+        if len(self.edges) == 0:
+            return out
+        strip = self._strip(q[:, 1])
+        cnt = self.start[strip + 1] - self.start[strip]
+        step = max(1, _PAIR_CHUNK // max(1, int(cnt.max(initial=1))))
+        for lo in range(0, len(q), step):
+            sl = slice(lo, lo + step)
+            out[sl] = self._contains_chunk(q[sl], strip[sl], cnt[sl])
+        return out
+
+    def _contains_chunk(self, q, strip, cnt) -> np.ndarray:
+        pi = np.repeat(np.arange(len(q)), cnt)
+        first = np.repeat(self.start[strip] - (np.cumsum(cnt) - cnt), cnt)
+        ei = self.items[first + np.arange(int(cnt.sum()))]
+        a, b, p = self.a[ei], self.b[ei], q[pi]
+        o = orient2d_array(a, b, p)
+        # Ray towards +x, half-open rule in y: an edge counts when it crosses
+        # the horizontal line through p and passes to the right of p.
+        up = b[:, 1] > a[:, 1]
+        spans = (a[:, 1] > p[:, 1]) != (b[:, 1] > p[:, 1])
+        right = np.where(up, o > 0, o < 0)
+        crossings = np.bincount(pi[spans & right], minlength=len(q))
+        lo, hi = self.lo[ei], self.hi[ei]
+        on = (o == 0) & (lo <= p).all(axis=1) & (p <= hi).all(axis=1)
+        near = (lo - self.on_tol <= p).all(axis=1) & (p <= hi + self.on_tol).all(axis=1)
+        if near.any():  # the distance to the edge, in floating point
+            k = np.flatnonzero(near)
+            e, r = b[k] - a[k], p[k] - a[k]
+            ee = np.maximum(np.sum(e * e, axis=1), 1e-300)
+            w = np.clip(np.sum(r * e, axis=1) / ee, 0.0, 1.0)
+            d = np.sqrt(np.sum((r - w[:, None] * e) ** 2, axis=1))
+            on[k[d <= self.on_tol]] = True
+        on_any = np.bincount(pi[on], minlength=len(q)) > 0
+        return (crossings % 2 == 1) | on_any
+
+    def crossings(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Number of boundary edges each segment p[i]-q[i] crosses properly (exact)."""
+        out = np.zeros(len(p), dtype=np.int64)
+        if len(self.edges) == 0 or len(p) == 0:
+            return out
+        slo, shi = np.minimum(p, q), np.maximum(p, q)
+        i, j = box_pairs(slo, shi, self.lo, self.hi)
+        hit = (np.maximum(slo[i], self.lo[j]) <= np.minimum(shi[i], self.hi[j])).all(axis=1)
+        i, j = i[hit], j[hit]
+        if len(i) == 0:
+            return out
+        a, b = self.a[j], self.b[j]
+        o1 = orient2d_array(a, b, p[i]).astype(np.int64)
+        o2 = orient2d_array(a, b, q[i]).astype(np.int64)
+        o3 = orient2d_array(p[i], q[i], a).astype(np.int64)
+        o4 = orient2d_array(p[i], q[i], b).astype(np.int64)
+        proper = (o1 * o2 < 0) & (o3 * o4 < 0)
+        return np.bincount(i[proper], minlength=len(p))
+
+    def nearest_edge(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Nearest boundary edge of each point and the fraction along it (brute force)."""
+        q = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+        e = self.b - self.a
+        ee = np.maximum(np.sum(e * e, axis=1), 1e-300)
+        best = np.zeros(len(q), dtype=np.int64)
+        frac = np.zeros(len(q))
+        for k, x in enumerate(q):
+            r = x - self.a
+            w = np.clip((r * e).sum(axis=1) / ee, 0.0, 1.0)
+            d2 = np.sum((r - w[:, None] * e) ** 2, axis=1)
+            best[k] = int(np.argmin(d2))
+            frac[k] = w[best[k]]
+        return best, frac
+
+
+@dataclass
+class ClipResult:
+    """The pieces of one curve inside the domain.
+
+    ``pieces`` holds the curve itself when it lies entirely inside.
+    ``outside`` is the length outside the domain; ``ends`` the points (on
+    the boundary) where pieces start or end at a crossing, two per piece
+    (NaN for a piece end that is a true end of the curve).
+    """
+
+    pieces: list = field(default_factory=list)
+    outside: float = 0.0
+    ends: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))
+
+    @property
+    def clipped(self) -> bool:
+        return self.outside > 0.0 or len(self.ends) > 0
+
+
+def clip_curve(curve: Curve, domain: Domain) -> ClipResult:
+    """Split ``curve`` into its parts inside ``domain``.
+
+    Returns a :class:`ClipResult` whose pieces are :class:`SubCurve` views
+    of ``curve`` (or ``[curve]`` itself when no part lies outside); no
+    piece is empty, but pieces may be very short (the caller drops those).
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> d = Domain(xy, np.array([[0, 1], [1, 2], [2, 3], [3, 0]]))
+    >>> r = clip_curve(Curve([[-1, 0.5], [2, 0.5]], kind="polyline"), d)
+    >>> [(round(p.s_start, 9), round(p.length, 9)) for p in r.pieces], round(r.outside, 9)
+    ([(1.0, 1.0)], 2.0)
+    """
+    total = curve.length
+    s, st = _initial_samples(curve, domain)
+    s, st = _refine_crossings(curve, domain, s, st)
+    if st.all():
+        return ClipResult([curve], 0.0)
+    runs = _inside_runs(s, st, curve.closed, total)
+    pieces, ends = [], []
+    inside = 0.0
+    for a, b, a_cut, b_cut in runs:
+        length = (b - a) % total if curve.closed else b - a
+        if length <= 0.0:
+            continue
+        inside += length
+        pieces.append(SubCurve(curve, a, b))
+        pa, pb = curve.xy([a, b])
+        nan = np.full(2, np.nan)
+        ends.append([pa if a_cut else nan, pb if b_cut else nan])
+    ends_arr = np.asarray(ends, dtype=np.float64).reshape(-1, 2, 2)
+    return ClipResult(pieces, max(total - inside, 0.0), ends_arr)
+
+
+def _initial_samples(curve, domain: Domain) -> tuple[np.ndarray, np.ndarray]:
+    """Arc lengths of a first sampling and whether each sample is inside."""
+    total = curve.length
+    spacing = total / _SAMPLES
+    if domain.typical_edge > 0.0:
+        spacing = min(spacing, 0.25 * domain.typical_edge)
+    spacing = max(spacing, total / _MAX_SAMPLES)
+    s, p = curve.polyline(spacing)
+    if curve.closed:  # the last sample repeats the first
+        s, p = s[:-1], p[:-1]
+    return s, domain.contains(p)
+
+
+def _refine_crossings(curve, domain, s, st):
+    """Bisect the sample intervals whose ends disagree or whose chord crosses the boundary."""
+    total = curve.length
+    tol = _REL_TOL * total
+    closed = curve.closed
+    # The sample intervals: ends (sa, sb), their statuses and points.
+    if closed:  # the last interval runs back to the start, at s = total
+        sa, sb, ta, tb = s, np.append(s[1:], total), st, np.roll(st, -1)
+    else:
+        sa, sb, ta, tb = s[:-1], s[1:], st[:-1], st[1:]
+    pa, pb = curve.xy(sa), curve.xy(sb)
+    new_s, new_st = [s], [st]
+    for _ in range(_MAX_LEVELS):
+        if len(sa) == 0:
+            break
+        need = (ta != tb) | (domain.crossings(pa, pb) > 0)
+        need &= (sb - sa) > tol
+        if not need.any():
+            break
+        sa, sb, ta, tb, pa, pb = sa[need], sb[need], ta[need], tb[need], pa[need], pb[need]
+        mid = 0.5 * (sa + sb)
+        pm = curve.xy(mid)
+        tm = domain.contains(pm)
+        new_s.append(mid)
+        new_st.append(tm)
+        # Each interval becomes its two halves.
+        sa, sb = np.concatenate([sa, mid]), np.concatenate([mid, sb])
+        ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
+        pa, pb = np.concatenate([pa, pm]), np.concatenate([pm, pb])
+        if sum(len(x) for x in new_s) > 64 * _MAX_SAMPLES:
+            break  # a pathological curve: stop refining (the stages will report it)
+    s_all, st_all = np.concatenate(new_s), np.concatenate(new_st)
+    if closed:
+        s_all = np.mod(s_all, total)
+    order = np.argsort(s_all, kind="stable")
+    return s_all[order], st_all[order]
+
+
+def _inside_runs(s, st, closed: bool, total: float):
+    """(s_start, s_end, start is a crossing, end is a crossing) of each run of inside samples."""
+    n = len(s)
+    idx = np.arange(n)
+    if closed:
+        # Start the scan at an outside sample so that no run wraps the scan.
+        shift = int(np.flatnonzero(~st)[0])
+        idx = np.roll(idx, -shift)
+    flags = st[idx]
+    edges = np.diff(np.concatenate([[0], flags.astype(np.int8), [0]]))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    runs = []
+    for i0, i1 in zip(starts.tolist(), stops.tolist(), strict=True):
+        a, b = float(s[idx[i0]]), float(s[idx[i1]])
+        a_cut = closed or i0 > 0
+        b_cut = closed or i1 < n - 1
+        runs.append((a, b, a_cut, b_cut))
+    return runs
+
+
+def keep_chords_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 24):
+    """Add points where a chord between consecutive curve points leaves the domain.
+
+    A curve inside the domain may still pass a concave corner or a hole
+    closer than its point spacing: the straight edge between two of its
+    points then cuts through the outside, and no mesh edge can join them.
+    Such an interval gets its arc-length midpoint as a new point, until every
+    chord stays inside (or ``rounds`` halvings are done; what is left the
+    recovery reports).  ``s_initial`` follows ``s_final`` by interpolation.
+
+    Returns ``(s_initial, s_final)``, unchanged when every chord is inside.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]])  # an L
+    >>> d = Domain(xy, np.array([[0, 1], [1, 2], [2, 3], [3, 4], [4, 5], [5, 0]]))
+    >>> c = Curve([[1.8, 0.6], [0.8, 0.8], [0.6, 1.8]])  # round the inner corner
+    >>> s0, s1 = keep_chords_inside(c, np.array([0.0, c.length]), np.array([0.0, c.length]), d)
+    >>> len(s1) > 2
+    True
+    """
+    s_final = np.asarray(s_final, dtype=np.float64)
+    s_initial = np.asarray(s_initial, dtype=np.float64)
+    s = s_final
+    total = curve.length
+    for _ in range(rounds):
+        ends = np.append(s, total) if curve.closed else s
+        a, b = ends[:-1], ends[1:]
+        pa, pb = curve.xy(a), curve.xy(b)
+        mid = 0.5 * (pa + pb)
+        out = (domain.crossings(pa, pb) > 0) | ~domain.contains(mid)
+        if not out.any():
+            break
+        s = np.sort(np.concatenate([s, 0.5 * (a[out] + b[out])]))
+    if len(s) == len(s_final):
+        return s_initial, s_final
+    return np.interp(s, s_final, s_initial), s

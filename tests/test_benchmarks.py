@@ -1,0 +1,87 @@
+"""The scaling benchmark runs end to end at its smallest size (correctness, not speed)."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import triangle
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def scaling():
+    spec = importlib.util.spec_from_file_location("scaling", ROOT / "benchmarks" / "scaling.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def report(scaling, tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    argv = ["--sizes", "10000", "--reps", "1", "--json", str(out / "s.json")]
+    argv += ["--plot", str(out / "s.png")]
+    return scaling.main(argv), out
+
+
+def test_smallest_size_measures_every_method(report, scaling):
+    rep, out = report
+    rows = rep["rows"]
+    assert [r["curve"] for r in rows] == ["cubic", "circle"]
+    for r in rows:
+        assert 9_000 < r["vertices"] < 11_000
+        for key in ("insert_s", "triangle_s", "copy_s", "band_work_s"):
+            assert r[key] > 0.0
+        assert set(r["stages_s"]) == set(scaling.STAGES)
+        # our result keeps almost every vertex, a remesh from scratch almost none
+        assert r["insert_unchanged"] > 0.95 and r["triangle_unchanged"] < 0.2
+        assert r["insert_min_angle"] >= min(r["input_min_angle"], 25.65) - 1e-9
+        assert r["triangle_min_angle"] >= 30.0 - 1e-9  # q30
+        assert r["inserted"] > 50 and r["ms_per_curve_vertex"] > 0.0
+        # the memory of each method was measured in its own process
+        assert r["input_bytes"] > 10_000 * 24
+        assert r["insert_rss"] > 0 and r["copy_rss"] > 0 and r["triangle_rss"] > 0
+    saved = json.loads((out / "s.json").read_text())
+    assert saved["machine"]["numpy"] == np.__version__ and len(saved["rows"]) == 2
+    assert {t["met"] for t in saved["targets"]} <= {True, False}
+    assert (out / "s.png").stat().st_size > 10_000
+
+
+def test_tables_have_a_row_per_size_and_curve(report, scaling):
+    rows = report[0]["rows"]
+    assert scaling.table(rows).count("\n| 10,067 |") == 2
+    assert scaling.stage_table(rows).count("\n| 10,067 |") == 2
+    assert "| target | measured | limit | met |" in scaling.target_table(scaling.targets(rows))
+
+
+def test_meshes_are_cached_and_deterministic(scaling):
+    points, tris = scaling.square_mesh(10_000)
+    assert (scaling.CACHE / "square-10000.npz").exists()
+    box, seg = scaling._square()
+    again = triangle.triangulate({"vertices": box, "segments": seg}, scaling.switches(10_000))
+    assert np.array_equal(points[:, :2], again["vertices"])
+    assert np.array_equal(tris, again["triangles"])
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_triangle_gets_the_curve_as_segments(scaling, closed):
+    xy = np.array([[0.0, 0.5], [0.4, 0.45], [0.6, 0.55], [1.0, 0.5]])
+    if closed:
+        xy = np.array([[0.3, 0.3], [0.7, 0.3], [0.7, 0.7], [0.3, 0.7]])
+    geo = scaling.triangle_input(xy, closed)
+    out = triangle.triangulate(geo, "p")
+    edges = {
+        tuple(sorted(e))
+        for t in out["triangles"]
+        for e in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))
+    }
+    ids = [int(np.flatnonzero((out["vertices"] == p).all(axis=1))[0]) for p in xy]
+    chain = ids + ids[:1] if closed else ids
+    assert all(tuple(sorted(e)) in edges for e in zip(chain[:-1], chain[1:], strict=True))
+    # the square's sides are split where the open curve ends on them
+    assert len(geo["segments"]) == (4 + 4 if closed else 6 + 3)

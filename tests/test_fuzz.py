@@ -1,0 +1,86 @@
+"""Property-based fuzzing: random meshes of every kind x random curves of every kind.
+
+Every case must end as a valid result (the contract check of
+:func:`~pvcurveinsert.core.validate.check_result`, the input untouched, no
+stray numpy warning) or a :class:`CurveInsertError` with a message -- never an
+invalid mesh, a crash or a hang.  Hypothesis draws the case's parameters
+(:class:`fuzzcases.Case`), so a failure shrinks to a small mesh kind, a
+simple transform and round numbers; its printed ``Case(...)`` replays it with
+``fuzzcases.run_case``.  ``benchmarks/fuzz.py`` runs the same cases by the
+thousand.
+"""
+
+from __future__ import annotations
+
+from fuzzcases import CURVE_KINDS, MESH_KINDS, TRANSFORMS, Case, run_case
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+OPTIONS = (
+    {},
+    {"length_scale_factor": 0.5},
+    {"length_scale_factor": 2.0},
+    {"min_angle": 30.0},
+    {"equidistribution": "exact"},
+    {"smooth": False},
+    {"removal_factor": 0.0},
+)
+INSIDE = tuple(k for k in CURVE_KINDS if k != "outside")
+
+
+def fuzz(examples: int) -> settings:
+    return settings(
+        max_examples=examples,
+        deadline=None,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+        print_blob=True,
+    )
+
+
+@st.composite
+def cases(draw, curves=CURVE_KINDS, transforms=TRANSFORMS):
+    return Case(
+        mesh=draw(st.sampled_from(MESH_KINDS)),
+        h=draw(st.sampled_from((0.14, 0.1, 0.07))),
+        mesh_seed=draw(st.integers(0, 10_000)),
+        transform=draw(st.sampled_from(transforms)),
+        curve=draw(st.sampled_from(curves)),
+        u=draw(st.lists(st.floats(0.0, 1.0), min_size=24, max_size=24)),
+        options=draw(st.sampled_from(OPTIONS)),
+        reverse=draw(st.booleans()),
+    )
+
+
+def _assert_sound(case: Case) -> None:
+    outcome = run_case(case)
+    event(f"{outcome.verdict} {outcome.error_type}".strip())  # --hypothesis-show-statistics
+    assert outcome.verdict in ("valid", "error"), (
+        f"{outcome.verdict}: {outcome.message}\nreplay: run_case({case!r})"
+    )
+    if outcome.verdict == "error":
+        assert outcome.error_type.endswith("Error") and len(outcome.message) > 20
+
+
+@fuzz(200)
+@given(cases(curves=INSIDE, transforms=("unit",)))
+def test_curves_inside_meshes_of_every_kind(case):
+    _assert_sound(case)
+
+
+@fuzz(100)
+@given(cases(curves=("outside", "boundary", "closed", "wiggly"), transforms=("unit",)))
+def test_curves_crossing_the_domain_boundary(case):
+    _assert_sound(case)
+
+
+@fuzz(100)
+@given(cases(transforms=("far", "tiny")))
+def test_meshes_far_from_the_origin_or_tiny(case):
+    _assert_sound(case)
+
+
+def test_a_known_case_replays_as_valid():
+    """The fuzz machinery itself: a plain case is valid, deterministically."""
+    case = Case("uniform", 0.1, 0, "unit", "open", [0.0, 0.1, 0.2, 0.9, 0.7] + [0.5] * 19)
+    first, second = run_case(case), run_case(case)
+    assert first.verdict == second.verdict == "valid", first.message
