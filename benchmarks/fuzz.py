@@ -92,7 +92,7 @@ def _write_failure(folder: Path, seed, index, case: Case, outcome: Outcome) -> P
     return path
 
 
-def fuzz(seed: int, cases: int, budget: float, timeout: float, failures: Path, quiet: bool):
+def fuzz(seed, cases, budget, timeout, failures: Path, quiet: bool, keep: str | None = None):
     tally = collections.Counter()
     errors = collections.Counter()
     by_kind = collections.defaultdict(collections.Counter)
@@ -106,6 +106,8 @@ def fuzz(seed: int, cases: int, budget: float, timeout: float, failures: Path, q
         by_kind[f"{case.mesh} x {case.curve}"][outcome.verdict] += 1
         if outcome.verdict == "error":
             errors[_category(outcome)] += 1
+            if keep is not None and re.search(keep, outcome.message):
+                _write_failure(failures, seed, i, case, outcome)
         elif outcome.verdict in ("invalid", "crash"):
             path = _write_failure(failures, seed, i, case, outcome)
             print(f"case {i}: {outcome.verdict} ({outcome.error_type}) -> {path}", flush=True)
@@ -157,13 +159,29 @@ def main(argv=None) -> int:
     parser.add_argument("--failures", type=Path, default=Path("fuzz-failures"))
     parser.add_argument("--replay", nargs="+", help="re-run failure files instead")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument(
+        "--keep-errors", metavar="REGEX", help="also write clear errors whose message matches"
+    )
+    parser.add_argument("--case", type=int, help="run only case CASE of --seed (and print it)")
     args = parser.parse_args(argv)
-    if args.replay:
+    if args.case is not None:
+        case = random_case(np.random.default_rng([args.seed, args.case]))
+        print(repr(case))
+        outcome = run_one(case, args.case_timeout)
+        print(f"{outcome.verdict} {outcome.error_type} {outcome.seconds:.2f} s {outcome.message}")
+        n, tally = 1, collections.Counter([outcome.verdict])
+    elif args.replay:
         tally = replay(args.replay, args.case_timeout)
         n = sum(tally.values())
     else:
         n, tally = fuzz(
-            args.seed, args.cases, args.budget, args.case_timeout, args.failures, args.quiet
+            args.seed,
+            args.cases,
+            args.budget,
+            args.case_timeout,
+            args.failures,
+            args.quiet,
+            args.keep_errors,
         )
     print(tally_line(n, tally))
     return 0 if tally["invalid"] == tally["crash"] == 0 else 1

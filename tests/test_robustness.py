@@ -14,7 +14,7 @@ import warnings
 
 import numpy as np
 import pytest
-from fuzzcases import data_arrays, make_mesh, transform
+from fuzzcases import Case, build, data_arrays, make_mesh, run_case, transform
 from shapes import EXAMPLE1_CUBIC, circle, square_mesh
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
@@ -29,6 +29,7 @@ from vtkmodules.vtkCommonDataModel import (
 
 from pvcurveinsert.algorithm import CurveInsertFilter
 from pvcurveinsert.core import names
+from pvcurveinsert.core.clip import keep_chords_inside
 from pvcurveinsert.core.curve import Curve
 from pvcurveinsert.core.errors import (
     CurveClippedWarning,
@@ -40,6 +41,7 @@ from pvcurveinsert.core.errors import (
 )
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
+from pvcurveinsert.core.prepare import domain, prepare_curves, prepare_mesh
 from pvcurveinsert.core.validate import check_result
 from pvcurveinsert.vtkio import arrays_to_polydata, arrays_to_unstructured_grid, insert_curve_vtk
 
@@ -586,3 +588,64 @@ def test_vtk_filter_reports_clipping_through_the_warning_output(grid8):
     assert ok == 1 and not errors
     assert any("CurveClippedWarning: curve 0 leaves the mesh" in w for w in warns)
     assert f.GetOutputDataObject(0).GetNumberOfCells() > len(tris)
+
+
+# ----------------------------------------------------------------- regressions from the fuzzer
+HOLE_CLOSE_PASS = Case(
+    "holes",
+    0.05,
+    1137566382,
+    "unit",
+    "closed",
+    [0.080433, 0.176665, 0.691352, 0.615202, 0.689703, 0.551367, 0.223126, 0.173218]
+    + [0.655177, 0.338543, 0.716561, 0.188429, 0.1485, 0.117966, 0.317474, 0.724142]
+    + [0.020533, 0.21892, 0.369847, 0.942563, 0.404718, 0.634327, 0.503, 0.291712],
+)
+THROUGH_HOLE_VERTEX = Case(
+    "annulus",
+    0.07,
+    1032966075,
+    "unit",
+    "through_vertices",
+    [0.245968, 0.376933, 0.490337, 0.753493, 0.410643, 0.008083, 0.87229, 0.564745]
+    + [0.962258, 0.626352, 0.869133, 0.058355, 0.075023, 0.30568, 0.505361, 0.676371]
+    + [0.656397, 0.1026, 0.468107, 0.989193, 0.69794, 0.298452, 0.745324, 0.157072],
+    {"length_scale_factor": 2.0},
+)
+
+
+@pytest.mark.parametrize("case", [HOLE_CLOSE_PASS, THROUGH_HOLE_VERTEX], ids=["closed", "spline"])
+def test_curve_passing_a_hole_closer_than_its_spacing(case):
+    """A chord between two curve points would cut through the hole: more points go in."""
+    points, tris, control, opts = build(case)
+    xy, _, work, _ = prepare_mesh(points, tris)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CurveClippedWarning)
+        pieces = prepare_curves([control], opts, xy, work)
+    dom = domain(xy, work)
+    added = 0
+    for curve in pieces:
+        n = max(4, int(curve.length / (0.74 * case.h)))  # about the mesh's spacing
+        s = np.linspace(0.0, curve.length, n + 1)[: -1 if curve.closed else None]
+        s0, s1 = keep_chords_inside(curve, s, s, dom)
+        ends = np.append(s1, curve.length) if curve.closed else s1
+        p = curve.xy(ends)
+        assert (dom.crossings(p[:-1], p[1:]) == 0).all()
+        assert np.array_equal(s0, s1)
+        added += len(s1) - len(s)
+    assert added > 0
+    assert run_case(case).verdict == "valid"
+
+
+def test_curve_smaller_than_the_vertex_tolerance_is_refused(square):
+    points, tris = square
+    with pytest.raises(InvalidCurveError, match="too small for this mesh: its 2 points"):
+        run(points, tris, [np.array([[0.5, 0.5], [0.5005, 0.5]])])
+
+
+def test_vertex_at_a_sloped_boundary_far_from_the_origin_keeps_the_area():
+    """Points put on a sloped boundary edge at 1e6 are off it by an ulp; still valid."""
+    xy, tris = make_mesh("annulus", 0.1, 0)
+    points = transform(xy, "far")
+    control = transform(np.array([[0.0, 0.45], [0.5, 0.2], [1.0, 0.55]]), "far")[:, :2]
+    insert_ok(points, tris, control, allow=(QualityWarning, CurveClippedWarning))

@@ -444,13 +444,15 @@ def keep_chords_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 
     s_initial = np.asarray(s_initial, dtype=np.float64)
     s = s_final
     total = curve.length
+    cap = 4 * len(s) + 64  # a curve that is itself outside would split forever
     for _ in range(rounds):
         ends = np.append(s, total) if curve.closed else s
         a, b = ends[:-1], ends[1:]
         pa, pb = curve.xy(a), curve.xy(b)
         mid = 0.5 * (pa + pb)
         out = (domain.crossings(pa, pb) > 0) | ~domain.contains(mid)
-        if not out.any():
+        out &= (b - a) > _REL_TOL * total
+        if not out.any() or len(s) + np.count_nonzero(out) > cap:
             break
         s = np.sort(np.concatenate([s, 0.5 * (a[out] + b[out])]))
     if len(s) == len(s_final):

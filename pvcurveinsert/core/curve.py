@@ -585,7 +585,10 @@ def _clean_points(points, closed) -> tuple[np.ndarray, bool]:
         msg = f"curve point {bad[0]} is not finite: {pts[bad[0]].tolist()}"
         raise InvalidCurveError(msg)
     scale = float(np.ptp(pts, axis=0).max()) if len(pts) else 0.0
-    tol = 1e-12 * scale  # coincidence tolerance, relative to the curve's size
+    # Coincidence tolerance, relative to the curve's size, and never below the
+    # rounding of its coordinates (far from the origin an ulp is 1e-10 at 1e6).
+    magnitude = float(np.abs(pts).max()) if len(pts) else 0.0
+    tol = 1e-12 * scale + 8.0 * 2.0**-53 * magnitude
     if len(pts):
         keep = np.concatenate([[True], np.sqrt(np.sum(np.diff(pts, axis=0) ** 2, axis=1)) > tol])
         pts = pts[keep]

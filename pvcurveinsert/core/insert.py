@@ -315,7 +315,8 @@ def insert_curve_points(
         if not chain or chain[-1] != v:
             chain.append(v)
     distinct = len(set(chain))
-    if len(pts) > 1 and distinct < (3 if closed else 2):
+    wanted = min(len(set(pts)), 3 if closed else 2)
+    if distinct < wanted:
         # The points fell on too few vertices (each is reused within
         # vertex_factor * LS of the previous one): no edge is left to insert.
         span = max(math.dist(p, q) for p in pts for q in pts[:1])

@@ -324,12 +324,15 @@ def box_pairs(lo, hi, lo2=None, hi2=None, max_entries: int = 1 << 22):
     extent = float(np.max(np.maximum(hi.max(axis=0), hi2.max(axis=0)) - origin))
     sizes = np.concatenate([np.max(hi - lo, axis=1), np.max(hi2 - lo2, axis=1)])
     size = max(2.0 * float(np.median(sizes)), extent / 2048.0, 1e-300)
-    for _ in range(64):
-        ea, ca = _grid_cells(lo, hi, origin, size)
-        eb, cb = (ea, ca) if not two else _grid_cells(lo2, hi2, origin, size)
-        if len(ea) + len(eb) <= max_entries:
+    for _ in range(64):  # count the entries before making them
+        count = _grid_count(lo, hi, origin, size) + (
+            _grid_count(lo2, hi2, origin, size) if two else 0
+        )
+        if count <= max_entries:
             break
         size *= 2.0
+    ea, ca = _grid_cells(lo, hi, origin, size)
+    eb, cb = (ea, ca) if not two else _grid_cells(lo2, hi2, origin, size)
     oa, ob = np.argsort(ca, kind="stable"), np.argsort(cb, kind="stable")
     ea, ca, eb, cb = ea[oa], ca[oa], eb[ob], cb[ob]
     first = np.searchsorted(cb, ca, side="left")
@@ -341,6 +344,12 @@ def box_pairs(lo, hi, lo2=None, hi2=None, max_entries: int = 1 << 22):
         i, j = i[keep], j[keep]
     pair = np.unique(i * len(lo2) + j)
     return pair // len(lo2), pair % len(lo2)
+
+
+def _grid_count(lo, hi, origin, size) -> int:
+    """How many grid cells the boxes overlap, in all."""
+    w = np.floor((hi - origin) / size) - np.floor((lo - origin) / size) + 1.0
+    return int(np.sum(w[:, 0] * w[:, 1]))
 
 
 def _grid_cells(lo, hi, origin, size) -> tuple[np.ndarray, np.ndarray]:

@@ -22,7 +22,8 @@ from .curve import Curve  # noqa: F401  (type of CurveRun.curve)
 from .equidistribute import place_curve_points
 from .errors import BandTooSmallError, CurveInsertError, QualityWarning
 from .insert import insert_curve_points
-from .lengthscale import LengthScaleField, vertex_length_scale
+from .lengthscale import LengthScaleField
+from .measure import measure_mesh
 from .options import Options
 from .prepare import chords_inside, prepare_curves, prepare_mesh
 from .quality import min_angles, tri_min_angle
@@ -148,8 +149,8 @@ def run(
     xy, z0, work, orientation = prepare_mesh(points, triangles)
     curve_objs = prepare_curves(curves, options, xy, work)
     _report(progress, "length scale")
-    ls = vertex_length_scale(xy, work)
-    input_min = min_angles(xy, work)
+    measures = measure_mesh(xy, work)  # eq. (1) and every cell's min angle in one pass
+    ls, input_min = measures.length_scale, measures.min_angle
     prep = time.perf_counter() - t0
     last_error: Exception | None = None
     for rings in RING_SCHEDULE:
