@@ -110,7 +110,54 @@ def markdown(results: dict[str, dict[float, dict]]) -> str:
             verdicts = checks(name, stats)
             if verdicts:
                 lines.append(f"- {name}, LS × {factor:.4g}: " + "; ".join(verdicts))
+    lines += ["", *near_curve_lines(), "", WHY_MISSES]
     return "\n".join(lines) + "\n"
+
+
+def near_curve_lines() -> list[str]:
+    """Example 4: the quality of the cells the insertion replaced, before and after.
+
+    The mesh-wide minimum angle of Example 4 is that of the untouched poor cells, so
+    the table cannot show the improvement near the curve; this does.
+    """
+    example4 = _sibling("example4")
+    out = ["Example 4, near the curve (the rest of the mesh is untouched):", ""]
+    for which in ("uniform", "graded"):
+        mesh, _curve, annotated = example4.run(which)
+        before, after = example4.near_curve_quality(mesh, annotated)
+        out.append(
+            f"- example4-{which}: smallest angle of the replaced input cells {before:.2f}°, "
+            f"of the new cells {after:.2f}°"
+        )
+    return out
+
+
+def _sibling(name: str):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+WHY_MISSES = """Why some targets are missed (details in [algorithm.md](algorithm.md)):
+
+- **Inserted points.** Eq. (1) taken literally gives 0.7425 h on an equilateral mesh of edge h;
+  the paper's counts sit between our LS × 1 and LS × 1/0.7425 rows, closer to the latter on
+  Example 1 coarse (11 points exactly) and to the former on the finer meshes. Neither constant
+  matches every row, which suggests the authors' meshes or length scale differed in details the
+  paper does not give.
+- **Example 2 fine.** The paper inserts 316 points into its graded 33 952-vertex mesh, more
+  than the 253 it inserts into the uniform 40 411-vertex mesh of Example 1 with the same curve;
+  no mesh graded towards the right edge gives that, so our graded meshes (size growing from
+  the right edge, see `pvcurveinsert/datasets.py`) get fewer. Its input mesh's own minimum
+  angle (30.00°) is below the paper's final 30.06°, so that target cannot be met either.
+- **Unchanged vertices on Example 1 medium** (98.3 % against 98.6 %): with our denser spacing
+  the ½ LS removal rule takes a few more vertices, and smoothing moves a few more.
+- **Minimum angle with LS × 1.347** on some medium and fine rows: the longer curve edges make
+  the cells along the curve a little worse; with the default LS × 1 Example 1 keeps the
+  input's minimum angle at every size."""
 
 
 def _row(name: str, source: str, stats: dict) -> str:

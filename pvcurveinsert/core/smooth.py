@@ -155,21 +155,36 @@ def _boundary_ring(mesh: TriMesh, v: int):
 
 
 def _free_ring(mesh: TriMesh, v: int) -> list[tuple[int, int]] | None:
-    """The (p, q) of each star triangle (v, p, q), or None if v may not move."""
+    """The (p, q) of each star triangle (v, p, q), or None if v may not move.
+
+    The star is walked here rather than through :meth:`TriMesh.star` (this is
+    the hot loop of smoothing): counter-clockwise from ``vtri[v]``, the order
+    ``star`` gives for a closed star, and the twin half-edge tells v's local
+    index in the next triangle without searching for it.
+    """
     if not 0 <= v < mesh.n_points or mesh.vflag[v] & _PINNED:
         return None
     t0 = mesh.vtri[v]
     if t0 < 0 or not mesh.alive[t0]:
         return None
     tv, twin, cons = mesh.tv, mesh.twin, mesh.cons
+    b = 3 * t0
+    j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
     ring = []
-    for t in mesh.star(v):
-        j = mesh.local_index(t, v)
-        e_in, e_out = 3 * t + NEXT[j], 3 * t + PREV[j]  # the two edges at v
-        if cons[e_in] or cons[e_out] or twin[e_in] < 0 or twin[e_out] < 0:
+    t = t0
+    for _ in range(10_000):
+        b = 3 * t
+        e_in, e_out = b + NEXT[j], b + PREV[j]  # q -> v and v -> p
+        f = twin[e_in]
+        if cons[e_in] or cons[e_out] or f < 0 or twin[e_out] < 0:
             return None
-        ring.append((tv[3 * t + NEXT[j]], tv[3 * t + PREV[j]]))
-    return ring
+        ring.append((tv[b + NEXT[j]], tv[b + PREV[j]]))
+        t = f // 3
+        if t == t0:
+            return ring
+        # f runs v -> q in the next triangle, so it is that triangle's edge PREV[j'].
+        j = NEXT[f - 3 * t]
+    return None  # pragma: no cover - corrupt mesh
 
 
 def _star_angles(
