@@ -37,6 +37,7 @@ from pvcurveinsert.core.errors import (
 )
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
+from pvcurveinsert.core.predicates import orient2d_array
 from pvcurveinsert.core.quality import tri_min_angle
 from pvcurveinsert.core.trimesh import TriMesh
 from pvcurveinsert.core.validate import InvalidResultError, check_result
@@ -470,22 +471,34 @@ def run_case(case: Case) -> Outcome:
 
 def _check(points, tris, control, opts, res, pd, cd) -> None:
     curve = Curve(control, kind=opts.kind, closed=opts.closed)
-    ls = res.curve_point_data[names.LENGTH_SCALE]
-    check_result(
-        points,
-        tris,
-        res,
-        in_point_data=pd,
-        in_cell_data=cd,
-        curve=curve,
-        curve_tolerance=0.06 * float(ls.max()),
-    )
+    check_result(points, tris, res, in_point_data=pd, in_cell_data=cd)
+    _check_near_curve(res, curve)
     st = res.statistics
     if st["FinalVertices"] != len(res.points):
         raise InvalidResultError("FinalVertices differs from the number of output points")
     status = res.point_data[names.POINT_STATUS]
     if (status[res.curve_point_ids] != names.ON_CURVE).any():
         raise InvalidResultError("a curve vertex does not have PointStatus 2")
+
+
+def _check_near_curve(res, curve) -> None:
+    """Curve vertices lie on the curve, up to the insertion's snapping (0.05 LS).
+
+    The one exception is an existing vertex lying exactly on the segment
+    between two curve points (the recovery splits the segment there): it is
+    as far from the curve as that chord is, and is checked to be on it.
+    """
+    ls = res.curve_point_data[names.LENGTH_SCALE]
+    tol = 0.06 * float(ls.max())
+    xy = res.points[:, :2]
+    for line in res.curve_lines:
+        ids = res.curve_point_ids[line]
+        _, d = curve.closest(xy[ids])
+        for k in np.flatnonzero(d > tol).tolist():
+            inner = 0 < k < len(ids) - 1
+            if not inner or orient2d_array(xy[ids[[k - 1]]], xy[ids[[k]]], xy[ids[[k + 1]]])[0]:
+                msg = f"a curve vertex is {d[k]:.3g} from the curve (limit {tol:.3g})"
+                raise InvalidResultError(msg)
 
 
 def random_case(rng: np.random.Generator) -> Case:

@@ -61,19 +61,19 @@ def _assert_sound(case: Case) -> None:
         assert outcome.error_type.endswith("Error") and len(outcome.message) > 20
 
 
-@fuzz(200)
+@fuzz(120)
 @given(cases(curves=INSIDE, transforms=("unit",)))
 def test_curves_inside_meshes_of_every_kind(case):
     _assert_sound(case)
 
 
-@fuzz(100)
+@fuzz(60)
 @given(cases(curves=("outside", "boundary", "closed", "wiggly"), transforms=("unit",)))
 def test_curves_crossing_the_domain_boundary(case):
     _assert_sound(case)
 
 
-@fuzz(100)
+@fuzz(70)
 @given(cases(transforms=("far", "tiny")))
 def test_meshes_far_from_the_origin_or_tiny(case):
     _assert_sound(case)

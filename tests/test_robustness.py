@@ -10,10 +10,12 @@ names the problem.
 
 from __future__ import annotations
 
+import json
 import warnings
 
 import numpy as np
 import pytest
+import test_paraview as pvtest
 from fuzzcases import Case, build, data_arrays, make_mesh, run_case, transform
 from shapes import EXAMPLE1_CUBIC, circle, square_mesh
 from vtkmodules.util.misc import calldata_type
@@ -649,3 +651,82 @@ def test_vertex_at_a_sloped_boundary_far_from_the_origin_keeps_the_area():
     points = transform(xy, "far")
     control = transform(np.array([[0.0, 0.45], [0.5, 0.2], [1.0, 0.55]]), "far")[:, :2]
     insert_ok(points, tris, control, allow=(QualityWarning, CurveClippedWarning))
+
+
+WIGGLES_POKING_OUT = Case(
+    "islands",
+    0.05,
+    1079157031,
+    "tiny",
+    "wiggly",
+    [0.832093, 0.384624, 0.985026, 0.79138, 0.072113, 0.195209, 0.283771, 0.581187]
+    + [0.24517, 0.306884, 0.678599, 0.805516, 0.622973, 0.228004, 0.536402, 0.019857]
+    + [0.69873, 0.729755, 0.77141, 0.523328, 0.2741, 0.642792, 0.303968, 0.428463],
+)
+
+
+def test_tight_bends_poking_out_of_the_domain_are_clipped():
+    """Wiggles whose tips leave the domain between evenly spaced samples are found."""
+    points, tris, control, opts = build(WIGGLES_POKING_OUT)
+    xy, _, work, _ = prepare_mesh(points, tris)
+    with pytest.warns(CurveClippedWarning, match="the 3 pieces inside"):
+        pieces = prepare_curves([control], opts, xy, work)
+    dom = domain(xy, work)
+    for piece in pieces:
+        _, p = piece.polyline(piece.length / 2000)
+        assert dom.contains(p).all()
+    assert run_case(WIGGLES_POKING_OUT).verdict == "valid"
+
+
+def test_closed_curve_far_from_the_origin_closes_despite_rounding():
+    ring = circle((0.5, 0.5), 0.3, 12) + 1e6
+    ring[-1] = np.nextafter(ring[-1], np.inf)  # the closing point one ulp off the first
+    assert Curve(ring).closed
+
+
+# ----------------------------------------------------------------- through the ParaView plugin
+PARAVIEW_SCRIPT = """
+import inspect, json, sys
+if not hasattr(inspect, "getargspec"):
+    inspect.getargspec = inspect.getfullargspec
+from paraview import servermanager
+from paraview.simple import LoadPlugin, Plane, SplineSource, Triangulate
+
+plugin, report_file = sys.argv[1:3]
+LoadPlugin(plugin, remote=False, ns=globals())
+mesh = Triangulate(Input=Plane(XResolution=10, YResolution=10))  # [-0.5, 0.5]^2
+report = {}
+for name, points in (
+    ("clipped", [-0.9, 0.0, 0.0, 0.0, 0.1, 0.0, 0.9, 0.05, 0.0]),
+    ("outside", [2.0, 2.0, 0.0, 3.0, 2.5, 0.0, 4.0, 2.0, 0.0]),
+):
+    spline = SplineSource()
+    spline.ParametricFunction = "Spline"
+    spline.ParametricFunction.Points = points
+    insert = CurveInsert(Mesh=mesh, Curve=spline)
+    print(f"=== {name}", file=sys.stderr, flush=True)
+    insert.UpdatePipeline()
+    report[name] = servermanager.Fetch(insert, idx=0).GetNumberOfCells()
+json.dump(report, open(report_file, "w"))
+"""
+
+
+@pytest.mark.paraview
+def test_paraview_plugin_shows_the_same_messages(tmp_path):
+    """The plugin is the VTK filter: its warnings and errors reach ParaView's output."""
+    pvpython = pvtest._tool("pvpython")  # as test_paraview.py: missing -> skip, in CI -> fail
+    package = tmp_path / "pvpath"
+    package.mkdir()
+    (package / "pvcurveinsert").symlink_to(pvtest.ROOT / "pvcurveinsert", target_is_directory=True)
+    script = tmp_path / "robustness.py"
+    script.write_text(PARAVIEW_SCRIPT)
+    report_file = tmp_path / "report.json"
+    done = pvtest.run_pvpython([pvpython], package, script, pvtest.PLUGIN, report_file)
+    assert report_file.exists(), done.stderr
+    report = json.loads(report_file.read_text())
+    clipped, outside = done.stderr.split("=== outside")
+    assert "CurveClippedWarning: curve 0 leaves the mesh" in clipped
+    assert report["clipped"] > 200
+    assert "ERROR" in outside and "curve 0 lies entirely outside the mesh" in outside
+    assert report["outside"] == 0
+    assert "Traceback" not in done.stderr

@@ -277,13 +277,13 @@ def _mark_vertices(mesh: TriMesh) -> None:
     """Flag boundary vertices, and corners where the boundary is not straight."""
     nxt: dict[int, int] = {}
     prv: dict[int, int] = {}
-    for e, c in enumerate(mesh.cons):
-        if c & BOUNDARY:
-            a, b = mesh.edge_vertices(e)
-            nxt[a] = b
-            prv[b] = a
-            mesh.vflag[a] |= V_BOUNDARY
-            mesh.vflag[b] |= V_BOUNDARY
+    # Only the few boundary half-edges are visited (found by one numpy pass).
+    for e in np.flatnonzero(np.asarray(mesh.cons, dtype=np.int64) & BOUNDARY).tolist():
+        a, b = mesh.edge_vertices(e)
+        nxt[a] = b
+        prv[b] = a
+        mesh.vflag[a] |= V_BOUNDARY
+        mesh.vflag[b] |= V_BOUNDARY
     for v in set(nxt) | set(prv):
         if v not in nxt or v not in prv:
             mesh.vflag[v] |= V_CORNER  # the boundary runs into the rim here

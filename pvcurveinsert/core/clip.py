@@ -355,10 +355,12 @@ def _initial_samples(curve, domain: Domain) -> tuple[np.ndarray, np.ndarray]:
     if domain.typical_edge > 0.0:
         spacing = min(spacing, 0.25 * domain.typical_edge)
     spacing = max(spacing, total / _MAX_SAMPLES)
-    s, p = curve.polyline(spacing)
-    if curve.closed:  # the last sample repeats the first
-        s, p = s[:-1], p[:-1]
-    return s, domain.contains(p)
+    # Even steps, and the samples that follow the curvature: a tight bend that
+    # pokes out of the domain between two even samples is caught by the others.
+    s = np.union1d(curve.polyline(spacing)[0], np.clip(curve.turn_samples()[0], 0.0, total))
+    if curve.closed:  # the end repeats the start
+        s = s[s < total]
+    return s, domain.contains(curve.xy(s))
 
 
 def _refine_crossings(curve, domain, s, st):

@@ -360,6 +360,22 @@ class Curve:
         return s, self.xy(s)
 
     # ------------------------------------------------------- dense sampling
+    def turn_samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """Arc lengths and points of a sampling that follows the curvature.
+
+        The tangent turns by at most 7.5 degrees between samples (up to 64
+        samples per spline piece; a polyline's samples are its corners), so
+        the chords stay close to the curve even round tight bends.
+
+        Examples
+        --------
+        >>> s, p = Curve([[0, 0], [1, 0], [1, 1]], kind="polyline").turn_samples()
+        >>> s.tolist(), p.tolist()
+        ([0.0, 1.0, 2.0], [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+        """
+        t, xy = self._dense()
+        return self._t_to_s(t), xy.copy()
+
     def _dense(self) -> tuple[np.ndarray, np.ndarray]:
         """Global parameters and points of a dense sampling (segments of the curve)."""
         if self._dense_cache is None:

@@ -100,20 +100,40 @@ def smooth_vertices(
     >>> [round(c, 2) + 0.0 for c in m.point(6)]
     [0.0, 0.0]
     """
-    order = list(dict.fromkeys(vertices))
+    # Smoothing moves points only, never the topology, so each ring is found
+    # once.  The optimisation is deterministic: a vertex that did not move
+    # when last tried, and none of whose ring vertices has moved since,
+    # would not move now either, and is not tried again.
+    rings = [(v, *_movable_ring(mesh, v)) for v in dict.fromkeys(vertices)]
+    rings = [(v, ring, axis, _ring_vertices(ring)) for v, ring, axis in rings if ring is not None]
     moved: dict[int, None] = {}
+    clock = 0
+    moved_at: dict[int, int] = {}  # vertex -> clock at its last move
+    idle_since: dict[int, int] = {}  # vertex -> clock when it last failed to move
     for _ in range(max(passes, 0)):
         changed = False
-        for v in order:
-            ring, axis = _movable_ring(mesh, v)
-            if ring is not None and _optimise(mesh, v, ring, max_iterations, threshold, axis):
+        for v, ring, axis, around in rings:
+            since = idle_since.get(v)
+            if since is not None and all(moved_at.get(w, -1) < since for w in around):
+                continue
+            if _optimise(mesh, v, ring, max_iterations, threshold, axis):
                 changed = True
                 moved.setdefault(v)
+                clock += 1
+                moved_at[v] = clock
+                idle_since.pop(v, None)
+            else:
+                idle_since[v] = clock
         if not changed:
             break
     for v in moved:
         mesh.vflag[v] |= V_MOVED
     return list(moved)
+
+
+def _ring_vertices(ring: list[tuple[int, int]]) -> list[int]:
+    """The distinct vertices of a ring, whose moves change the star's angles."""
+    return list(dict.fromkeys(w for pq in ring for w in pq))
 
 
 def _movable_ring(mesh: TriMesh, v: int):

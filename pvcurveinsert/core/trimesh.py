@@ -72,22 +72,23 @@ class TriMesh:
         tris = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
         self.px: list[float] = pts[:, 0].tolist()
         self.py: list[float] = pts[:, 1].tolist()
-        self.tv: list[int] = tris.reshape(-1).tolist()
-        self.twin: list[int] = build_twins(tris).tolist()
-        self.cons: list[int] = [0] * len(self.tv)
+        flat = tris.reshape(-1)
+        twin = build_twins(tris)
+        self.tv: list[int] = flat.tolist()
+        self.twin: list[int] = twin.tolist()
+        # Built with numpy: the mesh is the whole band, and Python loops over
+        # its half-edges were a visible part of the run time.
+        self.cons: list[int] = np.where(twin < 0, BOUNDARY, 0).tolist()
         self.ecurve: list[int] = [-1] * len(self.tv)
         self.alive: list[bool] = [True] * len(tris)
         self.tsrc: list[int] = list(range(len(tris)))
         self.vsrc: list[int] = list(range(len(pts)))
         self.vflag: list[int] = [0] * len(pts)
-        self.vtri: list[int] = [-1] * len(pts)
+        # Hint: the last (highest-numbered) triangle using each vertex.
+        vtri = np.full(len(pts), -1, dtype=np.int64)
+        np.maximum.at(vtri, flat, np.repeat(np.arange(len(tris), dtype=np.int64), 3))
+        self.vtri: list[int] = vtri.tolist()
         self.free: list[int] = []
-        for e, f in enumerate(self.twin):
-            if f < 0:
-                self.cons[e] = BOUNDARY
-        for t in range(len(tris)):
-            for k in range(3):
-                self.vtri[self.tv[3 * t + k]] = t
         if constrained_edges is not None:
             for a, b in np.asarray(constrained_edges, dtype=np.int64).reshape(-1, 2).tolist():
                 e = self.find_edge(a, b)
