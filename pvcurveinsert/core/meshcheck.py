@@ -156,14 +156,16 @@ def _edge_keys(t: np.ndarray, n: int) -> np.ndarray:
     """
     m = len(t)
     key = np.empty(3 * m, dtype=np.int64)
+    hi = np.empty(m, dtype=np.int64)  # reused: fresh mesh-sized buffers cost page faults
+    gt = np.empty(m, dtype=bool)
     for k in range(3):
         u, w = t[:, k], t[:, (k + 1) % 3]
         out = key[k * m : (k + 1) * m]
         np.minimum(u, w, out=out)
         out *= n
-        out += np.maximum(u, w)
+        out += np.maximum(u, w, out=hi)
         out *= 2
-        out += u > w
+        out += np.greater(u, w, out=gt)
     return key
 
 

@@ -235,6 +235,37 @@ def _star_angles(
     return angles, grads
 
 
+def _clearly_above(x: float, y: float, ring, threshold: float) -> bool:
+    """True when every angle of the star is above ``threshold`` degrees by a margin.
+
+    A cheap filter before :func:`_star_angles` (no ``atan2``, no gradients):
+    an angle A between edge vectors u and w is at least T < 90 degrees when
+    u.w <= 0 or (u.w)^2 <= cos(T)^2 |u|^2 |w|^2.  The relative margin of
+    1e-9 (about 1e-9 rad) is far above rounding, so whenever this says True
+    the exact test says so too; near the threshold the exact test decides.
+    """
+    if not 0.0 < threshold < 90.0:
+        return False
+    c2 = math.cos(math.radians(threshold)) ** 2 * (1.0 - 1e-9)
+    for ax, ay, bx, by in ring:
+        ux, uy = ax - x, ay - y  # v -> p
+        wx, wy = bx - x, by - y  # v -> q
+        ex, ey = bx - ax, by - ay  # p -> q
+        uu = ux * ux + uy * uy
+        ww = wx * wx + wy * wy
+        ee = ex * ex + ey * ey
+        d = ux * wx + uy * wy  # at v
+        if d > 0.0 and d * d > c2 * uu * ww:
+            return False
+        d = -(ux * ex + uy * ey)  # at p
+        if d > 0.0 and d * d > c2 * uu * ee:
+            return False
+        d = wx * ex + wy * ey  # at q
+        if d > 0.0 and d * d > c2 * ww * ee:
+            return False
+    return True
+
+
 def _min_norm_on_segment(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
     """Point of segment [a, b] closest to the origin."""
     dx, dy = b[0] - a[0], b[1] - a[1]
@@ -313,12 +344,14 @@ def _optimise(
     """Ascent on the star's minimum angle; True if v moved."""
     px, py = mesh.px, mesh.py
     ring = [(px[p], py[p], px[q], py[q]) for p, q in ids]
-    shortest = min(math.hypot(px[p] - px[v], py[p] - py[v]) for p, _ in ids)
     x, y = px[v], py[v]
+    if threshold is not None and _clearly_above(x, y, ring, threshold):
+        return False  # most vertices stop here: their star is already good
     angles, grads = _star_angles(x, y, ring)
     current = min(angles)
     if threshold is not None and math.degrees(current) >= threshold:
         return False
+    shortest = min(math.hypot(px[p] - x, py[p] - y) for p, _ in ids)
     moved = False
     for _ in range(max_iterations):
         active = [k for k, a in enumerate(angles) if a <= current + _ACTIVE_TOL]

@@ -165,14 +165,19 @@ class TriMesh:
         if start < 0 or not self.alive[start]:
             msg = f"vertex {v} has no live triangle"
             raise CurveInsertError(msg)
+        twin = self.twin
         t = start
-        # Walk clockwise until the rim or back at the start.
+        j = self.local_index(t, v)
+        # Walk clockwise until the rim or back at the start.  The twin
+        # half-edge gives v's local index in the next triangle directly: the
+        # edge v -> next vertex of t is the edge next vertex -> v there, i.e.
+        # that triangle's edge NEXT[j'].
         for _ in range(10_000):
-            j = self.local_index(t, v)
-            f = self.twin[3 * t + PREV[j]]  # edge v -> next vertex
+            f = twin[3 * t + PREV[j]]  # edge v -> next vertex
             if f < 0:
                 break
             t = f // 3
+            j = PREV[f - 3 * t]
             if t == start:
                 break
         else:  # pragma: no cover - corrupt mesh
@@ -180,11 +185,11 @@ class TriMesh:
         first = t
         out = [first]
         for _ in range(10_000):
-            j = self.local_index(t, v)
-            f = self.twin[3 * t + NEXT[j]]  # edge previous vertex -> v
+            f = twin[3 * t + NEXT[j]]  # edge previous vertex -> v
             if f < 0:
                 break
             t = f // 3
+            j = NEXT[f - 3 * t]  # there the edge runs v -> that vertex: edge PREV[j']
             if t == first:
                 break
             out.append(t)
