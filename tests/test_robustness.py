@@ -31,7 +31,7 @@ from vtkmodules.vtkCommonDataModel import (
 
 from pvcurveinsert.algorithm import CurveInsertFilter
 from pvcurveinsert.core import names
-from pvcurveinsert.core.clip import keep_chords_inside
+from pvcurveinsert.core.clip import Domain, SubCurve, clip_curve, keep_chords_inside
 from pvcurveinsert.core.curve import Curve
 from pvcurveinsert.core.errors import (
     CurveClippedWarning,
@@ -41,6 +41,7 @@ from pvcurveinsert.core.errors import (
     InvalidOptionError,
     QualityWarning,
 )
+from pvcurveinsert.core.meshcheck import box_pairs
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
 from pvcurveinsert.core.prepare import domain, prepare_curves, prepare_mesh
@@ -730,3 +731,39 @@ def test_paraview_plugin_shows_the_same_messages(tmp_path):
     assert "ERROR" in outside and "curve 0 lies entirely outside the mesh" in outside
     assert report["outside"] == 0
     assert "Traceback" not in done.stderr
+
+
+# ----------------------------------------------------------------- the clipping pieces
+def test_subcurve_of_a_closed_curve_wraps_through_its_start():
+    square = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1], [0, 0]])
+    parent = Curve(square, kind="polyline")  # closed, length 4, corners at 0, 1, 2, 3
+    piece = SubCurve(parent, 3.5, 0.5)  # from (0, 0.5) through the corner (0, 0) to (0.5, 0)
+    assert not piece.closed and piece.length == 1.0
+    assert piece.corner_s.tolist() == [0.0, 0.5, 1.0]
+    assert piece.xy([0.0, 0.5, 1.0]).tolist() == [[0.0, 0.5], [0.0, 0.0], [0.5, 0.0]]
+    s, d = piece.closest(np.array([[0.2, -0.1], [0.9, 0.8], [-0.1, 0.45]]))
+    np.testing.assert_allclose(s, [0.7, 1.0, 0.05], atol=1e-12)
+    np.testing.assert_allclose(d, [0.1, np.hypot(0.4, 0.8), 0.1], atol=1e-12)
+    lo, hi = piece.bbox
+    assert lo.tolist() == [0.0, 0.0] and hi.tolist() == [0.5, 0.5]
+
+
+def test_clip_keeps_a_curve_along_the_boundary_whole():
+    xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    dom = Domain(xy, np.array([[0, 1], [1, 2], [2, 3], [3, 0]]))
+    along = Curve([[0.2, 0.0], [0.8, 0.0], [0.8, 0.5]], kind="polyline")
+    assert clip_curve(along, dom).pieces == [along]
+    far = Domain(xy + 1e6, dom.edges)
+    shifted = Curve(along.control_points + 1e6, kind="polyline")
+    assert clip_curve(shifted, far).pieces == [shifted]  # rounding does not cut it
+
+
+def test_box_pairs_finds_every_overlap():
+    rng = np.random.default_rng(0)
+    lo = rng.random((200, 2))
+    hi = lo + rng.random((200, 2)) * 0.1
+    i, j = box_pairs(lo, hi)
+    found = set(zip(i.tolist(), j.tolist(), strict=True))
+    overlap = (np.maximum(lo[:, None], lo[None]) <= np.minimum(hi[:, None], hi[None])).all(axis=2)
+    truth = {(a, b) for a, b in zip(*np.nonzero(np.triu(overlap, 1)), strict=True)}
+    assert truth <= found

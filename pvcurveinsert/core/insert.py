@@ -106,7 +106,7 @@ def insert_point(
 def _refuse_rim(mesh: TriMesh, e: int, x: float, y: float) -> None:
     if mesh.cons[e] & RIM:
         msg = (
-            f"curve point ({x:.6g}, {y:.6g}) lies on or next to the rim of the band "
+            f"curve point ({x:.10g}, {y:.10g}) lies on or next to the rim of the band "
             f"(edge {mesh.edge_vertices(e)}): the band is too small"
         )
         raise CurveInsertError(msg)
@@ -146,7 +146,7 @@ def _snap_from_outside(mesh: TriMesh, x: float, y: float, vertex_tol: float, wal
         _refuse_rim(mesh, e, x, y)
         if _edge_split_valid(mesh, e, qx, qy):
             return _split_edge(mesh, e, qx, qy), False
-    msg = f"curve point ({x:.6g}, {y:.6g}) is outside the mesh"
+    msg = f"curve point ({x:.10g}, {y:.10g}) is outside the mesh"
     raise CurveInsertError(msg)
 
 
@@ -314,18 +314,47 @@ def insert_curve_points(
         hint = mesh.vtri[v]
         if not chain or chain[-1] != v:
             chain.append(v)
-    distinct = len(set(chain))
-    wanted = min(len(set(pts)), 3 if closed else 2)
-    if distinct < wanted:
-        # The points fell on too few vertices (each is reused within
-        # vertex_factor * LS of the previous one): no edge is left to insert.
-        span = max(math.dist(p, q) for p in pts for q in pts[:1])
-        msg = (
-            f"the curve is too small for this mesh: its {len(pts)} points, {span:.3g} apart at "
-            f"most, fall on {distinct} vertex(es) (each point within {vertex_factor:g} length "
-            f"scale, {vertex_factor * min(scales):.3g}, of a vertex is put on it)"
-        )
-        raise InvalidCurveError(msg)
     if closed and chain and chain[-1] != chain[0]:
         chain.append(chain[0])
     return chain
+
+
+def check_chain(
+    chain: Sequence[int],
+    xy: Sequence[Sequence[float]],
+    ls: Sequence[float],
+    *,
+    closed: bool = False,
+    curve: int = 0,
+    vertex_factor: float = 0.05,
+) -> None:
+    """Refuse a curve whose points fell on too few vertices to make an edge.
+
+    Each point within ``vertex_factor * LS`` of a vertex is put on it, so the
+    points of a curve much smaller than the mesh can all land on one vertex
+    (on two, for a closed curve): nothing would be inserted.
+
+    Raises
+    ------
+    InvalidCurveError
+        Saying how small the curve is against the tolerance.
+
+    Examples
+    --------
+    >>> check_chain([4, 5], [[0.2, 0.5], [0.8, 0.5]], [0.1, 0.1])
+    >>> check_chain([4], [[0.5, 0.5], [0.501, 0.5]], [0.1, 0.1])
+    Traceback (most recent call last):
+    ...
+    pvcurveinsert.core.errors.InvalidCurveError: curve 0 is too small for this mesh: ...
+    """
+    pts = [(float(p[0]), float(p[1])) for p in xy]
+    distinct = len(set(chain))
+    if distinct >= min(len(set(pts)), 3 if closed else 2):
+        return
+    span = max(math.dist(p, q) for p in pts for q in pts)
+    msg = (
+        f"curve {curve} is too small for this mesh: its {len(pts)} points, {span:.3g} apart at "
+        f"most, fall on {distinct} vertex(es) (a point within {vertex_factor:g} length scale, "
+        f"{vertex_factor * float(min(ls)):.3g} here, of a vertex is put on it)"
+    )
+    raise InvalidCurveError(msg)

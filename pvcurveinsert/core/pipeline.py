@@ -21,7 +21,7 @@ from .band import Band, build_band, curve_cells
 from .curve import Curve  # noqa: F401  (type of CurveRun.curve)
 from .equidistribute import place_curve_points
 from .errors import BandTooSmallError, CurveInsertError, QualityWarning
-from .insert import insert_curve_points
+from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .measure import measure_mesh
 from .options import Options
@@ -303,9 +303,11 @@ def _remove(ctx: Context) -> None:
 
 
 def _insert(ctx: Context) -> None:
-    for run_ in ctx.curves:
+    for k, run_ in enumerate(ctx.curves):
         pts = run_.curve.xy(run_.s_final)
-        run_.chain = insert_curve_points(ctx.mesh, pts, ctx.field(pts), closed=run_.curve.closed)
+        ls = ctx.field(pts)
+        run_.chain = insert_curve_points(ctx.mesh, pts, ls, closed=run_.curve.closed)
+        check_chain(run_.chain, pts, ls, closed=run_.curve.closed, curve=k)  # not all on 1 vertex
 
 
 def _recover(ctx: Context) -> None:

@@ -207,9 +207,9 @@ def _keep_pieces(k, curve, clipped: ClipResult, dom, xy, tris, options, first_id
         lo, hi = curve.bbox
         mlo, mhi = xy.min(axis=0), xy.max(axis=0)
         msg = (
-            f"curve {k} lies entirely outside the mesh (curve box [{lo[0]:.6g}, {hi[0]:.6g}] x "
-            f"[{lo[1]:.6g}, {hi[1]:.6g}], mesh box [{mlo[0]:.6g}, {mhi[0]:.6g}] x "
-            f"[{mlo[1]:.6g}, {mhi[1]:.6g}])"
+            f"curve {k} lies entirely outside the mesh (curve box [{lo[0]:.10g}, {hi[0]:.10g}] x "
+            f"[{lo[1]:.10g}, {hi[1]:.10g}], mesh box [{mlo[0]:.10g}, {mhi[0]:.10g}] x "
+            f"[{mlo[1]:.10g}, {mhi[1]:.10g}])"
         )
         raise InvalidCurveError(msg)
     scale = _end_length_scale(clipped.ends, dom, xy, tris) * options.length_scale_factor

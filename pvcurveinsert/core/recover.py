@@ -143,8 +143,8 @@ def _flip_out(mesh: TriMesh, a: int, b: int, crossing: list[tuple[int, int]]) ->
         if budget < 0:
             px, py = mesh.px, mesh.py
             msg = (
-                f"recovery of curve segment ({px[a]:.6g}, {py[a]:.6g}) - "
-                f"({px[b]:.6g}, {py[b]:.6g}) did not converge: {len(queue)} edges still cross"
+                f"recovery of curve segment ({px[a]:.10g}, {py[a]:.10g}) - "
+                f"({px[b]:.10g}, {py[b]:.10g}) did not converge: {len(queue)} edges still cross"
             )
             raise CurveInsertError(msg)
         u, w = queue.popleft()
@@ -167,8 +167,8 @@ def _flip_out(mesh: TriMesh, a: int, b: int, crossing: list[tuple[int, int]]) ->
 def _fail_leaves(mesh: TriMesh, a: int, b: int, v: int) -> None:
     px, py = mesh.px, mesh.py
     msg = (
-        f"curve segment ({px[a]:.6g}, {py[a]:.6g}) - ({px[b]:.6g}, {py[b]:.6g}) leaves the "
-        f"mesh at vertex {v} ({px[v]:.6g}, {py[v]:.6g}): the curve passes the domain boundary "
+        f"curve segment ({px[a]:.10g}, {py[a]:.10g}) - ({px[b]:.10g}, {py[b]:.10g}) leaves the "
+        f"mesh at vertex {v} ({px[v]:.10g}, {py[v]:.10g}): the curve passes the domain boundary "
         "closer than its point spacing there (try a smaller length_scale_factor, or keep the "
         "curve a little away from the boundary)"
     )
@@ -188,8 +188,8 @@ def _fail_crosses(mesh: TriMesh, a: int, b: int, e: int) -> None:
     u, w = mesh.edge_vertices(e)
     px, py = mesh.px, mesh.py
     msg = (
-        f"curve segment ({px[a]:.6g}, {py[a]:.6g}) - ({px[b]:.6g}, {py[b]:.6g}) crosses "
-        f"{what} ({px[u]:.6g}, {py[u]:.6g}) - ({px[w]:.6g}, {py[w]:.6g})"
+        f"curve segment ({px[a]:.10g}, {py[a]:.10g}) - ({px[b]:.10g}, {py[b]:.10g}) crosses "
+        f"{what} ({px[u]:.10g}, {py[u]:.10g}) - ({px[w]:.10g}, {py[w]:.10g})"
     )
     if c & BOUNDARY:
         msg += "; the curve passes the domain boundary closer than its point spacing there"
