@@ -12,12 +12,7 @@ to the right edge and passes exactly through the mesh vertices Triangle puts at
 
 from __future__ import annotations
 
-import argparse
-from pathlib import Path
-
-from pvcurveinsert import datasets, insert_curve
-from pvcurveinsert.api import curve_polydata
-from pvcurveinsert.cli import format_table, save_mesh, screenshot, statistics
+from pvcurveinsert.cli import example_main, run_example
 
 SIZES = ("coarse", "medium", "fine")
 
@@ -28,28 +23,11 @@ def run(size: str = "coarse", **options):
     Returns the result mesh (statistics in its field data) and the inserted
     curve as a polyline.
     """
-    mesh, (points, kind) = datasets.example_inputs(f"example1-{size}")
-    out, result = insert_curve(mesh, points, kind=kind, return_result=True, **options)
-    return out, curve_polydata(result)
+    return run_example(f"example1-{size}", **options)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--size", choices=SIZES, default="coarse")
-    parser.add_argument("--length-scale-factor", type=float, default=1.0)
-    parser.add_argument("-o", "--output", type=Path, help="write the result mesh here")
-    parser.add_argument("--screenshot", type=Path, help="render the result to this PNG")
-    args = parser.parse_args(argv)
-
-    name = f"example1-{args.size}"
-    out, curve = run(args.size, length_scale_factor=args.length_scale_factor)
-    rows = [(f"ours ({name})", statistics(out)), ("paper", datasets.PAPER_TABLE1[name])]
-    print(format_table(rows))
-    if args.output:
-        save_mesh(out, args.output)
-    if args.screenshot:
-        screenshot(out, curve, args.screenshot)
-    return 0
+    return example_main("example1", argv, __doc__)
 
 
 if __name__ == "__main__":

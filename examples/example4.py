@@ -13,14 +13,11 @@ that of the cells that replaced them.
 
 from __future__ import annotations
 
-import argparse
-from pathlib import Path
-
 import numpy as np
 
 from pvcurveinsert import datasets, insert_curve
 from pvcurveinsert.api import annotated_input, curve_polydata
-from pvcurveinsert.cli import format_table, save_mesh, screenshot, statistics
+from pvcurveinsert.cli import example_parser, format_table, statistics, write_outputs
 
 MESHES = ("uniform", "graded")
 
@@ -46,23 +43,14 @@ def near_curve_quality(out, annotated) -> tuple[float, float]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--mesh", choices=MESHES, default="uniform")
-    parser.add_argument("--length-scale-factor", type=float, default=1.0)
-    parser.add_argument("-o", "--output", type=Path, help="write the result mesh here")
-    parser.add_argument("--screenshot", type=Path, help="render the result to this PNG")
-    args = parser.parse_args(argv)
-
+    args = example_parser(__doc__.splitlines()[0], "mesh", MESHES).parse_args(argv)
     out, curve, annotated = run(args.mesh, length_scale_factor=args.length_scale_factor)
     print(format_table([(f"ours (example4-{args.mesh})", statistics(out))]))
     before, after = near_curve_quality(out, annotated)
     print(f"min angle near the curve: {before:.2f}° in the replaced cells, {after:.2f}° after")
     unchanged = int(np.count_nonzero(out.cell_data["CellStatus"] == 0))
     print(f"{unchanged} of {annotated.n_cells} input cells unchanged")
-    if args.output:
-        save_mesh(out, args.output)
-    if args.screenshot:
-        screenshot(out, curve, args.screenshot)
+    write_outputs(out, curve, args)
     return 0
 
 

@@ -667,3 +667,53 @@ def _say(args: argparse.Namespace, text: str) -> None:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+# --------------------------------------------------------------- example scripts
+def run_example(name: str, **options):
+    """Insert an example's curve into its mesh (``examples/example*.py``).
+
+    Returns the result mesh (statistics in its field data) and the inserted
+    curve as a polyline.
+    """
+    from . import datasets, insert_curve
+    from .api import curve_polydata
+
+    mesh, (points, kind) = datasets.example_inputs(name)
+    out, result = insert_curve(mesh, points, kind=kind, return_result=True, **options)
+    return out, curve_polydata(result)
+
+
+def example_parser(
+    description: str, choice: str, choices: Sequence[str]
+) -> argparse.ArgumentParser:
+    """The command line shared by the example scripts."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument(f"--{choice}", choices=choices, default=choices[0])
+    parser.add_argument("--length-scale-factor", type=float, default=1.0)
+    parser.add_argument("-o", "--output", type=Path, help="write the result mesh here")
+    parser.add_argument("--screenshot", type=Path, help="render the result to this PNG")
+    return parser
+
+
+def example_main(example: str, argv: Sequence[str] | None, doc: str) -> int:
+    """``main`` of examples 1–3: our Table 1 row beside the paper's, then files."""
+    from . import datasets
+
+    args = example_parser(doc.splitlines()[0], "size", ("coarse", "medium", "fine")).parse_args(
+        argv
+    )
+    name = f"{example}-{args.size}"
+    out, curve = run_example(name, length_scale_factor=args.length_scale_factor)
+    rows = [(f"ours ({name})", statistics(out)), ("paper", datasets.PAPER_TABLE1[name])]
+    print(format_table(rows))
+    write_outputs(out, curve, args)
+    return 0
+
+
+def write_outputs(out, curve, args: argparse.Namespace) -> None:
+    """Save the result and/or its screenshot if the example's flags ask for it."""
+    if args.output:
+        save_mesh(out, args.output)
+    if args.screenshot:
+        screenshot(out, curve, args.screenshot)
