@@ -172,7 +172,7 @@ class TriMesh:
         # half-edge gives v's local index in the next triangle directly: the
         # edge v -> next vertex of t is the edge next vertex -> v there, i.e.
         # that triangle's edge NEXT[j'].
-        for _ in range(10_000):
+        for _ in range(len(self.alive) + 1):
             f = twin[3 * t + PREV[j]]  # edge v -> next vertex
             if f < 0:
                 break
@@ -184,7 +184,7 @@ class TriMesh:
             raise CurveInsertError(f"corrupt star around vertex {v}")
         first = t
         out = [first]
-        for _ in range(10_000):
+        for _ in range(len(self.alive) + 1):
             f = twin[3 * t + NEXT[j]]  # edge previous vertex -> v
             if f < 0:
                 break
