@@ -45,7 +45,14 @@ _LAZY = {
 }
 
 
+_SUBMODULES = ("datasets", "plotting", "cli", "api", "algorithm", "vtkio")
+
+
 def __getattr__(name: str):
+    if name in _SUBMODULES:
+        import importlib
+
+        return importlib.import_module(f"pvcurveinsert.{name}")
     if name in _LAZY:
         import importlib
 
