@@ -147,3 +147,20 @@ def test_bad_meshes_are_refused():
 def test_errors_are_curve_insert_errors():
     assert issubclass(InvalidCurveError, CurveInsertError)
     assert issubclass(InvalidMeshError, ValueError)
+
+
+def test_a_band_too_small_is_retried_wider(coarse_square, monkeypatch):
+    """With no rings the band is just the crossed cells: curve points land on its
+    rim, the stage raises BandTooSmallError and the run is retried on 3 rings."""
+    from pvcurveinsert.core import pipeline
+
+    points, tris = coarse_square
+    monkeypatch.setattr(pipeline, "RING_SCHEDULE", (0,))
+    with pytest.raises(CurveInsertError, match="band"):
+        run(points, tris, [EXAMPLE1_CUBIC])
+    monkeypatch.setattr(pipeline, "RING_SCHEDULE", (0, 3))
+    res, _ = _insert(points, tris, EXAMPLE1_CUBIC)
+    monkeypatch.setattr(pipeline, "RING_SCHEDULE", (3,))
+    direct = run(points, tris, [EXAMPLE1_CUBIC])
+    assert np.array_equal(res.triangles, direct.triangles)
+    assert res.statistics["BandCells"] == direct.statistics["BandCells"]

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from .errors import CurveInsertError, InvalidCurveError
+from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError
 from .predicates import orient2d
 from .trimesh import (
     BOUNDARY,
@@ -109,7 +109,7 @@ def _refuse_rim(mesh: TriMesh, e: int, x: float, y: float) -> None:
             f"curve point ({x:.10g}, {y:.10g}) lies on or next to the rim of the band "
             f"(edge {mesh.edge_vertices(e)}): the band is too small"
         )
-        raise CurveInsertError(msg)
+        raise BandTooSmallError(msg)  # the pipeline retries on a wider band
 
 
 def _snap_from_outside(mesh: TriMesh, x: float, y: float, vertex_tol: float, wall_tol: float):

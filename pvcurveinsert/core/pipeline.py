@@ -75,7 +75,8 @@ class Context:
     options: Options
     band: Band
     field: LengthScaleField
-    curves: list
+    curves: list  # CurveRun per curve, filled by the placement
+    inputs: list = field(default_factory=list)  # the Curve (or SubCurve) objects to insert
     removed: list = field(default_factory=list)
     moved: list = field(default_factory=list)
     refined: list = field(default_factory=list)
@@ -216,6 +217,7 @@ def _run_stages(xy, tris, ls, curves, options, rings, progress, keep_stages) -> 
         band=band,
         field=fld,
         curves=[],
+        inputs=list(curves),
         timings=timings,
         band_local_tris=local,
     )
@@ -233,10 +235,7 @@ def _run_stages(xy, tris, ls, curves, options, rings, progress, keep_stages) -> 
     for name, stage in stages:
         _report(progress, name)
         t = time.perf_counter()
-        if name == "placement":
-            stage(ctx, curves)
-        else:
-            stage(ctx)
+        stage(ctx)
         timings[name] = time.perf_counter() - t
         if keep_stages:
             ctx.snapshots[name] = _snapshot(ctx)
@@ -269,9 +268,9 @@ def _snapshot(ctx: Context) -> dict:
     }
 
 
-def _place(ctx: Context, curves: list) -> None:
+def _place(ctx: Context) -> None:
     opt = ctx.options
-    for c in curves:
+    for c in ctx.inputs:
         placed = place_curve_points(
             c,
             ctx.field,

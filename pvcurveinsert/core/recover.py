@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Sequence
 
-from .errors import CurveInsertError
+from .errors import BandTooSmallError, CurveInsertError
 from .trimesh import BOUNDARY, CURVE, NEXT, PREV, RIM, V_CURVE, TriMesh
 
 
@@ -193,4 +193,6 @@ def _fail_crosses(mesh: TriMesh, a: int, b: int, e: int) -> None:
     )
     if c & BOUNDARY:
         msg += "; the curve passes the domain boundary closer than its point spacing there"
+    if c & RIM:
+        raise BandTooSmallError(msg)  # the pipeline retries on a wider band
     raise CurveInsertError(msg)
