@@ -45,7 +45,9 @@ def test_smallest_size_measures_every_method(report, scaling):
         assert r["inserted"] > 50 and r["ms_per_curve_vertex"] > 0.0
         # the memory of each method was measured in its own process
         assert r["input_bytes"] > 10_000 * 24
-        assert r["insert_rss"] > 0 and r["copy_rss"] > 0 and r["triangle_rss"] > 0
+        assert r["insert_rss"] > 0
+        # a 10 k copy or remesh (~1 MB) may fit in memory the allocator already holds
+        assert r["copy_rss"] >= 0 and r["triangle_rss"] >= 0
     saved = json.loads((out / "s.json").read_text())
     assert saved["machine"]["numpy"] == np.__version__ and len(saved["rows"]) == 2
     assert {t["met"] for t in saved["targets"]} <= {True, False}
