@@ -16,7 +16,7 @@ from shapes import square_mesh
 
 from pvcurveinsert.core import names
 from pvcurveinsert.core.curve import Curve
-from pvcurveinsert.core.errors import CurveInsertError, QualityWarning
+from pvcurveinsert.core.errors import CurveClippedWarning, CurveInsertError, QualityWarning
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
 from pvcurveinsert.core.quality import min_angles
@@ -64,6 +64,7 @@ def test_random_insertions_are_valid_or_refused(mesh, curve):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", QualityWarning)
+            warnings.simplefilter("ignore", CurveClippedWarning)  # boundary-to-boundary curves
             res = run(points, tris, [control], opts, point_data=pd)
     except CurveInsertError as exc:
         assert str(exc)  # a message that says something
