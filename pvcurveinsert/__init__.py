@@ -45,6 +45,9 @@ _LAZY = {
 }
 
 
+if "pyvista" in __import__("sys").modules:  # PyVista already loaded: offer mesh.curveinsert
+    from . import api as _api  # noqa: F401
+
 _SUBMODULES = ("datasets", "plotting", "cli", "api", "algorithm", "vtkio")
 
 

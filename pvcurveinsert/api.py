@@ -143,4 +143,37 @@ def curve_polydata(result: InsertionResult) -> pv.PolyData:
     return pv.wrap(curve_to_polydata(result))
 
 
-__all__: Sequence[str] = ["insert_curve", "annotated_input", "curve_polydata"]
+class CurveInsertAccessor:
+    """``mesh.curveinsert``: :func:`insert_curve` as a method of PyVista meshes.
+
+    Registered on :class:`pyvista.DataSet` when :mod:`pvcurveinsert` is imported
+    after PyVista, or when this module is imported (PyVista >= 0.48).
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import pvcurveinsert.api
+    >>> mesh = pv.Plane(i_resolution=10, j_resolution=10).triangulate()
+    >>> out = mesh.curveinsert.insert([[-0.5, 0.05], [0.0, -0.1], [0.5, 0.05]])
+    >>> out.n_points > mesh.n_points - 10
+    True
+    """
+
+    def __init__(self, mesh: pv.DataSet) -> None:
+        self._mesh = mesh
+
+    def insert(self, curve, **options):
+        """Same as ``insert_curve(mesh, curve, **options)``."""
+        return insert_curve(self._mesh, curve, **options)
+
+
+if hasattr(pv, "register_dataset_accessor"):
+    pv.register_dataset_accessor("curveinsert", pv.DataSet)(CurveInsertAccessor)
+
+
+__all__: Sequence[str] = [
+    "insert_curve",
+    "annotated_input",
+    "curve_polydata",
+    "CurveInsertAccessor",
+]
