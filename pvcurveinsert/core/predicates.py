@@ -53,11 +53,6 @@ def orient2d(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -
     return orient2d_exact(ax, ay, bx, by, cx, cy)
 
 
-def orient2d_value(ax, ay, bx, by, cx, cy) -> float:
-    """Twice the signed area of (a, b, c) in floating point (not exact)."""
-    return (ax - cx) * (by - cy) - (ay - cy) * (bx - cx)
-
-
 def incircle_exact(ax, ay, bx, by, cx, cy, dx, dy) -> int:
     """Exact sign of the incircle determinant (rational arithmetic)."""
     ax, ay, bx, by, cx, cy, dx, dy = map(Fraction, (ax, ay, bx, by, cx, cy, dx, dy))

@@ -1,7 +1,7 @@
-"""Carry the input's point and cell data onto the output mesh.
+"""Values of the input's point data at new or moved points.
 
-Unchanged points and cells keep their values by slicing (bit-identical).
-New or moved points get the input field interpolated linearly (barycentric)
+Unchanged points and cells keep their values by slicing, in :mod:`.assemble`
+(bit-identical).  New or moved points get the input field interpolated linearly (barycentric)
 in the input cell containing them; integer and boolean point arrays, for
 which a weighted mean has no meaning, take the value of the nearest vertex of
 that cell.  New cells take the value of the input cell containing their
@@ -39,27 +39,3 @@ def interpolate_point_array(
         return (values[cell_vertices] * w).sum(axis=1).astype(values.dtype, copy=False)
     nearest = cell_vertices[np.arange(len(cell_vertices)), np.argmax(bary, axis=1)]
     return values[nearest]
-
-
-def assemble_point_array(
-    values: np.ndarray,
-    keep: np.ndarray,
-    new_values: np.ndarray,
-    moved_out: np.ndarray,
-    moved_values: np.ndarray,
-) -> np.ndarray:
-    """Kept input values (in order), then the new points' values; moved
-    points (output ids ``moved_out``) overwritten with ``moved_values``."""
-    values = np.asarray(values)
-    out = np.concatenate([values[keep], new_values.astype(values.dtype, copy=False)])
-    if len(moved_out):
-        out[moved_out] = moved_values
-    return out
-
-
-def assemble_cell_array(
-    values: np.ndarray, keep: np.ndarray, source_cells: np.ndarray
-) -> np.ndarray:
-    """Kept input cell values, then for each new cell the value of its source cell."""
-    values = np.asarray(values)
-    return np.concatenate([values[keep], values[source_cells]])
