@@ -48,7 +48,66 @@ class Band:
     crossed: np.ndarray  # global ids of the cells the curves pass through
 
 
-def curve_cells(xy: np.ndarray, tris: np.ndarray, curve: Curve) -> np.ndarray:
+@dataclass
+class Tube:
+    """The points near the curves and the cells touching them, found once.
+
+    One pass over the points and one over the cells of the whole mesh; the
+    searches of :func:`curve_cells` and :func:`build_band` then run inside
+    the tube's cells.  Each search still verifies its answer (and falls back
+    to a whole-mesh search that widens), so a tube too narrow for a graded
+    mesh costs time, never a wrong band.
+    """
+
+    near: np.ndarray  # (n,) bool: the points in the tube
+    cells: np.ndarray  # sorted ids of the cells with a vertex in the tube
+    verts: np.ndarray  # sorted ids of the vertices of those cells
+    local: np.ndarray  # (k, 3) those cells in positions of ``verts``
+
+    edge: float  # typical edge length of the mesh
+
+    def touching(self, xy: np.ndarray, centres: np.ndarray, radius: float):
+        """``(near, cells, subset)`` as the whole-mesh search would find them
+        (for a radius that keeps inside the tube): the mask of the tube points
+        within ``radius`` of a centre (and a few more), the cells touching
+        them, and those cells as ``(verts, local)`` (see :func:`_subset`;
+        ``verts`` may hold more points than the cells use)."""
+        inner = _points_near(xy[self.verts], centres, radius) & self.near[self.verts]
+        near = np.zeros(len(xy), dtype=bool)
+        near[self.verts[inner]] = True
+        g = inner[self.local]
+        rows = np.flatnonzero(g[:, 0] | g[:, 1] | g[:, 2])
+        return near, self.cells[rows], (self.verts, self.local[rows])
+
+
+def _subset(tris: np.ndarray, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cells ``ids`` as (sorted vertex ids, (k, 3) positions in them)."""
+    verts, inv = np.unique(tris[ids].reshape(-1), return_inverse=True)
+    return verts, inv.reshape(-1, 3)
+
+
+def curve_tube(xy: np.ndarray, tris: np.ndarray, curves: list, rings: int) -> Tube:
+    """The tube around all curves wide enough, on a uniform mesh, for the band of ``rings``.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> tube = curve_tube(xy, tris, [Curve([[0.2, 0.5], [0.8, 0.5]])], 3)
+    >>> tube.cells.tolist()
+    [0, 1]
+    """
+    edge = _typical_edge(xy, len(tris))
+    radius = 2.0 * (rings + 2) * edge
+    samples = [c.polyline(max(radius, c.length / 8192.0))[1] for c in curves]
+    near = _points_near(xy, np.concatenate(samples), 1.5 * radius)
+    cells = _cells_touching(tris, near)
+    return Tube(near, cells, *_subset(tris, cells), edge)
+
+
+def curve_cells(
+    xy: np.ndarray, tris: np.ndarray, curve: Curve, tube: Tube | None = None
+) -> np.ndarray:
     """Global ids of every cell the curve passes through (sorted, unique).
 
     The curve is sampled adaptively until consecutive samples are closer than
@@ -57,25 +116,33 @@ def curve_cells(xy: np.ndarray, tris: np.ndarray, curve: Curve) -> np.ndarray:
 
     Only the cells near the curve are searched: those with a vertex in a
     tube around it (one vectorised pass over the points and one over the
-    cells).  The tube is wide enough when every cell found has all three
-    vertices inside it -- then every cell that could also contain a sample
-    (it shares a vertex with the one found) was searched too, and the answer
-    is the one a search of the whole mesh would give; otherwise it widens.
+    cells, or a search inside ``tube`` when given).  The tube is wide enough
+    when every cell found has all three vertices inside it -- then every
+    cell that could also contain a sample (it shares a vertex with the one
+    found) was searched too, and the answer is the one a search of the whole
+    mesh would give; otherwise it widens.
     """
     lo, hi = curve.bbox
-    radius = 1.5 * _typical_edge(xy, len(tris))
+    radius = 1.5 * (tube.edge if tube is not None else _typical_edge(xy, len(tris)))
     while True:
         spacing = max(0.5 * radius, curve.length / 8192.0)  # every curve point is this
         samples = curve.polyline(spacing)[1]  # close to a sample, to within half of it
-        near = _points_near(xy, samples, radius + 0.5 * spacing)
-        cand = _cells_touching(tris, near)
+        if tube is not None:
+            near, cand, sub = tube.touching(xy, samples, radius + 0.5 * spacing)
+        else:
+            near = _points_near(xy, samples, radius + 0.5 * spacing)
+            cand = _cells_touching(tris, near)
+            sub = None
         whole = len(cand) == len(tris)
         if len(cand) == 0 and not _overlaps(xy, lo, hi):
             msg = "the curve lies entirely outside the mesh (no cell overlaps its bounding box)"
             raise InvalidCurveError(msg)
-        found = _locate_crossed(xy, tris, cand, curve, raise_outside=whole)
+        found = _locate_crossed(xy, tris, cand, curve, raise_outside=whole, sub=sub)
         if found is not None and (whole or near[tris[found]].all()):
             return found
+        if tube is not None:
+            tube = None  # the curve's cells reach beyond the tube: search the whole mesh
+            continue
         radius *= 2.0  # a cell reached beyond the tube: widen it
 
 
@@ -99,23 +166,23 @@ def _overlaps(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> bool:
     return bool(((phi >= lo - pad) & (plo <= hi + pad)).all())
 
 
-def _locate_crossed(xy, tris, cand, curve: Curve, *, raise_outside: bool):
+def _locate_crossed(xy, tris, cand, curve: Curve, *, raise_outside: bool, sub=None):
     """Crossed cells among ``cand`` by adaptive sampling; None if a sample
-    falls outside them (unless ``raise_outside``: then it is outside the mesh)."""
+    falls outside them (unless ``raise_outside``: then it is outside the mesh).
+    ``sub`` is ``cand`` as ``(verts, local)`` when known (see :func:`_subset`)."""
     if len(cand) == 0:
         return None
-    sub = tris[cand]
-    verts, local = np.unique(sub.reshape(-1), return_inverse=True)
+    verts, local = sub if sub is not None else _subset(tris, cand)
     pts = xy[verts]
-    locator = LengthScaleField(pts, local.reshape(-1, 3), np.zeros(len(verts)))
-    a, b, c = pts[local[0::3]], pts[local[1::3]], pts[local[2::3]]
+    locator = LengthScaleField(pts, local, np.zeros(len(verts)))
+    a, b, c = pts[local[:, 0]], pts[local[:, 1]], pts[local[:, 2]]
     area2 = np.abs(
         (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     )
     size = np.sqrt(area2)
     s = np.union1d(np.linspace(0.0, curve.length, 65), np.asarray(curve.corner_s, dtype=float))
+    cell = locator.locate(curve.xy(s))[0]
     for _ in range(60):
-        cell, _bary = locator.locate(curve.xy(s))
         outside = np.flatnonzero(cell < 0)
         if len(outside):
             if not raise_outside:
@@ -127,11 +194,14 @@ def _locate_crossed(xy, tris, cand, curve: Curve, *, raise_outside: bool):
             )
             raise InvalidCurveError(msg)
         h = size[cell]
-        need = np.diff(s) > 0.3 * np.minimum(h[:-1], h[1:])
-        if not need.any():
+        need = np.flatnonzero(np.diff(s) > 0.3 * np.minimum(h[:-1], h[1:]))
+        if not len(need):
             break
-        mids = 0.5 * (s[:-1][need] + s[1:][need])
-        s = np.union1d(s, mids)
+        # Only the new midpoints are evaluated and located; they slot in
+        # between their neighbours, so ``s`` stays sorted.
+        mids = 0.5 * (s[need] + s[need + 1])
+        s = np.insert(s, need + 1, mids)
+        cell = np.insert(cell, need + 1, locator.locate(curve.xy(mids))[0])
     return np.unique(cand[cell])
 
 
@@ -191,24 +261,39 @@ def grow_rings(tris: np.ndarray, cell_mask: np.ndarray, n_points: int, rings: in
 
 
 def build_band(
-    xy: np.ndarray, tris: np.ndarray, crossed: np.ndarray, rings: int = DEFAULT_RINGS
+    xy: np.ndarray,
+    tris: np.ndarray,
+    crossed: np.ndarray,
+    rings: int = DEFAULT_RINGS,
+    tube: Tube | None = None,
 ) -> Band:
     """Band = crossed cells grown by ``rings`` vertex rings, as a TriMesh.
 
     The rings grow inside the cells near the crossed ones (a tube found by
-    one pass over the points and one over the cells).  Growth inside the tube
-    is exact as long as every vertex of the band is in it -- then all cells
-    around those vertices were candidates; otherwise the tube widens.
+    one pass over the points and one over the cells, or inside ``tube``).
+    Growth inside the tube is exact as long as every vertex of the band is in
+    it -- then all cells around those vertices were candidates; otherwise
+    the tube widens.
     """
     crossed = np.asarray(crossed, dtype=np.int64)
     seeds = np.unique(tris[crossed].reshape(-1))
     radius = 1.5 * (rings + 1) * _longest_edge(xy, tris[crossed])
     while True:
-        near = _points_near(xy, xy[seeds], radius)
-        sub_ids = _cells_touching(tris, near)
-        grown = _grown_inside(tris, sub_ids, crossed, rings, near, len(sub_ids) < len(tris))
+        if tube is not None:
+            near, sub_ids, sub = tube.touching(xy, xy[seeds], radius)
+            if not _contains(sub_ids, crossed):  # the tube misses a crossed cell
+                tube = None
+                continue
+        else:
+            near = _points_near(xy, xy[seeds], radius)
+            sub_ids = _cells_touching(tris, near)
+            sub = _subset(tris, sub_ids)
+        grown = _grown_inside(sub, sub_ids, crossed, rings, near, len(sub_ids) < len(tris))
         if grown is not None:
             break
+        if tube is not None:
+            tube = None  # the band reaches beyond the tube: search the whole mesh
+            continue
         radius *= 2.0  # the band reached beyond the tube: widen it
     verts, local, band_mask, outer_mask = grown
     used = np.zeros(len(verts), dtype=bool)
@@ -221,23 +306,27 @@ def build_band(
     return Band(cells=sub_ids[band_mask], vertices=verts[used], mesh=mesh, crossed=crossed)
 
 
+def _contains(sorted_ids: np.ndarray, ids: np.ndarray) -> bool:
+    pos = np.minimum(np.searchsorted(sorted_ids, ids), max(len(sorted_ids) - 1, 0))
+    return bool(len(sorted_ids)) and bool(np.all(sorted_ids[pos] == ids))
+
+
 def _longest_edge(xy: np.ndarray, t: np.ndarray) -> float:
     p = xy[t]
     d = p - np.roll(p, 1, axis=1)
     return float(np.sqrt(np.max(np.sum(d * d, axis=2))))
 
 
-def _grown_inside(tris, sub_ids, crossed, rings, near, check: bool):
-    """Grow the band inside the candidate cells ``sub_ids`` (sorted global ids).
+def _grown_inside(sub, sub_ids, crossed, rings, near, check: bool):
+    """Grow the band inside the candidate cells ``sub_ids`` (sorted global ids),
+    given as ``sub = (verts, local)`` (see :func:`_subset`).
 
     Returns the candidates' sorted global vertex ids, their triangles in those
     (candidate-local) ids, and the masks of the band and of its halo (the
     cells outside it that share a vertex with it) -- or None if ``check`` and
     the band has a vertex outside ``near`` (cells around it may be missing).
     """
-    sub = tris[sub_ids]
-    verts, inv = np.unique(sub.reshape(-1), return_inverse=True)
-    local = inv.reshape(-1, 3)
+    verts, local = sub
     seed = np.zeros(len(sub_ids), dtype=bool)
     seed[np.searchsorted(sub_ids, crossed)] = True
     band_mask = grow_rings(local, seed, len(verts), rings)

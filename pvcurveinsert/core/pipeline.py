@@ -17,15 +17,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .assemble import assemble
-from .band import Band, build_band, curve_cells
+from .band import Band, build_band, curve_cells, curve_tube
 from .curve import Curve  # noqa: F401  (type of CurveRun.curve)
 from .equidistribute import place_curve_points
 from .errors import BandTooSmallError, CurveInsertError, QualityWarning
 from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
-from .measure import measure_mesh
 from .options import Options
-from .prepare import chords_inside, prepare_curves, prepare_mesh
+from .prepare import chords_inside, prepare_run
 from .quality import min_angles, tri_min_angle
 from .recover import recover_chain
 from .refine import refine
@@ -147,16 +146,18 @@ def run(
     """
     options = options or Options()
     t0 = time.perf_counter()
-    xy, z0, work, orientation = prepare_mesh(points, triangles)
-    curve_objs = prepare_curves(curves, options, xy, work)
     _report(progress, "length scale")
-    measures = measure_mesh(xy, work)  # eq. (1) and every cell's min angle in one pass
-    ls, input_min = measures.length_scale, measures.min_angle
+    # Validation, eq. (1), every cell's min angle, the curves: see prepare_run.
+    prepared = prepare_run(points, triangles, curves, options, RING_SCHEDULE[0])
+    xy, z0, work, curve_objs = prepared.xy, prepared.z0, prepared.tris, prepared.curves
+    orientation = prepared.measures.orientation
+    ls, input_min = prepared.measures.length_scale, prepared.measures.min_angle
     prep = time.perf_counter() - t0
     last_error: Exception | None = None
     for rings in RING_SCHEDULE:
         try:
-            ctx = _run_stages(xy, work, ls, curve_objs, options, rings, progress, keep_stages)
+            tube = prepared.tube if rings == prepared.tube_rings else None
+            ctx = _run_stages(xy, work, ls, curve_objs, options, rings, tube, progress, keep_stages)
         except BandTooSmallError as exc:
             last_error = exc
             continue
@@ -198,12 +199,14 @@ def _report(progress: Progress | None, stage: str) -> None:
         progress(_FRACTION.get(stage, 0.0), stage)
 
 
-def _run_stages(xy, tris, ls, curves, options, rings, progress, keep_stages) -> Context:
+def _run_stages(xy, tris, ls, curves, options, rings, tube, progress, keep_stages) -> Context:
     timings: dict = {}
     t = time.perf_counter()
     _report(progress, "band")
-    crossed = np.unique(np.concatenate([curve_cells(xy, tris, c) for c in curves]))
-    band = build_band(xy, tris, crossed, rings)
+    if tube is None:
+        tube = curve_tube(xy, tris, curves, rings)  # the only whole-mesh passes of the band
+    crossed = np.unique(np.concatenate([curve_cells(xy, tris, c, tube) for c in curves]))
+    band = build_band(xy, tris, crossed, rings, tube)
     local = np.searchsorted(band.vertices, tris[band.cells])
     fld = LengthScaleField(
         xy[band.vertices], local, ls[band.vertices], factor=options.length_scale_factor

@@ -15,14 +15,18 @@ from __future__ import annotations
 import warnings
 import weakref
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
+from .background import INLINE_BELOW, Job
+from .band import Tube, curve_tube
 from .clip import ClipResult, Domain, clip_curve, keep_chords_inside
 from .curve import Curve
 from .errors import CurveClippedWarning, CurveInsertError, InvalidCurveError, InvalidMeshError
 from .lengthscale import vertex_length_scale
-from .meshcheck import check_conforming, check_triangles, planar_coordinates
+from .measure import MeshMeasures, measure_mesh
+from .meshcheck import check_conforming, planar_coordinates
 from .options import Options
 
 # A piece of a clipped curve shorter than this many length scales (at its
@@ -49,19 +53,115 @@ def prepare_mesh(points, triangles) -> tuple[np.ndarray, float, np.ndarray, int]
     >>> tris.tolist(), orientation
     ([[1, 2, 0]], -1)
     """
-    global _last_boundary, _last_domain
+    xy, z0, work, measures = prepare_and_measure(points, triangles, measure=False)
+    return xy, z0, work, measures.orientation
+
+
+def prepare_and_measure(
+    points, triangles, *, measure: bool = True
+) -> tuple[np.ndarray, float, np.ndarray, MeshMeasures]:
+    """Validate the mesh and measure every cell; return (xy, z0, CCW triangles, measures).
+
+    The conformity check runs on a second core beside the measuring pass of
+    :mod:`.measure` (exact orientation and, with ``measure``, the smallest
+    angle of every cell and eq. (1) at every vertex); see :func:`prepare_run`.
+
+    Examples
+    --------
+    >>> xy, z0, tris, m = prepare_and_measure([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 2, 1]])
+    >>> tris.tolist(), m.orientation, m.min_angle.round(1).tolist()
+    ([[1, 2, 0]], -1, [45.0])
+    """
+    xy, z0, tris = _mesh_arrays(points, triangles)
+    conforming = _start_conformity_check(xy, tris)
+    try:
+        measures = measure_mesh(xy, tris, min_angle=measure, length_scale=measure)
+    except BaseException:
+        conforming.wait()  # its verdict on invalid cells means nothing
+        raise
+    work = _finish_conformity_check(conforming, tris, measures.orientation)
+    return xy, z0, work, measures
+
+
+@dataclass
+class PreparedRun:
+    """The checked inputs of a run: what every attempt on a band starts from."""
+
+    xy: np.ndarray  # (n, 2) coordinates
+    z0: float  # the plane's z
+    tris: np.ndarray  # (m, 3) counter-clockwise triangles
+    measures: MeshMeasures  # orientation, every cell's min angle, eq. (1)
+    curves: list  # the Curve/SubCurve objects to insert, clipped to the domain
+    tube: Tube | None  # cells around the curves for the first band (None: search anew)
+    tube_rings: int  # the ring count the tube was made for
+
+
+def prepare_run(points, triangles, curves: Sequence, options: Options, rings: int) -> PreparedRun:
+    """Check the mesh and the curves, measure the mesh, find the tube around the curves.
+
+    The conformity check (one sort of the edge keys, which does not depend
+    on the orientation and releases the GIL) runs on a second core while
+    this thread does everything that does not need the mesh's boundary: the
+    measuring pass of :mod:`.measure`, the curves and their self-intersection
+    test, and the tube of cells around the unclipped curves (see
+    :class:`~.band.Tube`).  Then the curves are clipped to the domain.
+    Errors come in a fixed order: the cells', the topology's, the curves'.
+
+    Examples
+    --------
+    >>> pts = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    >>> run = prepare_run(pts, [[0, 1, 2], [0, 2, 3]], [[[0.1, 0.5], [0.9, 0.5]]], Options(), 3)
+    >>> run.measures.orientation, len(run.curves), run.tube.cells.tolist()
+    (1, 1, [0, 1])
+    """
+    xy, z0, tris = _mesh_arrays(points, triangles)
+    conforming = _start_conformity_check(xy, tris)
+    curve_error = None
+    try:
+        measures = measure_mesh(xy, tris)
+        try:
+            objs = make_curves(curves, options)
+        except CurveInsertError as exc:  # raised once the mesh has passed its checks
+            objs, curve_error = [], exc
+        tube = curve_tube(xy, tris, objs, rings) if objs else None
+    except BaseException:
+        conforming.wait()
+        raise
+    work = _finish_conformity_check(conforming, tris, measures.orientation)
+    if curve_error is not None:
+        raise curve_error
+    if tube is not None and measures.orientation < 0:
+        tube.local = np.ascontiguousarray(tube.local[:, ::-1])  # as cells of ``work``
+    return PreparedRun(xy, z0, work, measures, clip_curves(objs, options, xy, work), tube, rings)
+
+
+def _mesh_arrays(points, triangles) -> tuple[np.ndarray, float, np.ndarray]:
+    """(xy, z0, triangles as int64): the checks that need no pass over the cells."""
     xy, z0 = planar_coordinates(points)
     tris = np.asarray(triangles)
     if tris.dtype.kind == "f" and tris.size and not np.array_equal(tris, np.round(tris)):
         msg = f"triangles must be integer vertex ids, got non-integer values of {tris.dtype}"
         raise InvalidMeshError(msg)
     tris = np.asarray(tris, dtype=np.int64) if tris.dtype.kind in "fiu" else tris
-    orientation = check_triangles(xy, tris)
-    work = tris if orientation > 0 else np.ascontiguousarray(tris[:, ::-1])
-    boundary = check_conforming(xy, work)
+    return xy, z0, tris
+
+
+def _start_conformity_check(xy: np.ndarray, tris: np.ndarray) -> Job:
+    return Job(check_conforming, xy, tris, inline=np.shape(tris)[0] < INLINE_BELOW)
+
+
+def _finish_conformity_check(job: Job, tris: np.ndarray, orientation: int) -> np.ndarray:
+    """The CCW triangles; their boundary is remembered for :func:`boundary_edges`."""
+    global _last_boundary, _last_domain
+    boundary = job.result()
+    work = tris
+    if orientation < 0:  # clockwise: work on the reversed cells
+        work = np.ascontiguousarray(tris[:, ::-1])
+        boundary = boundary[:, ::-1]
+        boundary = boundary[np.lexsort((boundary[:, 1], boundary[:, 0]))]
     _last_boundary = (weakref.ref(work), boundary)
     _last_domain = (lambda: None, None)  # ``work`` may be the caller's array, changed since
-    return xy, z0, work, orientation
+    return work
 
 
 def boundary_edges(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
@@ -155,6 +255,20 @@ def prepare_curves(
     >>> [c.kind for c in prepare_curves([[[0.2, 0.2], [0.8, 0.7]]], Options(), xy, tris)]
     ['spline']
     """
+    objs = make_curves(curves, options)
+    if tris is None:
+        return objs
+    return clip_curves(objs, options, xy, tris)
+
+
+def make_curves(curves: Sequence, options: Options) -> list:
+    """The curves as :class:`~.curve.Curve` objects, checked (see :func:`prepare_curves`).
+
+    Examples
+    --------
+    >>> [c.kind for c in make_curves([[[0.2, 0.2], [0.8, 0.7]]], Options())]
+    ['spline']
+    """
     objs = [_make_curve(k, c, options) for k, c in enumerate(_curve_list(curves))]
     for k, c in enumerate(objs):
         if c.self_intersects():
@@ -163,8 +277,19 @@ def prepare_curves(
                 "simple (split it into pieces that do not cross)"
             )
             raise InvalidCurveError(msg)
-    if tris is None:
-        return objs
+    return objs
+
+
+def clip_curves(objs: list, options: Options, xy: np.ndarray, tris: np.ndarray) -> list:
+    """The pieces of the curves inside the domain of the CCW ``tris`` (see :func:`prepare_curves`).
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> len(clip_curves(make_curves([[[0.2, 0.2], [0.8, 0.7]]], Options()), Options(), xy, tris))
+    1
+    """
     dom = domain(xy, tris)
     out: list = []
     for k, c in enumerate(objs):
@@ -233,7 +358,7 @@ def _keep_pieces(k, curve, clipped: ClipResult, dom, xy, tris, options, first_id
         msg += f"; the {len(keep)} pieces inside are inserted as curves {ids}"
     else:
         msg += f"; the piece inside is inserted as curve {ids[0]}"
-    warnings.warn(msg, CurveClippedWarning, stacklevel=4)
+    warnings.warn(msg, CurveClippedWarning, stacklevel=5)
     return keep
 
 

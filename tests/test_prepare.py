@@ -1,0 +1,128 @@
+"""The checks before the band: two whole-mesh passes side by side, the tube, error order."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from shapes import EXAMPLE1_CUBIC, circle, square_mesh
+
+from pvcurveinsert.core import background, band, pipeline, prepare
+from pvcurveinsert.core.background import Job
+from pvcurveinsert.core.curve import Curve
+from pvcurveinsert.core.errors import InvalidCurveError, InvalidMeshError
+from pvcurveinsert.core.meshcheck import check_conforming
+from pvcurveinsert.core.options import Options
+
+SELF_CROSSING = np.array([[0.2, 0.2], [0.8, 0.8], [0.8, 0.2], [0.2, 0.8]])
+
+
+@pytest.fixture(scope="module")
+def square():
+    points, tris = square_mesh("pq30a0.002")
+    return points[:, :2].copy(), tris
+
+
+@pytest.fixture(params=[True, False], ids=["inline", "thread"])
+def threaded(request, monkeypatch):
+    """Run every test both ways: the conformity check inline and on a thread."""
+    monkeypatch.setattr(background, "INLINE_BELOW", 10**12 if request.param else 0)
+    monkeypatch.setattr(prepare, "INLINE_BELOW", 10**12 if request.param else 0)
+    return not request.param
+
+
+def test_job_returns_or_raises_in_the_caller():
+    assert Job(sorted, [3, 1, 2], inline=False).result() == [1, 2, 3]
+    job = Job(int, "not a number", inline=False)
+    job.wait()  # waiting does not raise ...
+    with pytest.raises(ValueError, match="not a number"):
+        job.result()  # ... the result does, in this thread
+
+
+@pytest.mark.parametrize("flip", [False, True], ids=["ccw", "cw"])
+def test_prepare_run_matches_the_sequential_checks(square, threaded, flip):
+    xy, tris = square
+    tris = tris[:, ::-1].copy() if flip else tris
+    run = prepare.prepare_run(xy, tris, [EXAMPLE1_CUBIC], Options(), 3)
+    want = tris[:, ::-1] if flip else tris
+    assert run.measures.orientation == (-1 if flip else 1)
+    assert np.array_equal(run.tris, want)
+    assert np.array_equal(prepare.boundary_edges(xy, run.tris), check_conforming(xy, want))
+    # The tube's cells are in the orientation of the work triangles.
+    assert np.array_equal(run.tube.verts[run.tube.local], run.tris[run.tube.cells])
+    assert [c.length for c in run.curves] == [Curve(EXAMPLE1_CUBIC).length]
+
+
+def test_cell_errors_come_before_topology_errors(square, threaded):
+    xy, tris = square
+    bad = tris.copy()
+    bad[5] = bad[5, ::-1]  # inverted, which also makes its edges non-conforming
+    with pytest.raises(InvalidMeshError, match="cell 5 is inverted"):
+        prepare.prepare_run(xy, bad, [EXAMPLE1_CUBIC], Options(), 3)
+    out_of_range = tris.copy()
+    out_of_range[7, 1] = len(xy) + 3  # the conformity thread may fail any way it likes
+    with pytest.raises(InvalidMeshError, match="cell 7 refers to point ids"):
+        prepare.prepare_run(xy, out_of_range, [EXAMPLE1_CUBIC], Options(), 3)
+
+
+def test_mesh_errors_come_before_curve_errors(square, threaded):
+    xy, tris = square
+    doubled = np.vstack([tris, tris[:1]])  # a cell twice: edges used twice on one side
+    with pytest.raises(InvalidMeshError, match="same side|non-manifold"):
+        prepare.prepare_run(xy, doubled, [SELF_CROSSING], Options(), 3)
+    with pytest.raises(InvalidCurveError, match="intersects itself"):
+        prepare.prepare_run(xy, tris, [SELF_CROSSING], Options(), 3)
+
+
+def test_clipped_curve_warns_once_at_the_caller_of_run(square, threaded):
+    xy, tris = square
+    with pytest.warns(UserWarning, match="leaves the mesh") as rec:
+        res = pipeline.run(xy, tris, [[[-0.5, 0.5], [0.5, 0.45]]])
+    assert len(rec) == 1 and rec[0].filename == __file__
+    assert res.statistics["Inserted"] >= 2
+
+
+@pytest.mark.parametrize("control", [EXAMPLE1_CUBIC, circle()], ids=["cubic", "circle"])
+def test_band_in_the_tube_is_the_whole_mesh_band(square, monkeypatch, control):
+    xy, tris = square
+    curve = Curve(control)
+    tube = band.curve_tube(xy, tris, [curve], 3)
+    crossed = band.curve_cells(xy, tris, curve, tube)
+    assert np.array_equal(crossed, band.curve_cells(xy, tris, curve))
+    b_tube = band.build_band(xy, tris, crossed, 3, tube)
+    b_whole = band.build_band(xy, tris, crossed, 3)
+    assert np.array_equal(b_tube.cells, b_whole.cells)
+    assert np.array_equal(b_tube.vertices, b_whole.vertices)
+    assert b_tube.mesh.tv == b_whole.mesh.tv and b_tube.mesh.cons == b_whole.mesh.cons
+    # A tube far too narrow (as on a graded mesh): both searches fall back, same band.
+    thin = band.curve_tube(xy, tris, [curve], 0)
+    monkeypatch.setattr(thin, "near", thin.near & False)
+    crossed_thin = band.curve_cells(xy, tris, curve, thin)
+    assert np.array_equal(crossed_thin, crossed)
+    assert np.array_equal(band.build_band(xy, tris, crossed, 3, thin).cells, b_whole.cells)
+
+
+def test_wider_bands_find_their_own_tube(square, monkeypatch):
+    xy, tris = square
+    made = []
+    real = pipeline.curve_tube
+
+    def spy(*args):
+        made.append(args[-1])
+        return real(*args)
+
+    monkeypatch.setattr(pipeline, "curve_tube", spy)
+    monkeypatch.setattr(prepare, "curve_tube", spy)
+    monkeypatch.setattr(pipeline, "RING_SCHEDULE", (3, 5))
+    calls = []
+    real_stages = pipeline._run_stages
+
+    def first_fails(*args):
+        calls.append(args[5])
+        if len(calls) == 1:
+            raise pipeline.BandTooSmallError("the test's band is too small")
+        return real_stages(*args)
+
+    monkeypatch.setattr(pipeline, "_run_stages", first_fails)
+    res = pipeline.run(xy, tris, [EXAMPLE1_CUBIC])
+    assert calls == [3, 5] and made == [3, 5]
+    assert res.statistics["Inserted"] > 2
