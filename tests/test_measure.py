@@ -168,25 +168,30 @@ def test_curve_outside_the_mesh_is_refused(square):
 # --------------------------------------------------------------------- stitching
 
 
-@pytest.mark.parametrize("mask_above", [20_000, 0])
-def test_runs_copy_like_a_boolean_mask(monkeypatch, mask_above):
-    monkeypatch.setattr(assemble, "_MASK_ABOVE", mask_above)
+@pytest.mark.parametrize("extra", [0, 2, 7, 12])
+def test_slots_keep_every_kept_row_at_its_index_unless_it_must_move(extra):
     rng = np.random.default_rng(3)
     n = 50
-    drop = np.array([0, 1, 7, 8, 9, 30, 49])
+    drop = np.array([0, 1, 7, 8, 9, 30, 47, 49])
     keep = np.ones(n, dtype=bool)
     keep[drop] = False
-    runs = assemble.Runs(n, drop)
+    slots = assemble.Slots(n, drop, extra)
+    assert slots.n_out == n - len(drop) + extra
     vals = rng.random((n, 3))
-    out = runs.take(vals, extra=2)
-    assert out.shape == (n - len(drop) + 2, 3) and np.array_equal(out[:-2], vals[keep])
-    assert np.array_equal(runs.kept(3)[:-3], np.flatnonzero(keep))
-    assert runs.kept(3)[-3:].tolist() == [-1, -1, -1]
-    tris = rng.integers(0, 20, (n, 3))
-    new_id = rng.permutation(20)
-    assert np.array_equal(runs.renumbered(tris, new_id, 1)[:-1], new_id[tris[keep]])
-    rows = np.flatnonzero(keep)[[0, 5, -1]]
-    assert np.array_equal(runs.position(rows), [0, 5, n - len(drop) - 1])
+    out = slots.take(vals)
+    ids = slots.original_ids()
+    # every output row is a kept input row (by its original id) or a new one
+    assert sorted(ids[ids >= 0].tolist()) == np.flatnonzero(keep).tolist()
+    assert np.array_equal(np.sort(np.flatnonzero(ids < 0)), np.sort(slots.new))
+    assert len(slots.new) == extra
+    assert np.array_equal(out[ids >= 0], vals[ids[ids >= 0]])
+    # rows move only when fewer rows come than leave, and then only from the end
+    stay = np.flatnonzero(keep)
+    stay = stay[stay < slots.n_out]
+    assert np.array_equal(ids[stay], stay)
+    assert (len(slots.movers) > 0) == (extra < len(drop) and extra < len(drop) - 1)
+    assert np.array_equal(slots.position(slots.movers), slots.targets)
+    assert np.array_equal(ids[slots.position(np.flatnonzero(keep))], np.flatnonzero(keep))
 
 
 # --------------------------------------------------------------------- front door

@@ -164,3 +164,32 @@ def test_a_band_too_small_is_retried_wider(coarse_square, monkeypatch):
     direct = run(points, tris, [EXAMPLE1_CUBIC])
     assert np.array_equal(res.triangles, direct.triangles)
     assert res.statistics["BandCells"] == direct.statistics["BandCells"]
+
+
+@pytest.mark.parametrize("factor", [1.0, 1.3468], ids=["more-new-points", "more-removed"])
+@pytest.mark.parametrize("flip", [False, True], ids=["ccw", "cw"])
+def test_kept_points_and_cells_keep_their_ids(medium_square, factor, flip):
+    """Outside the band the output arrays are the input's, index for index; only
+    when fewer points come back than were removed do a few rows from the end
+    move down into the free slots (and the cells using them are renumbered)."""
+    points, tris = medium_square
+    tris = tris[:, ::-1].copy() if flip else tris
+    res, _ = _insert(points, tris, EXAMPLE1_CUBIC, length_scale_factor=factor)
+    st = res.statistics
+    opid = res.point_data[names.ORIGINAL_POINT_ID]
+    ocid = res.cell_data[names.ORIGINAL_CELL_ID]
+    n_out, m_out = len(res.points), len(res.triangles)
+    moved_p = np.flatnonzero((opid >= 0) & (opid != np.arange(n_out)))
+    moved_c = np.flatnonzero((ocid >= 0) & (ocid != np.arange(m_out)))
+    if st["FinalVertices"] >= st["InitialVertices"]:
+        assert len(moved_p) == 0 and len(moved_c) == 0
+    else:  # the movers come from past the output's end
+        assert len(moved_p) > 0 and (opid[moved_p] >= n_out).all()
+        assert (ocid[moved_c] >= m_out).all()
+    same = np.flatnonzero(res.cell_data[names.CELL_STATUS] == names.CELL_UNCHANGED)
+    plain = same[~np.isin(res.triangles[same], moved_p).any(axis=1) & (ocid[same] == same)]
+    assert len(plain) > 0.9 * len(tris)
+    assert np.array_equal(res.triangles[plain], tris[plain])  # the very same rows
+    # the MinAngle colouring is every output cell's own smallest angle, bit for bit
+    got = res.cell_data[names.MIN_ANGLE]
+    assert np.array_equal(got, min_angles(res.points[:, :2], res.triangles))

@@ -1,13 +1,13 @@
 """Stitch the band back into the untouched rest of the mesh.
 
-Unchanged points and cells are copied by slicing, in input order; new points
-and cells are appended.  Every array follows the same index maps, so outside
-the band the output is bit-for-bit the input.
-
-The input is copied as runs of consecutive kept rows (one ``memcpy`` each:
-only a few rows per run are dropped, all in the band) rather than through
-boolean masks over the whole mesh; the one unavoidable whole-mesh gather,
-renumbering the kept cells' points, writes straight into the output.
+Every input point and cell that stays keeps its index: the output arrays
+start as one copy of the input's, the new points and cells take the slots
+of the removed ones (and, if there are more of them, the rows past the end).
+Only when fewer new rows than removed ones come back do the last rows move
+down into the slots left over.  So outside the band the output is the input
+bit for bit -- coordinates, connectivity, ids and data -- and the whole-mesh
+work is a copy of each array, with no renumbering pass over the cells
+unless some points had to move.
 """
 
 from __future__ import annotations
@@ -18,69 +18,72 @@ from . import names
 from .quality import min_angles
 from .result import InsertionResult
 from .transfer import interpolate_point_array
-from .trimesh import CURVE, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
-
-_MASK_ABOVE = 20_000  # more dropped rows than this: a boolean mask beats the Python loop
+from .trimesh import CURVE, NEXT, PREV, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
 
 
-class Runs:
-    """The rows ``0..n-1`` without the sorted, unique ``drop``, as slices.
+class Slots:
+    """Where the rows go when ``drop`` rows of ``n`` leave and ``extra`` new rows come.
+
+    Kept rows keep their index, except the ``movers`` (kept rows at or past
+    the output's end when fewer rows come than leave), which move into the
+    slots left free; ``new`` are the output rows of the new rows, in order.
 
     Examples
     --------
-    >>> r = Runs(6, np.array([1, 4]))
-    >>> r.n_kept, r.take(np.arange(6) * 10).tolist(), r.kept().tolist()
-    (4, [0, 20, 30, 50], [0, 2, 3, 5])
+    >>> s = Slots(6, np.array([1, 4]), 1)
+    >>> s.n_out, s.new.tolist(), s.movers.tolist(), s.targets.tolist()
+    (5, [1], [5], [4])
+    >>> s.take(np.arange(6) * 10).tolist()[0], s.take(np.arange(6) * 10).tolist()[4]
+    (0, 50)
+    >>> s.original_ids().tolist(), s.position(np.array([0, 5])).tolist()
+    ([0, -1, 2, 3, 5], [0, 4])
     """
 
-    def __init__(self, n: int, drop: np.ndarray) -> None:
+    def __init__(self, n: int, drop: np.ndarray, extra: int) -> None:
         drop = np.asarray(drop, dtype=np.int64)
-        self.n, self.drop = n, drop
-        self.n_kept = n - len(drop)
-        lo = np.concatenate([[0], drop + 1])
-        hi = np.concatenate([drop, [n]])
-        some = hi > lo
-        self.lo, self.hi = lo[some], hi[some]
-        self.dst = np.concatenate([[0], np.cumsum(self.hi - self.lo)[:-1]]).astype(np.int64)
-        self.slices = list(zip(self.lo.tolist(), self.hi.tolist(), self.dst.tolist(), strict=True))
-        self.mask = None
-        if len(drop) > _MASK_ABOVE:
-            self.mask = np.ones(n, dtype=bool)
-            self.mask[drop] = False
+        self.n, self.n_out = n, n - len(drop) + extra
+        free = np.concatenate([drop[drop < self.n_out], np.arange(n, self.n_out)])
+        self.new = free[:extra]
+        tail = np.arange(self.n_out, n)
+        self.movers = tail[~_in_sorted(drop, tail)]  # sorted
+        self.targets = free[extra:]  # where the movers go
+        if len(self.movers) != len(self.targets):  # pragma: no cover - counting guarantees it
+            raise RuntimeError("the rows to move do not fill the free slots")
 
-    def take(self, values: np.ndarray, extra: int = 0) -> np.ndarray:
-        """The kept rows of ``values`` in order, with room for ``extra`` rows after."""
+    def take(self, values: np.ndarray) -> np.ndarray:
+        """``values`` (n, ...) laid out for the output; the ``new`` rows are left unset."""
         values = np.asarray(values)
-        out = np.empty((self.n_kept + extra,) + values.shape[1:], dtype=values.dtype)
-        if self.mask is not None:
-            out[: self.n_kept] = values[self.mask]
-            return out
-        for a, b, d in self.slices:
-            out[d : d + b - a] = values[a:b]
-        return out
-
-    def kept(self, extra: int = 0, fill: int = -1) -> np.ndarray:
-        """Ids of the kept rows (int64), then ``extra`` entries of ``fill``."""
-        out = np.empty(self.n_kept + extra, dtype=np.int64)  # each entry written once
-        out[self.n_kept :] = fill
-        for a, b, d in self.slices:
-            out[d : d + b - a] = np.arange(a, b)
+        out = np.empty((self.n_out,) + values.shape[1:], dtype=values.dtype)
+        k = min(self.n, self.n_out)
+        out[:k] = values[:k]
+        if len(self.movers):
+            out[self.targets] = values[self.movers]
         return out
 
     def position(self, rows: np.ndarray) -> np.ndarray:
-        """Where kept input rows ``rows`` land in the output."""
-        return rows - np.searchsorted(self.drop, rows)
-
-    def renumbered(self, tris: np.ndarray, new_id: np.ndarray, extra: int) -> np.ndarray:
-        """The kept rows of ``tris`` through the point map ``new_id`` (int64), with
-        room for ``extra`` rows after; the gather writes straight into the output."""
-        out = np.empty((self.n_kept + extra, 3), dtype=np.int64)
-        if self.mask is not None:
-            out[: self.n_kept] = new_id[tris[self.mask]]
-            return out
-        for a, b, d in self.slices:
-            np.take(new_id, tris[a:b], out=out[d : d + b - a], mode="clip")  # ids are valid
+        """Output row of kept input rows ``rows``."""
+        rows = np.asarray(rows, dtype=np.int64)
+        if not len(self.movers):
+            return rows
+        out = rows.copy()
+        moved = _in_sorted(self.movers, rows)
+        out[moved] = self.targets[np.searchsorted(self.movers, rows[moved])]
         return out
+
+    def original_ids(self) -> np.ndarray:
+        """Input row of every output row (int64), -1 for the new ones."""
+        out = np.arange(self.n_out, dtype=np.int64)
+        out[self.new] = -1
+        out[self.targets] = self.movers
+        return out
+
+
+def _in_sorted(sorted_ids: np.ndarray, ids: np.ndarray) -> np.ndarray:
+    """Mask of the ``ids`` found in ``sorted_ids``."""
+    if not len(sorted_ids):
+        return np.zeros(len(ids), dtype=bool)
+    pos = np.minimum(np.searchsorted(sorted_ids, ids), len(sorted_ids) - 1)
+    return sorted_ids[pos] == ids
 
 
 def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) -> InsertionResult:
@@ -90,43 +93,42 @@ def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) 
     flags = np.asarray(mesh.vflag, dtype=np.int64)
     lpts, ltri, lids = mesh.arrays()
 
-    # ---- points: kept input points in order, then the new ones
+    # ---- points: kept input points keep their index; new ones take the removed slots
     removed_local = np.flatnonzero(flags[:nbv] & V_REMOVED)
     removed_global = band.vertices[removed_local]  # sorted: band.vertices is
-    prow = Runs(n, removed_global)
-    n_kept = prow.n_kept
     new_local = np.arange(nbv, mesh.n_points)
     new_local = new_local[(flags[nbv:] & V_REMOVED) == 0]
     nq = len(new_local)
-    out_of_old = np.cumsum(_keep_mask(n, removed_global))
-    out_of_old -= 1  # (in place: one fresh mesh-sized array, not two)
+    prow = Slots(n, removed_global, nq)
     local_to_out = np.full(mesh.n_points, -1, dtype=np.int64)
     band_kept = (flags[:nbv] & V_REMOVED) == 0
-    local_to_out[:nbv] = np.where(band_kept, out_of_old[band.vertices], -1)
-    local_to_out[new_local] = n_kept + np.arange(nq)
+    local_to_out[:nbv] = np.where(band_kept, prow.position(band.vertices), -1)
+    local_to_out[new_local] = prow.new
     moved_local = np.flatnonzero((flags[:nbv] & V_MOVED) & ~(flags[:nbv] & V_REMOVED))
     moved_out = local_to_out[moved_local]
 
-    out_points = prow.take(np.asarray(points, dtype=np.float64), nq)
-    out_points[n_kept:, :2] = lpts[new_local]
+    out_points = prow.take(np.asarray(points, dtype=np.float64))
+    out_points[prow.new, :2] = lpts[new_local]
     out_points[moved_out, :2] = lpts[moved_local]
     if points.shape[1] == 3:
-        out_points[n_kept:, 2] = z0
-    # ---- cells: surviving input cells in order, then the new ones
+        out_points[prow.new, 2] = z0
+    # ---- cells: the same, for the input cells that survive and the new ones
     src = np.asarray(mesh.tsrc, dtype=np.int64)[lids]
     survive = src >= 0
     gone = np.ones(len(band.cells), dtype=bool)
     gone[src[survive]] = False
-    crow = Runs(m, band.cells[gone])  # band.cells is sorted
-    new_tris = local_to_out[ltri[~survive]]
+    new_local_tris = ltri[~survive]
+    crow = Slots(m, band.cells[gone], len(new_local_tris))  # band.cells is sorted
+    new_tris = local_to_out[new_local_tris]
     if (new_tris < 0).any():  # pragma: no cover - would be an engine bug
         raise RuntimeError("a new triangle uses a removed vertex")
     if orientation < 0:
         new_tris = new_tris[:, ::-1]
+        new_local_tris = new_local_tris[:, ::-1]
     input_tris = tris if orientation > 0 else tris[:, ::-1]
-    out_tris = crow.renumbered(input_tris, out_of_old, len(new_tris))
-    out_tris[crow.n_kept :] = new_tris
-    n_keep_cells = crow.n_kept
+    out_tris = crow.take(input_tris)
+    _renumber_movers(out_tris, input_tris, prow, crow, band.cells[gone])
+    out_tris[crow.new] = new_tris
 
     # ---- where new and moved points and new cells come from in the input
     query_local = np.concatenate([new_local, moved_local])
@@ -134,59 +136,58 @@ def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) 
     qcell, qbary = ctx.field.locate(qxy)
     qcell = _nearest_cell_fallback(ctx, qxy, qcell, qbary)
     qverts = band.vertices[ctx.band_local_tris[qcell]]
-    new_cell_pts = lpts[ltri[~survive]]
-    centroid = new_cell_pts.mean(axis=1)
+    centroid = lpts[ltri[~survive]].mean(axis=1)
     ccell, cbary = ctx.field.locate(centroid)
     ccell = _nearest_cell_fallback(ctx, centroid, ccell, cbary)
     source_cells = band.cells[ccell]
 
     # ---- result arrays
-    status = np.zeros(len(out_points), dtype=np.uint8)
+    status = np.zeros(prow.n_out, dtype=np.uint8)
     status[moved_out] = names.MOVED
     cur = local_to_out[np.flatnonzero(flags & V_CURVE)]
-    cur = cur[cur >= 0]
-    status[cur] = names.ON_CURVE
+    status[cur[cur >= 0]] = names.ON_CURVE
     ref = local_to_out[np.flatnonzero(flags & V_REFINED)]
     status[ref[ref >= 0]] = names.REFINED
-    opid = prow.kept(nq)
+    opid = prow.original_ids()
 
     factor = ctx.options.length_scale_factor
     scaled_ls = ctx.ls if factor == 1.0 else ctx.ls * factor
-    ls_out = prow.take(scaled_ls, nq)
-    if nq:
-        ls_out[n_kept:] = ctx.field(lpts[new_local])
+    ls_out = prow.take(scaled_ls)
+    ls_out[prow.new] = ctx.field(lpts[new_local]) if nq else 0.0
     if len(moved_local):
         ls_out[moved_out] = ctx.field(lpts[moved_local])
 
-    cell_status = np.zeros(len(out_tris), dtype=np.uint8)
-    cell_status[n_keep_cells:] = names.CELL_MODIFIED
-    min_ang = crow.take(input_min, len(new_tris))
-    min_ang[n_keep_cells:] = min_angles(out_points[:, :2], new_tris)
+    cell_status = np.zeros(crow.n_out, dtype=np.uint8)
+    cell_status[crow.new] = names.CELL_MODIFIED
+    min_ang = crow.take(input_min)
+    min_ang[crow.new] = min_angles(lpts, new_local_tris)  # the band's copy of the points
     # Kept cells with a moved point: all in the band (a moved point is never on
     # its rim, so its whole star is band cells), found among the survivors.
-    kept_local = ltri[survive]
     moved_flag = (flags & V_MOVED) != 0
-    touched_cells = band.cells[src[survive][moved_flag[kept_local].any(axis=1)]]
-    if len(touched_cells):
-        rows = crow.position(np.sort(touched_cells))
+    kept_local = ltri[survive]
+    hit = moved_flag[kept_local].any(axis=1)
+    touched = band.cells[src[survive][hit]]
+    if len(touched):
+        rows = crow.position(touched)
         cell_status[rows] = names.CELL_MODIFIED
-        min_ang[rows] = min_angles(out_points[:, :2], out_tris[rows])
-    ocid = crow.kept(len(new_tris))
+        local = kept_local[hit] if orientation > 0 else kept_local[hit][:, ::-1]
+        min_ang[rows] = min_angles(lpts, local)
+    ocid = crow.original_ids()
 
     pd = {}
     for key, arr in point_data.items():
         arr = np.asarray(arr)
         vals = interpolate_point_array(arr, qverts, qbary)
-        out = prow.take(arr, nq)
-        out[n_kept:] = vals[:nq].astype(arr.dtype, copy=False)
+        out = prow.take(arr)
+        out[prow.new] = vals[:nq].astype(arr.dtype, copy=False)
         if len(moved_out):
             out[moved_out] = vals[nq:]
         pd[key] = out
     cd = {}
     for key, arr in cell_data.items():
         arr = np.asarray(arr)
-        out = crow.take(arr, len(source_cells))
-        out[n_keep_cells:] = arr[source_cells]
+        out = crow.take(arr)
+        out[crow.new] = arr[source_cells]
         cd[key] = out
     pd[names.LENGTH_SCALE] = ls_out
     pd[names.POINT_STATUS] = status
@@ -220,7 +221,7 @@ def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) 
         field_data[f"Option_{k}"] = np.array([str(v) if not isinstance(v, (int, float)) else v])
 
     curve_pts, curve_ids, lines, cpd, ccd = _curve_output(ctx, local_to_out, lpts, out_points)
-    ce = np.asarray(mesh.constrained_edges(CURVE), dtype=np.int64).reshape(-1, 2)
+    ce = _curve_edges(mesh)
     return InsertionResult(
         points=out_points,
         triangles=out_tris,
@@ -238,10 +239,17 @@ def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) 
     )
 
 
-def _keep_mask(n: int, drop: np.ndarray) -> np.ndarray:
-    keep = np.ones(n, dtype=bool)
-    keep[drop] = False
-    return keep
+def _renumber_movers(out_tris, input_tris, prow: Slots, crow: Slots, gone: np.ndarray) -> None:
+    """Kept cells that use a point which moved to a new index get that index
+    (one byte gather over the cells; only when some points had to move)."""
+    if not len(prow.movers):
+        return
+    mark = np.zeros(prow.n, dtype=bool)
+    mark[prow.movers] = True
+    g = np.take(mark, input_tris)
+    cells = np.flatnonzero(g[:, 0] | g[:, 1] | g[:, 2])
+    cells = cells[~_in_sorted(gone, cells)]  # dropped cells are replaced anyway
+    out_tris[crow.position(cells)] = prow.position(input_tris[cells].reshape(-1)).reshape(-1, 3)
 
 
 def _nearest_cell_fallback(ctx, qxy, cell, bary):
@@ -289,3 +297,16 @@ def _curve_output(ctx, local_to_out, lpts, out_points):
     }
     ccd = {names.CURVE_ID: np.asarray(cid, dtype=np.int32)}
     return np.concatenate(pts), np.concatenate(ids_out), lines, cpd, ccd
+
+
+def _curve_edges(mesh) -> np.ndarray:
+    """The curve edges of the band as (k, 2) local ids, each once (vectorised
+    :meth:`~.trimesh.TriMesh.constrained_edges`)."""
+    e = np.flatnonzero(np.asarray(mesh.cons, dtype=np.int64) & CURVE)
+    e = e[np.asarray(mesh.alive, dtype=bool)[e // 3]]
+    tv = np.asarray(mesh.tv, dtype=np.int64)
+    t, i = e - e % 3, e % 3
+    a = tv[t + np.take(NEXT, i)]
+    b = tv[t + np.take(PREV, i)]
+    once = (np.asarray(mesh.twin, dtype=np.int64)[e] < 0) | (a < b)
+    return np.column_stack([a[once], b[once]])

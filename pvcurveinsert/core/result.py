@@ -14,10 +14,14 @@ class InsertionResult:
     Attributes
     ----------
     points : (n, 3) float64
-        Output points.  Unchanged input points come first, in input order and
-        bit-identical; new points follow.
+        Output points.  Every kept input point keeps its index (bit-identical
+        unless smoothed); new points take the removed points' indices, then
+        the ones past the end.  With fewer new points than removed ones the
+        last kept points move down into the free indices (see
+        ``OriginalPointId``).
     triangles : (m, 3) int64
-        Output triangles (CCW), unchanged input cells first in input order.
+        Output triangles, in the input's orientation; kept cells keep their
+        index in the same way (see ``OriginalCellId``).
     point_data, cell_data : dict of str to ndarray
         The result arrays of DESIGN.md §7 plus every input array carried over.
     field_data : dict of str to ndarray
