@@ -80,10 +80,23 @@ class Tube:
         return near, self.cells[rows], (self.verts, self.local[rows])
 
 
-def _subset(tris: np.ndarray, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The cells ``ids`` as (sorted vertex ids, (k, 3) positions in them)."""
-    verts, inv = np.unique(tris[ids].reshape(-1), return_inverse=True)
-    return verts, inv.reshape(-1, 3)
+def _subset(
+    tris: np.ndarray, ids: np.ndarray, n: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The cells ``ids`` as (sorted vertex ids, (k, 3) positions in them).
+
+    With ``n`` (the number of points) and many cells, a mark per point and
+    its running count replace the sort of ``np.unique``.
+    """
+    sub = tris[ids]
+    if n is None or 8 * len(sub) < n:
+        verts, inv = np.unique(sub.reshape(-1), return_inverse=True)
+        return verts, inv.reshape(-1, 3)
+    mark = np.zeros(n, dtype=bool)
+    mark[sub.reshape(-1)] = True
+    pos = np.cumsum(mark)
+    pos -= 1
+    return np.flatnonzero(mark), pos[sub]
 
 
 def curve_tube(xy: np.ndarray, tris: np.ndarray, curves: list, rings: int) -> Tube:
@@ -102,7 +115,7 @@ def curve_tube(xy: np.ndarray, tris: np.ndarray, curves: list, rings: int) -> Tu
     samples = [c.polyline(max(radius, c.length / 8192.0))[1] for c in curves]
     near = _points_near(xy, np.concatenate(samples), 1.5 * radius)
     cells = _cells_touching(tris, near)
-    return Tube(near, cells, *_subset(tris, cells), edge)
+    return Tube(near, cells, *_subset(tris, cells, len(xy)), edge)
 
 
 def curve_cells(
@@ -287,7 +300,7 @@ def build_band(
         else:
             near = _points_near(xy, xy[seeds], radius)
             sub_ids = _cells_touching(tris, near)
-            sub = _subset(tris, sub_ids)
+            sub = _subset(tris, sub_ids, len(xy))
         grown = _grown_inside(sub, sub_ids, crossed, rings, near, len(sub_ids) < len(tris))
         if grown is not None:
             break
