@@ -7,6 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from pvcurveinsert.core.predicates import (
+    ICC_LIFT_BOUND,
     incircle,
     incircle_exact,
     orient2d,
@@ -81,3 +82,78 @@ def test_orient_array_matches_scalar():
     got = orient2d_array(a, b, c)
     want = [orient2d(*a[k], *b[k], *c[k]) for k in range(500)]
     assert got.tolist() == want
+
+
+def _lift_filter_error(pts):
+    """(|float det - exact det|, ICC_LIFT_BOUND * lift bound) as swap computes them."""
+    (ax, ay), (bx, by), (cx, cy), (dx, dy) = pts
+    adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
+    alift = adx * adx + ady * ady
+    blift = bdx * bdx + bdy * bdy
+    clift = cdx * cdx + cdy * cdy
+    det = (
+        alift * (bdx * cdy - cdx * bdy)
+        + blift * (cdx * ady - adx * cdy)
+        + clift * (adx * bdy - bdx * ady)
+    )
+    bound = ICC_LIFT_BOUND * (alift * blift + blift * clift + clift * alift)
+    f = [[Fraction(u) for u in p] for p in pts]
+    (ax, ay), (bx, by), (cx, cy), (dx, dy) = f
+    adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
+    exact = (
+        (adx * adx + ady * ady) * (bdx * cdy - cdx * bdy)
+        + (bdx * bdx + bdy * bdy) * (cdx * ady - adx * cdy)
+        + (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady)
+    )
+    return abs(Fraction(det) - exact), Fraction(bound)
+
+
+def test_cheaper_incircle_bound_covers_the_rounding_error():
+    """The bound swap's inlined filter uses (ICC_LIFT_BOUND times the sum of
+    products of lifts) exceeds the float error, on nearly cocircular points
+    far from the origin, where cancellation is worst; 1/20 of it would not."""
+    rng = np.random.default_rng(5)
+    worst = Fraction(0)
+    for _ in range(3000):
+        centre = rng.uniform(-1e3, 1e3, 2) * rng.choice([1e-3, 1.0, 1e3])
+        r = rng.uniform(0.1, 10.0)
+        ang = rng.uniform(0, 2 * np.pi, 4)
+        pts = [tuple(centre + r * np.array([np.cos(t), np.sin(t)])) for t in ang]
+        err, bound = _lift_filter_error(pts)
+        assert err <= bound
+        worst = max(worst, err / bound)
+    assert worst > Fraction(1, 20)
+
+
+def _fraction_signs(a, b, c, d):
+    """Reference orientation and incircle signs in plain Fraction arithmetic."""
+    (ax, ay), (bx, by), (cx, cy), (dx, dy) = [[Fraction(u) for u in p] for p in (a, b, c, d)]
+    o = (ax - cx) * (by - cy) - (ay - cy) * (bx - cx)
+    adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
+    i = (
+        (adx * adx + ady * ady) * (bdx * cdy - cdx * bdy)
+        + (bdx * bdx + bdy * bdy) * (cdx * ady - adx * cdy)
+        + (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady)
+    )
+    return (o > 0) - (o < 0), (i > 0) - (i < 0)
+
+
+def test_exact_predicates_in_integers_match_fractions():
+    """The exact functions scale floats to integers; any magnitudes (tiny and
+    huge exponents mixed), exact degeneracies and other number types."""
+    rng = np.random.default_rng(11)
+    signs = set()
+    for k in range(400):
+        scale = 10.0 ** rng.integers(-300, 300, 4) if k % 3 == 0 else np.ones(4)
+        pts = rng.integers(-4, 5, (4, 2)) * scale[:, None] / 8.0  # lattice: degenerate often
+        if k % 2:
+            pts = pts + rng.normal(0, 1e-17, pts.shape) * (k % 4 == 1)
+        a, b, c, d = [tuple(float(u) for u in p) for p in pts]
+        want = _fraction_signs(a, b, c, d)
+        assert (orient2d_exact(*a, *b, *c), incircle_exact(*a, *b, *c, *d)) == want
+        signs.add(want)
+    assert {s for s, _ in signs} == {-1, 0, 1} and {s for _, s in signs} == {-1, 0, 1}
+    # Non-floats take the Fraction path and give the same answers.
+    assert orient2d_exact(0, 0, 1, 0, np.float64(0.5), Fraction(1, 3)) == 1
+    assert incircle_exact(0, 0, 1, 0, 0, 1, Fraction(1, 1), 1) == 0
+    assert incircle_exact(0, 0, 1, 0, 0, 1, Fraction(1, 2), 1) == 1

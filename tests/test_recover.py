@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import copy
 import math
+import random
+from collections import deque
 
 import meshes_small as ms
 import numpy as np
@@ -13,7 +16,7 @@ from hypothesis import strategies as st
 from pvcurveinsert.core.errors import CurveInsertError
 from pvcurveinsert.core.insert import insert_curve_points, insert_point
 from pvcurveinsert.core.recover import recover_chain, recover_segment
-from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, RIM
+from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, NEXT, PREV, RIM, V_CURVE
 
 TOL = {"vertex_tol": 0.05, "edge_tol": 1e-9, "wall_edge_tol": 0.05}
 
@@ -224,3 +227,86 @@ def test_random_recoveries_keep_mesh_valid(lattice, xs, ys):
     assert set(chain) <= set(full)
     assert_curve_chain(m, full, 1)
     assert math.isclose(ms.total_area2(m), area, rel_tol=1e-12)
+
+
+def _plain_recover_segment(mesh, a, b, curve_id):
+    """Recovery stated plainly (star walk, every queued edge looked up again,
+    checked flips): the reference recover_segment must match flip for flip."""
+
+    def ahead(u, w, p):
+        px, py = mesh.px, mesh.py
+        if px[u] != px[w]:
+            return (px[p] > px[u]) == (px[w] > px[u]) and px[p] != px[u]
+        return (py[p] > py[u]) == (py[w] > py[u]) and py[p] != py[u]
+
+    chain, cur = [a], a
+    while cur != b:
+        crossing, stop = [], None
+        for t in mesh.star(cur):
+            j = mesh.local_index(t, cur)
+            p, q = mesh.tv[3 * t + NEXT[j]], mesh.tv[3 * t + PREV[j]]
+            sp, sq = mesh.orient(cur, b, p), mesh.orient(cur, b, q)
+            if sp == 0 and ahead(cur, b, p):
+                stop = p
+                break
+            if sq == 0 and ahead(cur, b, q):
+                stop = q
+                break
+            if sp < 0 < sq:
+                e = 3 * t + j
+                while True:
+                    assert not mesh.cons[e]
+                    crossing.append(mesh.edge_vertices(e))
+                    f = mesh.twin[e]
+                    r = mesh.tv[f]
+                    s = 0 if r == b else mesh.orient(cur, b, r)
+                    if s == 0:
+                        stop = r
+                        break
+                    k = f % 3
+                    e = f - k + (PREV[k] if s < 0 else NEXT[k])
+                break
+        queue = deque(crossing)
+        while queue:
+            u, w = queue.popleft()
+            e = mesh.find_edge(u, w)
+            if not mesh.flippable(e):
+                queue.append((u, w))
+                continue
+            c, d = mesh.edge_vertices(mesh.flip(e)[0])
+            if c in (cur, stop) or d in (cur, stop):
+                continue
+            sc, sd = mesh.orient(cur, stop, c), mesh.orient(cur, stop, d)
+            if sc * sd < 0:
+                queue.append((c, d) if sc < 0 else (d, c))
+        e = mesh.edge_between(cur, stop)
+        mesh.mark_edge(e, CURVE, curve_id)
+        mesh.vflag[stop] |= V_CURVE
+        chain.append(stop)
+        cur = stop
+    return chain
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.tuples(coord, coord), min_size=0, max_size=60, unique=True),
+    st.integers(0, 10_000),
+)
+def test_recovery_matches_the_plain_loop(lattice, seed):
+    """Same chain, same flips in the same slots; lattice points make exactly
+    collinear vertices (chains through them) and exact predicate fallbacks."""
+    pts = {(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)} | set(lattice)
+    m = ms.delaunay(sorted(pts))
+    r = random.Random(seed)
+    for _ in range(5):
+        a, b = r.sample(range(m.n_points), 2)
+        ref = copy.deepcopy(m)
+        try:
+            want = _plain_recover_segment(ref, a, b, 2)
+        except AssertionError:  # crosses an earlier curve edge
+            with pytest.raises(CurveInsertError):
+                recover_segment(m, a, b, 2)
+            return
+        assert recover_segment(m, a, b, 2) == want
+        for name in ("tv", "twin", "cons", "ecurve", "alive", "tsrc", "vtri", "free", "vflag"):
+            assert getattr(m, name) == getattr(ref, name), name

@@ -12,7 +12,14 @@ from hypothesis import strategies as st
 
 from pvcurveinsert.core.errors import CurveInsertError
 from pvcurveinsert.core.predicates import incircle
-from pvcurveinsert.core.remove import can_remove, ear_clip, remove_near_curve, remove_vertex
+from pvcurveinsert.core.remove import (
+    _is_ear,
+    _power,
+    can_remove,
+    ear_clip,
+    remove_near_curve,
+    remove_vertex,
+)
 from pvcurveinsert.core.trimesh import (
     BOUNDARY,
     CURVE,
@@ -21,6 +28,7 @@ from pvcurveinsert.core.trimesh import (
     V_CURVE,
     V_FROZEN,
     V_REMOVED,
+    TriMesh,
 )
 
 
@@ -243,3 +251,48 @@ def test_random_removals_keep_mesh_valid(lattice, rnd):
             m.check_invariants()
     assert math.isclose(ms.total_area2(m), area, rel_tol=1e-12)
     assert non_delaunay_edges(m) == 0
+
+
+def _plain_ear_clip(mesh, polygon, v):
+    """Devillers' ear clipping with every power recomputed for every cut: the
+    reference for ear_clip, which recomputes only the two changed ears."""
+    poly, out = list(polygon), []
+    while len(poly) > 3:
+        n = len(poly)
+        for _, i in sorted((-_power(mesh, poly, i, v), i) for i in range(n)):
+            if _is_ear(mesh, poly, i):
+                out.append((poly[i - 1], poly[i], poly[(i + 1) % n]))
+                del poly[i]
+                break
+        else:
+            raise AssertionError("no ear")
+    return [*out, tuple(poly)]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.integers(4, 12), st.booleans())
+def test_ear_clip_cuts_the_ears_of_the_plain_loop(seed, n, snapped):
+    """Random star-shaped (mostly non-convex) polygons around a point, some on
+    a coarse lattice so that powers tie exactly and the index order decides."""
+    rng = np.random.default_rng(seed)
+    ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+    ang += np.linspace(0, 0.5, n)  # keep them increasing, apart
+    ang = ang[ang < 2 * np.pi]
+    r = rng.uniform(0.3, 1.0, len(ang))
+    pts = np.column_stack([r * np.cos(ang), r * np.sin(ang)])
+    if snapped:
+        pts = np.round(pts * 4) / 4
+    pts = np.vstack([pts, rng.uniform(-0.05, 0.05, (1, 2))])
+    k = len(pts) - 1
+    tris = [[k, i, (i + 1) % k] for i in range(k)]
+    m = TriMesh(pts, tris)
+    if len(set(map(tuple, pts.tolist()))) < len(pts) or any(m.orient(*t) <= 0 for t in tris):
+        return  # not a valid star (points merged by the snapping)
+    ring = list(range(k))
+    try:
+        want = _plain_ear_clip(m, ring, k)
+    except AssertionError:
+        with pytest.raises(CurveInsertError):
+            ear_clip(m, ring, k)
+        return
+    assert ear_clip(m, ring, k) == want

@@ -1,5 +1,6 @@
 """Seeded Lawson flipping: fixes what it is given, respects walls, stays local."""
 
+import copy
 import random
 
 import numpy as np
@@ -7,8 +8,9 @@ import triangle
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from pvcurveinsert.core.predicates import incircle, orient2d
 from pvcurveinsert.core.swap import SwapResult, delaunay_swap, is_locally_delaunay
-from pvcurveinsert.core.trimesh import CURVE, TriMesh
+from pvcurveinsert.core.trimesh import CURVE, NEXT, PREV, TriMesh
 
 
 def delaunay_mesh(n, seed, curve_edges=0):
@@ -120,3 +122,61 @@ def test_curve_edges_survive_and_mesh_stays_valid(seed, n_curve, n_scramble):
     m.check_invariants()
     assert sorted(m.constrained_edges(CURVE)) == curve
     assert is_locally_delaunay(m)
+
+
+def _plain_swap(mesh, triangles):
+    """Lawson's loop stated plainly (predicates called, flips checked): the
+    reference the inlined loop of delaunay_swap must match flip for flip."""
+    px, py, tv = mesh.px, mesh.py, mesh.tv
+    seeds = [t for t in dict.fromkeys(triangles) if 0 <= t < mesh.n_triangles and mesh.alive[t]]
+    stack = [
+        (3 * t + i, tv[3 * t + NEXT[i]], tv[3 * t + PREV[i]])
+        for t in reversed(seeds)
+        for i in (2, 1, 0)
+    ]
+    flips, made = 0, set()
+    while stack:
+        e, a, b = stack.pop()
+        if not mesh.alive[e // 3] or mesh.edge_vertices(e) != (a, b):
+            continue
+        f = mesh.twin[e]
+        if mesh.cons[e] or f < 0:
+            continue
+        c, d = tv[e], tv[f]
+        xy = [(px[v], py[v]) for v in (c, a, b, d)]
+        if incircle(*xy[0], *xy[1], *xy[2], *xy[3]) <= 0:
+            continue
+        if orient2d(*xy[0], *xy[1], *xy[3]) <= 0 or orient2d(*xy[0], *xy[3], *xy[2]) <= 0:
+            continue
+        t, u = e // 3, f // 3
+        d1, d2 = mesh.flip(e)
+        flips += 1
+        made -= {t, u}
+        for h in (d1, d2):
+            s = h // 3
+            made.add(s)
+            for i in (0, 1, 2):
+                if 3 * s + i != h:
+                    stack.append((3 * s + i, *mesh.edge_vertices(3 * s + i)))
+    return flips, made
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.booleans(), st.integers(5, 60))
+def test_inlined_loop_matches_plain_lawson(seed, snapped, n_scramble):
+    """Same flips, same slots, same marks: also on snapped points, where many
+    quads are exactly cocircular and the exact incircle decides."""
+    rng = np.random.default_rng(seed)
+    pts = np.vstack([[[0, 0], [1, 0], [1, 1], [0, 1]], rng.random((60, 2))])
+    if snapped:
+        pts = np.unique(np.round(pts * 7) / 7, axis=0)
+    out = triangle.triangulate({"vertices": pts}, "")
+    m = TriMesh(out["vertices"], out["triangles"])
+    scramble(m, n_scramble, seed)
+    seeds = random.Random(seed).sample(m.alive_triangles(), len(m.alive_triangles()) // 2)
+    ref = copy.deepcopy(m)
+    want = _plain_swap(ref, seeds)
+    r = delaunay_swap(m, seeds)
+    assert (r.flips, r.triangles) == want
+    for name in ("tv", "twin", "cons", "ecurve", "alive", "tsrc", "vtri", "free"):
+        assert getattr(m, name) == getattr(ref, name), name

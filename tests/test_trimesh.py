@@ -1,10 +1,16 @@
 """The half-edge structure: construction, queries, replace and flip."""
 
+import copy
+import random
+
 import numpy as np
 import pytest
+import triangle
 
 from pvcurveinsert.core.errors import CurveInsertError
-from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, TriMesh, build_twins
+from pvcurveinsert.core.predicates import orient2d
+from pvcurveinsert.core.remove import _star_polygon, ear_clip
+from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, NEXT, PREV, TriMesh, build_twins
 
 #  3 ----- 2
 #  | \  1  |
@@ -138,3 +144,283 @@ def test_check_invariants_detects_corruption():
     m.py[1], m.py[3] = m.py[3], m.py[1]
     with pytest.raises(CurveInsertError, match="CCW"):
         m.check_invariants()
+
+
+# ---------------------------------------------------------------- fast paths
+# flip, split_triangle, split_edge and replace_star promise exactly the
+# bookkeeping of the general replace (slots, twins, marks, hints, free list);
+# the queries star, find_edge, neighbors and locate promise the answers of the
+# plain walks.  Each test compares both on random meshes, some with exactly
+# cocircular and collinear points (a snapped grid), some with free slots.
+
+
+def _random_mesh(seed: int, snapped: bool = False, notch: bool = False, marked: int = 6) -> TriMesh:
+    rng = np.random.default_rng(seed)
+    pts = rng.random((40, 2))
+    if snapped:  # many collinear and cocircular points: exact predicates matter
+        pts = np.unique(np.round(pts * 6) / 6, axis=0)
+    if notch:  # a non-convex outline: walks may leave the mesh
+        outline = [[0, 0], [1, 0], [1, 1], [0.7, 1], [0.5, 0.4], [0.3, 1], [0, 1]]
+        pts = pts[(np.abs(pts[:, 0] - 0.5) > 0.3) | (pts[:, 1] < 0.3)]
+    else:
+        outline = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    # No repeated vertices (Triangle crashes on them in PSLG mode).
+    taken = {tuple(p) for p in outline}
+    pts = np.array(outline + [p for p in pts.tolist() if tuple(p) not in taken], dtype=float)
+    ring = [[k, (k + 1) % len(outline)] for k in range(len(outline))]
+    out = triangle.triangulate({"vertices": pts, "segments": ring}, "p")
+    tris = out["triangles"]
+    m = TriMesh(out["vertices"], tris)
+    r = random.Random(seed)
+    # Marks on some edges (both twins), so moving marks is checked too.
+    for e in r.sample(range(len(m.tv)), len(m.tv) // marked):
+        m.mark_edge(e, CURVE, r.randrange(3))
+    # Free slots, so the slot order of new triangles is checked too.
+    for _ in range(3):
+        m.free.append(m.n_triangles)
+        m.tv.extend((-1, -1, -1))
+        m.twin.extend((-1, -1, -1))
+        m.cons.extend((0, 0, 0))
+        m.ecurve.extend((-1, -1, -1))
+        m.alive.append(False)
+        m.tsrc.append(-1)
+    m.check_invariants()
+    return m
+
+
+def _state(m: TriMesh):
+    return (m.tv, m.twin, m.cons, m.ecurve, m.alive, m.tsrc, m.vtri, m.free, m.px, m.py)
+
+
+def _copy(m: TriMesh) -> TriMesh:
+    return copy.deepcopy(m)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_flip_does_what_replace_does(seed):
+    m = _random_mesh(seed, snapped=seed % 2 == 1)
+    rng = np.random.default_rng(seed)
+    done = 0
+    for e in rng.permutation(len(m.tv)).tolist():
+        if not m.alive[e // 3] or not m.flippable(e):
+            continue
+        ref = _copy(m)
+        f = ref.twin[e]
+        a, (b, c), d = ref.tv[e], ref.edge_vertices(e), ref.tv[f]
+        t1, t2 = ref.replace([e // 3, f // 3], [(a, b, d), (a, d, c)])
+        got = m.flip(e, check=done % 2 == 0)
+        assert got == (3 * t1 + 1, 3 * t2 + 2)
+        assert _state(m) == _state(ref)
+        done += 1
+        if done == 15:
+            break
+    assert done == 15
+    m.check_invariants()
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_split_triangle_does_what_replace_does(seed):
+    m = _random_mesh(seed, snapped=seed % 2 == 1)
+    rng = np.random.default_rng(seed)
+    for _ in range(10):
+        t = int(rng.choice(m.alive_triangles()))
+        a, b, c = m.tri(t)
+        w = rng.dirichlet([1, 1, 1])  # a point inside t
+        x = w[0] * m.px[a] + w[1] * m.px[b] + w[2] * m.px[c]
+        y = w[0] * m.py[a] + w[1] * m.py[b] + w[2] * m.py[c]
+        if min(w) < 0.05:
+            continue
+        ref = _copy(m)
+        v = m.add_point(x, y)
+        assert ref.add_point(x, y) == v
+        want = ref.replace([t], [(a, b, v), (b, c, v), (c, a, v)])
+        assert m.split_triangle(t, v) == want
+        assert _state(m) == _state(ref)
+    m.check_invariants()
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_split_edge_does_what_replace_does(seed):
+    m = _random_mesh(seed, snapped=seed % 2 == 1)
+    rng = np.random.default_rng(seed)
+    kinds = set()
+    order = rng.permutation(len(m.tv)).tolist()
+    rims = [e for e in order if m.alive[e // 3] and m.twin[e] < 0][:6]
+    for e in rims + order[:40]:
+        if not m.alive[e // 3]:
+            continue
+        a, b = m.edge_vertices(e)
+        s = 0.5 if seed % 2 else float(rng.uniform(0.2, 0.8))
+        x = m.px[a] + s * (m.px[b] - m.px[a])
+        y = m.py[a] + s * (m.py[b] - m.py[a])
+        c, f = m.tv[e], m.twin[e]
+        apexes = [(c, a, b)] + ([(m.tv[f], b, a)] if f >= 0 else [])
+        ref = _copy(m)
+        v = m.add_point(x, y)
+        ref.add_point(x, y)
+        # Only splits that keep every triangle strictly CCW are legal.
+        if any(ref.orient(p, u, v) <= 0 or ref.orient(p, v, w) <= 0 for p, u, w in apexes):
+            continue
+        mark = (ref.cons[e], ref.ecurve[e])
+        old, new = [e // 3], [(c, a, v), (c, v, b)]
+        if f >= 0:
+            old.append(f // 3)
+            new += [(ref.tv[f], b, v), (ref.tv[f], v, a)]
+        want = ref.replace(old, new, {(a, v): mark, (v, b): mark} if mark[0] else None)
+        assert m.split_edge(e, v) == want
+        assert _state(m) == _state(ref)
+        kinds.add((f >= 0, mark[0] != 0))
+    assert kinds == {(True, True), (True, False), (False, True)}  # every case was tried
+    m.check_invariants()
+
+
+def test_split_edge_refuses_unmarked_rim_edge_like_replace():
+    m = TriMesh(*SQUARE)
+    e = 0  # 1 -> 2, on the rim
+    m.cons[e] = 0
+    v = m.add_point(1.0, 0.5)
+    with pytest.raises(CurveInsertError, match="no neighbour and no marks"):
+        m.split_edge(e, v)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_replace_star_does_what_replace_does(seed):
+    m = _random_mesh(seed, snapped=seed % 2 == 1, marked=40)
+    rng = np.random.default_rng(seed)
+    done = 0
+    chords = 0
+    for v in rng.permutation(m.n_points).tolist():
+        if m.vtri[v] < 0:
+            continue
+        found = _star_polygon(m, v)
+        if found is None:
+            continue
+        star, ring, chord, link = found
+        tris = ear_clip(m, ring, v)
+        marks = {(ring[-1], ring[0]): chord} if chord is not None else None
+        ref = _copy(m)
+        want = ref.replace(star, tris, marks)
+        other = _copy(m)
+        assert m.replace_star(v, star, tris, marks) == want
+        assert _state(m) == _state(ref)
+        assert other.fill_cavity(star, link, tris, marks) == want  # the rim removal collects
+        assert _state(other) == _state(ref)
+        m.vtri[v] = ref.vtri[v] = -1
+        done += 1
+        chords += chord is not None
+    assert done >= 10
+    assert chords or seed % 2 == 0  # boundary vertices on straight runs: snapped meshes
+    m.check_invariants()
+
+
+def _reference_star(m: TriMesh, v: int) -> list[int]:
+    """The plain star walk: clockwise to the rim (or all round), then back."""
+    t = start = m.vtri[v]
+    j = m.local_index(t, v)
+    while True:
+        f = m.twin[3 * t + PREV[j]]
+        if f < 0:
+            break
+        t, j = f // 3, PREV[f % 3]
+        if t == start:
+            break
+    out = [t]
+    while True:
+        f = m.twin[3 * t + NEXT[j]]
+        if f < 0:
+            break
+        t, j = f // 3, NEXT[f % 3]
+        if t == out[0]:
+            break
+        out.append(t)
+    return out
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_star_neighbors_find_edge_match_plain_walks(seed):
+    m = _random_mesh(seed, snapped=seed % 2 == 1)
+    rng = np.random.default_rng(seed)
+    edges = {m.edge_vertices(3 * t + i): 3 * t + i for t in m.alive_triangles() for i in range(3)}
+    for v in range(m.n_points):
+        if m.vtri[v] < 0:
+            continue
+        for _ in range(3):  # from different hints: the walk starts there
+            star = m.star(v)
+            assert star == _reference_star(m, v)
+            fan = list(m.fan(v))
+            assert all(m.edge_vertices(h)[1] == v for h in fan)  # previous -> v
+            if m.is_interior_vertex(v):
+                assert [h // 3 for h in fan] == star
+            else:  # counter-clockwise from the hint, then clockwise from it
+                k = star.index(m.vtri[v])
+                assert [h // 3 for h in fan] == star[k:] + star[:k][::-1]
+            nb = [m.tv[3 * t + NEXT[m.local_index(t, v)]] for t in star]
+            last = m.tv[3 * star[-1] + PREV[m.local_index(star[-1], v)]]
+            assert m.neighbors(v) == nb + ([last] if last != nb[0] else [])
+            for w in range(m.n_points):
+                assert m.find_edge(v, w) == edges.get((v, w), -1)
+            m.vtri[v] = int(rng.choice(star))
+
+
+def _reference_locate(m: TriMesh, x: float, y: float, start: int):
+    """The plain visibility walk (every edge tested, via orient2d)."""
+    t = start
+    for step in range(4 * m.n_triangles + 16):
+        offset = (step * 7 + t) % 3
+        zeros = []
+        for r in (0, 1, 2):
+            i = (r + offset) % 3
+            a, c = m.edge_vertices(3 * t + i)
+            s = orient2d(m.px[a], m.py[a], m.px[c], m.py[c], x, y)
+            if s < 0:
+                f = m.twin[3 * t + i]
+                if f < 0:
+                    return _reference_scan(m, x, y)
+                t = f // 3
+                break
+            if s == 0:
+                zeros.append(i)
+        else:
+            if not zeros:
+                return t, 0, -1
+            if len(zeros) == 1:
+                return t, 1, zeros[0]
+            return t, 2, ({0, 1, 2} - set(zeros)).pop()
+    raise AssertionError("walk did not end")
+
+
+def _reference_scan(m: TriMesh, x: float, y: float):
+    for t in m.alive_triangles():
+        signs = [
+            orient2d(m.px[a], m.py[a], m.px[c], m.py[c], x, y)
+            for a, c in (m.edge_vertices(3 * t + i) for i in range(3))
+        ]
+        if min(signs) >= 0:
+            zeros = [i for i in range(3) if signs[i] == 0]
+            if not zeros:
+                return t, 0, -1
+            if len(zeros) == 1:
+                return t, 1, zeros[0]
+            return t, 2, ({0, 1, 2} - set(zeros)).pop()
+    return -1, 0, -1
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_locate_matches_plain_walk(seed):
+    # A non-convex mesh (a notch cut out), so walks also leave it and scan.
+    m = _random_mesh(seed, snapped=seed % 2 == 1, notch=True)
+    rng = np.random.default_rng(seed)
+    queries = [tuple(p) for p in rng.random((60, 2))]
+    queries += [(m.px[v], m.py[v]) for v in range(0, m.n_points, 3)]  # at vertices
+    for t in m.alive_triangles()[::4]:  # on edges (exact for axis-parallel ones)
+        a, b = m.edge_vertices(3 * t)
+        queries.append(((m.px[a] + m.px[b]) / 2, (m.py[a] + m.py[b]) / 2))
+    kinds = set()
+    live = m.alive_triangles()
+    for k, (x, y) in enumerate(queries):
+        start = live[k % len(live)]
+        got = m.locate(x, y, start)
+        assert got == _reference_locate(m, x, y, start)
+        assert m._locate_scan(x, y) == _reference_scan(m, x, y)
+        kinds.add(got[1] if got[0] >= 0 else -1)
+    assert {0, 1, 2} <= kinds

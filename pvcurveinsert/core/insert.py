@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+import numpy as np
+
 from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError
 from .predicates import orient2d
 from .trimesh import (
@@ -24,6 +26,9 @@ from .trimesh import (
     V_INSERTED,
     TriMesh,
 )
+
+# Squared-distance margin of the quick rejection in _near_edge.
+_FAR = 1.0 + 1e-6
 
 
 def insert_point(
@@ -82,6 +87,11 @@ def insert_point(
     >>> m.n_alive
     4
     """
+    return _insert(mesh, x, y, hint, vertex_tol, edge_tol, wall_edge_tol)
+
+
+def _insert(mesh: TriMesh, x, y, hint, vertex_tol, edge_tol, wall_edge_tol) -> tuple[int, bool]:
+    """:func:`insert_point` with positional arguments (the per-point loop calls it)."""
     t, kind, i = mesh.locate(x, y, hint)
     if t < 0:
         return _snap_from_outside(mesh, x, y, vertex_tol, wall_edge_tol)
@@ -194,11 +204,16 @@ def _near_edge(mesh: TriMesh, t: int, kind: int, i: int, x, y, tol: float, wall_
         ax, ay = px[a], py[a]
         dx, dy = px[b] - ax, py[b] - ay
         len2 = dx * dx + dy * dy
+        cross = dx * (y - ay) - dy * (x - ax)
+        # Clearly farther than tol_e (the margin dwarfs the rounding of both
+        # sides): skip the division and the square root.  Most edges go here.
+        if cross * cross > _FAR * tol_e * tol_e * len2:
+            continue
         s = ((x - ax) * dx + (y - ay) * dy) / len2
         if not 0.0 < s < 1.0:
             continue
         # Perpendicular distance from the (positive) cross product: inside t.
-        dist = abs(dx * (y - ay) - dy * (x - ax)) / math.sqrt(len2)
+        dist = abs(cross) / math.sqrt(len2)
         if dist <= tol_e and dist < best_d:
             best_d = dist
             # A horizontal or vertical edge projects exactly onto its line.
@@ -224,32 +239,18 @@ def _edge_split_valid(mesh: TriMesh, e: int, qx: float, qy: float) -> bool:
 
 def _split_edge(mesh: TriMesh, e: int, x: float, y: float) -> int:
     """Split edge e at (x, y): 2 -> 4 inside, 1 -> 2 on the rim; halves keep marks."""
-    a, b = mesh.edge_vertices(e)
-    c = mesh.tv[e]
-    f = mesh.twin[e]
-    mark = (mesh.cons[e], mesh.ecurve[e])
     flags = V_INSERTED | V_CURVE
-    if mark[0] & BOUNDARY:
+    if mesh.cons[e] & BOUNDARY:
         flags |= V_BOUNDARY
     v = mesh.add_point(x, y, flags)
-    old = [e // 3]
-    new = [(c, a, v), (c, v, b)]
-    if f >= 0:
-        d = mesh.tv[f]
-        old.append(f // 3)
-        new += [(d, b, v), (d, v, a)]
-    # Rim halves have no partner and need their marks; interior halves of a
-    # curve edge must keep theirs.  (A rim edge always carries a mark.)
-    marks = {(a, v): mark, (v, b): mark} if mark[0] else None
-    mesh.replace(old, new, marks)
+    mesh.split_edge(e, v)
     return v
 
 
 def _split_triangle(mesh: TriMesh, t: int, x: float, y: float) -> int:
     """Split triangle t 1 -> 3 at the interior point (x, y)."""
-    a, b, c = mesh.tri(t)
     v = mesh.add_point(x, y, V_INSERTED | V_CURVE)
-    mesh.replace([t], [(a, b, v), (b, c, v), (c, a, v)])
+    mesh.split_triangle(t, v)
     return v
 
 
@@ -290,9 +291,12 @@ def insert_curve_points(
     [4, 5, 6]
     >>> m.check_invariants()
     """
-    pts = [(float(p[0]), float(p[1])) for p in xy]
+    pts = _xy_pairs(xy)
     try:
-        scales = [float(s) for s in ls]  # type: ignore[union-attr]
+        if isinstance(ls, np.ndarray) and ls.ndim == 1:
+            scales = ls.astype(np.float64).tolist()  # one call, not one per point
+        else:
+            scales = [float(s) for s in ls]  # type: ignore[union-attr]
     except TypeError:  # a scalar (Python or numpy, 0-d arrays included)
         scales = [float(ls)] * len(pts)  # type: ignore[arg-type]
     else:
@@ -301,17 +305,10 @@ def insert_curve_points(
             raise CurveInsertError(msg)
     chain: list[int] = []
     hint = -1
+    vtri = mesh.vtri
     for (x, y), h in zip(pts, scales, strict=True):
-        v, _ = insert_point(
-            mesh,
-            x,
-            y,
-            hint=hint,
-            vertex_tol=vertex_factor * h,
-            edge_tol=edge_factor * h,
-            wall_edge_tol=wall_factor * h,
-        )
-        hint = mesh.vtri[v]
+        v, _ = _insert(mesh, x, y, hint, vertex_factor * h, edge_factor * h, wall_factor * h)
+        hint = vtri[v]
         if not chain or chain[-1] != v:
             chain.append(v)
     if closed and chain and chain[-1] != chain[0]:
@@ -347,8 +344,10 @@ def check_chain(
     ...
     pvcurveinsert.core.errors.InvalidCurveError: curve 0 is too small for this mesh: ...
     """
-    pts = [(float(p[0]), float(p[1])) for p in xy]
     distinct = len(set(chain))
+    if distinct >= (3 if closed else 2):
+        return  # enough whatever the points (the test below takes a min with this)
+    pts = _xy_pairs(xy)
     if distinct >= min(len(set(pts)), 3 if closed else 2):
         return
     span = max(math.dist(p, q) for p in pts for q in pts)
@@ -358,3 +357,10 @@ def check_chain(
         f"{vertex_factor * float(min(ls)):.3g} here, of a vertex is put on it)"
     )
     raise InvalidCurveError(msg)
+
+
+def _xy_pairs(xy) -> list[tuple[float, float]]:
+    """The points as (x, y) float tuples; a numpy array converts in one call."""
+    if isinstance(xy, np.ndarray) and xy.ndim == 2 and xy.shape[1] >= 2:
+        return [(x, y) for x, y in xy[:, :2].astype(np.float64).tolist()]
+    return [(float(p[0]), float(p[1])) for p in xy]

@@ -17,15 +17,46 @@ _EPS = 2.0**-53
 # Shewchuk, "Adaptive precision floating-point arithmetic", stage-A bounds.
 _CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
 _ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
+# Public names for hot loops that inline the floating-point filter (and call
+# the *_exact function when it is not conclusive): a function call costs as
+# much as the filter itself.
+CCW_BOUND = _CCW_BOUND
+ICC_BOUND = _ICC_BOUND
+# A cheaper bound for the incircle filter: the permanent of the determinant,
+# sum |bdx*cdy| + |cdx*bdy| ... times the lifts, is at most
+# alift*blift + blift*clift + clift*alift (|x*y| <= (x*x + y*y) / 2), so
+# ICC_LIFT_BOUND * that sum bounds the error too.  12 instead of Shewchuk's
+# 10 + 96 eps covers the few roundings by which the computed sum can fall
+# short of the computed permanent.  It is a little less sharp, which only
+# sends a few more near-cocircular cases to the exact test.
+ICC_LIFT_BOUND = 12.0 * _EPS
 
 
 def _sign(value) -> int:
     return (value > 0) - (value < 0)
 
 
+def _as_integers(values) -> list[int] | None:
+    """The floats ``values`` times one common power of two, as exact ints.
+
+    A float is n / 2**k exactly, so scaling all of them by the largest
+    denominator gives integers with the same ratios; integer arithmetic on
+    them is exact and much faster than :class:`~fractions.Fraction`, which
+    normalises every intermediate result.  None if a value is not a float.
+    """
+    if not all(type(v) is float for v in values):
+        return None
+    ratios = [v.as_integer_ratio() for v in values]
+    den = max(d for _, d in ratios)  # powers of two: the largest is a multiple of all
+    return [n * (den // d) for n, d in ratios]
+
+
 def orient2d_exact(ax, ay, bx, by, cx, cy) -> int:
     """Exact sign of the orientation determinant (rational arithmetic)."""
-    ax, ay, bx, by, cx, cy = map(Fraction, (ax, ay, bx, by, cx, cy))
+    ints = _as_integers((ax, ay, bx, by, cx, cy))
+    if ints is None:  # other number types: fractions
+        ints = [Fraction(v) for v in (ax, ay, bx, by, cx, cy)]
+    ax, ay, bx, by, cx, cy = ints
     return _sign((ax - cx) * (by - cy) - (ay - cy) * (bx - cx))
 
 
@@ -55,7 +86,10 @@ def orient2d(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -
 
 def incircle_exact(ax, ay, bx, by, cx, cy, dx, dy) -> int:
     """Exact sign of the incircle determinant (rational arithmetic)."""
-    ax, ay, bx, by, cx, cy, dx, dy = map(Fraction, (ax, ay, bx, by, cx, cy, dx, dy))
+    ints = _as_integers((ax, ay, bx, by, cx, cy, dx, dy))
+    if ints is None:  # other number types: fractions
+        ints = [Fraction(v) for v in (ax, ay, bx, by, cx, cy, dx, dy)]
+    ax, ay, bx, by, cx, cy, dx, dy = ints
     adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
     alift = adx * adx + ady * ady
     blift = bdx * bdx + bdy * bdy

@@ -15,6 +15,7 @@ from collections import deque
 from collections.abc import Sequence
 
 from .errors import BandTooSmallError, CurveInsertError
+from .predicates import orient2d
 from .trimesh import BOUNDARY, CURVE, NEXT, PREV, RIM, V_CURVE, TriMesh
 
 
@@ -88,80 +89,99 @@ def _ahead(mesh: TriMesh, a: int, b: int, p: int) -> bool:
     return (py[p] > py[a]) == (py[b] > py[a]) and py[p] != py[a]
 
 
-def _walk(mesh: TriMesh, cur: int, b: int, a0: int) -> tuple[int, list[tuple[int, int]]]:
-    """Walk from cur towards b; return (stop vertex, crossed edges as vertex pairs).
+def _walk(mesh: TriMesh, cur: int, b: int, a0: int) -> tuple[int, list[tuple[int, int, int]]]:
+    """Walk from cur towards b; return (stop vertex, crossed edges).
 
     The walk stops at b or at the first vertex lying exactly on the segment.
-    Each crossed edge is given as (right, left) of the directed line cur->b.
+    Each crossed edge is given as (right, left, half-edge right -> left) of
+    the directed line cur->b.
     """
-    tv, twin, cons = mesh.tv, mesh.twin, mesh.cons
-    orient = mesh.orient
-    # Find the wedge of cur's star that contains the direction of b.
+    tv, twin, cons, px, py = mesh.tv, mesh.twin, mesh.cons, mesh.px, mesh.py
+    ax, ay, bx, by = px[cur], py[cur], px[b], py[b]
+    # Find the wedge of cur's star that contains the direction of b.  It is
+    # unique (as is a neighbour exactly on the ray), so the fan is searched in
+    # any order and only until found.  Consecutive triangles share an edge:
+    # the side of one wedge's left end q is often that of the next wedge's
+    # right end p, computed once.
     e = -1
-    for t in mesh.star(cur):
-        j = mesh.local_index(t, cur)
-        p, q = tv[3 * t + NEXT[j]], tv[3 * t + PREV[j]]
-        sp, sq = orient(cur, b, p), orient(cur, b, q)
+    q = sq = -1
+    for h in mesh.fan(cur):
+        k = h % 3
+        t3 = h - k
+        p = tv[h]  # the vertex after cur
+        sp = sq if p == q else orient2d(ax, ay, bx, by, px[p], py[p])
+        q = tv[t3 + NEXT[k]]  # the vertex before cur
+        sq = orient2d(ax, ay, bx, by, px[q], py[q])
         if sp == 0 and _ahead(mesh, cur, b, p):
             return p, []
         if sq == 0 and _ahead(mesh, cur, b, q):
             return q, []
         if sp < 0 < sq:
-            e = 3 * t + j  # runs p -> q, right -> left
+            e = t3 + PREV[k]  # runs p -> q, right -> left
             break
     if e < 0:
         _fail_leaves(mesh, a0, b, cur)
-    crossing: list[tuple[int, int]] = []
+    crossing: list[tuple[int, int, int]] = []
     for _ in range(len(mesh.alive) + 2):
         if cons[e]:
             _fail_crosses(mesh, a0, b, e)
-        right, left = mesh.edge_vertices(e)
-        crossing.append((right, left))
+        k = e % 3
+        crossing.append((tv[e - k + NEXT[k]], tv[e - k + PREV[k]], e))
         f = twin[e]
-        u, k = divmod(f, 3)
+        k = f % 3
         r = tv[f]
         if r == b:
             return b, crossing
-        s = orient(cur, b, r)
+        s = orient2d(ax, ay, bx, by, px[r], py[r])
         if s == 0:
             return r, crossing
         # Triangle (left, right, r) is CCW; leave through the edge whose ends
         # lie on either side of the line, again stored right -> left.
-        e = 3 * u + (PREV[k] if s < 0 else NEXT[k])
+        e = f - k + (PREV[k] if s < 0 else NEXT[k])
     msg = f"walk from vertex {cur} to vertex {b} did not terminate"  # pragma: no cover
     raise CurveInsertError(msg)  # pragma: no cover
 
 
-def _flip_out(mesh: TriMesh, a: int, b: int, crossing: list[tuple[int, int]]) -> None:
-    """Sloan's loop: flip the edges crossing the open segment a-b until none is left."""
+def _flip_out(mesh: TriMesh, a: int, b: int, crossing: list[tuple[int, int, int]]) -> None:
+    """Sloan's loop: flip the edges crossing the open segment a-b until none is left.
+
+    Queue entries are (origin, destination, half-edge hint): flips recycle
+    slots, so the hint is used only while it still joins the same vertices
+    (a directed edge is unique), else the edge is looked up again.
+    """
     queue = deque(crossing)
-    orient = mesh.orient
+    tv, twin, alive, px, py = mesh.tv, mesh.twin, mesh.alive, mesh.px, mesh.py
+    flippable = mesh.flippable
+    ax, ay, bx, by = px[a], py[a], px[b], py[b]
     n = len(crossing)
     budget = 50 * (n + 1) * (n + 1) + 1000
     while queue:
         budget -= 1
         if budget < 0:
-            px, py = mesh.px, mesh.py
             msg = (
-                f"recovery of curve segment ({px[a]:.10g}, {py[a]:.10g}) - "
-                f"({px[b]:.10g}, {py[b]:.10g}) did not converge: {len(queue)} edges still cross"
+                f"recovery of curve segment ({ax:.10g}, {ay:.10g}) - "
+                f"({bx:.10g}, {by:.10g}) did not converge: {len(queue)} edges still cross"
             )
             raise CurveInsertError(msg)
-        u, w = queue.popleft()
-        e = mesh.find_edge(u, w)
-        if e < 0:  # pragma: no cover - queued edges are live edges
-            msg = f"crossing edge ({u}, {w}) vanished during recovery"
-            raise CurveInsertError(msg)
-        if not mesh.flippable(e):
-            queue.append((u, w))
+        u, w, e = entry = queue.popleft()
+        k = e % 3
+        if not (alive[e // 3] and tv[e - k + NEXT[k]] == u and tv[e - k + PREV[k]] == w):
+            e = mesh.find_edge(u, w)
+            if e < 0:  # pragma: no cover - queued edges are live edges
+                msg = f"crossing edge ({u}, {w}) vanished during recovery"
+                raise CurveInsertError(msg)
+            entry = (u, w, e)
+        if not flippable(e):
+            queue.append(entry)
             continue
-        h, _ = mesh.flip(e)
-        c, d = mesh.edge_vertices(h)
-        if c in (a, b) or d in (a, b):
+        c, d = tv[twin[e]], tv[e]  # the new diagonal runs c -> d
+        h, g = mesh.flip(e, check=False)  # flippable tested the convexity exactly
+        if c == a or c == b or d == a or d == b:
             continue
-        sc, sd = orient(a, b, c), orient(a, b, d)
+        sc = orient2d(ax, ay, bx, by, px[c], py[c])
+        sd = orient2d(ax, ay, bx, by, px[d], py[d])
         if sc * sd < 0:
-            queue.append((c, d) if sc < 0 else (d, c))
+            queue.append((c, d, h) if sc < 0 else (d, c, g))
 
 
 def _fail_leaves(mesh: TriMesh, a: int, b: int, v: int) -> None:

@@ -21,7 +21,14 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from .predicates import incircle
+from .predicates import (
+    CCW_BOUND,
+    ICC_LIFT_BOUND,
+    incircle,
+    incircle_exact,
+    orient2d,
+    orient2d_exact,
+)
 from .trimesh import NEXT, PREV, TriMesh
 
 
@@ -76,56 +83,122 @@ def delaunay_swap(
     >>> r.flips, sorted(m.tri(t) for t in r.triangles)
     (1, [(1, 2, 3), (1, 3, 0)])
     """
-    seeds = [t for t in dict.fromkeys(triangles) if 0 <= t < mesh.n_triangles and mesh.alive[t]]
+    tv, twin, cons, alive = mesh.tv, mesh.twin, mesh.cons, mesh.alive
+    n = len(alive)
+    seeds = [t for t in dict.fromkeys(triangles) if 0 <= t < n and alive[t]]
     budget = 50 * len(seeds) + 1000 if max_flips is None else max_flips
-    tv, twin, cons = mesh.tv, mesh.twin, mesh.cons
     # Each entry is (half-edge, origin, destination): slots are recycled by
     # flips, so an entry is valid only while the half-edge still joins the same
     # two vertices.  A stale entry is simply dropped -- the flip that killed it
-    # pushed the edges that replaced it.
+    # pushed the edges that replaced it.  Walls and rim edges are not pushed:
+    # flips carry marks and rim status with the edge, so they never change.
+    #
+    # An edge between two seeds is pushed once, from the seed popped first
+    # (the earlier one).  The later entry would test it again only after that
+    # test, and the test is symmetric; if a flip changed the edge's quad in
+    # between, that flip pushed it again on top; if a flip created it, it is
+    # Delaunay by construction.  So the second test could only say "no".
+    order = [len(seeds)] * n
+    for k, t in enumerate(seeds):
+        order[t] = k
     stack: list[tuple[int, int, int]] = []
-    for t in reversed(seeds):
-        for i in (2, 1, 0):
-            e = 3 * t + i
-            stack.append((e, tv[3 * t + NEXT[i]], tv[3 * t + PREV[i]]))
+    push = stack.append
+    for k in range(len(seeds) - 1, -1, -1):
+        b = 3 * seeds[k]
+        p, q, r = tv[b], tv[b + 1], tv[b + 2]
+        f = twin[b + 2]
+        if f >= 0 and not cons[b + 2] and order[f // 3] > k:
+            push((b + 2, p, q))
+        f = twin[b + 1]
+        if f >= 0 and not cons[b + 1] and order[f // 3] > k:
+            push((b + 1, r, p))
+        f = twin[b]
+        if f >= 0 and not cons[b] and order[f // 3] > k:
+            push((b, q, r))
     result = SwapResult()
+    flipped = result.triangles
+    flips = 0
+    px, py = mesh.px, mesh.py
     while stack:
-        e, a, b = stack.pop()
-        t = e // 3
-        if not mesh.alive[t] or mesh.edge_vertices(e) != (a, b):
+        e, p, q = stack.pop()
+        i = e % 3
+        t3 = e - i
+        # (Every queued slot is live: seeds are, and flips reuse their slots.)
+        if tv[t3 + NEXT[i]] != p or tv[t3 + PREV[i]] != q:
             continue
-        if cons[e] or twin[e] < 0 or not _should_flip(mesh, e):
+        f = twin[e]
+        if cons[e] or f < 0:
             continue
-        if result.flips >= budget:
+        a, d = tv[e], tv[f]
+        # _should_flip(mesh, a, p, q, d), written out: this is the hot test.
+        # First incircle(a, p, q, d) > 0, filtered with the cheaper bound
+        # predicates.ICC_LIFT_BOUND (see there), then the strict convexity.
+        ax, ay, bx, by, cx, cy, dx, dy = px[a], py[a], px[p], py[p], px[q], py[q], px[d], py[d]
+        adx, ady = ax - dx, ay - dy
+        bdx, bdy = bx - dx, by - dy
+        cdx, cdy = cx - dx, cy - dy
+        alift = adx * adx + ady * ady
+        blift = bdx * bdx + bdy * bdy
+        clift = cdx * cdx + cdy * cdy
+        det = (
+            alift * (bdx * cdy - cdx * bdy)
+            + blift * (cdx * ady - adx * cdy)
+            + clift * (adx * bdy - bdx * ady)
+        )
+        bound = ICC_LIFT_BOUND * (alift * blift + blift * clift + clift * alift)
+        if det <= bound and (-det > bound or incircle_exact(ax, ay, bx, by, cx, cy, dx, dy) <= 0):
+            continue
+        left = (ax - dx) * (by - dy)
+        right = (ay - dy) * (bx - dx)
+        det = left - right
+        bound = CCW_BOUND * (abs(left) + abs(right))
+        if det <= bound and (-det > bound or orient2d_exact(ax, ay, bx, by, dx, dy) <= 0):
+            continue
+        left = (ax - cx) * (dy - cy)
+        right = (ay - cy) * (dx - cx)
+        det = left - right
+        bound = CCW_BOUND * (abs(left) + abs(right))
+        if det <= bound and (-det > bound or orient2d_exact(ax, ay, dx, dy, cx, cy) <= 0):
+            continue
+        if flips >= budget:
             result.capped = True
             break
-        u = twin[e] // 3
-        d1, d2 = mesh.flip(e)
-        result.flips += 1
-        result.triangles.discard(t)
-        result.triangles.discard(u)
-        for d in (d1, d2):
-            s = d // 3
-            result.triangles.add(s)
-            # The two outer edges of each new triangle may now be illegal;
-            # the new diagonal itself is Delaunay by construction.
-            for i in (0, 1, 2):
-                f = 3 * s + i
-                if f != d:
-                    stack.append((f, tv[3 * s + NEXT[i]], tv[3 * s + PREV[i]]))
+        flips += 1
+        t, u = t3 // 3, f // 3
+        mesh.flip(e, check=False)  # the convexity was just tested exactly
+        # The new triangles are (a, p, d) in slot u and (a, d, q) in slot t.
+        # Their outer edges may now be illegal; the new diagonal a-d is
+        # Delaunay by construction.
+        # Discard, then add: the steps of the plain loop, so that even the
+        # iteration order of the set (which follows its history) is the same.
+        flipped.discard(t)
+        flipped.discard(u)
+        flipped.add(u)
+        flipped.add(t)
+        u3 = 3 * u
+        if not cons[u3] and twin[u3] >= 0:
+            push((u3, p, d))
+        if not cons[u3 + 2] and twin[u3 + 2] >= 0:
+            push((u3 + 2, a, p))
+        if not cons[t3] and twin[t3] >= 0:
+            push((t3, d, q))
+        if not cons[t3 + 1] and twin[t3 + 1] >= 0:
+            push((t3 + 1, q, a))
+    result.flips = flips
     return result
 
 
-def _should_flip(mesh: TriMesh, e: int) -> bool:
-    """Strictly convex quad and the far vertex strictly inside the circumcircle."""
-    t, i = divmod(e, 3)
-    b = 3 * t
-    a, p, q = mesh.tv[b + i], mesh.tv[b + NEXT[i]], mesh.tv[b + PREV[i]]
-    d = mesh.tv[mesh.twin[e]]
+def _should_flip(mesh: TriMesh, a: int, p: int, q: int, d: int) -> bool:
+    """Strictly convex quad and the far vertex strictly inside the circumcircle.
+
+    The edge p->q has apex a in its triangle and d across.  This is the plain
+    statement of the test that :func:`delaunay_swap` writes out inline.
+    """
     px, py = mesh.px, mesh.py
-    if incircle(px[a], py[a], px[p], py[p], px[q], py[q], px[d], py[d]) <= 0:
+    ax, ay, dx, dy = px[a], py[a], px[d], py[d]
+    if incircle(ax, ay, px[p], py[p], px[q], py[q], dx, dy) <= 0:
         return False
-    return mesh.orient(a, p, d) > 0 and mesh.orient(a, d, q) > 0
+    return orient2d(ax, ay, px[p], py[p], dx, dy) > 0 and orient2d(ax, ay, dx, dy, px[q], py[q]) > 0
 
 
 def is_locally_delaunay(mesh: TriMesh, triangles: Iterable[int] | None = None) -> bool:
@@ -144,6 +217,10 @@ def is_locally_delaunay(mesh: TriMesh, triangles: Iterable[int] | None = None) -
             continue
         for i in (0, 1, 2):
             e = 3 * t + i
-            if not mesh.cons[e] and mesh.twin[e] >= 0 and _should_flip(mesh, e):
+            f = mesh.twin[e]
+            if mesh.cons[e] or f < 0:
+                continue
+            p, q = mesh.edge_vertices(e)
+            if _should_flip(mesh, mesh.tv[e], p, q, mesh.tv[f]):
                 return False
     return True

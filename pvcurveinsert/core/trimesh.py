@@ -21,12 +21,12 @@ kept (``alive[t] is False``) and recycled by later insertions.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 
 import numpy as np
 
 from .errors import CurveInsertError
-from .predicates import orient2d
+from .predicates import CCW_BOUND, orient2d, orient2d_exact
 
 # Edge marks (bits of ``cons``).
 BOUNDARY = 1  # edge of the domain boundary
@@ -45,6 +45,17 @@ V_REMOVED = 128  # deleted from the mesh
 
 NEXT = (1, 2, 0)
 PREV = (2, 0, 1)
+# (i, NEXT[i], PREV[i]): half-edge 3t+i runs from tv[3t+NEXT[i]] to tv[3t+PREV[i]].
+_EDGE_ENDS = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+# Walking round a vertex v from half-edge f = 3t+k, the twin of the edge just
+# crossed: f + _CCW_STEP[k] is t's edge (previous vertex -> v), the next one to
+# cross counter-clockwise, when f runs v -> previous; f + _CW_STEP[k] is t's
+# edge (v -> next vertex) when f runs next -> v.  _CW_STEP also turns the edge
+# (previous -> v) of a triangle into its edge (v -> next).
+_CCW_STEP = (2, -1, -1)
+_CW_STEP = (1, 1, -2)
+# _EDGE_ENDS rotated to start at edge o, for the location walk.
+_ROTATED = tuple(tuple(_EDGE_ENDS[(r + o) % 3] for r in range(3)) for o in range(3))
 
 
 class TriMesh:
@@ -166,47 +177,99 @@ class TriMesh:
             msg = f"vertex {v} has no live triangle"
             raise CurveInsertError(msg)
         twin = self.twin
-        t = start
-        j = self.local_index(t, v)
-        # Walk clockwise until the rim or back at the start.  The twin
-        # half-edge gives v's local index in the next triangle directly: the
-        # edge v -> next vertex of t is the edge next vertex -> v there, i.e.
-        # that triangle's edge NEXT[j'].
+        e0 = 3 * start + NEXT[self.local_index(start, v)]  # edge previous vertex -> v
+        # One walk counter-clockwise from the hint; only a rim vertex needs a
+        # second, clockwise one for the triangles before the hint.  Going
+        # round a triangle: the edge previous -> v of the next triangle
+        # counter-clockwise is twin f's successor-of-successor in its triangle
+        # (f + _CCW_STEP[f % 3]); clockwise it is f's successor (_CW_STEP).
+        out = [start]
+        e = e0
         for _ in range(len(self.alive) + 1):
-            f = twin[3 * t + PREV[j]]  # edge v -> next vertex
+            f = twin[e]
             if f < 0:
                 break
             t = f // 3
-            j = PREV[f - 3 * t]
             if t == start:
-                break
+                return out
+            out.append(t)
+            e = f + _CCW_STEP[f - 3 * t]
         else:  # pragma: no cover - corrupt mesh
-            raise CurveInsertError(f"corrupt star around vertex {v}")
-        first = t
-        out = [first]
+            msg = f"corrupt star around vertex {v}"
+            raise CurveInsertError(msg)
+        # v is on the rim: prepend the triangles clockwise of the hint.
+        back: list[int] = []
+        e = e0 + _CW_STEP[e0 % 3]  # edge v -> next vertex of the hint triangle
         for _ in range(len(self.alive) + 1):
-            f = twin[3 * t + NEXT[j]]  # edge previous vertex -> v
+            f = twin[e]
             if f < 0:
                 break
             t = f // 3
-            j = NEXT[f - 3 * t]  # there the edge runs v -> that vertex: edge PREV[j']
-            if t == first:
-                break
-            out.append(t)
+            back.append(t)
+            e = f + _CW_STEP[f - 3 * t]
         else:  # pragma: no cover - corrupt mesh
-            raise CurveInsertError(f"corrupt star around vertex {v}")
+            msg = f"corrupt star around vertex {v}"
+            raise CurveInsertError(msg)
+        if back:
+            back.reverse()
+            back.extend(out)
+            return back
         return out
+
+    def fan(self, v: int) -> Iterator[int]:
+        """Yield the half-edges (previous neighbour -> v) of v's triangles.
+
+        Lazily, for searches that stop early: counter-clockwise from the hint
+        ``vtri[v]`` (so in :meth:`star` order for an interior vertex), then,
+        for a rim vertex, clockwise from the hint.  Each triangle is
+        ``h // 3``, and the vertex after v in it is ``tv[h]``.
+
+        Examples
+        --------
+        >>> m = TriMesh([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2], [0, 2, 3]])
+        >>> [(h // 3, m.edge_vertices(h)) for h in m.fan(0)]
+        [(1, (3, 0)), (0, (2, 0))]
+        """
+        start = self.vtri[v]
+        if start < 0 or not self.alive[start]:
+            msg = f"vertex {v} has no live triangle"
+            raise CurveInsertError(msg)
+        twin = self.twin
+        e0 = 3 * start + NEXT[self.local_index(start, v)]
+        e = e0
+        for _ in range(len(self.alive) + 1):
+            yield e
+            f = twin[e]
+            if f < 0:
+                break
+            if f // 3 == start:
+                return
+            e = f + _CCW_STEP[f % 3]
+        else:  # pragma: no cover - corrupt mesh
+            msg = f"corrupt star around vertex {v}"
+            raise CurveInsertError(msg)
+        g = e0 + _CW_STEP[e0 % 3]  # the hint's edge v -> next vertex
+        for _ in range(len(self.alive) + 1):
+            f = twin[g]
+            if f < 0:
+                return
+            g = f + _CW_STEP[f % 3]  # that edge of the next triangle clockwise
+            yield g + _CCW_STEP[g % 3]
+        msg = f"corrupt star around vertex {v}"  # pragma: no cover
+        raise CurveInsertError(msg)  # pragma: no cover
 
     def neighbors(self, v: int) -> list[int]:
         """Vertices joined to ``v`` by an edge, counter-clockwise."""
+        tv = self.tv
         out: list[int] = []
         star = self.star(v)
         for t in star:
-            j = self.local_index(t, v)
-            out.append(self.tv[3 * t + NEXT[j]])
+            b = 3 * t
+            # The vertex after v in t (star guarantees v is in t).
+            out.append(tv[b + 1] if tv[b] == v else tv[b + 2] if tv[b + 1] == v else tv[b])
         t = star[-1]
-        j = self.local_index(t, v)
-        last = self.tv[3 * t + PREV[j]]
+        b = 3 * t
+        last = tv[b + 2] if tv[b] == v else tv[b] if tv[b + 1] == v else tv[b + 1]
         if last != out[0]:
             out.append(last)
         return out
@@ -220,12 +283,39 @@ class TriMesh:
 
     def find_edge(self, a: int, b: int) -> int:
         """Half-edge from a to b, or -1 if there is none."""
-        for t in self.star(a):
-            j = self.local_index(t, a)
-            e = 3 * t + PREV[j]  # runs from a to the next vertex
-            if self.tv[3 * t + NEXT[j]] == b:
+        start = self.vtri[a]
+        if start < 0 or not self.alive[start]:
+            msg = f"vertex {a} has no live triangle"
+            raise CurveInsertError(msg)
+        tv, twin = self.tv, self.twin
+        # The walk of star(a), stopping at the (unique) triangle where b
+        # follows a: counter-clockwise from the hint, e is the edge
+        # (previous -> a), whose apex is the vertex after a ...
+        e0 = 3 * start + NEXT[self.local_index(start, a)]
+        e = e0
+        for _ in range(len(self.alive) + 1):
+            if tv[e] == b:
+                return e + _CW_STEP[e % 3]  # the edge a -> b of this triangle
+            f = twin[e]
+            if f < 0:
+                break
+            if f // 3 == start:
+                return -1
+            e = f + _CCW_STEP[f % 3]
+        else:  # pragma: no cover - corrupt mesh
+            msg = f"corrupt star around vertex {a}"
+            raise CurveInsertError(msg)
+        # ... and on the rim, clockwise from the hint, e is the edge (a -> next).
+        e = e0 + _CW_STEP[e0 % 3]
+        for _ in range(len(self.alive) + 1):
+            f = twin[e]
+            if f < 0:
+                return -1
+            e = f + _CW_STEP[f % 3]
+            if tv[e - e % 3 + PREV[e % 3]] == b:
                 return e
-        return -1
+        msg = f"corrupt star around vertex {a}"  # pragma: no cover
+        raise CurveInsertError(msg)  # pragma: no cover
 
     def edge_between(self, a: int, b: int) -> int:
         """Half-edge a->b, or b->a's twin side if only that exists; -1 if none."""
@@ -287,51 +377,114 @@ class TriMesh:
         ``marks[(a, b)] = (cons, curve_id)``.
 
         This single primitive implements every topological change: flips,
-        1->3 and 2->4 splits, vertex removal and cavity retriangulation.
+        1->3 and 2->4 splits, vertex removal and cavity retriangulation
+        (:meth:`flip`, :meth:`split_triangle` and :meth:`split_edge` are
+        shortcuts doing exactly what it does for their cavities).  The old
+        slots go to the free list in the order given and the new triangles take
+        slots from its end, so the first new triangle reuses the last old slot.
         """
         tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
         old_set = set(old)
         rim: dict[tuple[int, int], tuple[int, int, int]] = {}
         for t in old:
             b = 3 * t
-            for i in (0, 1, 2):
-                f = twin[b + i]
+            for i, p, q in _EDGE_ENDS:
+                e = b + i
+                f = twin[e]
                 if f >= 0 and f // 3 in old_set:
                     continue
-                rim[(tv[b + NEXT[i]], tv[b + PREV[i]])] = (f, cons[b + i], ecurve[b + i])
+                rim[(tv[b + p], tv[b + q])] = (f, cons[e], ecurve[e])
+        return self.fill_cavity(old, rim, new, marks)
+
+    def replace_star(
+        self,
+        v: int,
+        star: Sequence[int],
+        new: Iterable[tuple[int, int, int]],
+        marks: dict[tuple[int, int], tuple[int, int]] | None = None,
+    ) -> list[int]:
+        """``replace(star, new, marks)`` for the star of v, new not using v.
+
+        The cavity's boundary is then the link of v (the edges opposite v),
+        so it is read off directly instead of being searched for.  The spokes
+        are inner edges, or rim edges of the mesh that disappear with v.
+
+        Examples
+        --------
+        >>> m = TriMesh([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1]],
+        ...             [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+        >>> m.replace_star(4, m.star(4), [(0, 1, 2), (0, 2, 3)])
+        [2, 1]
+        >>> m.check_invariants()
+        """
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        rim: dict[tuple[int, int], tuple[int, int, int]] = {}
+        for t in star:
+            b = 3 * t
+            e = b if tv[b] == v else b + 1 if tv[b + 1] == v else b + 2
+            i = e - b
+            rim[(tv[b + NEXT[i]], tv[b + PREV[i]])] = (twin[e], cons[e], ecurve[e])
+        return self.fill_cavity(star, rim, new, marks)
+
+    def fill_cavity(
+        self,
+        old: Sequence[int],
+        rim: dict[tuple[int, int], tuple[int, int, int]],
+        new: Iterable[tuple[int, int, int]],
+        marks: dict[tuple[int, int], tuple[int, int]] | None = None,
+    ) -> list[int]:
+        """:meth:`replace` with the cavity boundary given by the caller.
+
+        ``rim[(origin, destination)] = (twin, cons, ecurve)`` of each boundary
+        edge of the cavity ``old``, as replace would collect it (rim edges of
+        the mesh at a vertex that disappears may be left out: they are left
+        uncovered anyway).  For callers that walk the cavity anyway.
+
+        Examples
+        --------
+        >>> m = TriMesh([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2], [0, 2, 3]])
+        >>> rim = {m.edge_vertices(e): (m.twin[e], m.cons[e], m.ecurve[e]) for e in (0, 2)}
+        >>> rim.update({m.edge_vertices(e): (m.twin[e], m.cons[e], m.ecurve[e]) for e in (3, 4)})
+        >>> m.fill_cavity([0, 1], rim, [(0, 1, 3), (1, 2, 3)])
+        [1, 0]
+        >>> m.check_invariants()
+        """
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        alive, free, vtri, tsrc = self.alive, self.free, self.vtri, self.tsrc
         for t in old:
-            self.alive[t] = False
-            self.free.append(t)
+            alive[t] = False
+            free.append(t)
         created: list[int] = []
         inner: dict[tuple[int, int], int] = {}
         for a, b, c in new:
-            t = self._new_slot()
+            t = free.pop() if free else self._new_slot()
             base = 3 * t
-            tv[base], tv[base + 1], tv[base + 2] = a, b, c
-            self.alive[t] = True
-            self.tsrc[t] = -1
+            tv[base] = a
+            tv[base + 1] = b
+            tv[base + 2] = c
+            alive[t] = True
+            tsrc[t] = -1
             created.append(t)
-            for i in (0, 1, 2):
-                e = base + i
-                key = (tv[base + NEXT[i]], tv[base + PREV[i]])
-                hit = rim.pop(key, None)
+            for e, u, w in ((base, b, c), (base + 1, c, a), (base + 2, a, b)):
+                hit = rim.pop((u, w), None)
                 if hit is not None:
                     f, cons[e], ecurve[e] = hit
                     twin[e] = f
                     if f >= 0:
                         twin[f] = e
                     continue
-                g = inner.pop((key[1], key[0]), None)
+                g = inner.pop((w, u), None)
                 if g is not None:
-                    twin[e], twin[g] = g, e
-                    mk = cons[g], ecurve[g]
-                    cons[e], ecurve[e] = mk
+                    twin[e] = g
+                    twin[g] = e
+                    cons[e] = cons[g]
+                    ecurve[e] = ecurve[g]
                     continue
                 twin[e] = -1
-                mk = marks.get(key, marks.get((key[1], key[0]))) if marks else None
+                mk = marks.get((u, w), marks.get((w, u))) if marks else None
                 cons[e], ecurve[e] = mk if mk is not None else (0, -1)
-                inner[key] = e
-            self.vtri[a] = self.vtri[b] = self.vtri[c] = t
+                inner[(u, w)] = e
+            vtri[a] = vtri[b] = vtri[c] = t
         # Inner edges that found no partner must be explicitly marked rim
         # edges (e.g. the halves of a split boundary edge).
         for (a, b), e in inner.items():
@@ -347,50 +500,220 @@ class TriMesh:
         # Marks set from `marks` on matched inner edges must reach both twins.
         if marks:
             for t in created:
-                for i in (0, 1, 2):
+                for i, p, q in _EDGE_ENDS:
                     e = 3 * t + i
-                    key = (tv[3 * t + NEXT[i]], tv[3 * t + PREV[i]])
+                    key = (tv[3 * t + p], tv[3 * t + q])
                     mk = marks.get(key, marks.get((key[1], key[0])))
                     if mk is not None and twin[e] >= 0:
                         cons[e], ecurve[e] = mk
                         cons[twin[e]], ecurve[twin[e]] = mk
         return created
 
-    def flip(self, e: int) -> tuple[int, int]:
+    # The shortcuts below do exactly the bookkeeping :meth:`replace` does for
+    # their cavities (same slots, twins, marks and vertex hints, in the same
+    # order) without its dictionaries: flips and splits are most of the
+    # topological changes.  tests/test_trimesh.py compares them with replace.
+    def flip(self, e: int, *, check: bool = True) -> tuple[int, int]:
         """Flip the edge e (must be interior and unconstrained).
 
         Returns the half-edge of the new diagonal in each new triangle.  The
-        caller checks convexity; a flip of a non-convex quad raises.
+        caller checks convexity; a flip of a non-convex quad raises, unless
+        ``check=False`` (the caller has just tested it exactly).
+
+        The quad (b, d, c, a) around e = b->c, with a and d the apexes, becomes
+        (a, b, d) in the slot of the twin's triangle and (a, d, c) in e's.
         """
-        f = self.twin[e]
-        if f < 0 or self.cons[e]:
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        f = twin[e]
+        if f < 0 or cons[e]:
             msg = f"cannot flip constrained or rim edge {e}"
             raise CurveInsertError(msg)
-        t, i = divmod(e, 3)
-        u, k = divmod(f, 3)
-        a = self.tv[3 * t + i]
-        b = self.tv[3 * t + NEXT[i]]
-        c = self.tv[3 * t + PREV[i]]
-        d = self.tv[3 * u + k]
-        if self.orient(a, b, d) <= 0 or self.orient(a, d, c) <= 0:
+        i = e % 3
+        k = f % 3
+        t3 = e - i
+        u3 = f - k
+        a = tv[e]
+        b = tv[t3 + NEXT[i]]
+        c = tv[t3 + PREV[i]]
+        d = tv[f]
+        if check and (self.orient(a, b, d) <= 0 or self.orient(a, d, c) <= 0):
             msg = f"flip of edge ({b}, {c}) would invert a triangle"
             raise CurveInsertError(msg)
-        t1, t2 = self.replace([t, u], [(a, b, d), (a, d, c)])
-        # In (a, b, d) the diagonal a-d is opposite b (index 1); in (a, d, c)
-        # it is opposite c (index 2).
-        return 3 * t1 + 1, 3 * t2 + 2
+        # The outer edges b->d, a->b, d->c, c->a move, with their neighbours
+        # and marks, to (a, b, d) in slot u (edges b->d, d->a, a->b) and
+        # (a, d, c) in slot t (edges d->c, c->a, a->d); d-a is the diagonal.
+        # Written out in full: flips are the hottest topological change.
+        s_bd, s_ab, s_dc, s_ca = u3 + NEXT[k], t3 + PREV[i], u3 + PREV[k], t3 + NEXT[i]
+        g_bd, g_ab, g_dc, g_ca = twin[s_bd], twin[s_ab], twin[s_dc], twin[s_ca]
+        m_bd, m_ab, m_dc, m_ca = cons[s_bd], cons[s_ab], cons[s_dc], cons[s_ca]
+        k_bd, k_ab, k_dc, k_ca = ecurve[s_bd], ecurve[s_ab], ecurve[s_dc], ecurve[s_ca]
+        tv[u3], tv[u3 + 1], tv[u3 + 2] = a, b, d
+        tv[t3], tv[t3 + 1], tv[t3 + 2] = a, d, c
+        twin[u3], twin[u3 + 2], twin[t3], twin[t3 + 1] = g_bd, g_ab, g_dc, g_ca
+        cons[u3], cons[u3 + 2], cons[t3], cons[t3 + 1] = m_bd, m_ab, m_dc, m_ca
+        ecurve[u3], ecurve[u3 + 2], ecurve[t3], ecurve[t3 + 1] = k_bd, k_ab, k_dc, k_ca
+        if g_bd >= 0:
+            twin[g_bd] = u3
+        if g_ab >= 0:
+            twin[g_ab] = u3 + 2
+        if g_dc >= 0:
+            twin[g_dc] = t3
+        if g_ca >= 0:
+            twin[g_ca] = t3 + 1
+        twin[u3 + 1] = t3 + 2
+        twin[t3 + 2] = u3 + 1
+        cons[u3 + 1] = cons[t3 + 2] = 0
+        ecurve[u3 + 1] = ecurve[t3 + 2] = -1
+        t, u = t3 // 3, u3 // 3
+        self.tsrc[t] = self.tsrc[u] = -1
+        vtri = self.vtri
+        vtri[b] = u
+        vtri[a] = vtri[d] = vtri[c] = t
+        return u3 + 1, t3 + 2
+
+    def _link(self, e: int, f: int, c: int, k: int) -> None:
+        """Give half-edge e the neighbour f (-1 on the rim) and the marks (c, k)."""
+        self.twin[e] = f
+        if f >= 0:
+            self.twin[f] = e
+        self.cons[e] = c
+        self.ecurve[e] = k
+
+    def split_triangle(self, t: int, v: int) -> list[int]:
+        """Split triangle t = (a, b, c) 1 -> 3 at vertex v strictly inside it.
+
+        The same as ``replace([t], [(a, b, v), (b, c, v), (c, a, v)])``; returns
+        the three new triangles.  The caller checks that v is inside.
+        """
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        t3 = 3 * t
+        a, b, c = tv[t3], tv[t3 + 1], tv[t3 + 2]
+        s = self._new_slot()
+        r = self._new_slot()
+        s3, r3 = 3 * s, 3 * r
+        # (a, b, v) stays in slot t with its edge a->b; (b, c, v) in slot s
+        # and (c, a, v) in slot r take over b->c and c->a as their edge 2.
+        g_bc, g_ca = twin[t3], twin[t3 + 1]
+        tv[t3 + 2] = v
+        tv[s3], tv[s3 + 1], tv[s3 + 2] = b, c, v
+        tv[r3], tv[r3 + 1], tv[r3 + 2] = c, a, v
+        twin[s3 + 2], cons[s3 + 2], ecurve[s3 + 2] = g_bc, cons[t3], ecurve[t3]
+        twin[r3 + 2], cons[r3 + 2], ecurve[r3 + 2] = g_ca, cons[t3 + 1], ecurve[t3 + 1]
+        if g_bc >= 0:
+            twin[g_bc] = s3 + 2
+        if g_ca >= 0:
+            twin[g_ca] = r3 + 2
+        # The spokes: b->v / v->b, v->a / a->v, c->v / v->c.
+        twin[t3], twin[s3 + 1] = s3 + 1, t3
+        twin[t3 + 1], twin[r3] = r3, t3 + 1
+        twin[s3], twin[r3 + 1] = r3 + 1, s3
+        cons[t3] = cons[t3 + 1] = cons[s3] = cons[s3 + 1] = cons[r3] = cons[r3 + 1] = 0
+        ecurve[t3] = ecurve[t3 + 1] = ecurve[s3] = ecurve[s3 + 1] = -1
+        ecurve[r3] = ecurve[r3 + 1] = -1
+        alive, tsrc, vtri = self.alive, self.tsrc, self.vtri
+        alive[s] = alive[r] = True
+        tsrc[t] = tsrc[s] = tsrc[r] = -1
+        vtri[b] = s
+        vtri[c] = vtri[a] = vtri[v] = r
+        return [t, s, r]
+
+    def _pair(self, e: int, f: int) -> None:
+        """Make e and f twins of a new unmarked interior edge."""
+        self.twin[e] = f
+        self.twin[f] = e
+        self.cons[e] = self.cons[f] = 0
+        self.ecurve[e] = self.ecurve[f] = -1
+
+    def split_edge(self, e: int, v: int) -> list[int]:
+        """Split edge e = a->b at vertex v on it: 2 -> 4 inside, 1 -> 2 on the rim.
+
+        The halves keep e's marks.  The same as ``replace`` of e's triangle
+        (c, a, b) and its twin's (d, b, a) by (c, a, v), (c, v, b), (d, b, v),
+        (d, v, a) with ``marks = {(a, v): mark, (v, b): mark}`` when e is
+        marked; returns the new triangles.  The caller checks that every new
+        triangle is strictly counter-clockwise.
+        """
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        f = twin[e]
+        mc, mk = cons[e], ecurve[e]
+        if not mc:
+            mk = -1  # replace gives unmarked halves no curve id
+            if f < 0:  # let replace raise its error for an unmarked rim edge
+                a, b = self.edge_vertices(e)
+                return self.replace([e // 3], [(tv[e], a, v), (tv[e], v, b)])
+        i = e % 3
+        t3 = e - i
+        c, a, b = tv[e], tv[t3 + NEXT[i]], tv[t3 + PREV[i]]
+        e_bc, e_ca = t3 + NEXT[i], t3 + PREV[i]
+        n_bc, n_ca = twin[e_bc], twin[e_ca]
+        c_bc, c_ca = cons[e_bc], cons[e_ca]
+        k_bc, k_ca = ecurve[e_bc], ecurve[e_ca]
+        alive, tsrc, vtri = self.alive, self.tsrc, self.vtri
+        t = t3 // 3
+        if f >= 0:
+            k = f % 3
+            u3 = f - k
+            d = tv[f]
+            e_ad, e_db = u3 + NEXT[k], u3 + PREV[k]
+            n_ad, n_db = twin[e_ad], twin[e_db]
+            c_ad, c_db = cons[e_ad], cons[e_db]
+            k_ad, k_db = ecurve[e_ad], ecurve[e_db]
+            s1, s2 = u3 // 3, t  # replace frees [t, u] and pops u first
+        else:
+            s1, s2 = t, self._new_slot()
+        n1, n2 = 3 * s1, 3 * s2
+        # (c, a, v): edges a->v (half), v->c, c->a.
+        tv[n1], tv[n1 + 1], tv[n1 + 2] = c, a, v
+        self._link(n1 + 2, n_ca, c_ca, k_ca)
+        # (c, v, b): edges v->b (half), b->c, c->v.
+        tv[n2], tv[n2 + 1], tv[n2 + 2] = c, v, b
+        self._link(n2 + 1, n_bc, c_bc, k_bc)
+        self._pair(n1 + 1, n2 + 2)  # v-c
+        created = [s1, s2]
+        alive[s1] = alive[s2] = True
+        tsrc[s1] = tsrc[s2] = -1
+        vtri[a] = s1
+        vtri[c] = vtri[v] = vtri[b] = s2
+        if f < 0:
+            self._link(n1, -1, mc, mk)
+            self._link(n2, -1, mc, mk)
+            return created
+        s3, s4 = self._new_slot(), self._new_slot()
+        n3, n4 = 3 * s3, 3 * s4
+        # (d, b, v): edges b->v (half), v->d, d->b.
+        tv[n3], tv[n3 + 1], tv[n3 + 2] = d, b, v
+        self._link(n3 + 2, n_db, c_db, k_db)
+        # (d, v, a): edges v->a (half), a->d, d->v.
+        tv[n4], tv[n4 + 1], tv[n4 + 2] = d, v, a
+        self._link(n4 + 1, n_ad, c_ad, k_ad)
+        self._pair(n3 + 1, n4 + 2)  # v-d
+        self._pair(n1, n4)  # a-v
+        self._pair(n2, n3)  # v-b
+        for h in (n1, n4, n2, n3):
+            cons[h] = mc
+            ecurve[h] = mk
+        alive[s3] = alive[s4] = True
+        tsrc[s3] = tsrc[s4] = -1
+        vtri[b] = s3
+        vtri[d] = vtri[v] = vtri[a] = s4
+        created += [s3, s4]
+        return created
 
     def flippable(self, e: int) -> bool:
         """True when e is an unconstrained interior edge of a convex quad."""
-        f = self.twin[e]
+        tv, twin = self.tv, self.twin
+        f = twin[e]
         if f < 0 or self.cons[e]:
             return False
-        t, i = divmod(e, 3)
-        a = self.tv[3 * t + i]
-        b = self.tv[3 * t + NEXT[i]]
-        c = self.tv[3 * t + PREV[i]]
-        d = self.tv[f]
-        return self.orient(a, b, d) > 0 and self.orient(a, d, c) > 0
+        i = e % 3
+        t3 = e - i
+        px, py = self.px, self.py
+        a, b, c, d = tv[e], tv[t3 + NEXT[i]], tv[t3 + PREV[i]], tv[f]
+        ax, ay, dx, dy = px[a], py[a], px[d], py[d]
+        return (
+            orient2d(ax, ay, px[b], py[b], dx, dy) > 0
+            and orient2d(ax, ay, dx, dy, px[c], py[c]) > 0
+        )
 
     def set_point(self, v: int, x: float, y: float) -> None:
         self.px[v] = float(x)
@@ -406,27 +729,36 @@ class TriMesh:
         """
         px, py, tv, twin = self.px, self.py, self.tv, self.twin
         t = start if 0 <= start < len(self.alive) and self.alive[start] else self._any_alive()
+        came = -1  # the half-edge the walk entered t through: (x, y) is on its left
         for step in range(4 * len(self.alive) + 16):
             b = 3 * t
             # Vary the first edge tested so degenerate walks cannot cycle.
-            offset = (step * 7 + t) % 3
-            zeros = []
-            for r in (0, 1, 2):
-                i = (r + offset) % 3
-                a, c = tv[b + NEXT[i]], tv[b + PREV[i]]
-                s = orient2d(px[a], py[a], px[c], py[c], x, y)
+            zeros = None
+            for i, p, q in _ROTATED[(step * 7 + t) % 3]:
+                if b + i == came:
+                    continue  # its twin had (x, y) strictly on its right
+                a, c = tv[b + p], tv[b + q]
+                # orient2d(a, c, (x, y)) with its filter inlined.
+                ax, ay, cx, cy = px[a], py[a], px[c], py[c]
+                left = (ax - x) * (cy - y)
+                right = (ay - y) * (cx - x)
+                det = left - right
+                bound = CCW_BOUND * (abs(left) + abs(right))
+                if det > bound:
+                    continue
+                s = -1 if -det > bound else orient2d_exact(ax, ay, cx, cy, x, y)
                 if s < 0:
-                    f = twin[b + i]
-                    if f < 0:
+                    came = twin[b + i]
+                    if came < 0:
                         # The band need not be convex: leaving it through
                         # its rim proves nothing, so search exhaustively.
                         return self._locate_scan(x, y)
-                    t = f // 3
+                    t = came // 3
                     break
                 if s == 0:
-                    zeros.append(i)
+                    zeros = [i] if zeros is None else [*zeros, i]
             else:
-                if not zeros:
+                if zeros is None:
                     return t, 0, -1
                 if len(zeros) == 1:
                     return t, 1, zeros[0]
@@ -438,13 +770,25 @@ class TriMesh:
     def _locate_scan(self, x: float, y: float) -> tuple[int, int, int]:
         """Exhaustive location: the first live triangle containing (x, y)."""
         px, py, tv = self.px, self.py, self.tv
-        for t, a in enumerate(self.alive):
-            if not a:
+        b = -3
+        for alive in self.alive:
+            b += 3
+            if not alive:
                 continue
-            b = 3 * t
-            xs = (px[tv[b]], px[tv[b + 1]], px[tv[b + 2]])
-            ys = (py[tv[b]], py[tv[b + 1]], py[tv[b + 2]])
-            if x < min(xs) or x > max(xs) or y < min(ys) or y > max(ys):
+            # Skip triangles whose bounding box misses (x, y), comparison by
+            # comparison (no tuples, no min/max calls: this loop is long).
+            u, v, w = tv[b], tv[b + 1], tv[b + 2]
+            x0, x1, x2 = px[u], px[v], px[w]
+            if x < x0:
+                if x < x1 and x < x2:
+                    continue
+            elif x > x0 and x > x1 and x > x2:
+                continue
+            y0, y1, y2 = py[u], py[v], py[w]
+            if y < y0:
+                if y < y1 and y < y2:
+                    continue
+            elif y > y0 and y > y1 and y > y2:
                 continue
             signs = []
             for i in (0, 1, 2):
@@ -452,6 +796,7 @@ class TriMesh:
                 signs.append(orient2d(px[a_], py[a_], px[c_], py[c_], x, y))
             if min(signs) < 0:
                 continue
+            t = b // 3
             zeros = [i for i in (0, 1, 2) if signs[i] == 0]
             if not zeros:
                 return t, 0, -1
