@@ -25,7 +25,7 @@ from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
 from .prepare import chords_inside, prepare_run
-from .quality import min_angles, tri_min_angle
+from .quality import tri_min_angle
 from .recover import recover_chain
 from .refine import refine
 from .remove import remove_near_curve
@@ -71,6 +71,7 @@ class Context:
     xy: np.ndarray
     tris: np.ndarray
     ls: np.ndarray  # eq. (1) at every input point, unscaled
+    input_min: np.ndarray  # every input cell's smallest angle
     options: Options
     band: Band
     field: LengthScaleField
@@ -157,7 +158,9 @@ def run(
     for rings in RING_SCHEDULE:
         try:
             tube = prepared.tube if rings == prepared.tube_rings else None
-            ctx = _run_stages(xy, work, ls, curve_objs, options, rings, tube, progress, keep_stages)
+            ctx = _run_stages(
+                xy, work, (ls, input_min), curve_objs, options, rings, tube, progress, keep_stages
+            )
         except BandTooSmallError as exc:
             last_error = exc
             continue
@@ -199,7 +202,9 @@ def _report(progress: Progress | None, stage: str) -> None:
         progress(_FRACTION.get(stage, 0.0), stage)
 
 
-def _run_stages(xy, tris, ls, curves, options, rings, tube, progress, keep_stages) -> Context:
+def _run_stages(xy, tris, measured, curves, options, rings, tube, progress, keep_stages):
+    """One attempt on a band of ``rings`` rings; ``measured`` is (eq. (1), min angles)."""
+    ls, input_min = measured
     timings: dict = {}
     t = time.perf_counter()
     _report(progress, "band")
@@ -216,6 +221,7 @@ def _run_stages(xy, tris, ls, curves, options, rings, tube, progress, keep_stage
         xy=xy,
         tris=tris,
         ls=ls,
+        input_min=input_min,
         options=options,
         band=band,
         field=fld,
@@ -289,19 +295,26 @@ def _place(ctx: Context) -> None:
 
 def _remove(ctx: Context) -> None:
     mesh = ctx.mesh
-    cand = [v for v in range(len(ctx.band.vertices)) if not mesh.vflag[v] & V_FROZEN]
-    if not cand or ctx.options.removal_factor == 0:
+    nbv = len(ctx.band.vertices)
+    cand = np.flatnonzero((np.asarray(mesh.vflag[:nbv]) & V_FROZEN) == 0)
+    if not len(cand) or ctx.options.removal_factor == 0:
         return
-    pts = np.column_stack([np.asarray(mesh.px)[cand], np.asarray(mesh.py)[cand]])
+    pts = np.column_stack([np.asarray(mesh.px[:nbv])[cand], np.asarray(mesh.py[:nbv])[cand]])
+    # No limit exceeds removal_factor * the band's largest length scale (the
+    # field interpolates its vertex values): farther candidates stay whatever
+    # their limit, so the field is evaluated only for the near ones.
+    reach = ctx.options.removal_factor * ctx.options.length_scale_factor
+    reach *= float(np.nanmax(ctx.ls[ctx.band.vertices])) * (1.0 + 1e-9)
     dist = np.full(len(cand), np.inf)
     limit = np.zeros(len(cand))
     for run_ in ctx.curves:
         s, d = run_.curve.closest(pts)
         closer = d < dist
         dist = np.where(closer, d, dist)
-        lim = ctx.options.removal_factor * ctx.field(run_.curve.xy(s))
-        limit = np.where(closer, lim, limit)
-    ctx.removed = list(remove_near_curve(mesh, cand, dist, limit))
+        near = np.flatnonzero(closer & (d < reach))
+        limit[closer] = 0.0
+        limit[near] = ctx.options.removal_factor * ctx.field(run_.curve.xy(s[near]))
+    ctx.removed = list(remove_near_curve(mesh, cand.tolist(), dist, limit))
 
 
 def _insert(ctx: Context) -> None:
@@ -350,8 +363,8 @@ def _smoothing_threshold(ctx: Context) -> float:
     original quality: vertices whose cells are already as good as the input
     keep their exact position (the paper's small "Smooth" counts), while on a
     poor input mesh everything below the target is still improved."""
-    if ctx.band_min_angle is None:
-        ctx.band_min_angle = float(min_angles(ctx.xy, ctx.tris[ctx.band.cells]).min())
+    if ctx.band_min_angle is None:  # from the whole-mesh pass: no new pass over the band
+        ctx.band_min_angle = float(ctx.input_min[ctx.band.cells].min())
     return max(ctx.options.min_angle, ctx.band_min_angle)
 
 
