@@ -239,7 +239,8 @@ def test_plugin_without_the_package_fails_to_load_with_one_sentence(pvpython, tm
 
 
 def test_screenshot_coloured_by_min_angle_with_the_curve(pvpython, package_path, tmp_path):
-    """ParaView renders the picture of docs/paraview.md; checked, then copied to docs/images."""
+    """ParaView renders the picture of docs/paraview.md; checked (and copied to
+    docs/images with PVCURVEINSERT_UPDATE_IMAGES=1: a test run leaves the checkout clean)."""
     xvfb = _tool("xvfb-run")
     image_file = tmp_path / SCREENSHOT.name
     command = [xvfb, "-a", pvpython]
@@ -263,7 +264,8 @@ def test_screenshot_coloured_by_min_angle_with_the_curve(pvpython, package_path,
     assert len(colours) > 50  # a coloured mesh, not a blank frame
     red = (rgb[:, 0] > 120) & (rgb[:, 1] < 60) & (rgb[:, 2] < 60)
     assert red.sum() > 1500  # the curve drawn on top
-    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-    staged = SCREENSHOT.with_name(f".{SCREENSHOT.name}.{os.getpid()}")
-    shutil.copyfile(image_file, staged)
-    os.replace(staged, SCREENSHOT)  # atomic: a concurrent run never sees half a file
+    if os.environ.get("PVCURVEINSERT_UPDATE_IMAGES"):  # refresh the docs' picture on request
+        SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+        staged = SCREENSHOT.with_name(f".{SCREENSHOT.name}.{os.getpid()}")
+        shutil.copyfile(image_file, staged)
+        os.replace(staged, SCREENSHOT)  # atomic: a concurrent run never sees half a file
