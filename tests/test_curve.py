@@ -319,3 +319,99 @@ def test_closest_after_a_sharp_turn():
     brute = np.linalg.norm(c.xy(ss) - q, axis=1)
     assert brute.min() - 1e-6 < d[0] <= brute.min()  # brute force only samples
     assert s[0] == pytest.approx(ss[brute.argmin()], abs=1e-4)
+
+
+# ------------------------------------------- fast paths give the plain answers
+def plain_speed_integral(c: Curve, j, u0, u1):
+    """The quadrature written as one expression over all rows (the reference)."""
+    from pvcurveinsert.core.curve import _GL_W, _GL_X
+
+    half = 0.5 * (u1 - u0)
+    u = (0.5 * (u0 + u1))[:, None] + half[:, None] * _GL_X[None, :]
+    _, b, cc, d = c._coef
+    dx = b[j, 0][:, None] + u * (2.0 * cc[j, 0][:, None] + 3.0 * u * d[j, 0][:, None])
+    dy = b[j, 1][:, None] + u * (2.0 * cc[j, 1][:, None] + 3.0 * u * d[j, 1][:, None])
+    return half * (np.sqrt(dx * dx + dy * dy) @ _GL_W)
+
+
+@pytest.mark.parametrize("order", ["sorted", "shuffled"])
+def test_blocked_quadrature_rounds_as_the_plain_expression(order):
+    # Sorted rows come in runs of one piece (scalar coefficients); shuffled
+    # rows gather them per row.  Several blocks of rows either way.
+    c = Curve(circle(7), closed=True)
+    rng = np.random.default_rng(6)
+    n = 5000
+    j = np.sort(rng.integers(0, len(c._h), n))
+    if order == "shuffled":
+        j = rng.permutation(j)
+    u1 = rng.uniform(0.0, 1.0, n) * c._h[j]
+    u0 = u1 * rng.uniform(0.0, 1.0, n)
+    got, speed = c._speed_integral(j, u0, u1, end_speed=True)
+    np.testing.assert_array_equal(got, plain_speed_integral(c, j, u0, u1))
+    np.testing.assert_array_equal(speed, np.sqrt(np.sum(c._deriv(j, u1) ** 2, axis=1)))
+    np.testing.assert_array_equal(c._speed_integral(j, u0, u1), got)
+
+
+def test_polyline_samples_are_the_points_xy_gives():
+    for c in (Curve(EXAMPLE1), Curve(circle(9), closed=True)):
+        s, p = c.polyline(c.length / 3001)
+        np.testing.assert_array_equal(p, c.xy(s))
+
+
+def test_few_segments_search_matches_the_block_search(monkeypatch):
+    import pvcurveinsert.core.curve as curve_module
+
+    c = Curve(circle(16), closed=True)
+    _, p = c._dense()
+    assert len(p) - 1 <= curve_module._FEW_SEGMENTS
+    rng = np.random.default_rng(7)
+    # Random points, the sample points themselves and points equidistant from
+    # two segments (ties: the first segment wins in both searches).
+    q = np.vstack([rng.uniform(-1.5, 1.5, (4000, 2)), p[:-1], [[0.0, 0.0]] * 5])
+    few = curve_module._nearest_segment(q, p)
+    monkeypatch.setattr(curve_module, "_FEW_SEGMENTS", 0)
+    blocks = curve_module._nearest_segment(q, p)
+    for a, b in zip(few, blocks, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_sagitta_bounds_the_curve_off_its_chords():
+    for c in (Curve(circle(5), closed=True), Curve([[0, 0], [1, 2], [2, -1], [3, 3]])):
+        t, p = c._dense()
+        sag = c._sagitta(t)
+        w = np.linspace(0.0, 1.0, 41)
+        for i in range(len(t) - 1):
+            tt = t[i] + w * (t[i + 1] - t[i])
+            on_curve = c._eval(*c._t_to_piece(tt))
+            chord = p[i] + w[:, None] * (p[i + 1] - p[i])
+            off = np.hypot(*(on_curve - chord).T).max()
+            assert off <= sag[i]
+            assert sag[i] < 2.0 * off + 1e-10  # and is not loose
+
+
+def test_skipping_far_neighbours_changes_no_closest_point(monkeypatch):
+    import pvcurveinsert.core.curve as curve_module
+
+    rng = np.random.default_rng(8)
+    curves = [
+        Curve([[0.25, 0.375], [0.75, 0.25], [0.5, 0.5], [0.25, 0.75]]),  # a sharp turn
+        Curve(circle(12) * [1.0, 0.4], closed=True),
+        Curve(EXAMPLE1),
+    ]
+    for c in curves:
+        lo, hi = c.bbox
+        q = np.vstack(
+            [
+                rng.uniform(lo - 0.2, hi + 0.2, (3000, 2)),
+                c.xy(rng.uniform(0, c.length, 500)) + rng.normal(0, 1e-3, (500, 2)),
+            ]
+        )
+        fast = c.closest(q)
+        fast_part = c.closest_between(q[:500], 0.1 * c.length, 0.8 * c.length)
+        monkeypatch.setattr(curve_module, "_may_be_nearer", lambda *a: np.ones(len(a[0]), bool))
+        c2 = Curve(c.control_points, closed=c.closed)
+        slow = c2.closest(q)
+        slow_part = c2.closest_between(q[:500], 0.1 * c.length, 0.8 * c.length)
+        monkeypatch.undo()
+        for a, b in zip(fast + fast_part, slow + slow_part, strict=True):
+            np.testing.assert_array_equal(a, b)

@@ -237,3 +237,48 @@ def test_table_of_another_curve_is_refused():
     b = Curve([[0, 0], [2, 0]], kind="polyline")
     with pytest.raises(InvalidCurveError, match="another curve"):
         initial_placement(b, CurveLengthScale(a, constant(0.1)))
+
+
+# ------------------------------------------------- fast lookups, same numbers
+def plain_gauss_seidel(table, s, tol):
+    """Eq. (4) swept exactly as the paper says, every LS from table.at (the reference)."""
+    x = list(map(float, s))
+    for sweep in range(1, 10_001):
+        moved, left = 0.0, x[0]
+        for i in range(1, len(x) - 1):
+            ls_l, ls_r = table.at(0.5 * (left + x[i])), table.at(0.5 * (x[i] + x[i + 1]))
+            new = (ls_l * x[i + 1] + ls_r * left) / (ls_l + ls_r)
+            moved += abs(new - x[i])
+            x[i] = left = new
+        if moved / (x[-1] - x[0]) < tol:
+            return np.array(x), sweep
+    return np.array(x), 10_000
+
+
+def test_vectorised_and_scalar_lookups_are_at_bit_for_bit():
+    c = Curve(EXAMPLE1)
+    rng = np.random.default_rng(9)
+    t = CurveLengthScale(c, lambda p: 0.03 + 0.05 * p[:, 0] ** 2 + 0.01 * np.sin(40 * p[:, 1]))
+    s = np.concatenate([rng.uniform(-0.1, c.length + 0.1, 3000), t.s[:50], [0.0, c.length]])
+    ref = np.array([t.at(float(v)) for v in s])
+    # at() itself: the interpolation formula of the table, constant beyond its ends.
+    i = np.clip(np.searchsorted(t.s, s, side="right") - 1, 0, len(t.s) - 2)
+    w = (s - t.s[i]) / (t.s[i + 1] - t.s[i])
+    inner = (s >= 0.0) & (s < t.s[-1])
+    np.testing.assert_allclose(ref[inner], (t.ls[i] + w * (t.ls[i + 1] - t.ls[i]))[inner])
+    assert np.all(ref[s < 0] == t.ls[0]) and np.all(ref[s >= t.s[-1]] == t.ls[-1])
+    np.testing.assert_array_equal(t.values(s), ref)
+    f = t.scalar_interpolator()
+    np.testing.assert_array_equal([f(float(v)) for v in s], ref)
+
+
+@pytest.mark.parametrize("tol", [0.01, 1e-6])
+def test_gauss_seidel_is_the_plain_sweep_bit_for_bit(tol):
+    c = Curve(EXAMPLE1)
+    t = CurveLengthScale(c, lambda p: 0.004 + 0.01 * p[:, 0] + 0.001 * np.cos(90 * p[:, 0]))
+    s0 = initial_placement(c, t)
+    assert len(s0) > 100
+    s, k = gauss_seidel(c, t, s0, tol=tol)
+    ref, k_ref = plain_gauss_seidel(t, s0, tol)
+    assert k == k_ref
+    np.testing.assert_array_equal(s, ref)

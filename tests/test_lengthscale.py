@@ -179,3 +179,69 @@ def test_validation():
         LengthScaleField(pts, np.zeros((0, 3), dtype=int), [1.0] * 3)
     with pytest.raises(InvalidMeshError, match="integer"):
         vertex_length_scale(pts, [[0.0, 1.0, 2.0]])
+
+
+# ------------------------------------------- points in sequence, sparse grid
+def curve_samples(n: int, centre=(1.0, 1.0), radius=0.6):
+    """n points in sequence along a circle (as the samples of a curve are)."""
+    th = np.linspace(0.0, 2.0 * np.pi, n)
+    return np.c_[centre[0] + radius * np.cos(th), centre[1] + radius * np.sin(th)]
+
+
+def test_points_in_sequence_get_the_grid_search_answer_bit_for_bit():
+    pts, tris = l_shape_mesh(0.002)
+    f = LengthScaleField(pts, tris, np.random.default_rng(3).uniform(0.5, 2.0, len(pts)))
+    grid = f._grid
+    q = curve_samples(20_000, centre=(0.8, 0.8), radius=0.7)  # leaves the L at its notch
+    # Vertices and edge midpoints on the way: ties between cells.
+    q = np.vstack(
+        [q, np.repeat(pts[:50], 3, axis=0), 0.5 * (pts[tris[:40, 0]] + pts[tris[:40, 1]])]
+    )
+    qx, qy = q[:, 0].copy(), q[:, 1].copy()
+    step = grid._anchor_step(qx[:20_000], qy[:20_000])
+    assert step >= 3  # the anchors are in use for these
+    got = grid._find_sequence(qx, qy, step)
+    ref = grid._find_grid(qx, qy)
+    np.testing.assert_array_equal(got[0], ref[0])
+    for a, b in zip(got[1:], ref[1:], strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert np.any(ref[0] < 0) and np.any(ref[0] >= 0)
+    # The public calls take the same path and give the same values.
+    cell, bary = f.locate(q[:20_000])
+    np.testing.assert_array_equal(cell, ref[0][:20_000])
+    inside = cell >= 0
+    expect = np.sum(bary[inside] * f.vertex_ls[tris[cell[inside]]], axis=1)
+    np.testing.assert_array_equal(f(q[:20_000])[inside], expect)
+
+
+def test_scattered_points_are_not_taken_for_a_sequence():
+    pts, tris = l_shape_mesh(0.002)
+    grid = LengthScaleField(pts, tris, np.ones(len(pts)))._grid
+    q = np.random.default_rng(4).uniform(0.0, 2.0, (5000, 2))
+    assert grid._anchor_step(q[:, 0].copy(), q[:, 1].copy()) == 0
+    dense = curve_samples(5000)
+    assert grid._anchor_step(dense[:, 0].copy(), dense[:, 1].copy()) >= 3
+
+
+def test_thin_band_over_a_large_extent_is_located():
+    # Cells along a long diagonal strip: the buckets of the grid are almost all
+    # empty, and only the occupied ones are stored.
+    pts, tris = equilateral_lattice(400, 400, 0.005)
+    centre = pts[tris].mean(axis=1)
+    strip = tris[np.abs(centre[:, 0] - 1.2 * centre[:, 1]) < 0.02]
+    f = LengthScaleField(pts, strip, np.ones(len(pts)))
+    assert len(f._grid.keys) < 0.05 * np.prod(f._grid.shape)
+    c = pts[strip].mean(axis=1)
+    np.testing.assert_array_equal(f.locate(c)[0], np.arange(len(strip)))
+    rng = np.random.default_rng(5)
+    q = np.vstack([c + rng.uniform(-0.004, 0.004, c.shape), rng.uniform(0, 3, (500, 2))])
+    cell, bary = f.locate(q)
+    for k in np.flatnonzero(cell >= 0)[:300]:
+        assert bary[k].min() >= -1e-12
+    a, b, cc = (pts[strip[:, i]] for i in range(3))
+    for k in np.flatnonzero(cell < 0)[:200]:  # outside: in none of the strip's cells
+        x = q[k]
+        d1 = (b[:, 0] - a[:, 0]) * (x[1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (x[0] - a[:, 0])
+        d2 = (cc[:, 0] - b[:, 0]) * (x[1] - b[:, 1]) - (cc[:, 1] - b[:, 1]) * (x[0] - b[:, 0])
+        d3 = (a[:, 0] - cc[:, 0]) * (x[1] - cc[:, 1]) - (a[:, 1] - cc[:, 1]) * (x[0] - cc[:, 0])
+        assert not np.any((d1 > 1e-12) & (d2 > 1e-12) & (d3 > 1e-12))

@@ -26,7 +26,14 @@ _GL_X, _GL_W = leggauss(10)
 _MAX_TURN = np.pi / 24  # dense sampling: at most this tangent turn per segment
 _MAX_SAMPLES_PER_PIECE = 64
 _QUERY_CHUNK = 2048
+_QUERY_BATCH = 16 * _QUERY_CHUNK  # queries searched and refined together
+_FEW_SEGMENTS = 128  # dense chains this short are searched without blocks
+# Rows of the (rows, 10) quadrature temporaries computed at a time, so that they
+# stay in cache; the weighted sum is still one product over all rows (its
+# rounding depends on how BLAS blocks the rows, so it must see the same ones).
+_SPEED_ROWS = 2048
 _GUESS_NODES = 16  # sub-intervals per panel in the table of first guesses for s -> t
+_GUESS_ROWS = 8192  # queries per block of first guesses
 
 
 class Curve:
@@ -79,8 +86,16 @@ class Curve:
             self._coef = _polyline_coefficients(ends, h)
         else:
             self._coef = _spline_coefficients(ends, h, closed)
+        # The coefficients per coordinate as contiguous 1-d arrays (gathering
+        # from them is much cheaper than from (m, 2) rows), with 2c next to c:
+        # the derivatives use 2c, exactly twice c.
+        a, b, c, d = self._coef
+        self._cols = tuple(
+            np.ascontiguousarray(v[:, k]) for v in (a, b, c, 2.0 * c, d) for k in (0, 1)
+        )
         self._build_panels()
         self._dense_cache = None
+        self._dense_sag = None
 
     # ------------------------------------------------------------ properties
     @property
@@ -155,6 +170,16 @@ class Curve:
             return np.where(a == b, a, (1.0 - w) * a + w * b)
         return a[j] + u * (b[j] + u * (c[j] + u * d[j]))
 
+    def _points(self, j, u) -> np.ndarray:
+        """:meth:`_eval`, on a spline per coordinate (the same operations, faster)."""
+        if self._kind == "polyline":
+            return self._eval(j, u)
+        ax, ay, bx, by, cx, cy = self._cols[:6]
+        out = np.empty((len(u), 2))
+        out[:, 0] = ax[j] + u * (bx[j] + u * (cx[j] + u * self._cols[8][j]))
+        out[:, 1] = ay[j] + u * (by[j] + u * (cy[j] + u * self._cols[9][j]))
+        return out
+
     def _deriv(self, j, u) -> np.ndarray:
         _, b, c, d = self._coef
         u = np.asarray(u)[:, None]
@@ -164,14 +189,59 @@ class Curve:
         _, _, c, d = self._coef
         return 2.0 * c[j] + 6.0 * np.asarray(u)[:, None] * d[j]
 
-    def _speed_integral(self, j, u0, u1) -> np.ndarray:
-        """Gauss–Legendre approximation of the arc length of piece j over [u0, u1]."""
+    def _speed_integral(self, j, u0, u1, end_speed: bool = False):
+        """Gauss–Legendre approximation of the arc length of piece j over [u0, u1].
+
+        With ``end_speed`` also ``|P'(u1)|`` (as :meth:`_deriv` gives it), which
+        Newton's method needs next to it: ``(integral, speed)``.
+        """
         half = 0.5 * (u1 - u0)
-        u = (0.5 * (u0 + u1))[:, None] + half[:, None] * _GL_X[None, :]
-        _, b, c, d = self._coef
-        dx = b[j, 0][:, None] + u * (2.0 * c[j, 0][:, None] + 3.0 * u * d[j, 0][:, None])
-        dy = b[j, 1][:, None] + u * (2.0 * c[j, 1][:, None] + 3.0 * u * d[j, 1][:, None])
-        return half * (np.sqrt(dx * dx + dy * dy) @ _GL_W)
+        mid = 0.5 * (u0 + u1)
+        n, nodes = len(half), len(_GL_X)
+        speed = np.empty((n, nodes))
+        end = np.empty(n) if end_speed else None
+        # The speed at u1 is one more "node" (an extra column, set to u1).
+        x = np.append(_GL_X, 0.0) if end_speed else _GL_X
+        cols = len(x)
+        # Work arrays reused by every block (fresh large ones cost page faults).
+        work = [np.empty(min(n, _SPEED_ROWS) * cols) for _ in range(3)]
+        names = (2, 6, 8, 3, 7, 9)  # the columns of b, 2c, d for x, then for y
+        for lo, hi, piece in _blocks(j):
+            if piece >= 0:  # one piece: its coefficients are scalars, nothing to gather
+                coef = [self._cols[k][piece] for k in names]
+            else:
+                coef = [self._cols[k][j[lo:hi]] for k in names]
+            # A row per node, so that numpy's loops run along the queries.
+            u, u3, px = (w[: (hi - lo) * cols].reshape(cols, hi - lo) for w in work)
+            np.multiply(x[:, None], half[lo:hi], out=u)
+            u += mid[lo:hi]
+            if end_speed:
+                u[nodes] = u1[lo:hi]
+            res = _speeds(u, *coef, u3, px, out=px)
+            speed[lo:hi] = res[:nodes].T
+            if end_speed:
+                end[lo:hi] = res[nodes]
+        total = half * (speed @ _GL_W)
+        return (total, end) if end_speed else total
+
+    def _geometry(self, j, u) -> tuple[np.ndarray, ...]:
+        """P, P' and P'' of pieces j at local u, per coordinate: six (k,) arrays.
+
+        The same operations as :meth:`_eval`, :meth:`_deriv` and
+        :meth:`_deriv2` (spline pieces), with one gather of the coefficients.
+        """
+        ax, ay, bx, by, cx, cy, cx2, cy2, dx, dy = (v[j] for v in self._cols)
+        px = ax + u * (bx + u * (cx + u * dx))
+        py = ay + u * (by + u * (cy + u * dy))
+        u3, u6 = 3.0 * u, 6.0 * u
+        return (
+            px,
+            py,
+            bx + u * (cx2 + u3 * dx),
+            by + u * (cy2 + u3 * dy),
+            cx2 + u6 * dx,
+            cy2 + u6 * dy,
+        )
 
     def _build_panels(self) -> None:
         """Split the pieces into panels on which the quadrature rule has converged."""
@@ -229,42 +299,74 @@ class Curve:
             return np.mod(s, self.length)
         return np.clip(s, 0.0, self.length)
 
-    def _s_to_piece(self, s) -> tuple[np.ndarray, np.ndarray]:
-        """Piece index and local parameter of arc lengths s (wrapped or clipped)."""
-        s = self._wrap_s(s)
+    def _s_to_piece(self, s, wrapped: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Piece index and local parameter of arc lengths s (wrapped or clipped).
+
+        ``wrapped``: ``s`` comes from :meth:`_wrap_s` already (clipping again
+        would change nothing; the modulo may, at the end of a closed curve).
+        """
+        if not wrapped:
+            s = self._wrap_s(s)
+        elif self._closed:
+            s = np.mod(s, self.length)
+        return self._locate_s(s)
+
+    def _locate_s(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_s_to_piece` of arc lengths already in ``[0, length)`` (closed) or
+        ``[0, length]`` (open): there wrapping them would change nothing."""
         npan = len(self._p_piece)
         p = np.clip(np.searchsorted(self._S, s, side="right") - 1, 0, npan - 1)
-        j, lo, hi = self._p_piece[p], self._p_ua[p].copy(), self._p_ub[p].copy()
+        j = self._p_piece[p]
         if self._kind == "polyline":
             return j, np.clip(s - self._S[p], 0.0, self._h[j])
+        start, hi = self._p_ua[p], self._p_ub[p]  # (new arrays: the bracket starts as them)
         r = s - self._S[p]
-        start = lo.copy()
-        width = hi - lo
+        lo, width = start, hi - start
         u = self._guess_u(p, s)
         eps = 4e-16 * max(float(self._t[-1]), 1e-300)
         ftol = 4e-16 * max(self.length, 1e-300)
-        act = np.arange(len(s))
+        act = None  # all rows on the first pass: no gathers
         for _ in range(80):  # Newton, bisection when a step leaves the bracket
-            if len(act) == 0:
-                break
-            ja, ua = j[act], u[act]
-            f = self._speed_integral(ja, start[act], ua) - r[act]
-            la = np.where(f < 0.0, ua, lo[act])
-            ha = np.where(f < 0.0, hi[act], ua)
-            sp = np.sqrt(np.sum(self._deriv(ja, ua) ** 2, axis=1))
+            if act is None:
+                ua, la, ha, wa = u, lo, hi, width
+                f, sp = self._speed_integral(j, start, u, end_speed=True)
+                f -= r
+            else:
+                if len(act) == 0:
+                    break
+                ua, la, ha, wa = u[act], lo[act], hi[act], width[act]
+                f, sp = self._speed_integral(j[act], start[act], ua, end_speed=True)
+                f -= r[act]
+            neg = f < 0.0
+            la = np.where(neg, ua, la)
+            ha = np.where(neg, ha, ua)
             with np.errstate(divide="ignore", invalid="ignore"):
                 un = ua - f / sp
-            bad = ~((un >= la) & (un <= ha)) | ~np.isfinite(un)
+            bad = ~((un >= la) & (un <= ha))  # a step out of the bracket, or not finite
             un = np.where(bad, 0.5 * (la + ha), un)
+            step = np.abs(un - ua)
             # A Newton step below 1e-10 of the panel leaves an error below ~1e-20 of it.
-            small = ~bad & (np.abs(un - ua) <= 1e-10 * width[act])
-            done = (np.abs(f) <= ftol) | small | (np.abs(un - ua) <= eps) | (ha - la <= eps)
-            lo[act], hi[act], u[act] = la, ha, np.where(np.abs(f) <= ftol, ua, un)
-            act = act[~done]
+            small = ~bad & (step <= 1e-10 * wa)
+            fok = np.abs(f) <= ftol
+            done = fok | small | (step <= eps) | (ha - la <= eps)
+            new_u = np.where(fok, ua, un)
+            if act is None:
+                lo, hi, u = la, ha, new_u
+                act = np.flatnonzero(~done)
+            else:
+                lo[act], hi[act], u[act] = la, ha, new_u
+                act = act[~done]
         return j, u
 
     def _guess_u(self, p, s) -> np.ndarray:
         """Cubic Hermite guess of u(s) from the guess table (slopes du/ds = 1/speed)."""
+        if len(s) > _GUESS_ROWS:  # in blocks: its many temporaries then stay in cache
+            return np.concatenate(
+                [
+                    self._guess_u(p[lo : lo + _GUESS_ROWS], s[lo : lo + _GUESS_ROWS])
+                    for lo in range(0, len(s), _GUESS_ROWS)
+                ]
+            )
         k = np.searchsorted(self._g_s, s, side="right") - 1
         k = np.clip(k, p * (_GUESS_NODES + 1), p * (_GUESS_NODES + 1) + _GUESS_NODES - 1)
         s0, s1 = self._g_s[k], self._g_s[k + 1]
@@ -308,8 +410,11 @@ class Curve:
         [[0.0, 0.5], [1.0, 0.5]]
         """
         s = self._wrap_s(s)
-        j, u = self._s_to_piece(s)
-        out = self._eval(j, u)
+        return self._xy_wrapped(self._s_to_piece(s, wrapped=True), s)
+
+    def _xy_wrapped(self, piece_u, s: np.ndarray) -> np.ndarray:
+        """The points at ``(piece, u)`` of the wrapped arc lengths ``s``."""
+        out = self._points(*piece_u)
         if not self._closed:  # make the end exact despite the Horner rounding
             out[s >= self.length] = self._ends[-1]
         return out
@@ -357,7 +462,10 @@ class Curve:
         k = np.arange(int(n.sum())) - np.repeat(first, n)
         s = np.repeat(a, n) + k * np.repeat((b - a) / n, n)
         s = np.concatenate([s, [self.length]])
-        return s, self.xy(s)
+        # As xy(s), without its checks: these s are finite and >= 0, so one
+        # modulo (closed) or clip (open) puts them where _locate_s wants them.
+        w = np.mod(s, self.length) if self._closed else np.clip(s, 0.0, self.length)
+        return s, self._xy_wrapped(self._locate_s(w), w)
 
     # ------------------------------------------------------- dense sampling
     def turn_samples(self) -> tuple[np.ndarray, np.ndarray]:
@@ -420,8 +528,8 @@ class Curve:
         q = _as_points(pts, "query points")
         s = np.empty(len(q))
         dist = np.empty(len(q))
-        for lo in range(0, len(q), _QUERY_CHUNK):
-            sl = slice(lo, lo + _QUERY_CHUNK)
+        for lo in range(0, len(q), _QUERY_BATCH):
+            sl = slice(lo, lo + _QUERY_BATCH)
             s[sl], dist[sl] = self._closest_chunk(q[sl])
         return s, dist
 
@@ -452,8 +560,8 @@ class Curve:
         dense = (t_sub, self._eval(*self._t_to_piece(t_sub)))
         s = np.empty(len(q))
         dist = np.empty(len(q))
-        for lo in range(0, len(q), _QUERY_CHUNK):
-            sl = slice(lo, lo + _QUERY_CHUNK)
+        for lo in range(0, len(q), _QUERY_BATCH):
+            sl = slice(lo, lo + _QUERY_BATCH)
             s[sl], dist[sl] = self._closest_chunk(q[sl], dense)
         return s, dist
 
@@ -469,8 +577,11 @@ class Curve:
         seg, w, d2 = _nearest_segment(q, pseg)
         t0 = tseg[seg] + w * (tseg[seg + 1] - tseg[seg])
         if self._kind == "spline":
+            qx, qy = q[:, 0].copy(), q[:, 1].copy()
             j, u = self._t_to_piece(t0)  # the chord's distance is not the curve's
-            d2 = np.sum((self._eval(j, u) - q) ** 2, axis=1)
+            p = self._points(j, u)
+            d2 = (p[:, 0] - qx) ** 2 + (p[:, 1] - qy) ** 2
+            sag = self._dense_sagitta() if dense is None else self._sagitta(tseg)
             # Refine on the nearest segment and on each neighbour separately:
             # one dense segment turns little, so the distance is unimodal on
             # it, while a bracket spanning a sharp turn may hide the minimum.
@@ -482,33 +593,71 @@ class Curve:
                     shift = np.where(i < 0, -period, np.where(i >= last, period, 0.0))
                     i = np.mod(i, last)
                     lo, hi = tseg[i] + shift, tseg[i + 1] + shift
+                    ok = np.ones(len(q), dtype=bool)
                 else:
                     ok = (i >= 0) & (i < last)
                     i = np.clip(i, 0, last - 1)
                     lo, hi = tseg[i], tseg[i + 1]
-                t1, d2n = self._refine_closest(q, np.clip(t0, lo, hi), lo, hi)
-                better = d2n < d2 if periodic else ok & (d2n < d2)
-                t0, d2 = np.where(better, t1, t0), np.where(better, d2n, d2)
+                if k != 0:
+                    # A neighbour whose piece of curve (within a sagitta of its
+                    # chord) is farther than the best point so far cannot win.
+                    ok &= _may_be_nearer(qx, qy, pseg[i], pseg[i + 1], sag[i], d2)
+                rows = np.flatnonzero(ok)
+                lo, hi = lo[rows], hi[rows]
+                t1, d2n = self._refine_closest(
+                    qx[rows], qy[rows], np.clip(t0[rows], lo, hi), lo, hi
+                )
+                better = d2n < d2[rows]
+                rows = rows[better]
+                t0[rows], d2[rows] = t1[better], d2n[better]
         if self._closed:  # s in [0, length): the end of a closed curve is its start
             t0 = np.mod(t0, self._t[-1])
-        return self._t_to_s(t0), np.sqrt(d2)
+        # t -> s in the blocks of _QUERY_CHUNK queries the quadrature always saw
+        # (its rounding depends on the rows it is given); the rest is per query.
+        s = np.empty(len(t0))
+        for lo in range(0, len(t0), _QUERY_CHUNK):
+            s[lo : lo + _QUERY_CHUNK] = self._t_to_s(t0[lo : lo + _QUERY_CHUNK])
+        return s, np.sqrt(d2)
 
-    def _refine_closest(self, q, t0, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    def _dense_sagitta(self) -> np.ndarray:
+        """:meth:`_sagitta` of the dense sampling's segments (cached)."""
+        if self._dense_sag is None:
+            self._dense_sag = self._sagitta(self._dense()[0])
+        return self._dense_sag
+
+    def _sagitta(self, t: np.ndarray) -> np.ndarray:
+        """Bound on the distance of the curve from each chord P(t[i])-P(t[i+1]); (len(t) - 1,).
+
+        The chord is the linear interpolation of P in t, so it is off the
+        curve by at most dt^2 / 8 max|P''|, and P'' is linear on a spline
+        piece (each segment lies in one piece), so its largest norm is at an end.
+        A little is added for the rounding of the points and of this bound.
+        """
+        ta, tb = t[:-1], t[1:]
+        j, um = self._t_to_piece(0.5 * (ta + tb))
+        half = 0.5 * (tb - ta)
+        cx2, cy2, dx, dy = self._cols[6:]
+        sec = []
+        for uu in (um - half, um + half):
+            sx, sy = cx2[j] + 6.0 * uu * dx[j], cy2[j] + 6.0 * uu * dy[j]
+            sec.append(np.sqrt(sx * sx + sy * sy))
+        mag = float(np.max(np.abs(self._ends))) + self.length
+        return 1.01 * (tb - ta) ** 2 / 8.0 * np.maximum(sec[0], sec[1]) + 1e-12 * mag
+
+    def _refine_closest(self, qx, qy, t0, lo, hi) -> tuple[np.ndarray, np.ndarray]:
         """Minimise |P(t) - q| on [lo, hi] (global t); returns (t, squared distance).
 
         Newton on g(t) = (P(t) - q)·P'(t), kept inside a shrinking sign-change
         bracket (bisection when a step leaves it); only unconverged rows iterate.
         """
 
-        def g(t, qq):
-            j, u = self._t_to_piece(t)
-            r = self._eval(j, u) - qq
-            d1 = self._deriv(j, u)
-            dg = np.sum(d1 * d1 + r * self._deriv2(j, u), axis=1)
-            return np.sum(r * d1, axis=1), dg, r
+        def g(t, x, y):
+            px, py, d1x, d1y, d2x, d2y = self._geometry(*self._t_to_piece(t))
+            rx, ry = px - x, py - y
+            return rx * d1x + ry * d1y, (d1x * d1x + rx * d2x) + (d1y * d1y + ry * d2y), rx, ry
 
-        glo, _, rlo = g(lo, q)
-        ghi, _, rhi = g(hi, q)
+        glo, _, rxl, ryl = g(lo, qx, qy)
+        ghi, _, rxh, ryh = g(hi, qx, qy)
         inner = (glo < 0.0) & (ghi > 0.0)  # a minimum strictly inside the bracket
         t = np.clip(t0, lo, hi)
         a, b = lo.copy(), hi.copy()
@@ -518,7 +667,7 @@ class Curve:
             if len(act) == 0:
                 break
             ta = t[act]
-            gt, dg, _ = g(ta, q[act])
+            gt, dg, _, _ = g(ta, qx[act], qy[act])
             neg = gt < 0.0
             aa = np.where(neg, ta, a[act])
             bb = np.where(neg, b[act], ta)
@@ -529,10 +678,10 @@ class Curve:
             done = (gt == 0.0) | (np.abs(tn - ta) <= eps) | (bb - aa <= eps)
             a[act], b[act], t[act] = aa, bb, np.where(gt == 0.0, ta, tn)
             act = act[~done]
-        _, _, r = g(t, q)
-        d2 = np.sum(r * r, axis=1)
+        _, _, rx, ry = g(t, qx, qy)
+        d2 = rx * rx + ry * ry
         # Without a sign change the minimum is at an end of the bracket.
-        dlo, dhi = np.sum(rlo * rlo, axis=1), np.sum(rhi * rhi, axis=1)
+        dlo, dhi = rxl * rxl + ryl * ryl, rxh * rxh + ryh * ryh
         t_end = np.where(dlo <= dhi, lo, hi)
         d_end = np.minimum(dlo, dhi)
         use_end = ~inner | (d_end < d2)
@@ -766,6 +915,13 @@ def _nearest_segment(q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarr
     are kept apart: numpy reductions over a length-2 axis are slow.
     """
     nseg = len(p) - 1
+    if nseg <= _FEW_SEGMENTS and np.isfinite(q).all():
+        return _nearest_of_few(q, p)
+    if len(q) > _QUERY_CHUNK:  # the (query, block) arrays stay small
+        parts = [
+            _nearest_segment(q[lo : lo + _QUERY_CHUNK], p) for lo in range(0, len(q), _QUERY_CHUNK)
+        ]
+        return tuple(np.concatenate(v) for v in zip(*parts, strict=True))
     bs = max(8, int(np.ceil(np.sqrt(nseg) / 2.0)))
     nb = -(-nseg // bs)
     seg_of = np.minimum(np.arange(nb * bs), nseg - 1).reshape(nb, bs)  # pad with the last one
@@ -802,6 +958,89 @@ def _nearest_segment(q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarr
         tq, first = tq[win], first[win]
         best_d2[tq], best_seg[tq], best_w[tq] = pd2[first], pseg[first], pw[first]
     return best_seg, best_w, best_d2
+
+
+def _nearest_of_few(q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_nearest_segment` against every segment: the same distances, computed
+    the same way, and the same winner (the first of equal ones), for few segments."""
+    ax, ay = p[:-1, 0, None], p[:-1, 1, None]
+    ex, ey = p[1:, 0, None] - ax, p[1:, 1, None] - ay
+    ee = ex * ex + ey * ey
+    inv_ee = np.where(ee > 0.0, 1.0 / np.where(ee > 0.0, ee, 1.0), 0.0)
+    seg = np.empty(len(q), dtype=np.int64)
+    w_out, d2_out = np.empty(len(q)), np.empty(len(q))
+    step = max(1, (1 << 14) // len(ax))  # temporaries of ~128 kB: in cache
+    for lo in range(0, len(q), step):  # (segments, queries) arrays of bounded size
+        qx, qy = q[lo : lo + step, 0], q[lo : lo + step, 1]
+        rx, ry = qx - ax, qy - ay
+        w = np.clip((rx * ex + ry * ey) * inv_ee, 0.0, 1.0)
+        dx, dy = rx - w * ex, ry - w * ey
+        d2 = dx * dx + dy * dy
+        k = np.argmin(d2, axis=0)
+        cols = np.arange(len(qx))
+        seg[lo : lo + step], w_out[lo : lo + step], d2_out[lo : lo + step] = (
+            k,
+            w[k, cols],
+            d2[k, cols],
+        )
+    return seg, w_out, d2_out
+
+
+def _blocks(j: np.ndarray):
+    """Row blocks ``(lo, hi, piece)`` of at most _SPEED_ROWS rows for the quadrature.
+
+    When the rows come in long runs of one piece (queries sorted along the
+    curve), each block lies in one run and ``piece`` is its piece; otherwise
+    ``piece`` is -1 and the blocks just cut the rows.
+    """
+    n = len(j)
+    cuts = np.flatnonzero(j[1:] != j[:-1]) + 1 if n else np.zeros(0, dtype=np.int64)
+    if 64 * (len(cuts) + 1) > n:
+        return [(lo, min(lo + _SPEED_ROWS, n), -1) for lo in range(0, n, _SPEED_ROWS)]
+    starts = [0, *cuts.tolist()]
+    ends = [*cuts.tolist(), n]
+    return [
+        (lo, min(lo + _SPEED_ROWS, end), int(j[start]))
+        for start, end in zip(starts, ends, strict=True)
+        for lo in range(start, end, _SPEED_ROWS)
+    ]
+
+
+def _speeds(u, bx, cx2, dx, by, cy2, dy, u3=None, px=None, out=None) -> np.ndarray:
+    """|P'(u)|, P' = b + u (2c + 3u d) per coordinate, for any shape of ``u``.
+
+    The coefficients broadcast against ``u`` (or are the scalars of one
+    piece).  ``u3`` and ``px`` are optional work arrays shaped like ``u``.
+    In place, the operations round as the plain expression
+    ``sqrt(x * x + y * y)`` of ``b + u * (2c + 3u * d)`` does.
+    """
+    u3 = np.multiply(u, 3.0, out=u3)
+    px = np.multiply(u3, dx, out=px)
+    px += cx2
+    px *= u
+    px += bx
+    u3 *= dy
+    u3 += cy2
+    u3 *= u
+    u3 += by
+    px *= px
+    u3 *= u3
+    px += u3
+    return np.sqrt(px, out=px if out is None else out)
+
+
+def _may_be_nearer(qx, qy, a: np.ndarray, b: np.ndarray, sag: np.ndarray, d2: np.ndarray):
+    """Whether the curve near chord a[i]-b[i] (within ``sag[i]`` of it) may be nearer
+    to query i than ``sqrt(d2[i])``: its distance to the chord, less the sagitta, is not more."""
+    ex, ey = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
+    rx, ry = qx - a[:, 0], qy - a[:, 1]
+    ee = ex * ex + ey * ey
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = np.clip((rx * ex + ry * ey) / ee, 0.0, 1.0)
+    w[~np.isfinite(w)] = 0.0
+    dx, dy = rx - w * ex, ry - w * ey
+    lower = np.sqrt(dx * dx + dy * dy) - sag
+    return (lower <= 0.0) | (lower * lower <= d2 * (1.0 + 1e-9))
 
 
 def _segments_self_intersect(p: np.ndarray, closed: bool) -> bool:

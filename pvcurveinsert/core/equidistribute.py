@@ -75,6 +75,7 @@ class CurveLengthScale:
             [[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(s))]
         )
         self._s_list, self._ls_list = s.tolist(), ls.tolist()
+        self._at = None  # scalar_interpolator, made on first use
 
     def __call__(self, s) -> np.ndarray:
         """LS at arc lengths ``s`` (linear interpolation of the table)."""
@@ -82,14 +83,47 @@ class CurveLengthScale:
 
     def at(self, s: float) -> float:
         """LS at one arc length, on Python floats (fast inside the Gauss–Seidel loop)."""
-        sl = self._s_list
-        i = bisect.bisect_right(sl, s) - 1
-        if i < 0:
-            return self._ls_list[0]
-        if i >= len(sl) - 1:
-            return self._ls_list[-1]
-        w = (s - sl[i]) / (sl[i + 1] - sl[i])
-        return self._ls_list[i] + w * (self._ls_list[i + 1] - self._ls_list[i])
+        return self.scalar_interpolator()(s)
+
+    def scalar_interpolator(self) -> Callable[[float], float]:
+        """A function ``s -> LS(s)`` on Python floats: :meth:`at` without its lookups.
+
+        Examples
+        --------
+        >>> c = Curve([[0, 0], [2, 0]], kind="polyline")
+        >>> f = CurveLengthScale(c, lambda p: 0.1 + 0.1 * p[:, 0]).scalar_interpolator()
+        >>> round(f(1.0), 12), round(f(5.0), 12)
+        (0.2, 0.3)
+        """
+        if self._at is None:
+            self._at = _interpolator(self._s_list, self._ls_list)
+        return self._at
+
+    def rows(self, s: np.ndarray) -> np.ndarray:
+        """Table row of each arc length: the last ``i`` with ``self.s[i] <= s`` (-1 before)."""
+        return np.searchsorted(self.s, s, side="right") - 1  # as bisect_right in at()
+
+    def values(self, s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`at` at each of the arc lengths ``s`` (the same arithmetic, vectorised).
+
+        ``rows``: :meth:`rows` of ``s``, when known already.
+
+        Examples
+        --------
+        >>> c = Curve([[0, 0], [2, 0]], kind="polyline")
+        >>> t = CurveLengthScale(c, lambda p: 0.1 + 0.1 * p[:, 0])
+        >>> t.values(np.array([1.0, 5.0])).round(12)
+        array([0.2, 0.3])
+        """
+        s = np.asarray(s, dtype=np.float64)
+        last = len(self.s) - 1
+        k = self.rows(s) if rows is None else rows
+        kk = np.clip(k, 0, max(last - 1, 0))
+        s0, l0 = self.s[kk], self.ls[kk]
+        k1 = np.minimum(kk + 1, last)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            v = l0 + (s - s0) / (self.s[k1] - s0) * (self.ls[k1] - l0)
+        return np.where(k < 0, self.ls[0], np.where(k >= last, self.ls[-1], v))
 
     def integral(self, s) -> np.ndarray:
         """Integral of ``ds / LS`` from 0 to ``s`` (cumulative trapezoid, interpolated)."""
@@ -98,6 +132,26 @@ class CurveLengthScale:
     def inverse_integral(self, value) -> np.ndarray:
         """Arc length at which :meth:`integral` reaches ``value``."""
         return np.interp(value, self.cumulative, self.s)
+
+
+def _interpolator(sl: list, ll: list) -> Callable[[float], float]:
+    """Linear interpolation in the table (sl, ll), constant beyond its ends.
+
+    The table is bound to locals of the function, which is what makes it fast.
+    """
+    last = len(sl) - 1
+    first_ls, last_ls = ll[0], ll[-1]
+
+    def at(s: float, sl=sl, ll=ll, bisect_right=bisect.bisect_right) -> float:
+        i = bisect_right(sl, s) - 1
+        if i < 0:
+            return first_ls
+        if i >= last:
+            return last_ls
+        s0, l0 = sl[i], ll[i]
+        return l0 + (s - s0) / (sl[i + 1] - s0) * (ll[i + 1] - l0)
+
+    return at
 
 
 @dataclass(frozen=True)
@@ -177,12 +231,13 @@ def initial_placement(curve: Curve, field, s_start: float = 0.0, s_end=None) -> 
     """
     table = _table(curve, field)
     a, b = _span(curve, s_start, s_end)
-    ls_end = table.at(b)
+    at = table.scalar_interpolator()
+    ls_end = at(b)
     # ∫ ds / LS bounds N; the guard only stops a runaway loop.
     limit = 4 * int(float(table.integral(b) - table.integral(a))) + 16
     out, cur = [a], a
     while b - cur > ls_end * (1.0 + 1e-9):
-        nxt = cur + table.at(cur)
+        nxt = cur + at(cur)
         if nxt >= b or len(out) > limit:
             break
         out.append(nxt)
@@ -228,23 +283,53 @@ def gauss_seidel(
     if len(x) == 2 or max_sweeps <= 0:
         return x.copy(), 0
     table = _table(curve, field)
-    at = table.at
-    x = x.tolist()
-    n = len(x)
-    span = x[-1] - x[0]
+    span = float(x[-1] - x[0])
     for sweep in range(1, max_sweeps + 1):
-        moved = 0.0
-        left = x[0]
-        for i in range(1, n - 1):
-            xi, right = x[i], x[i + 1]
-            ls_l = at(0.5 * (left + xi))
-            ls_r = at(0.5 * (xi + right))
-            new = (ls_l * right + ls_r * left) / (ls_l + ls_r)
-            moved += abs(new - xi)
-            x[i] = left = new
+        # The interval right of s_i is not updated before s_i is, so its LS
+        # comes from the positions at the start of the sweep: all at once.
+        # The one left of it has moved only with s_{i-1}: its table row at
+        # the start of the sweep is the first one to try.
+        mids = 0.5 * (x[:-1] + x[1:])
+        rows = table.rows(mids)
+        x, moved = _sweep(
+            table, x.tolist(), table.values(mids[1:], rows[1:]).tolist(), rows.tolist()
+        )
+        x = np.array(x)
         if moved / span < tol:
-            return np.array(x), sweep
-    return np.array(x), max_sweeps
+            return x, sweep
+    return x, max_sweeps
+
+
+def _sweep(table: CurveLengthScale, x: list, right_ls: list, rows: list) -> tuple[list, float]:
+    """One Gauss–Seidel sweep over the interior of ``x`` (updated in place) and the
+    total movement.  ``right_ls[i - 1]`` is the LS right of ``x[i]``; ``rows[i - 1]``
+    the table row where the midpoint left of it probably is.
+
+    The LS left of ``x[i]`` is :meth:`CurveLengthScale.at` at that midpoint,
+    written out (this loop is the hot one): the row is checked, and searched
+    for only if the midpoint has left it.
+    """
+    sl, ll = table._s_list, table._ls_list
+    last = len(sl) - 1
+    bisect_right = bisect.bisect_right
+    moved = 0.0
+    left = x[0]
+    for i in range(1, len(x) - 1):
+        xi, right = x[i], x[i + 1]
+        m = 0.5 * (left + xi)
+        k = rows[i - 1]
+        if not (0 <= k < last and sl[k] <= m < sl[k + 1]):
+            k = bisect_right(sl, m) - 1
+        if 0 <= k < last:
+            s0, l0 = sl[k], ll[k]
+            ls_l = l0 + (m - s0) / (sl[k + 1] - s0) * (ll[k + 1] - l0)
+        else:
+            ls_l = ll[0] if k < 0 else ll[-1]
+        ls_r = right_ls[i - 1]
+        new = (ls_l * right + ls_r * left) / (ls_l + ls_r)
+        moved += abs(new - xi)
+        x[i] = left = new
+    return x, moved
 
 
 def exact(curve: Curve, field, n: int, s_start: float = 0.0, s_end=None) -> np.ndarray:

@@ -24,6 +24,12 @@ _BARY_TOL = 1e-12  # a point this far (in barycentric terms) outside a cell is s
 _ROUND = 128 * 2.0**-53
 _OUTSIDE_CHUNK = 1 << 20
 _LOCATE_CHUNK = 1 << 13  # queries per batch: the pair temporaries stay small and in cache
+# In a sequence of nearby points (samples along a curve) only every k-th, the
+# anchors, is searched in the grid; the others first try the cells of the
+# anchors before and after them.  k is about a quarter of the number of points
+# per bucket (a bucket is about a cell), and at most _MAX_ANCHOR_STEP.
+_MAX_ANCHOR_STEP = 16
+_MIN_ANCHOR_STEP = 3  # denser anchors save too little: plain grid search
 
 
 def _as_xy(points, copy: bool = True) -> np.ndarray:
@@ -131,6 +137,10 @@ class LengthScaleField:
     boundary of the triangle set (linear along that boundary edge), so the
     field extends continuously outside its triangles.
 
+    The triangles must not overlap (a mesh, or part of one).  Points in
+    sequence, such as samples along a curve, are located mostly without the
+    grid search, in the cell of a nearby sample; the answer is the same.
+
     Examples
     --------
     >>> f = LengthScaleField([[0, 0], [1, 0], [0, 1]], [[0, 1, 2]], [1.0, 2.0, 3.0])
@@ -157,6 +167,8 @@ class LengthScaleField:
             msg = f"factor must be a positive number, got {factor!r}"
             raise InvalidMeshError(msg)
         self.factor = float(factor)
+        # Each cell's three vertex values, as columns (gathered per query point).
+        self._corner_ls = tuple(np.ascontiguousarray(used[:, k]) for k in range(3))
         self._grid = _TriangleGrid(self._pts, self._tris)
         self._rim = None  # boundary edges, built on the first outside query
 
@@ -192,13 +204,23 @@ class LengthScaleField:
 
     def __call__(self, xy) -> np.ndarray:
         """``factor`` times the eq. (2) interpolation at each point; (k,)."""
-        q = _as_xy(xy)
-        cell, bary = self._grid.locate(q)
-        out = np.empty(len(q))
+        q = _as_xy(xy, copy=False)
+        cell, b0, b1, b2 = self._grid.find(
+            np.ascontiguousarray(q[:, 0]), np.ascontiguousarray(q[:, 1])
+        )
         inside = cell >= 0
-        out[inside] = np.sum(bary[inside] * self._ls[self._tris[cell[inside]]], axis=1)
-        if not inside.all():
-            out[~inside] = self._outside(q[~inside])
+        everywhere = bool(inside.all())
+        if not everywhere:
+            cell, b0, b1, b2 = cell[inside], b0[inside], b1[inside], b2[inside]
+        v0, v1, v2 = self._corner_ls
+        # The three products summed in this order, as np.sum(axis=1) adds them.
+        val = (b0 * v0[cell] + b1 * v1[cell]) + b2 * v2[cell]
+        if everywhere:
+            out = val
+        else:
+            out = np.empty(len(q))
+            out[inside] = val
+            out[~inside] = self._outside(np.ascontiguousarray(q[~inside]))
         return self.factor * out
 
     def _outside(self, q: np.ndarray) -> np.ndarray:
@@ -230,45 +252,61 @@ def _boundary_edges(tris: np.ndarray) -> np.ndarray:
 
 
 class _TriangleGrid:
-    """Uniform bucket grid over triangles (each triangle in every bucket its box touches)."""
+    """Uniform bucket grid over triangles (each triangle in every bucket its box touches).
+
+    Only the occupied buckets are stored, as sorted keys with the start of each
+    one's list of triangles.
+    """
 
     def __init__(self, pts: np.ndarray, tris: np.ndarray) -> None:
-        p = pts[tris]
-        # (Reductions over the short axes written out: numpy's axis=1 reductions
-        # of (m, 3, 2) arrays are many times slower than elementwise min/max.)
-        lo = np.minimum(np.minimum(p[:, 0], p[:, 1]), p[:, 2])
-        hi = np.maximum(np.maximum(p[:, 0], p[:, 1]), p[:, 2])
-        span = hi - lo
-        mag = float(np.max(np.abs(p))) if p.size else 0.0
+        # Everything per coordinate and per corner, as 1-d arrays: numpy is many
+        # times slower on the short axes of (m, 3, 2) arrays.
+        px, py = np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1])
+        t0, t1, t2 = tris[:, 0], tris[:, 1], tris[:, 2]
+        x0, x1, x2, y0, y1, y2 = px[t0], px[t1], px[t2], py[t0], py[t1], py[t2]
+        lox, hix = np.minimum(np.minimum(x0, x1), x2), np.maximum(np.maximum(x0, x1), x2)
+        loy, hiy = np.minimum(np.minimum(y0, y1), y2), np.maximum(np.maximum(y0, y1), y2)
+        mag = max(float(np.max(np.abs(v))) for v in (lox, hix, loy, hiy))
         # Near-edge points still hit (rounding of the coordinates included).
-        pad = 1e-9 * np.maximum(span[:, 0], span[:, 1])[:, None] + _ROUND * mag
-        lo, hi = lo - pad, hi + pad
-        self.origin = np.array([lo[:, 0].min(), lo[:, 1].min()])
-        extent = np.maximum(np.array([hi[:, 0].max(), hi[:, 1].max()]) - self.origin, 1e-300)
+        pad = 1e-9 * np.maximum(hix - lox, hiy - loy) + _ROUND * mag
+        lox, hix, loy, hiy = lox - pad, hix + pad, loy - pad, hiy + pad
+        self.origin = np.array([lox.min(), loy.min()])
+        extent = np.maximum(np.array([hix.max(), hiy.max()]) - self.origin, 1e-300)
         m = len(tris)
-        # About one triangle per bucket, but never more than ~4m buckets in all.
-        box = hi - lo
-        size = max(float(np.sqrt(np.mean(box[:, 0] * box[:, 1]))), 1e-300)
-        size = max(size, float(np.sqrt(np.prod(extent) / (4.0 * m + 16.0))))
-        size = max(size, float(np.max(extent)) / (4.0 * m + 16.0))
-        self.size = size
-        self.shape = np.floor(extent / size).astype(np.int64) + 1
-        i0 = self._cell_xy(lo)
-        i1 = self._cell_xy(hi)
-        w = i1 - i0 + 1
-        cnt = w[:, 0] * w[:, 1]
+        # Buckets about the size of a cell, of which only the occupied ones are
+        # stored (sorted keys, found by binary search): a band of cells along a
+        # curve fills little of its bounding box.  Larger buckets only if the
+        # cells' boxes would cover too many (cells of very different sizes).
+        size = max(float(np.sqrt(np.mean((hix - lox) * (hiy - loy)))), 1e-300)
+        size = max(size, float(np.max(extent)) / float(1 << 20))  # keys stay small
+        while True:
+            self.size = size
+            self.shape = np.floor(extent / size).astype(np.int64) + 1
+            i0x, i1x = self._cell_index(lox, 0), self._cell_index(hix, 0)
+            i0y, i1y = self._cell_index(loy, 1), self._cell_index(hiy, 1)
+            wx = i1x - i0x + 1
+            cnt = wx * (i1y - i0y + 1)
+            if int(cnt.sum()) <= 8 * m + 1024:
+                break
+            size *= 1.5
         item = np.repeat(np.arange(m), cnt)
         r = np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-        cell = (i0[item, 1] + r // w[item, 0]) * self.shape[0] + i0[item, 0] + r % w[item, 0]
-        order = np.argsort(cell, kind="stable")
-        self.items = item[order]
-        nb = int(self.shape[0] * self.shape[1])
-        self.start = np.concatenate([[0], np.cumsum(np.bincount(cell, minlength=nb))])
-        # Corner coordinates relative to a corner (smaller cancellation), as
-        # 1-d arrays: gathering them per query is much cheaper than (k, 2) rows.
-        self.ax, self.ay = p[:, 0, 0].copy(), p[:, 0, 1].copy()
-        self.abx, self.aby = p[:, 1, 0] - p[:, 0, 0], p[:, 1, 1] - p[:, 0, 1]
-        self.acx, self.acy = p[:, 2, 0] - p[:, 0, 0], p[:, 2, 1] - p[:, 0, 1]
+        w = wx[item]
+        cell = (i0y[item] + r // w) * self.shape[0] + i0x[item] + r % w
+        # Sort by bucket, then triangle: each bucket lists its triangles in order.
+        if float(self.shape[0]) * float(self.shape[1]) * (m + 1) < 2.0**62:
+            key = np.sort(cell * m + item)  # one sort of plain integers: much the fastest
+            cell, self.items = key // m, key % m
+        else:
+            order = np.argsort(cell, kind="stable")
+            cell, self.items = cell[order], item[order]
+        new = np.flatnonzero(cell[1:] != cell[:-1]) + 1
+        self.keys = cell[np.concatenate([[0], new])] if len(cell) else cell
+        self.start = np.concatenate([[0], new, [len(cell)]])
+        # Corner coordinates relative to a corner (smaller cancellation).
+        self.ax, self.ay = x0, y0
+        self.abx, self.aby = x1 - x0, y1 - y0
+        self.acx, self.acy = x2 - x0, y2 - y0
         self.det = self.abx * self.acy - self.aby * self.acx
         # Barycentric tolerance of each cell: _BARY_TOL, plus the rounding of
         # the coordinates relative to the cell's height.
@@ -282,35 +320,121 @@ class _TriangleGrid:
         with np.errstate(divide="ignore", invalid="ignore"):
             self.tol = _BARY_TOL + _ROUND * mag * longest / np.abs(self.det)
         self.tol[~np.isfinite(self.tol)] = _BARY_TOL
+        # A point this far inside a cell (smallest barycentric coordinate) is
+        # inside no other one, even counting the rounding of the coordinates
+        # there (bounded by tol): the grid search would return this cell too.
+        self.margin = max(1e-9, 8.0 * float(self.tol.max()))
 
-    def _cell_xy(self, xy: np.ndarray) -> np.ndarray:
-        ij = np.floor((xy - self.origin) / self.size).astype(np.int64)
-        return np.clip(ij, 0, self.shape - 1)
+    def _cell_index(self, v: np.ndarray, axis: int) -> np.ndarray:
+        """Bucket index along ``axis`` of the coordinates ``v`` (clipped to the grid)."""
+        i = np.floor((v - self.origin[axis]) / self.size).astype(np.int64)
+        return np.clip(i, 0, self.shape[axis] - 1)
 
     def locate(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        cell = np.full(len(q), -1, dtype=np.int64)
-        bary = np.full((len(q), 3), np.nan)
-        for lo in range(0, len(q), _LOCATE_CHUNK):  # chunks keep the pair arrays small
-            sl = slice(lo, lo + _LOCATE_CHUNK)
-            cell[sl], bary[sl] = self._locate_chunk(q[sl])
-        return cell, bary
+        """Cell and (k, 3) barycentric coordinates of the points ``q`` (-1 and nan outside)."""
+        cell, l0, l1, l2 = self.find(np.ascontiguousarray(q[:, 0]), np.ascontiguousarray(q[:, 1]))
+        return cell, np.column_stack([l0, l1, l2])
 
-    def _locate_chunk(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        cell = np.full(len(q), -1, dtype=np.int64)
-        bary = np.full((len(q), 3), np.nan)
-        qx, qy = q[:, 0], q[:, 1]
+    def find(self, qx: np.ndarray, qy: np.ndarray) -> tuple[np.ndarray, ...]:
+        """:meth:`locate` on coordinate columns: cell and the three barycentric columns."""
+        step = self._anchor_step(qx, qy)
+        if step >= _MIN_ANCHOR_STEP:
+            return self._find_sequence(qx, qy, step)
+        return self._find_grid(qx, qy)
+
+    def _find_grid(self, qx: np.ndarray, qy: np.ndarray) -> tuple[np.ndarray, ...]:
+        n = len(qx)
+        cell = np.full(n, -1, dtype=np.int64)
+        l0, l1, l2 = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
+        for lo in range(0, n, _LOCATE_CHUNK):  # chunks keep the pair arrays small
+            rows, t, b0, b1, b2 = self._find_chunk(
+                qx[lo : lo + _LOCATE_CHUNK], qy[lo : lo + _LOCATE_CHUNK]
+            )
+            rows += lo
+            cell[rows], l0[rows], l1[rows], l2[rows] = t, b0, b1, b2
+        return cell, l0, l1, l2
+
+    def _anchor_step(self, qx: np.ndarray, qy: np.ndarray) -> int:
+        """Anchor spacing for :meth:`_find_sequence` (0: not a sequence of nearby points)."""
+        if len(qx) < 4 * _MAX_ANCHOR_STEP or self.margin >= 1e-3:
+            return 0
+        every = max(1, len(qx) // 4096)  # (a sample of the steps is enough)
+        d = np.abs(qx[1::every] - qx[:-1:every])
+        d += np.abs(qy[1::every] - qy[:-1:every])
+        mean = float(np.mean(np.minimum(d, self.size)))  # a few jumps count as one bucket
+        if not mean > 0.0:
+            return 0
+        return int(min(_MAX_ANCHOR_STEP, 0.25 * self.size / mean))
+
+    def _find_sequence(self, qx: np.ndarray, qy: np.ndarray, step: int) -> tuple[np.ndarray, ...]:
+        """:meth:`_find_grid` for points in sequence: most are in an anchor's cell.
+
+        Every ``step``-th point, an anchor, is searched in the grid; each point
+        then tries the cell of the anchor before it or after it, whichever is
+        likelier, then the other one, and only the rest goes to the grid.  A
+        point found well inside a guessed cell (by more than ``margin``) is in
+        no other, so the answer, barycentric coordinates included, is the grid's.
+        """
+        n = len(qx)
+        acell, a0, a1, a2 = self._find_grid(qx[::step].copy(), qy[::step].copy())
+        last = len(acell) - 1
+        nxt = np.minimum(np.arange(len(acell)) + 1, last)
+        # Between two anchors the points lie nearly on a straight line: past
+        # where it leaves the first anchor's cell the second's is the better guess.
+        leave = self._exit_fraction(acell, a0, a1, a2, qx[::step][nxt], qy[::step][nxt], nxt)
+        k = np.arange(n) // step
+        ahead = (np.arange(n) - k * step) >= leave[k] * step
+        first = np.where(ahead, acell[nxt][k], acell[k])
+        l0, l1, l2 = self._bary(first, qx, qy)  # (a guess of -1 fails here)
+        ok = (np.minimum(np.minimum(l0, l1), l2) > self.margin) & (first >= 0)
+        cell = np.where(ok, first, -1)
+        l0[~ok], l1[~ok], l2[~ok] = np.nan, np.nan, np.nan
+        rows = np.flatnonzero(~ok)
+        if len(rows):  # the other anchor's cell
+            kr = k[rows]
+            other = np.where(ahead[rows], acell[kr], acell[nxt[kr]])
+            b0, b1, b2 = self._bary(other, qx[rows], qy[rows])
+            ok = (np.minimum(np.minimum(b0, b1), b2) > self.margin) & (other >= 0)
+            hit = rows[ok]
+            cell[hit], l0[hit], l1[hit], l2[hit] = other[ok], b0[ok], b1[ok], b2[ok]
+            rows = rows[~ok]
+        if len(rows):  # near an edge, past two cells, or outside: the grid
+            cell[rows], l0[rows], l1[rows], l2[rows] = self._find_grid(qx[rows], qy[rows])
+        return cell, l0, l1, l2
+
+    def _exit_fraction(self, acell, a0, a1, a2, px, py, nxt) -> np.ndarray:
+        """Per anchor, the fraction of the way to the next anchor (at ``px, py``) at
+        which the straight line between them leaves the first anchor's cell (1: never)."""
+        out = np.ones(len(acell))
+        moves = np.flatnonzero((acell >= 0) & (acell != acell[nxt]))
+        if len(moves) == 0:
+            return out
+        t = acell[moves]
+        fall = np.full(len(moves), np.inf)
+        for b, e in zip((a0, a1, a2), self._bary(t, px[moves], py[moves]), strict=True):
+            b = b[moves]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                # The coordinate falls linearly from b to e; it is 0 at b / (b - e).
+                fall = np.minimum(fall, np.where(e < b, b / (b - e), np.inf))
+        out[moves] = np.clip(np.nan_to_num(fall, nan=1.0), 0.0, 1.0)
+        return out
+
+    def _find_chunk(self, qx: np.ndarray, qy: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Grid search: the rows found, their cells and barycentric coordinates."""
         rx = (qx - self.origin[0]) / self.size
         ry = (qy - self.origin[1]) / self.size
         ingrid = (rx >= 0.0) & (rx < self.shape[0]) & (ry >= 0.0) & (ry < self.shape[1])
         gi = np.clip(np.floor(rx[ingrid]).astype(np.int64), 0, self.shape[0] - 1)
         gj = np.clip(np.floor(ry[ingrid]).astype(np.int64), 0, self.shape[1] - 1)
-        b = gj * self.shape[0] + gi
-        cnt = self.start[b + 1] - self.start[b]
-        some = cnt > 0
+        key = gj * self.shape[0] + gi
+        b = np.minimum(np.searchsorted(self.keys, key), len(self.keys) - 1)
+        some = self.keys[b] == key  # an occupied bucket
         qi = np.flatnonzero(ingrid)[some]
-        b, cnt = b[some], cnt[some]
+        b = b[some]
+        cnt = self.start[b + 1] - self.start[b]
         if len(qi) == 0:
-            return cell, bary
+            empty = np.zeros(0)
+            return qi, qi.copy(), empty, empty, empty
         first = np.cumsum(cnt) - cnt  # where each query's candidates start
         pq = np.repeat(qi, cnt)
         t = self.items[np.repeat(self.start[b] - first, cnt) + np.arange(int(cnt.sum()))]
@@ -322,10 +446,7 @@ class _TriangleGrid:
         top = np.flatnonzero(score == np.repeat(best, cnt))
         top = top[np.concatenate([[True], np.diff(pq[top]) != 0])]
         hit = top[score[top] >= -self.tol[t[top]]]
-        rows = pq[hit]
-        cell[rows] = t[hit]
-        bary[rows, 0], bary[rows, 1], bary[rows, 2] = l0[hit], l1[hit], l2[hit]
-        return cell, bary
+        return pq[hit], t[hit], l0[hit], l1[hit], l2[hit]
 
     def _bary(self, t: np.ndarray, qx: np.ndarray, qy: np.ndarray):
         """Barycentric coordinates (three (k,) arrays) of (qx[i], qy[i]) in triangle t[i]."""
