@@ -73,13 +73,13 @@ def prepare_and_measure(
     ([[1, 2, 0]], -1, [45.0])
     """
     xy, z0, tris = _mesh_arrays(points, triangles)
-    conforming = _start_conformity_check(xy, tris)
+    conforming = Job(check_conforming, xy, tris, inline=_small(tris))
     try:
         measures = measure_mesh(xy, tris, min_angle=measure, length_scale=measure)
     except BaseException:
         conforming.wait()  # its verdict on invalid cells means nothing
         raise
-    work = _finish_conformity_check(conforming, tris, measures.orientation)
+    work = _counter_clockwise(tris, conforming.result(), measures.orientation)
     return xy, z0, work, measures
 
 
@@ -99,12 +99,12 @@ class PreparedRun:
 def prepare_run(points, triangles, curves: Sequence, options: Options, rings: int) -> PreparedRun:
     """Check the mesh and the curves, measure the mesh, find the tube around the curves.
 
-    The conformity check (one sort of the edge keys, which does not depend
-    on the orientation and releases the GIL) runs on a second core while
-    this thread does everything that does not need the mesh's boundary: the
-    measuring pass of :mod:`.measure`, the curves and their self-intersection
-    test, and the tube of cells around the unclipped curves (see
-    :class:`~.band.Tube`).  Then the curves are clipped to the domain.
+    Two shares of numpy work run side by side on two cores: the conformity
+    check (one sort of the edge keys, which does not depend on the
+    orientation and releases the GIL) followed by the tube of cells around
+    the unclipped curves (see :class:`~.band.Tube`) in a thread, and the
+    measuring pass of :mod:`.measure` in this one.  Then the curves, built
+    and checked for self-intersection first, are clipped to the domain.
     Errors come in a fixed order: the cells', the topology's, the curves'.
 
     Examples
@@ -115,24 +115,36 @@ def prepare_run(points, triangles, curves: Sequence, options: Options, rings: in
     (1, 1, [0, 1])
     """
     xy, z0, tris = _mesh_arrays(points, triangles)
-    conforming = _start_conformity_check(xy, tris)
     curve_error = None
     try:
+        objs = make_curves(curves, options)
+    except CurveInsertError as exc:  # raised once the mesh has passed its checks
+        objs, curve_error = [], exc
+    checks = Job(_conformity_and_tube, xy, tris, objs, rings, inline=_small(tris))
+    try:
         measures = measure_mesh(xy, tris)
-        try:
-            objs = make_curves(curves, options)
-        except CurveInsertError as exc:  # raised once the mesh has passed its checks
-            objs, curve_error = [], exc
-        tube = curve_tube(xy, tris, objs, rings) if objs else None
     except BaseException:
-        conforming.wait()
+        checks.wait()  # its verdict on invalid cells means nothing
         raise
-    work = _finish_conformity_check(conforming, tris, measures.orientation)
+    boundary, tube = checks.result()
+    work = _counter_clockwise(tris, boundary, measures.orientation)
     if curve_error is not None:
         raise curve_error
     if tube is not None and measures.orientation < 0:
         tube.local = np.ascontiguousarray(tube.local[:, ::-1])  # as cells of ``work``
     return PreparedRun(xy, z0, work, measures, clip_curves(objs, options, xy, work), tube, rings)
+
+
+def _small(tris: np.ndarray) -> bool:
+    """Too few cells for a thread to pay (or not even an array of cells)."""
+    return np.ndim(tris) != 2 or len(tris) < INLINE_BELOW
+
+
+def _conformity_and_tube(xy, tris, curves: list, rings: int):
+    """The second core's share of :func:`prepare_run`: the conformity check
+    (a sort), then the tube (a pass over the points and one over the cells)."""
+    boundary = check_conforming(xy, tris)
+    return boundary, curve_tube(xy, tris, curves, rings) if curves else None
 
 
 def _mesh_arrays(points, triangles) -> tuple[np.ndarray, float, np.ndarray]:
@@ -146,14 +158,9 @@ def _mesh_arrays(points, triangles) -> tuple[np.ndarray, float, np.ndarray]:
     return xy, z0, tris
 
 
-def _start_conformity_check(xy: np.ndarray, tris: np.ndarray) -> Job:
-    return Job(check_conforming, xy, tris, inline=np.shape(tris)[0] < INLINE_BELOW)
-
-
-def _finish_conformity_check(job: Job, tris: np.ndarray, orientation: int) -> np.ndarray:
+def _counter_clockwise(tris: np.ndarray, boundary: np.ndarray, orientation: int) -> np.ndarray:
     """The CCW triangles; their boundary is remembered for :func:`boundary_edges`."""
     global _last_boundary, _last_domain
-    boundary = job.result()
     work = tris
     if orientation < 0:  # clockwise: work on the reversed cells
         work = np.ascontiguousarray(tris[:, ::-1])
