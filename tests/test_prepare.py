@@ -126,3 +126,32 @@ def test_wider_bands_find_their_own_tube(square, monkeypatch):
     res = pipeline.run(xy, tris, [EXAMPLE1_CUBIC])
     assert calls == [3, 5] and made == [3, 5]
     assert res.statistics["Inserted"] > 2
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_the_cyclic_collector_is_paused_only_during_the_call(square, enabled):
+    import gc
+
+    xy, tris = square
+    seen = []
+    real = pipeline.prepare_run
+
+    def spy(*args):
+        seen.append(gc.isenabled())
+        return real(*args)
+
+    was = gc.isenabled()
+    (gc.enable if enabled else gc.disable)()
+    try:
+        pipeline.prepare_run, saved = spy, pipeline.prepare_run
+        try:
+            pipeline.run(xy, tris, [EXAMPLE1_CUBIC])
+            assert gc.isenabled() == enabled
+            with pytest.raises(InvalidCurveError):
+                pipeline.run(xy, tris, [SELF_CROSSING])
+            assert gc.isenabled() == enabled  # restored after an error too
+        finally:
+            pipeline.prepare_run = saved
+    finally:
+        (gc.enable if was else gc.disable)()
+    assert seen == [False, False]

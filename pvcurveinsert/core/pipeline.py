@@ -9,9 +9,11 @@ retried on a wider band (the input is never modified, so a retry is clean).
 
 from __future__ import annotations
 
+import gc
 import time
 import warnings
 from collections.abc import Callable, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -145,6 +147,32 @@ def run(
     >>> res.statistics["Inserted"] >= 2
     True
     """
+    with _cyclic_gc_paused():
+        data = (point_data, cell_data)
+        return _run(points, triangles, curves, options, data, progress, keep_stages)
+
+
+@contextmanager
+def _cyclic_gc_paused():
+    """Pause Python's cyclic garbage collector for the call.
+
+    The band surgery allocates many small lists and tuples; none of them form
+    reference cycles, but each allocation burst triggers a collection that
+    walks every tracked object of the process (about a tenth of the run at
+    1 M vertices).  Reference counting still frees everything at once; the
+    collector resumes, as it was, when the call returns or raises.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _run(points, triangles, curves, options, data, progress, keep_stages):
+    point_data, cell_data = data
     options = options or Options()
     t0 = time.perf_counter()
     _report(progress, "length scale")
@@ -187,7 +215,7 @@ def run(
                 f"{options.min_angle:g} degrees (smallest angle now {worst:.2f}); the curve's own "
                 "geometry (sharp corners, features smaller than the mesh) prevents better"
             )
-            warnings.warn(msg, QualityWarning, stacklevel=2)
+            warnings.warn(msg, QualityWarning, stacklevel=3)
         if progress is not None:
             progress(1.0, "done")
         return result
