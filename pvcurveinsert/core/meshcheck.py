@@ -7,8 +7,6 @@ chunked pass of :mod:`.measure`); each failure raises
 
 from __future__ import annotations
 
-import sys
-
 import numpy as np
 
 from .errors import InvalidMeshError
@@ -121,51 +119,64 @@ def check_conforming(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
         raise InvalidMeshError(msg)
     key = _edge_keys(t, n)
     key.sort()
-    if len(key) > 1:
+    single = _single_keys(key)
+    if single is None:  # an edge used twice in one direction (the slow path: failures only)
         twice = key[1:] == key[:-1]
-        if twice.any():
-            _raise_same_side(xy, t, int(key[int(np.argmax(twice))]), n)
-        del twice
-    # Few fresh mesh-sized temporaries (their first touch costs more than the
-    # arithmetic): the direction bits, then the undirected keys in place.
-    bits = key.view(np.uint8)[:: key.itemsize] if _LITTLE else key  # the low byte of each key
-    flipped = bits & 1
-    np.right_shift(key, 1, out=key)
-    single = np.ones(len(key), dtype=bool)
-    if len(key) > 1:
-        same = key[1:] == key[:-1]
-        single[1:] &= ~same
-        single[:-1] &= ~same
-    a, b = np.divmod(key[single], n)
-    flip = flipped[single].astype(bool)  # org > dst: the edge runs from the larger id
-    edges = np.column_stack([np.where(flip, b, a), np.where(flip, a, b)])
+        _raise_same_side(xy, t, int(key[int(np.argmax(twice))]), n)
+    key = key[single]
+    flipped = (key & 1).astype(bool)  # org > dst: the edge runs from the larger id
+    key >>= 1
+    a, b = np.divmod(key, n)
+    edges = np.column_stack([np.where(flipped, b, a), np.where(flipped, a, b)])
     if len(edges):
         _check_boundary_loops(xy, edges)
     # Sorted by origin, then destination: a deterministic order for callers.
     return edges[np.lexsort((edges[:, 1], edges[:, 0]))]
 
 
-_LITTLE = sys.byteorder == "little"
+_CHUNK = 1 << 15  # cells (or keys) per chunk: the temporaries stay in the CPU caches
+
+
+def _single_keys(key: np.ndarray) -> np.ndarray | None:
+    """Mask of the sorted keys whose edge has no twin; None if a key repeats.
+
+    Neighbouring keys equal: an edge used twice in one direction; differing
+    only in the direction bit: an interior edge.  One XOR per pair of
+    neighbours decides both, chunk by chunk (no mesh-sized temporary).
+    """
+    single = np.ones(len(key), dtype=bool)
+    for lo in range(0, len(key) - 1, _CHUNK):
+        hi = min(lo + _CHUNK, len(key) - 1)
+        x = np.bitwise_xor(key[lo + 1 : hi + 1], key[lo:hi])
+        if not x.all():
+            return None
+        same = x == 1
+        single[lo + 1 : hi + 1] &= ~same
+        single[lo:hi] &= ~same
+    return single
 
 
 def _edge_keys(t: np.ndarray, n: int) -> np.ndarray:
     """``(min * n + max) * 2 + (org > dst)`` for every edge of every cell.
 
     Written column by column into one array: the two uses of an interior
-    edge get the same key but for the direction bit.
+    edge get the same key but for the direction bit.  The cells are taken in
+    cache-sized chunks: memory traffic, not arithmetic, is what this costs.
     """
     m = len(t)
     key = np.empty(3 * m, dtype=np.int64)
-    hi = np.empty(m, dtype=np.int64)  # reused: fresh mesh-sized buffers cost page faults
-    gt = np.empty(m, dtype=bool)
-    for k in range(3):
-        u, w = t[:, k], t[:, (k + 1) % 3]
-        out = key[k * m : (k + 1) * m]
-        np.minimum(u, w, out=out)
-        out *= n
-        out += np.maximum(u, w, out=hi)
-        out *= 2
-        out += np.greater(u, w, out=gt)
+    two_n = np.int64(2 * n)
+    for lo in range(0, m, _CHUNK):
+        c = t[lo : lo + _CHUNK]
+        k = len(c)
+        for j in range(3):
+            u, w = c[:, j], c[:, (j + 1) % 3]
+            out = key[j * m + lo : j * m + lo + k]
+            hi = np.maximum(u, w)
+            np.multiply(np.minimum(u, w), two_n, out=out)
+            out += hi
+            out += hi
+            out += np.greater(u, w)
     return key
 
 
