@@ -89,7 +89,7 @@ def _subset(
     its running count replace the sort of ``np.unique``.
     """
     sub = tris[ids]
-    if n is None or 8 * len(sub) < n:
+    if n is None or 32 * len(sub) < n:  # few cells: sorting them beats a pass over n
         verts, inv = np.unique(sub.reshape(-1), return_inverse=True)
         return verts, inv.reshape(-1, 3)
     mark = np.zeros(n, dtype=bool)
@@ -234,12 +234,13 @@ def _points_near(xy: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarr
     for di in (-1, 0, 1):
         for dj in (-1, 0, 1):
             grid[ij[:, 1] + dj, ij[:, 0] + di] = True
-    x, y = xy[:, 0], xy[:, 1]
-    inside = np.flatnonzero((x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1]))
-    pi = np.minimum(((x[inside] - lo[0]) / side).astype(np.int64), shape[0] - 1) + 1
-    pj = np.minimum(((y[inside] - lo[1]) / side).astype(np.int64), shape[1] - 1) + 1
     near = np.zeros(len(xy), dtype=bool)
-    near[inside[grid[pj, pi]]] = True
+    for start in range(0, len(xy), CHUNK):  # chunks: the temporaries stay in cache
+        x, y = xy[start : start + CHUNK, 0], xy[start : start + CHUNK, 1]
+        inside = np.flatnonzero((x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1]))
+        pi = np.minimum(((x[inside] - lo[0]) / side).astype(np.int64), shape[0] - 1) + 1
+        pj = np.minimum(((y[inside] - lo[1]) / side).astype(np.int64), shape[1] - 1) + 1
+        near[start + inside[grid[pj, pi]]] = True
     return near
 
 
