@@ -47,7 +47,7 @@ from pvcurveinsert.core.quality import min_angles
 HERE = Path(__file__).resolve().parent
 CACHE = HERE / ".cache"
 SIZES = (10_000, 40_000, 250_000, 1_000_000)
-REPS = {10_000: 7, 40_000: 7, 250_000: 5, 1_000_000: 3}
+REPS = {10_000: 7, 40_000: 7, 250_000: 7, 1_000_000: 5}
 BAND_STAGES = (
     "placement",
     "removal",
