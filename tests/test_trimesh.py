@@ -147,7 +147,7 @@ def test_check_invariants_detects_corruption():
 
 
 # ---------------------------------------------------------------- fast paths
-# flip, split_triangle, split_edge and replace_star promise exactly the
+# flip, split_triangle, split_edge and fill_cavity promise exactly the
 # bookkeeping of the general replace (slots, twins, marks, hints, free list);
 # the queries star, find_edge, neighbors and locate promise the answers of the
 # plain walks.  Each test compares both on random meshes, some with exactly
@@ -284,7 +284,7 @@ def test_split_edge_refuses_unmarked_rim_edge_like_replace():
 
 
 @pytest.mark.parametrize("seed", range(8))
-def test_replace_star_does_what_replace_does(seed):
+def test_fill_cavity_of_a_star_does_what_replace_does(seed):
     m = _random_mesh(seed, snapped=seed % 2 == 1, marked=40)
     rng = np.random.default_rng(seed)
     done = 0
@@ -300,11 +300,8 @@ def test_replace_star_does_what_replace_does(seed):
         marks = {(ring[-1], ring[0]): chord} if chord is not None else None
         ref = _copy(m)
         want = ref.replace(star, tris, marks)
-        other = _copy(m)
-        assert m.replace_star(v, star, tris, marks) == want
+        assert m.fill_cavity(star, link, tris, marks) == want  # the rim removal collects
         assert _state(m) == _state(ref)
-        assert other.fill_cavity(star, link, tris, marks) == want  # the rim removal collects
-        assert _state(other) == _state(ref)
         m.vtri[v] = ref.vtri[v] = -1
         done += 1
         chords += chord is not None

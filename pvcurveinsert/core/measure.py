@@ -29,10 +29,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InvalidMeshError
-from .predicates import _CCW_BOUND, orient2d_exact
+from .predicates import CCW_BOUND, orient2d_exact
 
 CHUNK = 16384  # cells per chunk: a chunk's temporaries stay in the CPU caches
-_BOUND = 0.5 * _CCW_BOUND * (1.0 + 2.0**-48)  # see _chunk_geometry
+_BOUND = 0.5 * CCW_BOUND * (1.0 + 2.0**-48)  # see _chunk_geometry
 _DEG = 180.0 / np.pi
 
 

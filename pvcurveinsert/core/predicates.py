@@ -15,13 +15,11 @@ import numpy as np
 
 _EPS = 2.0**-53
 # Shewchuk, "Adaptive precision floating-point arithmetic", stage-A bounds.
-_CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
-_ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
-# Public names for hot loops that inline the floating-point filter (and call
-# the *_exact function when it is not conclusive): a function call costs as
-# much as the filter itself.
-CCW_BOUND = _CCW_BOUND
-ICC_BOUND = _ICC_BOUND
+# Public: hot loops inline the floating-point filter (and call the *_exact
+# function when it is not conclusive), as a function call costs as much as
+# the filter itself.
+CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
+ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
 # A cheaper bound for the incircle filter: the permanent of the determinant,
 # sum |bdx*cdy| + |cdx*bdy| ... times the lifts, is at most
 # alift*blift + blift*clift + clift*alift (|x*y| <= (x*x + y*y) / 2), so
@@ -76,7 +74,7 @@ def orient2d(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -
     left = (ax - cx) * (by - cy)
     right = (ay - cy) * (bx - cx)
     det = left - right
-    bound = _CCW_BOUND * (abs(left) + abs(right))
+    bound = CCW_BOUND * (abs(left) + abs(right))
     if det > bound:
         return 1
     if -det > bound:
@@ -130,7 +128,7 @@ def incircle(ax, ay, bx, by, cx, cy, dx, dy) -> int:
         + (abs(cdxady) + abs(adxcdy)) * blift
         + (abs(adxbdy) + abs(bdxady)) * clift
     )
-    bound = _ICC_BOUND * permanent
+    bound = ICC_BOUND * permanent
     if det > bound:
         return 1
     if -det > bound:
@@ -159,7 +157,7 @@ def orient2d_array(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     left = (a[:, 0] - c[:, 0]) * (b[:, 1] - c[:, 1])
     right = (a[:, 1] - c[:, 1]) * (b[:, 0] - c[:, 0])
     det = left - right
-    bound = _CCW_BOUND * (np.abs(left) + np.abs(right))
+    bound = CCW_BOUND * (np.abs(left) + np.abs(right))
     out = np.where(det > bound, 1, np.where(-det > bound, -1, 0)).astype(np.int8)
     unsure = np.flatnonzero(np.abs(det) <= bound)
     for k in unsure.tolist():

@@ -42,6 +42,9 @@ _last_domain: tuple = (lambda: None, None)
 def prepare_mesh(points, triangles) -> tuple[np.ndarray, float, np.ndarray, int]:
     """Validate the mesh; return (xy, z0, CCW triangles, input orientation).
 
+    The conformity check runs on a second core beside the orientation pass
+    of :mod:`.measure` (see :func:`prepare_run`, which also measures).
+
     Raises
     ------
     InvalidMeshError
@@ -53,34 +56,14 @@ def prepare_mesh(points, triangles) -> tuple[np.ndarray, float, np.ndarray, int]
     >>> tris.tolist(), orientation
     ([[1, 2, 0]], -1)
     """
-    xy, z0, work, measures = prepare_and_measure(points, triangles, measure=False)
-    return xy, z0, work, measures.orientation
-
-
-def prepare_and_measure(
-    points, triangles, *, measure: bool = True
-) -> tuple[np.ndarray, float, np.ndarray, MeshMeasures]:
-    """Validate the mesh and measure every cell; return (xy, z0, CCW triangles, measures).
-
-    The conformity check runs on a second core beside the measuring pass of
-    :mod:`.measure` (exact orientation and, with ``measure``, the smallest
-    angle of every cell and eq. (1) at every vertex); see :func:`prepare_run`.
-
-    Examples
-    --------
-    >>> xy, z0, tris, m = prepare_and_measure([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 2, 1]])
-    >>> tris.tolist(), m.orientation, m.min_angle.round(1).tolist()
-    ([[1, 2, 0]], -1, [45.0])
-    """
     xy, z0, tris = _mesh_arrays(points, triangles)
     conforming = Job(check_conforming, xy, tris, inline=_small(tris))
     try:
-        measures = measure_mesh(xy, tris, min_angle=measure, length_scale=measure)
+        orientation = measure_mesh(xy, tris, min_angle=False, length_scale=False).orientation
     except BaseException:
         conforming.wait()  # its verdict on invalid cells means nothing
         raise
-    work = _counter_clockwise(tris, conforming.result(), measures.orientation)
-    return xy, z0, work, measures
+    return xy, z0, _counter_clockwise(tris, conforming.result(), orientation), orientation
 
 
 @dataclass

@@ -43,7 +43,7 @@ from operator import sub
 
 import numpy as np
 
-from .predicates import _CCW_BOUND, orient2d_exact
+from .predicates import CCW_BOUND, orient2d_exact
 from .trimesh import (
     BOUNDARY,
     NEXT,
@@ -436,7 +436,7 @@ def _all_ccw(x: float, y: float, xs: list[float], ys: list[float], links) -> boo
         wx, wy = x - bx, y - by
         left, right = wx * ey, wy * ex
         det = right - left
-        bound = _CCW_BOUND * (abs(left) + abs(right))
+        bound = CCW_BOUND * (abs(left) + abs(right))
         if det > bound:
             continue
         if -det > bound or orient2d_exact(x, y, ax, ay, bx, by) <= 0:

@@ -396,36 +396,6 @@ class TriMesh:
                 rim[(tv[b + p], tv[b + q])] = (f, cons[e], ecurve[e])
         return self.fill_cavity(old, rim, new, marks)
 
-    def replace_star(
-        self,
-        v: int,
-        star: Sequence[int],
-        new: Iterable[tuple[int, int, int]],
-        marks: dict[tuple[int, int], tuple[int, int]] | None = None,
-    ) -> list[int]:
-        """``replace(star, new, marks)`` for the star of v, new not using v.
-
-        The cavity's boundary is then the link of v (the edges opposite v),
-        so it is read off directly instead of being searched for.  The spokes
-        are inner edges, or rim edges of the mesh that disappear with v.
-
-        Examples
-        --------
-        >>> m = TriMesh([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1]],
-        ...             [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
-        >>> m.replace_star(4, m.star(4), [(0, 1, 2), (0, 2, 3)])
-        [2, 1]
-        >>> m.check_invariants()
-        """
-        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
-        rim: dict[tuple[int, int], tuple[int, int, int]] = {}
-        for t in star:
-            b = 3 * t
-            e = b if tv[b] == v else b + 1 if tv[b + 1] == v else b + 2
-            i = e - b
-            rim[(tv[b + NEXT[i]], tv[b + PREV[i]])] = (twin[e], cons[e], ecurve[e])
-        return self.fill_cavity(star, rim, new, marks)
-
     def fill_cavity(
         self,
         old: Sequence[int],
