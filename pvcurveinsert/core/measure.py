@@ -88,7 +88,7 @@ def measure_mesh(
     xy = xy.reshape(len(xy), -1)
     t = _check_shape(tris)
     n, m = len(xy), len(t)
-    x, y = _columns(xy, m)
+    cols = _columns(xy, m)
     min_ang = np.empty(m) if min_angle else None
     sums = _Eq1Sums(t, n) if length_scale else None
     n_pos = n_neg = 0
@@ -99,7 +99,7 @@ def measure_mesh(
             c = t[lo : lo + CHUNK]
             if int(c.min()) < 0 or int(c.max()) >= n:
                 _raise_bad_index(t, n)
-            det, bound, sq = _chunk_geometry(x, y, c)
+            det, bound, sq = _chunk_geometry(cols, c)
             pos = int(np.count_nonzero(det > bound))
             neg = int(np.count_nonzero(-det > bound)) if pos < len(c) else 0
             absdet = np.abs(det, out=det)
@@ -136,12 +136,12 @@ def smallest_angles(points, tris) -> np.ndarray:
     t = np.asarray(tris).reshape(-1, 3)
     if not np.issubdtype(t.dtype, np.integer):
         t = t.astype(np.int64)
-    x, y = _columns(xy, len(t))
+    cols = _columns(xy, len(t))
     out = np.empty(len(t))
     with np.errstate(all="ignore"):
         for lo in range(0, len(t), CHUNK):
             c = t[lo : lo + CHUNK]
-            det, _bound, sq = _chunk_geometry(x, y, c)
+            det, _bound, sq = _chunk_geometry(cols, c)
             _smallest_angle(np.abs(det), sq, out[lo : lo + len(c)])
     return out
 
@@ -162,12 +162,18 @@ def _smallest_angle(absdet: np.ndarray, sq: np.ndarray, out: np.ndarray) -> None
     out *= _DEG
 
 
-def _columns(xy: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
-    """The x and y columns, contiguous (faster gathers) unless few cells are
-    measured among many points (then the copy would cost more than it saves)."""
+def _columns(xy: np.ndarray, m: int) -> tuple[np.ndarray, ...]:
+    """The coordinates as :func:`_chunk_geometry` gathers them.
+
+    One complex array ``x + iy`` (one gather per chunk fetches both
+    coordinates: half the traffic of reading the cell ids twice), unless few
+    cells are measured among many points -- then the copy would cost more
+    than it saves, and the two strided columns are gathered from directly.
+    """
     if 3 * m < len(xy):
         return xy[:, 0], xy[:, 1]
-    return np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1])
+    pairs = np.ascontiguousarray(xy[:, :2], dtype=np.float64)
+    return (pairs.view(np.complex128).reshape(-1),)
 
 
 def _check_shape(tris) -> np.ndarray:
@@ -183,7 +189,7 @@ def _check_shape(tris) -> np.ndarray:
     return t
 
 
-def _chunk_geometry(x: np.ndarray, y: np.ndarray, c: np.ndarray):
+def _chunk_geometry(cols: tuple[np.ndarray, ...], c: np.ndarray):
     """Orientation determinant, an error bound for it and the squared edge lengths.
 
     ``det`` is ``orient2d(p0, p1, p2)`` computed as the scalar predicate does
@@ -194,7 +200,11 @@ def _chunk_geometry(x: np.ndarray, y: np.ndarray, c: np.ndarray):
     multiplication: a larger bound only sends more cells to the exact test.
     ``sq[i]`` (3, k) is the squared length of the edge opposite corner ``i``.
     """
-    cx, cy = np.take(x, c), np.take(y, c)  # (k, 3): one gather per coordinate
+    if len(cols) == 1:  # x + iy: one gather, the columns are views of it
+        cz = np.take(cols[0], c)
+        cx, cy = cz.real, cz.imag
+    else:
+        cx, cy = np.take(cols[0], c), np.take(cols[1], c)  # (k, 3) each
     ux, uy = cx[:, 2] - cx[:, 1], cy[:, 2] - cy[:, 1]  # p1 -> p2, opposite corner 0
     vx, vy = cx[:, 0] - cx[:, 2], cy[:, 0] - cy[:, 2]  # p2 -> p0, opposite corner 1
     wx, wy = cx[:, 1] - cx[:, 0], cy[:, 1] - cy[:, 0]  # p0 -> p1, opposite corner 2
@@ -331,10 +341,10 @@ def eq1_length_scale(points, tris, slots: np.ndarray | None = None, nbin: int | 
     xy = np.asarray(points, dtype=np.float64)
     xy = xy.reshape(len(xy), -1)
     t = np.asarray(tris).reshape(-1, 3)
-    x, y = _columns(xy, len(t))
+    cols = _columns(xy, len(t))
     sums = _Eq1Sums(t if slots is None else slots, len(xy) if nbin is None else nbin)
     with np.errstate(all="ignore"):
         for lo in range(0, len(t), CHUNK):
-            det, _bound, sq = _chunk_geometry(x, y, t[lo : lo + CHUNK])
+            det, _bound, sq = _chunk_geometry(cols, t[lo : lo + CHUNK])
             sums.add(lo, np.abs(det, out=det), sq)
     return sums.length_scale()
