@@ -269,3 +269,24 @@ def test_screenshot_coloured_by_min_angle_with_the_curve(pvpython, package_path,
         staged = SCREENSHOT.with_name(f".{SCREENSHOT.name}.{os.getpid()}")
         shutil.copyfile(image_file, staged)
         os.replace(staged, SCREENSHOT)  # atomic: a concurrent run never sees half a file
+
+
+# ----------------------------------------------------------------------------- the engine
+
+
+def test_engine_on_a_large_mesh_in_paraviews_python(pvpython, package_path, tmp_path):
+    """ParaView's own numpy (1.24 on Debian 12) runs the engine's two-core checks and the
+    whole insertion on 51 200 cells, clockwise and counter-clockwise, contract checked."""
+    report_file = tmp_path / "report.json"
+    done = run_pvpython([pvpython], package_path, SCRIPTS / "engine_large.py", report_file)
+    assert report_file.exists(), f"no report:\n{done.stdout}\n{done.stderr}"
+    report = json.loads(report_file.read_text())
+    assert "error" not in report, report["error"]
+    assert report["threaded"] and report["cells"] == 51200
+    ccw, cw = report["runs"]
+    for run in (ccw, cw):
+        assert run["Inserted"] > 100 and run["FinalMinAngle"] > 25.0
+    # the same insertion whichever way the cells turn
+    assert {k: v for k, v in ccw.items() if k != "orientation"} == {
+        k: v for k, v in cw.items() if k != "orientation"
+    }
