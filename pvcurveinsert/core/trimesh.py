@@ -876,7 +876,7 @@ def build_twins(tris: np.ndarray) -> np.ndarray:
     n = int(max(org.max(), dst.max())) + 1
     key = org * n + dst
     rev = dst * n + org
-    order = np.argsort(key, kind="stable")
+    order = np.argsort(key)  # keys are unique unless the mesh is bad: no need for stable
     sk = key[order]
     dup = np.flatnonzero(sk[1:] == sk[:-1])
     if len(dup):
