@@ -117,7 +117,7 @@ def test_wider_bands_find_their_own_tube(square, monkeypatch):
     real_stages = pipeline._run_stages
 
     def first_fails(*args):
-        calls.append(args[5])
+        calls.append(args[2])  # (prepared, options, rings, ...)
         if len(calls) == 1:
             raise pipeline.BandTooSmallError("the test's band is too small")
         return real_stages(*args)

@@ -86,8 +86,9 @@ def _in_sorted(sorted_ids: np.ndarray, ids: np.ndarray) -> np.ndarray:
     return sorted_ids[pos] == ids
 
 
-def assemble(ctx, *, points, z0, orientation, input_min, point_data, cell_data) -> InsertionResult:
+def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> InsertionResult:
     """Build the :class:`InsertionResult` of a finished run."""
+    input_min = ctx.input_min
     mesh, band, xy, tris = ctx.mesh, ctx.band, ctx.xy, ctx.tris
     n, m, nbv = len(xy), len(tris), len(band.vertices)
     flags = np.asarray(mesh.vflag, dtype=np.int64)

@@ -178,17 +178,11 @@ def _run(points, triangles, curves, options, data, progress, keep_stages):
     _report(progress, "length scale")
     # Validation, eq. (1), every cell's min angle, the curves: see prepare_run.
     prepared = prepare_run(points, triangles, curves, options, RING_SCHEDULE[0])
-    xy, z0, work, curve_objs = prepared.xy, prepared.z0, prepared.tris, prepared.curves
-    orientation = prepared.measures.orientation
-    ls, input_min = prepared.measures.length_scale, prepared.measures.min_angle
     prep = time.perf_counter() - t0
     last_error: Exception | None = None
     for rings in RING_SCHEDULE:
         try:
-            tube = prepared.tube if rings == prepared.tube_rings else None
-            ctx = _run_stages(
-                xy, work, (ls, input_min), curve_objs, options, rings, tube, progress, keep_stages
-            )
+            ctx = _run_stages(prepared, options, rings, progress, keep_stages)
         except BandTooSmallError as exc:
             last_error = exc
             continue
@@ -198,9 +192,8 @@ def _run(points, triangles, curves, options, data, progress, keep_stages):
         result = assemble(
             ctx,
             points=np.asarray(points, dtype=np.float64),
-            z0=z0,
-            orientation=orientation,
-            input_min=input_min,
+            z0=prepared.z0,
+            orientation=prepared.measures.orientation,
             point_data=point_data or {},
             cell_data=cell_data or {},
         )
@@ -230,13 +223,15 @@ def _report(progress: Progress | None, stage: str) -> None:
         progress(_FRACTION.get(stage, 0.0), stage)
 
 
-def _run_stages(xy, tris, measured, curves, options, rings, tube, progress, keep_stages):
-    """One attempt on a band of ``rings`` rings; ``measured`` is (eq. (1), min angles)."""
-    ls, input_min = measured
+def _run_stages(prepared, options, rings, progress, keep_stages) -> Context:
+    """One attempt on a band of ``rings`` rings around the prepared curves."""
+    xy, tris, curves = prepared.xy, prepared.tris, prepared.curves
+    ls, input_min = prepared.measures.length_scale, prepared.measures.min_angle
     timings: dict = {}
     t = time.perf_counter()
     _report(progress, "band")
-    if tube is None:
+    tube = prepared.tube
+    if tube is None or rings != prepared.tube_rings:
         tube = curve_tube(xy, tris, curves, rings)  # the only whole-mesh passes of the band
     crossed = np.unique(np.concatenate([curve_cells(xy, tris, c, tube) for c in curves]))
     band = build_band(xy, tris, crossed, rings, tube)
