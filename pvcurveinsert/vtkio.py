@@ -125,12 +125,32 @@ def _first_bad_polydata_cell(mesh: vtkPolyData) -> int | None:
     n_vl = mesh.GetNumberOfVerts() + mesh.GetNumberOfLines()
     if n_vl:
         return 0
-    sizes = np.diff(vtk_to_numpy(mesh.GetPolys().GetOffsetsArray()))
-    bad = np.flatnonzero(sizes != 3)
-    if bad.size:
-        return int(bad[0])
+    bad = _first_cell_not_of_size(mesh.GetPolys(), 3)
+    if bad is not None:
+        return bad
     if mesh.GetNumberOfStrips():
         return mesh.GetNumberOfPolys()
+    return None
+
+
+_BLOCK = 1 << 15  # offsets compared per block: the temporaries stay in the cache
+
+
+def _first_cell_not_of_size(cells: vtkCellArray, k: int) -> int | None:
+    """Index of the first cell of ``cells`` that has not ``k`` points, or None."""
+    n = cells.GetNumberOfCells()
+    if n == 0:
+        return None
+    if getattr(cells, "IsStorageFixedSize", lambda: False)():
+        # VTK >= 9.6 stores cells of one size without offsets (PyVista's
+        # from_regular_faces does): the first cell tells the size of all.
+        return None if cells.GetCellSize(0) == k else 0
+    offsets = vtk_to_numpy(cells.GetOffsetsArray())
+    step = k * np.arange(_BLOCK + 1, dtype=offsets.dtype)
+    for lo in range(0, n, _BLOCK):
+        part = offsets[lo : lo + _BLOCK + 1]
+        if not np.array_equal(part - part[0], step[: len(part)]):
+            return lo + int(np.flatnonzero(np.diff(part) != k)[0])
     return None
 
 
@@ -161,9 +181,10 @@ def cell_types(grid: vtkUnstructuredGrid) -> np.ndarray:
 
 def _triangles_of_unstructured_grid(mesh: vtkUnstructuredGrid) -> np.ndarray:
     types = cell_types(mesh)
-    bad = np.flatnonzero(types != VTK_TRIANGLE)
-    if bad.size:
-        _raise_bad_cell(int(bad[0]), int(types[bad[0]]))
+    # Two reductions, no mesh-sized temporary: the mask only to name a bad cell.
+    if types.size and not (types.min() == types.max() == VTK_TRIANGLE):
+        bad = int(np.flatnonzero(types != VTK_TRIANGLE)[0])
+        _raise_bad_cell(bad, int(types[bad]))
     return vtk_to_numpy(mesh.GetCells().GetConnectivityArray()).reshape(-1, 3)
 
 
@@ -351,8 +372,10 @@ def _cell_array(cells: Sequence[np.ndarray] | np.ndarray, deep: bool = True) -> 
     """A vtkCellArray from an (m, k) array or a list of index arrays."""
     if isinstance(cells, np.ndarray):
         k = cells.shape[1] if cells.ndim == 2 else 0
-        offsets = np.arange(len(cells) + 1, dtype=np.int64)
-        offsets *= k  # in place: one fresh array, not four
+        if k:  # written in one pass (not arange, then times k)
+            offsets = np.arange(0, k * (len(cells) + 1), k, dtype=np.int64)
+        else:
+            offsets = np.zeros(len(cells) + 1, dtype=np.int64)
         connectivity = cells.reshape(-1)
     else:
         sizes = np.array([len(c) for c in cells], dtype=np.int64)

@@ -8,6 +8,15 @@ down into the slots left over.  So outside the band the output is the input
 bit for bit -- coordinates, connectivity, ids and data -- and the whole-mesh
 work is a copy of each array, with no renumbering pass over the cells
 unless some points had to move.
+
+At a million cells the copies' page faults and memory traffic are most of
+the cost, so nothing else touches every row: the input's smallest angle is
+read while its copy is in the cache, and the output's comes from the band
+unless the input's smallest angle was in a changed cell.  The band-sized
+work is kept to one pass too: each list of the band mesh is converted once,
+one location query gives the length scale and the point data at the new and
+moved points and the curve vertices, and the new cells' source cells are
+searched only if some cell array varies over the band.
 """
 
 from __future__ import annotations
@@ -78,6 +87,31 @@ class Slots:
         return out
 
 
+_CHUNK = 1 << 16  # rows per chunk of _take_with_min: a chunk stays in the cache
+
+
+def _take_with_min(slots: Slots, values: np.ndarray) -> tuple[np.ndarray, float]:
+    """``slots.take(values)`` and ``values.min()`` in one pass over memory: each
+    chunk's minimum is read just after the chunk is copied, while it is in the cache."""
+    values = np.asarray(values)
+    k = min(slots.n, slots.n_out)
+    if k < _CHUNK:
+        return slots.take(values), float(values.min())
+    out = np.empty((slots.n_out,) + values.shape[1:], dtype=values.dtype)
+    mins = [values[k:].min()] if k < slots.n else []
+    for lo in range(0, k, _CHUNK):
+        hi = min(lo + _CHUNK, k)
+        part = out[lo:hi]
+        part[...] = values[lo:hi]
+        mins.append(part.min())
+    if len(slots.movers):
+        out[slots.targets] = values[slots.movers]
+    low = float(np.min(mins))
+    if low == 0.0:  # which zero (+0 or -0) a minimum returns depends on the order
+        low = float(values.min())
+    return out, low
+
+
 def _in_sorted(sorted_ids: np.ndarray, ids: np.ndarray) -> np.ndarray:
     """Mask of the ``ids`` found in ``sorted_ids``."""
     if not len(sorted_ids):
@@ -89,23 +123,23 @@ def _in_sorted(sorted_ids: np.ndarray, ids: np.ndarray) -> np.ndarray:
 def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> InsertionResult:
     """Build the :class:`InsertionResult` of a finished run."""
     input_min = ctx.input_min
-    mesh, band, xy, tris = ctx.mesh, ctx.band, ctx.xy, ctx.tris
-    n, m, nbv = len(xy), len(tris), len(band.vertices)
-    flags = np.asarray(mesh.vflag, dtype=np.int64)
-    lpts, ltri, lids = mesh.arrays()
+    band, tris = ctx.band, ctx.tris
+    n, m, nbv = len(ctx.xy), len(tris), len(band.vertices)
+    bm = _BandArrays(ctx.mesh)
+    flags, lpts, ltri = bm.flags, bm.points, bm.tris
 
     # ---- points: kept input points keep their index; new ones take the removed slots
     removed_local = np.flatnonzero(flags[:nbv] & V_REMOVED)
     removed_global = band.vertices[removed_local]  # sorted: band.vertices is
-    new_local = np.arange(nbv, mesh.n_points)
-    new_local = new_local[(flags[nbv:] & V_REMOVED) == 0]
+    new_local = nbv + np.flatnonzero((flags[nbv:] & V_REMOVED) == 0)
     nq = len(new_local)
     prow = Slots(n, removed_global, nq)
-    local_to_out = np.full(mesh.n_points, -1, dtype=np.int64)
+    local_to_out = np.full(len(flags), -1, dtype=np.int64)
     band_kept = (flags[:nbv] & V_REMOVED) == 0
     local_to_out[:nbv] = np.where(band_kept, prow.position(band.vertices), -1)
     local_to_out[new_local] = prow.new
-    moved_local = np.flatnonzero((flags[:nbv] & V_MOVED) & ~(flags[:nbv] & V_REMOVED))
+    # (smoothing never moves a removed vertex: the removal came first)
+    moved_local = np.flatnonzero(flags[:nbv] & V_MOVED)
     moved_out = local_to_out[moved_local]
 
     out_points = prow.take(np.asarray(points, dtype=np.float64))
@@ -114,7 +148,7 @@ def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> Insertio
     if points.shape[1] == 3:
         out_points[prow.new, 2] = z0
     # ---- cells: the same, for the input cells that survive and the new ones
-    src = np.asarray(mesh.tsrc, dtype=np.int64)[lids]
+    src = bm.tsrc
     survive = src >= 0
     gone = np.ones(len(band.cells), dtype=bool)
     gone[src[survive]] = False
@@ -125,22 +159,21 @@ def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> Insertio
         raise RuntimeError("a new triangle uses a removed vertex")
     if orientation < 0:
         new_tris = new_tris[:, ::-1]
-        new_local_tris = new_local_tris[:, ::-1]
     input_tris = tris if orientation > 0 else tris[:, ::-1]
     out_tris = crow.take(input_tris)
     _renumber_movers(out_tris, input_tris, prow, crow, band.cells[gone])
     out_tris[crow.new] = new_tris
 
-    # ---- where new and moved points and new cells come from in the input
-    query_local = np.concatenate([new_local, moved_local])
-    qxy = lpts[query_local]
+    # ---- where the new and moved points and the curve vertices lie in the input
+    chains = [np.asarray(r.chain, dtype=np.int64) for r in ctx.curves]
+    qlocal = _query_vertices(new_local, moved_local, chains, len(flags))
+    qxy = lpts[qlocal]
     qcell, qbary = ctx.field.locate(qxy)
-    qcell = _nearest_cell_fallback(ctx, qxy, qcell, qbary)
+    q_ls = _field_at(ctx.field, qcell, qbary, qxy)  # before the fallback changes the cells
+    nqm = nq + len(moved_local)
+    qcell = _nearest_cell_fallback(ctx, qxy[:nqm], qcell[:nqm], qbary[:nqm])
+    qbary = qbary[:nqm]
     qverts = band.vertices[ctx.band_local_tris[qcell]]
-    centroid = lpts[ltri[~survive]].mean(axis=1)
-    ccell, cbary = ctx.field.locate(centroid)
-    ccell = _nearest_cell_fallback(ctx, centroid, ccell, cbary)
-    source_cells = band.cells[ccell]
 
     # ---- result arrays
     status = np.zeros(prow.n_out, dtype=np.uint8)
@@ -154,25 +187,27 @@ def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> Insertio
     factor = ctx.options.length_scale_factor
     scaled_ls = ctx.ls if factor == 1.0 else ctx.ls * factor
     ls_out = prow.take(scaled_ls)
-    ls_out[prow.new] = ctx.field(lpts[new_local]) if nq else 0.0
-    if len(moved_local):
-        ls_out[moved_out] = ctx.field(lpts[moved_local])
+    ls_out[prow.new] = q_ls[:nq]
+    ls_out[moved_out] = q_ls[nq:nqm]
 
     cell_status = np.zeros(crow.n_out, dtype=np.uint8)
     cell_status[crow.new] = names.CELL_MODIFIED
-    min_ang = crow.take(input_min)
-    min_ang[crow.new] = min_angles(lpts, new_local_tris)  # the band's copy of the points
+    min_ang, initial_min = _take_with_min(crow, input_min)
+    new_min = min_angles(lpts, new_local_tris if orientation > 0 else new_local_tris[:, ::-1])
+    min_ang[crow.new] = new_min  # (from the band's copy of the points)
     # Kept cells with a moved point: all in the band (a moved point is never on
     # its rim, so its whole star is band cells), found among the survivors.
     moved_flag = (flags & V_MOVED) != 0
     kept_local = ltri[survive]
     hit = moved_flag[kept_local].any(axis=1)
     touched = band.cells[src[survive][hit]]
+    touched_min = np.zeros(0)
     if len(touched):
         rows = crow.position(touched)
         cell_status[rows] = names.CELL_MODIFIED
         local = kept_local[hit] if orientation > 0 else kept_local[hit][:, ::-1]
-        min_ang[rows] = min_angles(lpts, local)
+        touched_min = min_angles(lpts, local)
+        min_ang[rows] = touched_min
     ocid = crow.original_ids()
 
     pd = {}
@@ -185,10 +220,13 @@ def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> Insertio
             out[moved_out] = vals[nq:]
         pd[key] = out
     cd = {}
-    for key, arr in cell_data.items():
-        arr = np.asarray(arr)
+    arrays = {key: np.asarray(arr) for key, arr in cell_data.items()}
+    new_values = {key: _band_constant(arr, band.cells) for key, arr in arrays.items()}
+    if any(v is None for v in new_values.values()):
+        source_cells = _source_cells(ctx, lpts, new_local_tris)
+    for key, arr in arrays.items():
         out = crow.take(arr)
-        out[crow.new] = arr[source_cells]
+        out[crow.new] = arr[source_cells] if new_values[key] is None else new_values[key]
         cd[key] = out
     pd[names.LENGTH_SCALE] = ls_out
     pd[names.POINT_STATUS] = status
@@ -200,19 +238,20 @@ def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> Insertio
     removed_flag = np.zeros(n, dtype=np.uint8)
     removed_flag[removed_global] = 1
     n_moved = len(moved_local)
-    curve_vertices = np.unique(
-        np.concatenate([np.asarray(r.chain, dtype=np.int64) for r in ctx.curves])
-    )
+    curve_vertices = np.unique(np.concatenate(chains))
+    changed = np.concatenate([band.cells[gone], touched])
     stats = {
         "InitialVertices": n,
-        "InitialMinAngle": float(input_min.min()),
+        "InitialMinAngle": initial_min,
         "Removed": len(removed_local),
         "Inserted": len(curve_vertices),
         "ReusedVertices": int(np.count_nonzero(curve_vertices < nbv)),
         "Smoothed": n_moved,
         "RefinementPoints": int(np.count_nonzero(flags & V_REFINED)),
         "FinalVertices": len(out_points),
-        "FinalMinAngle": float(min_ang.min()),
+        "FinalMinAngle": _final_min_angle(
+            min_ang, input_min, initial_min, changed, new_min, touched_min
+        ),
         "UnchangedVertices": n - len(removed_local) - n_moved,
         "EquidistributionSweeps": ctx.sweeps,
         "BandCells": len(band.cells),
@@ -221,8 +260,12 @@ def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> Insertio
     for k, v in ctx.options.as_dict().items():
         field_data[f"Option_{k}"] = np.array([str(v) if not isinstance(v, (int, float)) else v])
 
-    curve_pts, curve_ids, lines, cpd, ccd = _curve_output(ctx, local_to_out, lpts, out_points)
-    ce = _curve_edges(mesh)
+    q_row = np.full(len(flags), -1, dtype=np.int64)
+    q_row[qlocal] = np.arange(len(qlocal))
+    curve_pts, curve_ids, lines, cpd, ccd = _curve_output(
+        ctx, local_to_out, lpts, out_points, q_ls[q_row[np.concatenate(chains)]]
+    )
+    ce = _curve_edges(bm)
     return InsertionResult(
         points=out_points,
         triangles=out_tris,
@@ -242,13 +285,16 @@ def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> Insertio
 
 def _renumber_movers(out_tris, input_tris, prow: Slots, crow: Slots, gone: np.ndarray) -> None:
     """Kept cells that use a point which moved to a new index get that index
-    (one byte gather over the cells; only when some points had to move)."""
+    (one comparison over the cells; only when some points had to move).
+
+    The movers are the kept points at or past the output's end, and a kept
+    cell uses no removed point: so the kept cells using a point past the end
+    are exactly those using a mover.
+    """
     if not len(prow.movers):
         return
-    mark = np.zeros(prow.n, dtype=bool)
-    mark[prow.movers] = True
-    g = np.take(mark, input_tris)
-    cells = np.flatnonzero(g[:, 0] | g[:, 1] | g[:, 2])
+    cells = np.flatnonzero(input_tris >= prow.n_out) // 3  # sorted, with repeats
+    cells = cells[np.concatenate([[True], cells[1:] != cells[:-1]])] if len(cells) else cells
     cells = cells[~_in_sorted(gone, cells)]  # dropped cells are replaced anyway
     out_tris[crow.position(cells)] = prow.position(input_tris[cells].reshape(-1)).reshape(-1, 3)
 
@@ -267,10 +313,104 @@ def _nearest_cell_fallback(ctx, qxy, cell, bary):
     return cell
 
 
-def _curve_output(ctx, local_to_out, lpts, out_points):
-    """The curves as polylines with arc-length and length-scale arrays."""
+def _source_cells(ctx, lpts: np.ndarray, new_local_tris: np.ndarray) -> np.ndarray:
+    """Input cell (global id) containing the centroid of each new cell."""
+    centroid = lpts[new_local_tris].mean(axis=1)
+    ccell, cbary = ctx.field.locate(centroid)
+    ccell = _nearest_cell_fallback(ctx, centroid, ccell, cbary)
+    return ctx.band.cells[ccell]
+
+
+def _band_constant(values: np.ndarray, cells: np.ndarray) -> np.ndarray | None:
+    """The value of ``values`` on all of ``cells`` if it is one (the same bytes on
+    each), as a (1, ...) array; else None.
+
+    A new cell takes the value of the input cell under its centroid, always one
+    of ``cells``: when they all hold the same value (a material id, say), the
+    search for those cells can be skipped.
+    """
+    if len(cells) == 0 or values.dtype.kind not in "biufc":
+        return None
+    vals = np.ascontiguousarray(values[cells])
+    raw = vals.view(np.uint8).reshape(len(vals), vals.nbytes // len(vals))
+    return vals[:1] if bool((raw == raw[0]).all()) else None
+
+
+def _query_vertices(new_local, moved_local, chains, n_local: int) -> np.ndarray:
+    """Band vertices located in the input: the new ones, the moved ones, then the
+    curve vertices that are neither (reused input vertices), each once."""
+    other = np.zeros(n_local, dtype=bool)
+    if chains:
+        other[np.concatenate(chains)] = True
+    other[new_local] = False
+    other[moved_local] = False
+    return np.concatenate([new_local, moved_local, np.flatnonzero(other)])
+
+
+def _field_at(field, cell: np.ndarray, bary: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """``field(xy)`` from ``cell, bary = field.locate(xy)``, without locating again.
+
+    A point's cell and barycentric coordinates do not depend on the other
+    points of the query, and this is the arithmetic of
+    :meth:`.LengthScaleField.__call__` (the same products, summed in the same
+    order, times the factor), so the values are the same to the bit.  Points
+    outside every cell go to ``field`` itself.
+    """
+    out = np.empty(len(cell))
+    inside = cell >= 0
+    c, b = cell[inside], bary[inside]
+    corner = field.vertex_ls[field.triangles[c]]
+    val = (b[:, 0] * corner[:, 0] + b[:, 1] * corner[:, 1]) + b[:, 2] * corner[:, 2]
+    out[inside] = field.factor * val
+    if not inside.all():
+        out[~inside] = field(xy[~inside])
+    return out
+
+
+def _final_min_angle(min_ang, input_min, initial_min: float, changed, new_min, touched_min):
+    """``min_ang.min()``, without that pass when the input's smallest angle is in a
+    cell that stays as it was (then it is the output's too, unless a new or
+    touched cell is smaller); ``changed`` are the input cells dropped or touched."""
+    if initial_min == 0.0 or (len(changed) and not input_min[changed].min() > initial_min):
+        return float(min_ang.min())  # (zero: the sign of a zero depends on the order)
+    return float(np.concatenate([[initial_min], new_min, touched_min]).min())
+
+
+class _BandArrays:
+    """The band mesh's lists as numpy arrays, each list converted once.
+
+    ``flags`` and ``cons`` hold bit flags below 256: a bytearray reads such a
+    list several times faster than ``np.asarray``.
+    """
+
+    def __init__(self, mesh) -> None:
+        self.flags = _byte_array(mesh.vflag)
+        self.alive = _byte_array(mesh.alive) != 0
+        self.tv = np.fromiter(mesh.tv, dtype=np.int64, count=len(mesh.tv))
+        ids = np.flatnonzero(self.alive)
+        self.tris = self.tv.reshape(-1, 3)[ids]
+        self.tsrc = np.fromiter(mesh.tsrc, dtype=np.int64, count=len(mesh.tsrc))[ids]
+        k = len(mesh.px)
+        self.points = np.empty((k, 2))
+        self.points[:, 0] = mesh.px
+        self.points[:, 1] = mesh.py
+        self.cons = _byte_array(mesh.cons)
+        self.twin = mesh.twin
+
+
+def _byte_array(values) -> np.ndarray:
+    """A list of small non-negative ints (or bools) as an array (uint8 if they fit)."""
+    try:
+        return np.frombuffer(bytearray(values), dtype=np.uint8)
+    except ValueError:  # a value past 255
+        return np.asarray(values, dtype=np.int64)
+
+
+def _curve_output(ctx, local_to_out, lpts, out_points, chain_ls):
+    """The curves as polylines with arc-length and length-scale arrays
+    (``chain_ls``: the field at the vertices of the chains, concatenated)."""
     pts, ids_out, lines, arc, arc0, lsv, cid = [], [], [], [], [], [], []
-    offset = 0
+    offset = at = 0
     for k, run_ in enumerate(ctx.curves):
         chain = list(run_.chain)
         closed = len(chain) > 2 and chain[0] == chain[-1]
@@ -284,7 +424,8 @@ def _curve_output(ctx, local_to_out, lpts, out_points):
         ids_out.append(local_to_out[verts])
         arc.append(s)
         arc0.append(s0)
-        lsv.append(ctx.field(xy))
+        lsv.append(chain_ls[at : at + len(verts)])
+        at += len(chain)
         ids = offset + np.arange(len(verts))
         if closed:
             ids = np.append(ids, offset)
@@ -300,14 +441,18 @@ def _curve_output(ctx, local_to_out, lpts, out_points):
     return np.concatenate(pts), np.concatenate(ids_out), lines, cpd, ccd
 
 
-def _curve_edges(mesh) -> np.ndarray:
+def _curve_edges(bm: _BandArrays) -> np.ndarray:
     """The curve edges of the band as (k, 2) local ids, each once (vectorised
     :meth:`~.trimesh.TriMesh.constrained_edges`)."""
-    e = np.flatnonzero(np.asarray(mesh.cons, dtype=np.int64) & CURVE)
-    e = e[np.asarray(mesh.alive, dtype=bool)[e // 3]]
-    tv = np.asarray(mesh.tv, dtype=np.int64)
+    e = np.flatnonzero(bm.cons & CURVE)
+    e = e[bm.alive[e // 3]]
     t, i = e - e % 3, e % 3
-    a = tv[t + np.take(NEXT, i)]
-    b = tv[t + np.take(PREV, i)]
-    once = (np.asarray(mesh.twin, dtype=np.int64)[e] < 0) | (a < b)
+    a = bm.tv[t + np.take(NEXT, i)]
+    b = bm.tv[t + np.take(PREV, i)]
+    # An edge is listed from the half-edge with a < b, or from its only one: the
+    # twins are read (from the list) just where a > b.
+    once = a < b
+    down = np.flatnonzero(~once)
+    twin = np.fromiter(map(bm.twin.__getitem__, e[down].tolist()), dtype=np.int64, count=len(down))
+    once[down[twin < 0]] = True
     return np.column_stack([a[once], b[once]])
