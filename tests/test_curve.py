@@ -415,3 +415,56 @@ def test_skipping_far_neighbours_changes_no_closest_point(monkeypatch):
         monkeypatch.undo()
         for a, b in zip(fast + fast_part, slow + slow_part, strict=True):
             np.testing.assert_array_equal(a, b)
+
+
+def plain_guess_u(c: Curve, p: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Newton's first guess for s -> u written out plainly: cubic Hermite in the guess table."""
+    from pvcurveinsert.core.curve import _GUESS_NODES
+
+    k = np.searchsorted(c._g_s, s, side="right") - 1
+    k = np.clip(k, p * (_GUESS_NODES + 1), p * (_GUESS_NODES + 1) + _GUESS_NODES - 1)
+    s0, s1, u0, u1 = c._g_s[k], c._g_s[k + 1], c._g_u[k], c._g_u[k + 1]
+    ds = s1 - s0
+    x = np.clip((s - s0) / np.where(ds > 0, ds, 1.0), 0.0, 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        m0, m1 = ds / c._g_sp[k], ds / c._g_sp[k + 1]
+    h00, h10 = (1 + 2 * x) * (1 - x) ** 2, x * (1 - x) ** 2
+    h01, h11 = x * x * (3 - 2 * x), x * x * (x - 1)
+    u = h00 * u0 + h10 * m0 + h01 * u1 + h11 * m1
+    ok = np.isfinite(u) & (u >= u0) & (u <= u1)
+    return np.where(ok, u, u0 + (u1 - u0) * x)
+
+
+def test_first_guess_is_the_plain_hermite_formula_bit_for_bit():
+    rng = np.random.default_rng(10)
+    for c in (Curve(EXAMPLE1), Curve(circle(16), closed=True), Curve(circle(5) * [1, 0.2])):
+        # More queries than one block; panel ends and table nodes included.
+        s = np.sort(np.concatenate([rng.uniform(0, c.length, 20_000), c._S, c._g_s]))
+        s = s[s <= c.length]
+        p = np.clip(np.searchsorted(c._S, s, side="right") - 1, 0, len(c._p_piece) - 1)
+        np.testing.assert_array_equal(c._guess_u(p, s), plain_guess_u(c, p, s))
+
+
+def test_xy_remembers_recent_results_bit_for_bit():
+    rng = np.random.default_rng(11)
+    c = Curve(circle(9), closed=True)
+    s = rng.uniform(-1.0, 2 * c.length, 3001)
+    fresh = Curve(circle(9), closed=True)  # nothing remembered
+    first = c.xy(s)
+    first[:] = 0.0  # the caller's copy: changing it changes nothing remembered
+    again = c.xy(s.copy())
+    np.testing.assert_array_equal(again, fresh.xy(s))
+    assert again is not c.xy(s)
+    # Two other queries in between push it out; it is computed again, the same.
+    c.xy(s[:10])
+    c.xy(s[10:20])
+    np.testing.assert_array_equal(c.xy(s), fresh.xy(s))
+    # Queries equal as numbers but not bit for bit are different queries.
+    z = np.array([0.0, 0.25])
+    open_c = Curve(EXAMPLE1)
+    np.testing.assert_array_equal(open_c.xy(-z), Curve(EXAMPLE1).xy(-z))
+    assert np.signbit(open_c._recent[0][0][0])
+    np.testing.assert_array_equal(open_c.xy(z), Curve(EXAMPLE1).xy(z))
+    # Invalid queries still raise, remembered or not.
+    with pytest.raises(InvalidCurveError):
+        c.xy(np.array([0.0, np.nan]))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 import pytest
 import triangle
@@ -282,3 +284,196 @@ def test_gauss_seidel_is_the_plain_sweep_bit_for_bit(tol):
     ref, k_ref = plain_gauss_seidel(t, s0, tol)
     assert k == k_ref
     np.testing.assert_array_equal(s, ref)
+
+
+def plain_at(table):
+    """LS at one arc length from Python lists of the table (the reference for at())."""
+    sl, ll = table.s.tolist(), table.ls.tolist()
+
+    def at(s):
+        i = bisect.bisect_right(sl, s) - 1
+        if i < 0 or i >= len(sl) - 1:
+            return ll[0] if i < 0 else ll[-1]
+        return ll[i] + (s - sl[i]) / (sl[i + 1] - sl[i]) * (ll[i + 1] - ll[i])
+
+    return at
+
+
+def plain_initial_placement(table, a, b):
+    """The march of initial_placement with its guard computed up front (the reference)."""
+    at = plain_at(table)
+    ls_end = at(b)
+    limit = 4 * int(float(table.integral(b) - table.integral(a))) + 16
+    out, cur = [a], a
+    while b - cur > ls_end * (1.0 + 1e-9):
+        nxt = cur + at(cur)
+        if nxt >= b or len(out) > limit:
+            break
+        out.append(nxt)
+        cur = nxt
+    if len(out) > 1 and b - out[-1] < 0.5 * ls_end:
+        out.pop()
+    out.append(b)
+    return np.array(out)
+
+
+FIELDS = [
+    lambda p: 0.004 + 0.01 * p[:, 0] + 0.001 * np.cos(90 * p[:, 0]),
+    lambda p: 0.002 + 0.2 * p[:, 0] ** 4,  # LS from 0.002 to 0.2: the guard's integral is needed
+    lambda p: 0.03 + 0.02 * np.sin(25 * p[:, 1]),
+]
+CURVES = [
+    Curve(EXAMPLE1),
+    Curve([[0.0, 0.0], [1.0, 0.0], [1.0, 0.013], [0.2, 0.6]], kind="polyline"),  # a short piece
+    Curve(
+        np.c_[
+            0.5 + 0.3 * np.cos(np.arange(16) / 8 * np.pi),
+            0.5 + 0.3 * np.sin(np.arange(16) / 8 * np.pi),
+        ],
+        closed=True,
+    ),
+]
+
+
+@pytest.mark.parametrize("k", range(len(FIELDS)))
+def test_march_and_sweeps_are_the_plain_ones_bit_for_bit(k):
+    for c in CURVES:
+        t = CurveLengthScale(c, FIELDS[k])
+        # The table's lookups read the same numbers as lists of it.
+        at, ref = t.scalar_interpolator(), plain_at(t)
+        q = np.concatenate([t.s[::97], np.linspace(-0.1, c.length + 0.1, 1001)])
+        assert [at(v) for v in q.tolist()] == [ref(v) for v in q.tolist()]
+        bounds = [*c.corner_s.tolist(), *([c.length] if c.closed else [])]
+        for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+            s0 = initial_placement(c, t, a, b)
+            np.testing.assert_array_equal(s0, plain_initial_placement(t, a, b))
+            if len(s0) < 3:  # no interior point to sweep
+                continue
+            for tol in (0.01, 1e-4):
+                s, n = gauss_seidel(c, t, s0, tol=tol)
+                s_ref, n_ref = plain_gauss_seidel(t, s0, tol)
+                assert n == n_ref
+                np.testing.assert_array_equal(s, s_ref)
+
+
+def test_march_guard_lower_bound_is_below_the_guard():
+    from pvcurveinsert.core.equidistribute import _march_limit, _march_limit_below
+
+    rng = np.random.default_rng(12)
+    for c in CURVES:
+        for f in FIELDS:
+            t = CurveLengthScale(c, f)
+            for _ in range(200):
+                a, b = np.sort(rng.uniform(0.0, c.length, 2))
+                if rng.random() < 0.2:  # tiny spans, where the integral is near 0
+                    b = a + (b - a) * 1e-6
+                assert _march_limit_below(t, a, b) <= _march_limit(t, a, b)
+    # Cumulative integral made on demand: the trapezoid rule on the table.
+    t = CurveLengthScale(CURVES[0], FIELDS[1])
+    inv = 1.0 / t.ls
+    plain = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(t.s))])
+    np.testing.assert_array_equal(t.cumulative, plain)
+
+
+# --------------------------------------------- chords kept inside the domain
+def plain_chords_outside(curve, s, dom):
+    """Every chord against every boundary edge, every midpoint located (the reference)."""
+    p = curve.xy(s)
+    q = np.concatenate([p[1:], p[:1]]) if curve.closed else p[1:]
+    p = p if curve.closed else p[:-1]
+    return (dom.crossings(p, q) > 0) | ~dom.contains(0.5 * (p + q))
+
+
+def plain_keep_chords_inside(curve, s_initial, s_final, dom, rounds=24):
+    s, total = s_final, curve.length
+    cap = 4 * len(s) + 64
+    for _ in range(rounds):
+        ends = np.append(s, total) if curve.closed else s
+        a, b = ends[:-1], ends[1:]
+        out = plain_chords_outside(curve, s, dom) & ((b - a) > 1e-12 * total)
+        if not out.any() or len(s) + np.count_nonzero(out) > cap:
+            break
+        s = np.sort(np.concatenate([s, 0.5 * (a[out] + b[out])]))
+    if len(s) == len(s_final):
+        return s_initial, s_final
+    return np.interp(s, s_final, s_initial), s
+
+
+def ring(n, r, c=(0.5, 0.5), start=0):
+    th = 2 * np.pi * np.arange(n) / n
+    return np.c_[c[0] + r * np.cos(th), c[1] + r * np.sin(th)], start + np.c_[
+        np.arange(n), (np.arange(n) + 1) % n
+    ]
+
+
+def domains():
+    """Concave, holed, far from the origin, and one with many boundary edges."""
+    from pvcurveinsert.core.clip import Domain
+
+    sq = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    cyc = np.c_[np.arange(4), (np.arange(4) + 1) % 4]
+    lshape = np.array([[0.0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]) / 2
+    lcyc = np.c_[np.arange(6), (np.arange(6) + 1) % 6]
+    hole, hcyc = ring(7, 0.12, start=4)
+    fine, fcyc = ring(4000, 0.49)
+    yield Domain(sq, cyc)
+    yield Domain(lshape, lcyc)
+    yield Domain(np.vstack([sq, hole]), np.vstack([cyc, hcyc]))
+    yield Domain(np.vstack([sq, hole]) + 1e6, np.vstack([cyc, hcyc]))
+    yield Domain(fine, fcyc)
+
+
+def test_chord_test_is_the_plain_one():
+    from pvcurveinsert.core.clip import _chords_outside, keep_chords_inside
+
+    rng = np.random.default_rng(13)
+    kinds = 0
+    for dom in domains():
+        off = 1e6 if dom.a.min() > 1e5 else 0.0
+        for _ in range(12):
+            # Curves round the hole and the inner corner, along and across the
+            # boundary, partly outside; points from very coarse to fine.
+            r = rng.uniform(0.1, 0.55)
+            pts = ring(int(rng.integers(5, 12)), r)[0] + rng.normal(0, 0.02, (1, 2)) + off
+            c = (
+                Curve(pts, closed=True)
+                if rng.random() < 0.5
+                else Curve(pts[: int(rng.integers(2, 5))])
+            )
+            n = int(rng.choice([3, 8, 30, 200, 2000]))
+            s = np.sort(rng.uniform(0.0, c.length, n))
+            s = np.unique(np.concatenate([[0.0], s] if c.closed else [[0.0], s, [c.length]]))
+            s = s[s < c.length] if c.closed else s
+            got = _chords_outside(c, s, dom)
+            ref = plain_chords_outside(c, s, dom)
+            np.testing.assert_array_equal(got, ref)
+            kinds |= 1 if got.any() else 2
+            s0 = s * 0.999
+            for a, b in zip(
+                keep_chords_inside(c, s0, s, dom),
+                plain_keep_chords_inside(c, s0, s, dom),
+                strict=True,
+            ):
+                np.testing.assert_array_equal(a, b)
+    assert kinds == 3  # chords outside and curves inside both seen
+
+
+def test_near_pairs_are_every_pair_of_meeting_boxes():
+    from pvcurveinsert.core.clip import _near_pairs
+
+    rng = np.random.default_rng(14)
+    for dom in domains():
+        lo0, hi0 = dom.lo.min(axis=0), dom.hi.max(axis=0)
+        c = rng.uniform(lo0 - 0.1, hi0 + 0.1, (3000, 2))
+        w = rng.exponential(0.02 * (hi0 - lo0), (3000, 2)) * (rng.random((3000, 1)) < 0.9)
+        lo, hi = c - w, c + w
+        box, edge = _near_pairs(dom, lo, hi)
+        got = set(zip(box.tolist(), edge.tolist(), strict=True))
+        tol = dom.on_tol
+        meet = np.ones((len(lo), len(dom.edges)), dtype=bool)
+        for k in (0, 1):
+            meet &= (dom.lo[None, :, k] - tol <= hi[:, None, k]) & (
+                lo[:, None, k] <= dom.hi[None, :, k] + tol
+            )
+        want = set(zip(*(v.tolist() for v in np.nonzero(meet)), strict=True))
+        assert got == want

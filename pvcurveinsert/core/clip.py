@@ -450,9 +450,7 @@ def keep_chords_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 
     for _ in range(rounds):
         ends = np.append(s, total) if curve.closed else s
         a, b = ends[:-1], ends[1:]
-        pa, pb = curve.xy(a), curve.xy(b)
-        mid = 0.5 * (pa + pb)
-        out = (domain.crossings(pa, pb) > 0) | ~domain.contains(mid)
+        out = _chords_outside(curve, s, domain)
         out &= (b - a) > _REL_TOL * total
         if not out.any() or len(s) + np.count_nonzero(out) > cap:
             break
@@ -460,3 +458,79 @@ def keep_chords_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 
     if len(s) == len(s_final):
         return s_initial, s_final
     return np.interp(s, s_final, s_initial), s
+
+
+def _chords_outside(curve, s: np.ndarray, domain: Domain) -> np.ndarray:
+    """Whether the chord from each point ``s[i]`` to the next (on a closed curve
+    the last one back to the first) crosses the boundary or has its midpoint outside.
+
+    The points are evaluated once, in the call the insertion makes too (so
+    the chords tested are the ones inserted).  Only the chords whose box
+    comes near the box of a boundary edge are tested against edges, and only
+    against those edges; the others meet no boundary edge, so each run of
+    them lies on one side of the boundary: the side of its first midpoint.
+    """
+    p = curve.xy(s)
+    q = np.concatenate([p[1:], p[:1]]) if curve.closed else p[1:]
+    if not curve.closed:
+        p = p[:-1]
+    mid = 0.5 * (p + q)
+    n = len(p)
+    pairs = _near_pairs(domain, np.minimum(p, q), np.maximum(p, q))
+    if pairs is None:  # no edges, or too many candidates to list: every chord in full
+        return (domain.crossings(p, q) > 0) | ~domain.contains(mid)
+    chord, edge = pairs
+    near = np.bincount(chord, minlength=n) > 0
+    out = _crosses(domain, p, q, chord, edge, n)
+    k = np.flatnonzero(near)
+    out[k] |= ~domain.contains(mid[k])
+    far = ~near
+    starts = far & ~np.concatenate([[False], far[:-1]])  # where a run of far chords starts
+    if starts.any():
+        run = np.cumsum(starts) - 1
+        outside = ~domain.contains(mid[starts])
+        out[far] = outside[run[far]]
+    return out
+
+
+def _near_pairs(domain: Domain, lo: np.ndarray, hi: np.ndarray):
+    """(box, edge) pairs of the boxes ``[lo[i], hi[i]]`` and the boundary edges
+    whose boxes, grown by ``domain.on_tol``, meet them; pairs may repeat.
+
+    Every pair of boxes that meet is there.  The candidate edges of a box are
+    those of the horizontal strips its y-range spans (one slice of
+    ``domain.items``).  None when the domain has no edges or the candidates
+    are too many to list.
+    """
+    if len(domain.edges) == 0:
+        return None
+    tol = domain.on_tol
+    first = domain.start[domain._strip(lo[:, 1] - tol)]
+    cnt = domain.start[domain._strip(hi[:, 1] + tol) + 1] - first
+    total = int(cnt.sum())
+    if total > 16 * _PAIR_CHUNK:
+        return None
+    box = np.repeat(np.arange(len(lo)), cnt)
+    edge = domain.items[np.repeat(first - (np.cumsum(cnt) - cnt), cnt) + np.arange(total)]
+    # One coordinate at a time, x first (the strips have matched y roughly
+    # already); gathers of single columns are much cheaper than of rows.
+    for k in (0, 1):
+        meet = (domain.lo[:, k][edge] - tol <= hi[:, k][box]) & (
+            lo[:, k][box] <= domain.hi[:, k][edge] + tol
+        )
+        box, edge = box[meet], edge[meet]
+    return box, edge
+
+
+def _crosses(domain: Domain, p, q, chord, edge, n: int) -> np.ndarray:
+    """Whether chord ``p[i]-q[i]`` properly crosses an edge it is paired with: the
+    test of :meth:`Domain.crossings` (exact), on the given pairs only; (n,) bool."""
+    if len(chord) == 0:
+        return np.zeros(n, dtype=bool)
+    a, b, pc, qc = domain.a[edge], domain.b[edge], p[chord], q[chord]
+    o1 = orient2d_array(a, b, pc).astype(np.int64)
+    o2 = orient2d_array(a, b, qc).astype(np.int64)
+    o3 = orient2d_array(pc, qc, a).astype(np.int64)
+    o4 = orient2d_array(pc, qc, b).astype(np.int64)
+    proper = (o1 * o2 < 0) & (o3 * o4 < 0)
+    return np.bincount(chord[proper], minlength=n) > 0

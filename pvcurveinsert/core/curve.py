@@ -34,6 +34,9 @@ _FEW_SEGMENTS = 128  # dense chains this short are searched without blocks
 _SPEED_ROWS = 2048
 _GUESS_NODES = 16  # sub-intervals per panel in the table of first guesses for s -> t
 _GUESS_ROWS = 8192  # queries per block of first guesses
+# xy() remembers its last two results for queries of at most this many arc
+# lengths: the placement and the insertion evaluate the same curve points.
+_RECENT_MAX = 1 << 14
 
 
 class Curve:
@@ -96,6 +99,7 @@ class Curve:
         self._build_panels()
         self._dense_cache = None
         self._dense_sag = None
+        self._recent = (None, None)  # the last two xy() queries and their results
 
     # ------------------------------------------------------------ properties
     @property
@@ -368,18 +372,22 @@ class Curve:
                 ]
             )
         k = np.searchsorted(self._g_s, s, side="right") - 1
-        k = np.clip(k, p * (_GUESS_NODES + 1), p * (_GUESS_NODES + 1) + _GUESS_NODES - 1)
+        first = p * (_GUESS_NODES + 1)
+        k = np.clip(k, first, first + (_GUESS_NODES - 1))
         s0, s1 = self._g_s[k], self._g_s[k + 1]
         u0, u1 = self._g_u[k], self._g_u[k + 1]
         ds = s1 - s0
         x = np.clip((s - s0) / np.where(ds > 0, ds, 1.0), 0.0, 1.0)
         with np.errstate(divide="ignore", invalid="ignore"):
             m0, m1 = ds / self._g_sp[k], ds / self._g_sp[k + 1]
-        h00, h10 = (1 + 2 * x) * (1 - x) ** 2, x * (1 - x) ** 2
-        h01, h11 = x * x * (3 - 2 * x), x * x * (x - 1)
-        u = h00 * u0 + h10 * m0 + h01 * u1 + h11 * m1
-        ok = np.isfinite(u) & (u >= u0) & (u <= u1)
-        return np.where(ok, u, u0 + (u1 - u0) * x)
+        # The Hermite basis (1 + 2x)(1 - x)^2, x(1 - x)^2, x^2(3 - 2x), x^2(x - 1),
+        # with the common factors computed once.
+        w, xx = (1 - x) ** 2, x * x
+        u = (1 + 2 * x) * w * u0 + x * w * m0 + xx * (3 - 2 * x) * u1 + xx * (x - 1) * m1
+        bad = ~(np.isfinite(u) & (u >= u0) & (u <= u1))
+        if bad.any():  # (rare) linear in the sub-interval instead
+            u[bad] = u0[bad] + (u1[bad] - u0[bad]) * x[bad]
+        return u
 
     def _t_to_s(self, t) -> np.ndarray:
         """Arc length at global parameters t (already inside [0, T])."""
@@ -409,8 +417,16 @@ class Curve:
         >>> c.xy([0.0, c.length]).tolist()
         [[0.0, 0.5], [1.0, 0.5]]
         """
-        s = self._wrap_s(s)
-        return self._xy_wrapped(self._s_to_piece(s, wrapped=True), s)
+        q = np.atleast_1d(np.asarray(s, dtype=np.float64))
+        for entry in self._recent:
+            if entry is not None and _same_bits(entry[0], q):
+                return entry[1].copy()
+        w = self._wrap_s(q)
+        out = self._xy_wrapped(self._s_to_piece(w, wrapped=True), w)
+        if q.ndim == 1 and len(q) <= _RECENT_MAX:
+            # (One assignment of a new tuple: a concurrent reader sees either.)
+            self._recent = ((q.copy(), out.copy()), self._recent[0])
+        return out
 
     def _xy_wrapped(self, piece_u, s: np.ndarray) -> np.ndarray:
         """The points at ``(piece, u)`` of the wrapped arc lengths ``s``."""
@@ -984,6 +1000,11 @@ def _nearest_of_few(q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarra
             d2[k, cols],
         )
     return seg, w_out, d2_out
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two float64 arrays hold the same numbers bit for bit (-0.0 is not 0.0)."""
+    return a.shape == b.shape and np.array_equal(a.view(np.uint64), b.view(np.uint64))
 
 
 def _blocks(j: np.ndarray):

@@ -27,6 +27,8 @@ from .errors import CurveInsertError, InvalidCurveError, InvalidOptionError
 
 METHODS = ("gauss-seidel", "exact")
 _MIN_CLOSED_INTERVALS = 3  # a closed curve must become at least a triangle
+_MARCH_ROWS = 64  # table rows searched first for the next step of the march
+_SWEEP_ROWS = 8  # rows either side searched first for a midpoint that left its row
 
 
 class CurveLengthScale:
@@ -69,13 +71,22 @@ class CurveLengthScale:
                 f"({xy[k, 0]:.6g}, {xy[k, 1]:.6g}), is {ls[k]}; it must be positive"
             )
             raise CurveInsertError(msg)
-        self.s, self.ls = s, ls
-        inv = 1.0 / ls
-        self.cumulative = np.concatenate(
-            [[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(s))]
-        )
-        self._s_list, self._ls_list = s.tolist(), ls.tolist()
+        self.s, self.ls = np.ascontiguousarray(s), np.ascontiguousarray(ls)
+        # The loops on Python floats read the table through memoryviews: the
+        # same numbers, and no list of ~10^5 floats to make (bisect takes them too).
+        self._s_view, self._ls_view = memoryview(self.s), memoryview(self.ls)
         self._at = None  # scalar_interpolator, made on first use
+        self._cumulative = None  # made on first use (the exact method, the march's guard)
+
+    @property
+    def cumulative(self) -> np.ndarray:
+        """Cumulative trapezoid integral of ``ds / LS`` at the table's arc lengths."""
+        if self._cumulative is None:
+            inv = 1.0 / self.ls
+            self._cumulative = np.concatenate(
+                [[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(self.s))]
+            )
+        return self._cumulative
 
     def __call__(self, s) -> np.ndarray:
         """LS at arc lengths ``s`` (linear interpolation of the table)."""
@@ -96,7 +107,7 @@ class CurveLengthScale:
         (0.2, 0.3)
         """
         if self._at is None:
-            self._at = _interpolator(self._s_list, self._ls_list)
+            self._at = _interpolator(self._s_view, self._ls_view)
         return self._at
 
     def rows(self, s: np.ndarray) -> np.ndarray:
@@ -134,7 +145,7 @@ class CurveLengthScale:
         return np.interp(value, self.cumulative, self.s)
 
 
-def _interpolator(sl: list, ll: list) -> Callable[[float], float]:
+def _interpolator(sl, ll) -> Callable[[float], float]:
     """Linear interpolation in the table (sl, ll), constant beyond its ends.
 
     The table is bound to locals of the function, which is what makes it fast.
@@ -231,17 +242,8 @@ def initial_placement(curve: Curve, field, s_start: float = 0.0, s_end=None) -> 
     """
     table = _table(curve, field)
     a, b = _span(curve, s_start, s_end)
-    at = table.scalar_interpolator()
-    ls_end = at(b)
-    # ∫ ds / LS bounds N; the guard only stops a runaway loop.
-    limit = 4 * int(float(table.integral(b) - table.integral(a))) + 16
-    out, cur = [a], a
-    while b - cur > ls_end * (1.0 + 1e-9):
-        nxt = cur + at(cur)
-        if nxt >= b or len(out) > limit:
-            break
-        out.append(nxt)
-        cur = nxt
+    ls_end = table.at(b)
+    out = _march(table, a, b, ls_end)
     if len(out) > 1 and b - out[-1] < 0.5 * ls_end:
         # A last interval under half a length scale would be a sliver that
         # Gauss-Seidel (whose 1 % rule loosens as N grows) barely spreads:
@@ -249,6 +251,65 @@ def initial_placement(curve: Curve, field, s_start: float = 0.0, s_end=None) -> 
         out.pop()
     out.append(b)
     return np.array(out)
+
+
+def _march(table: CurveLengthScale, a: float, b: float, ls_end: float) -> list:
+    """The points of :func:`initial_placement` before its end: from ``a`` on, steps
+    of LS at the previous point while more than ``ls_end`` is left, none past ``b``.
+
+    The LS is :meth:`CurveLengthScale.at`, written out: the march only moves
+    forwards, so the table row is searched from the previous one, among the
+    next ``_MARCH_ROWS`` first (a step spans some 32 rows).
+    """
+    sl, ll = table._s_view, table._ls_view
+    n = len(sl)
+    last, first_ls, last_ls = n - 1, ll[0], ll[n - 1]
+    bisect_right = bisect.bisect_right
+    # The guard only stops a runaway loop: ``_march_limit``, from ∫ ds / LS.
+    # Until the march reaches a lower bound of it (from the largest LS) the
+    # integral, a pass over the whole table, is not needed.
+    limit, exact_limit = _march_limit_below(table, a, b), False
+    out, cur, row = [a], a, 0
+    while b - cur > ls_end * (1.0 + 1e-9):
+        hi = row + _MARCH_ROWS
+        if hi < n:
+            i = bisect_right(sl, cur, row, hi) - 1
+            if i == hi - 1:  # maybe further on
+                i = bisect_right(sl, cur, i) - 1
+        else:
+            i = bisect_right(sl, cur, row) - 1
+        if 0 <= i < last:
+            s0, l0 = sl[i], ll[i]
+            nxt = cur + (l0 + (cur - s0) / (sl[i + 1] - s0) * (ll[i + 1] - l0))
+            row = i
+        else:
+            nxt = cur + (first_ls if i < 0 else last_ls)
+        if nxt >= b:
+            break
+        if len(out) > limit:
+            if not exact_limit:
+                limit, exact_limit = _march_limit(table, a, b), True
+            if len(out) > limit:
+                break
+        out.append(nxt)
+        cur = nxt
+    return out
+
+
+def _march_limit(table: CurveLengthScale, a: float, b: float) -> int:
+    """The guard of :func:`initial_placement` on ``[a, b]``: 4 ∫ ds / LS + 16 points."""
+    return 4 * int(float(table.integral(b) - table.integral(a))) + 16
+
+
+def _march_limit_below(table: CurveLengthScale, a: float, b: float) -> int:
+    """A lower bound of :func:`_march_limit` without the integral.
+
+    Every trapezoid of the integral is at least its width over the largest
+    LS, so ∫ ds / LS >= (b - a) / max LS; one less than that absorbs the
+    rounding of the cumulative sums (far below 1).
+    """
+    below = (b - a) / float(np.max(table.ls))
+    return 4 * max(int(below) - 1, 0) + 16
 
 
 def gauss_seidel(
@@ -285,51 +346,76 @@ def gauss_seidel(
     table = _table(curve, field)
     span = float(x[-1] - x[0])
     for sweep in range(1, max_sweeps + 1):
-        # The interval right of s_i is not updated before s_i is, so its LS
-        # comes from the positions at the start of the sweep: all at once.
-        # The one left of it has moved only with s_{i-1}: its table row at
-        # the start of the sweep is the first one to try.
-        mids = 0.5 * (x[:-1] + x[1:])
-        rows = table.rows(mids)
-        x, moved = _sweep(
-            table, x.tolist(), table.values(mids[1:], rows[1:]).tolist(), rows.tolist()
-        )
+        x, moved = _sweep(table, x)
         x = np.array(x)
         if moved / span < tol:
             return x, sweep
     return x, max_sweeps
 
 
-def _sweep(table: CurveLengthScale, x: list, right_ls: list, rows: list) -> tuple[list, float]:
-    """One Gauss–Seidel sweep over the interior of ``x`` (updated in place) and the
-    total movement.  ``right_ls[i - 1]`` is the LS right of ``x[i]``; ``rows[i - 1]``
-    the table row where the midpoint left of it probably is.
+def _sweep(table: CurveLengthScale, x: np.ndarray) -> tuple[list, float]:
+    """One Gauss–Seidel sweep over the interior of ``x``: the new positions and
+    the total movement.
 
-    The LS left of ``x[i]`` is :meth:`CurveLengthScale.at` at that midpoint,
-    written out (this loop is the hot one): the row is checked, and searched
-    for only if the midpoint has left it.
+    The interval right of ``x[i]`` is not updated before ``x[i]`` is, so its
+    LS comes from the positions at the start of the sweep: all at once.  The
+    one left of it has moved only with ``x[i - 1]``: the LS there is
+    :meth:`CurveLengthScale.at` at its midpoint, written out (this loop is the
+    hot one), with the table row of the midpoint at the start of the sweep
+    tried first; its ends and differences are gathered for all points at once
+    (the same numbers the loop would compute), and the table is searched only
+    when the midpoint has left that row.
     """
-    sl, ll = table._s_list, table._ls_list
-    last = len(sl) - 1
+    mids = 0.5 * (x[:-1] + x[1:])
+    rows = table.rows(mids)
+    right_ls = table.values(mids[1:], rows[1:])
+    s, ls = table.s, table.ls
+    last = len(s) - 1
+    k = rows[:-1]
+    inner = (k >= 0) & (k < last)
+    k = np.where(inner, k, 0)
+    s0, l0 = s[k], ls[k]
+    s1 = np.where(inner, s[k + 1], -np.inf)  # no midpoint is in a row off the table
+    ds, dl = s[k + 1] - s0, ls[k + 1] - l0
+    sl, ll = table._s_view, table._ls_view
     bisect_right = bisect.bisect_right
+    xs = x.tolist()
+    out = [xs[0]]
+    append = out.append
     moved = 0.0
-    left = x[0]
-    for i in range(1, len(x) - 1):
-        xi, right = x[i], x[i + 1]
+    left = xs[0]
+    for xi, right, a, b, la, da, db, ls_r, row in zip(
+        xs[1:-1],
+        xs[2:],
+        s0.tolist(),
+        s1.tolist(),
+        l0.tolist(),
+        ds.tolist(),
+        dl.tolist(),
+        right_ls.tolist(),
+        k.tolist(),
+        strict=True,
+    ):
         m = 0.5 * (left + xi)
-        k = rows[i - 1]
-        if not (0 <= k < last and sl[k] <= m < sl[k + 1]):
-            k = bisect_right(sl, m) - 1
-        if 0 <= k < last:
-            s0, l0 = sl[k], ll[k]
-            ls_l = l0 + (m - s0) / (sl[k + 1] - s0) * (ll[k + 1] - l0)
+        if a <= m < b:
+            ls_l = la + (m - a) / da * db
         else:
-            ls_l = ll[0] if k < 0 else ll[-1]
-        ls_r = right_ls[i - 1]
+            # The midpoint moves by half of x[i - 1]'s step: a few rows at most.
+            lo, hi = max(row - _SWEEP_ROWS, 0), min(row + _SWEEP_ROWS, last + 1)
+            j = bisect_right(sl, m, lo, hi) - 1
+            if j < lo or j >= hi - 1:  # maybe outside those rows
+                j = bisect_right(sl, m) - 1
+            if 0 <= j < last:
+                a, la = sl[j], ll[j]
+                ls_l = la + (m - a) / (sl[j + 1] - a) * (ll[j + 1] - la)
+            else:
+                ls_l = ll[0] if j < 0 else ll[last]
         new = (ls_l * right + ls_r * left) / (ls_l + ls_r)
         moved += abs(new - xi)
-        x[i] = left = new
-    return x, moved
+        append(new)
+        left = new
+    append(xs[-1])
+    return out, moved
 
 
 def exact(curve: Curve, field, n: int, s_start: float = 0.0, s_end=None) -> np.ndarray:
