@@ -331,7 +331,11 @@ def plain_speed_integral(c: Curve, j, u0, u1):
     _, b, cc, d = c._coef
     dx = b[j, 0][:, None] + u * (2.0 * cc[j, 0][:, None] + 3.0 * u * d[j, 0][:, None])
     dy = b[j, 1][:, None] + u * (2.0 * cc[j, 1][:, None] + 3.0 * u * d[j, 1][:, None])
-    return half * (np.sqrt(dx * dx + dy * dy) @ _GL_W)
+    speed = np.sqrt(dx * dx + dy * dy)
+    total = speed[:, 0] * _GL_W[0]
+    for k in range(1, len(_GL_W)):  # node by node, in order
+        total = total + speed[:, k] * _GL_W[k]
+    return half * total
 
 
 @pytest.mark.parametrize("order", ["sorted", "shuffled"])
@@ -350,6 +354,21 @@ def test_blocked_quadrature_rounds_as_the_plain_expression(order):
     np.testing.assert_array_equal(got, plain_speed_integral(c, j, u0, u1))
     np.testing.assert_array_equal(speed, np.sqrt(np.sum(c._deriv(j, u1) ** 2, axis=1)))
     np.testing.assert_array_equal(c._speed_integral(j, u0, u1), got)
+
+
+def test_quadrature_of_a_row_does_not_depend_on_its_batch():
+    # A BLAS product rounds rows by their place in the call; the fixed-order
+    # sum gives each row the same bits alone, in any batch, in any order.
+    c = Curve(EXAMPLE1)
+    rng = np.random.default_rng(8)
+    n = 999
+    j = rng.integers(0, len(c._h), n)
+    u1 = rng.uniform(0.0, 1.0, n) * c._h[j]
+    u0 = u1 * rng.uniform(0.0, 1.0, n)
+    whole = c._speed_integral(j, u0, u1)
+    for rows in (np.arange(n)[::-1], np.arange(0, n, 7), np.arange(3), [500]):
+        rows = np.asarray(rows)
+        assert np.array_equal(c._speed_integral(j[rows], u0[rows], u1[rows]), whole[rows])
 
 
 def test_polyline_samples_are_the_points_xy_gives():

@@ -202,7 +202,7 @@ class Curve:
         half = 0.5 * (u1 - u0)
         mid = 0.5 * (u0 + u1)
         n, nodes = len(half), len(_GL_X)
-        speed = np.empty((n, nodes))
+        total = np.empty(n)
         end = np.empty(n) if end_speed else None
         # The speed at u1 is one more "node" (an extra column, set to u1).
         x = np.append(_GL_X, 0.0) if end_speed else _GL_X
@@ -222,10 +222,16 @@ class Curve:
             if end_speed:
                 u[nodes] = u1[lo:hi]
             res = _speeds(u, *coef, u3, px, out=px)
-            speed[lo:hi] = res[:nodes].T
+            # The weighted sum node by node, in a fixed order: a BLAS product
+            # would round each row differently with its batch, its place in
+            # the call and the library's thread count (and stall when the
+            # other core is busy); this way a point is the same on every machine.
+            acc = np.multiply(res[0], _GL_W[0], out=total[lo:hi])
+            for k in range(1, nodes):
+                acc += res[k] * _GL_W[k]
             if end_speed:
                 end[lo:hi] = res[nodes]
-        total = half * (speed @ _GL_W)
+        total *= half
         return (total, end) if end_speed else total
 
     def _geometry(self, j, u) -> tuple[np.ndarray, ...]:
