@@ -220,3 +220,47 @@ def test_pyvista_output_shares_no_memory_with_the_input_and_outlives_the_result(
     out.point_data["p"][:] = 0.0
     assert np.array_equal(mesh.points, before.points)
     assert np.array_equal(mesh.point_data["p"], before.point_data["p"])
+
+
+def _holed_l_shape():
+    """An L-shaped domain (a reflex corner of 3 pi / 2) with a square hole, by Triangle."""
+    import triangle
+
+    outer = [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]
+    hole = [[0.3, 0.3], [0.6, 0.3], [0.6, 0.6], [0.3, 0.6]]
+    pts = np.array(outer + hole, dtype=float)
+    seg = [[i, (i + 1) % 6] for i in range(6)] + [[6 + i, 6 + (i + 1) % 4] for i in range(4)]
+    geo = {"vertices": pts, "segments": np.array(seg), "holes": np.array([[0.45, 0.45]])}
+    t = triangle.triangulate(geo, "pq30a0.01")
+    return t["vertices"], t["triangles"].astype(np.int64)
+
+
+@pytest.mark.parametrize("fast_at", [True, False])
+def test_area_sums_are_the_plain_sums(square, small_chunks, monkeypatch, fast_at):
+    monkeypatch.setattr(measure, "_FAST_UFUNC_AT", fast_at)
+    xy, tris = square
+    m = measure.measure_mesh(xy, tris, length_scale=False, area_sums=True)
+    u, v = xy[tris[:, 1]] - xy[tris[:, 0]], xy[tris[:, 2]] - xy[tris[:, 0]]
+    area2 = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+    np.testing.assert_allclose(m.area_sums, np.bincount(tris.ravel(), np.repeat(area2, 3)))
+    assert m.length_scale is None and measure.measure_mesh(xy, tris).area_sums is None
+
+
+@pytest.mark.parametrize("mesh", ["square", "holed L"])
+def test_conforming_length_scale_is_eq1(square, mesh):
+    """2 pi inside, the domain's angle (convex, straight, reflex, around a hole) on the
+    boundary: the angle sums of eq. (1) without measuring a corner."""
+    from pvcurveinsert.core.meshcheck import check_conforming
+
+    xy, tris = square if mesh == "square" else _holed_l_shape()
+    xy = np.vstack([xy, [[9.0, 9.0]]])  # a point in no cell
+    m = measure.measure_mesh(xy, tris, area_sums=True)
+    boundary = check_conforming(xy, tris)
+    ls = measure.conforming_length_scale(xy, m.area_sums, boundary)
+    np.testing.assert_allclose(ls, m.length_scale, rtol=1e-13)
+    assert np.isnan(ls[-1]) and np.isfinite(ls[:-1]).all()
+    angles = measure._boundary_angles(xy, boundary)
+    expect = 4 * np.pi / 2 + (len(boundary) - 4) * np.pi  # the square's corners, the rest straight
+    if mesh == "holed L":  # 5 convex + 1 reflex corner outside, 4 reflex corners of the hole
+        expect = 5 * np.pi / 2 + 3 * np.pi / 2 + 4 * 3 * np.pi / 2 + (len(boundary) - 10) * np.pi
+    assert angles.sum() == pytest.approx(expect, rel=1e-12)

@@ -10,6 +10,7 @@ from pvcurveinsert.core import background, band, pipeline, prepare
 from pvcurveinsert.core.background import Job
 from pvcurveinsert.core.curve import Curve
 from pvcurveinsert.core.errors import InvalidCurveError, InvalidMeshError
+from pvcurveinsert.core.measure import measure_mesh
 from pvcurveinsert.core.meshcheck import check_conforming
 from pvcurveinsert.core.options import Options
 
@@ -50,6 +51,10 @@ def test_prepare_run_matches_the_sequential_checks(square, threaded, flip):
     # The tube's cells are in the orientation of the work triangles.
     assert np.array_equal(run.tube.verts[run.tube.local], run.tris[run.tube.cells])
     assert [c.length for c in run.curves] == [Curve(EXAMPLE1_CUBIC).length]
+    # eq. (1) from the area sums and the boundary: the measured angle sums, to rounding
+    plain = measure_mesh(xy, tris)
+    np.testing.assert_allclose(run.measures.length_scale, plain.length_scale, rtol=1e-13)
+    assert np.array_equal(run.measures.min_angle, plain.min_angle)
 
 
 def test_cell_errors_come_before_topology_errors(square, threaded):
@@ -155,3 +160,18 @@ def test_the_cyclic_collector_is_paused_only_during_the_call(square, enabled):
     finally:
         (gc.enable if was else gc.disable)()
     assert seen == [False, False]
+
+
+def test_split_conformity_check_is_the_plain_one(square):
+    """The keys and the pass after the sort in large blocks (as on the second core)
+    give what the cache-sized blocks give."""
+    from pvcurveinsert.core import meshcheck
+
+    xy, tris = square
+    keys = meshcheck.edge_keys(tris, len(xy))
+    assert np.array_equal(meshcheck.edge_keys(tris, len(xy), chunk=1000), keys)
+    got = meshcheck.boundary_from_keys(xy, tris, keys.copy(), chunk=777)
+    assert np.array_equal(got, check_conforming(xy, tris))
+    doubled = np.vstack([tris, tris[:1]])
+    with pytest.raises(InvalidMeshError, match="same side|non-manifold"):
+        meshcheck.boundary_from_keys(xy, doubled, meshcheck.edge_keys(doubled, len(xy)), 50)

@@ -41,18 +41,20 @@ class MeshMeasures:
     """What :func:`measure_mesh` found.
 
     ``orientation`` is +1 (all cells counter-clockwise) or -1 (all
-    clockwise); ``min_angle`` (m,) degrees and ``length_scale`` (n,) eq. (1)
-    are ``None`` when not requested; ``max_edge`` is the longest edge.
+    clockwise); ``min_angle`` (m,) degrees, ``length_scale`` (n,) eq. (1)
+    and ``area_sums`` (n,), the sum of twice the areas of the cells at each
+    vertex, are ``None`` when not requested; ``max_edge`` is the longest edge.
     """
 
     orientation: int
     min_angle: np.ndarray | None
     length_scale: np.ndarray | None
     max_edge: float
+    area_sums: np.ndarray | None = None
 
 
 def measure_mesh(
-    points, tris, *, min_angle: bool = True, length_scale: bool = True
+    points, tris, *, min_angle: bool = True, length_scale: bool = True, area_sums: bool = False
 ) -> MeshMeasures:
     """Check a triangle mesh and measure all its cells in one pass.
 
@@ -66,6 +68,10 @@ def measure_mesh(
         Compute the smallest angle of every cell (degrees) and the length
         scale of eq. (1), ``sqrt(4 sum(A_i / 3) / sum(theta_i))``, at every
         vertex (``nan`` at a vertex in no cell).
+    area_sums : bool, default: False
+        Sum twice the areas of the cells at each vertex: with the angle sums
+        that conformity fixes, all eq. (1) needs (see
+        :func:`conforming_length_scale`), at no angle per corner.
 
     Returns
     -------
@@ -91,6 +97,7 @@ def measure_mesh(
     cols = _columns(xy, m)
     min_ang = np.empty(m) if min_angle else None
     sums = _Eq1Sums(t, n) if length_scale else None
+    area = _AreaSums(t, n) if area_sums else None
     n_pos = n_neg = 0
     unsure: list[np.ndarray] = []
     longest = 0.0
@@ -116,9 +123,13 @@ def measure_mesh(
                     min_ang[rows] *= _DEG
             elif min_angle:
                 _smallest_angle(absdet, sq, min_ang[rows])
+            if area_sums:
+                area.add(lo, c, absdet)
     orientation = _orientation(xy, t, n_pos, n_neg, unsure)
     ls = sums.length_scale() if length_scale else None
-    return MeshMeasures(orientation, min_ang, ls, float(np.sqrt(longest)))
+    return MeshMeasures(
+        orientation, min_ang, ls, float(np.sqrt(longest)), area.sums() if area_sums else None
+    )
 
 
 def smallest_angles(points, tris) -> np.ndarray:
@@ -276,6 +287,31 @@ def _raise_bad_cells(xy, t, zero: list, n_pos: int, n_neg: int) -> None:
 _FAST_UFUNC_AT = np.lib.NumpyVersion(np.__version__) >= "1.25.0"
 
 
+class _AreaSums:
+    """Sum of twice the cell areas at each vertex, accumulated chunk by chunk.
+
+    numpy >= 1.25 scatters each chunk into the sums (``ufunc.at``, fast
+    there); older numpy keeps every cell's value for one bincount at the end.
+    """
+
+    def __init__(self, tris: np.ndarray, n: int) -> None:
+        self.tris, self.n = tris, n
+        self.acc = np.zeros(n) if _FAST_UFUNC_AT else np.empty((len(tris), 3))
+
+    def add(self, lo: int, cells: np.ndarray, area2: np.ndarray) -> None:
+        if _FAST_UFUNC_AT:
+            for j in range(3):
+                np.add.at(self.acc, cells[:, j], area2)
+        else:
+            self.acc[lo : lo + len(cells)] = area2[:, None]
+
+    def sums(self) -> np.ndarray:
+        if _FAST_UFUNC_AT:
+            return self.acc
+        flat = self.tris.reshape(-1)
+        return np.bincount(flat, weights=self.acc.reshape(-1), minlength=self.n)
+
+
 class _Eq1Sums:
     """Per-bin sums of the corner angles and of twice the cell areas.
 
@@ -348,3 +384,66 @@ def eq1_length_scale(points, tris, slots: np.ndarray | None = None, nbin: int | 
             det, _bound, sq = _chunk_geometry(cols, t[lo : lo + CHUNK])
             sums.add(lo, np.abs(det, out=det), sq)
     return sums.length_scale()
+
+
+def conforming_length_scale(points, area_sums: np.ndarray, boundary: np.ndarray) -> np.ndarray:
+    """Eq. (1) at every vertex of a conforming mesh, from its area sums alone.
+
+    In a conforming mesh the angles of the cells around a vertex fill the
+    whole turn, so the angle sum of eq. (1) is exactly 2 pi, except at a
+    boundary vertex, where they fill the domain's angle between its two
+    boundary edges.  Only the area sums then need a pass over the cells, and
+    no corner needs an angle: the sums of eq. (1) come out as measured from
+    the cells, to rounding.
+
+    Parameters
+    ----------
+    points : (n, 2) or (n, 3) array_like of float
+    area_sums : (n,) float array
+        Sum of twice the areas of the cells at each vertex (0 at a vertex in
+        no cell), as :func:`measure_mesh` gives with ``area_sums=True``.
+    boundary : (k, 2) int array
+        The directed boundary edges of the counter-clockwise cells (the
+        domain on their left), each vertex the origin of at most one, as
+        :func:`~.meshcheck.check_conforming` returns them.
+
+    Returns
+    -------
+    (n,) float array
+        ``sqrt(4 sum(A_i / 3) / sum(theta_i))``; ``nan`` at a vertex in no cell.
+
+    Examples
+    --------
+    >>> pts = np.array([[0.0, 0], [1, 0], [0.5, np.sqrt(3) / 2], [1.5, np.sqrt(3) / 2]])
+    >>> m = measure_mesh(pts, [[0, 1, 2], [1, 3, 2]], area_sums=True)
+    >>> edges = np.array([[0, 1], [1, 3], [3, 2], [2, 0]])
+    >>> conforming_length_scale(pts, m.area_sums, edges).round(4).tolist()
+    [0.7425, 0.7425, 0.7425, 0.7425]
+    """
+    xy = np.asarray(points, dtype=np.float64)
+    xy = xy.reshape(len(xy), -1)
+    ls = area_sums * (2.0 / 3.0 / (2.0 * np.pi))  # 4 (A_i / 3) = (2 / 3) 2 A_i, over 2 pi
+    if len(boundary):
+        dst = boundary[:, 1]
+        ls[dst] = area_sums[dst] * (2.0 / 3.0) / _boundary_angles(xy, boundary)
+    with np.errstate(invalid="ignore"):
+        np.sqrt(ls, out=ls)
+    ls[area_sums == 0.0] = np.nan
+    return ls
+
+
+def _boundary_angles(xy: np.ndarray, boundary: np.ndarray) -> np.ndarray:
+    """The domain's angle in (0, 2 pi) at the end point of each boundary edge.
+
+    At ``v``, reached by ``u -> v`` and left by ``v -> w``, the domain (on
+    the left of both) spans the turn from ``w - v`` counter-clockwise to
+    ``u - v``.
+    """
+    org, dst = boundary[:, 0], boundary[:, 1]
+    order = np.argsort(org, kind="stable")
+    nxt = dst[order[np.searchsorted(org[order], dst)]]  # the edge leaving each dst
+    v = xy[dst, :2]
+    a, b = xy[nxt, :2] - v, xy[org, :2] - v
+    ang = np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1])
+    ang[ang <= 0.0] += 2.0 * np.pi  # a straight boundary gives +-pi; a slit is refused
+    return ang

@@ -111,15 +111,31 @@ def check_conforming(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
     ...
     pvcurveinsert.core.errors.InvalidMeshError: points 2 and 4 are both at (1.0, 1.0) ...
     """
+    t = np.asarray(tris, dtype=np.int64)
+    return boundary_from_keys(xy, t, edge_keys(t, len(xy)))
+
+
+def boundary_from_keys(xy: np.ndarray, tris: np.ndarray, key: np.ndarray, chunk: int = 0):
+    """:func:`check_conforming` once the :func:`edge_keys` of ``tris`` are made.
+
+    ``key`` is sorted in place.  The sort is one numpy call that releases the
+    GIL, so this runs well on a second core while the caller's thread measures
+    the cells; ``chunk`` (keys per numpy call in the pass after the sort)
+    then should be large, since every call hands the GIL over between the
+    threads (the default suits a single thread: the chunks stay in cache).
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> boundary_from_keys(xy, tris, edge_keys(tris, 4)).tolist()
+    [[0, 1], [1, 2], [2, 3], [3, 0]]
+    """
     xy = np.asarray(xy, dtype=np.float64)
     t = np.asarray(tris, dtype=np.int64)
     n = len(xy)
-    if n >= 1 << 31:  # pragma: no cover - the key below would overflow
-        msg = f"meshes of more than 2**31 points are not supported, got {n}"
-        raise InvalidMeshError(msg)
-    key = _edge_keys(t, n)
     key.sort()
-    single = _single_keys(key)
+    single = _single_keys(key, chunk or _CHUNK)
     if single is None:  # an edge used twice in one direction (the slow path: failures only)
         twice = key[1:] == key[:-1]
         _raise_same_side(xy, t, int(key[int(np.argmax(twice))]), n)
@@ -137,7 +153,7 @@ def check_conforming(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
 _CHUNK = 1 << 15  # cells (or keys) per chunk: the temporaries stay in the CPU caches
 
 
-def _single_keys(key: np.ndarray) -> np.ndarray | None:
+def _single_keys(key: np.ndarray, chunk: int = _CHUNK) -> np.ndarray | None:
     """Mask of the sorted keys whose edge has no twin; None if a key repeats.
 
     Neighbouring keys equal: an edge used twice in one direction; differing
@@ -145,8 +161,8 @@ def _single_keys(key: np.ndarray) -> np.ndarray | None:
     neighbours decides both, chunk by chunk (no mesh-sized temporary).
     """
     single = np.ones(len(key), dtype=bool)
-    for lo in range(0, len(key) - 1, _CHUNK):
-        hi = min(lo + _CHUNK, len(key) - 1)
+    for lo in range(0, len(key) - 1, chunk):
+        hi = min(lo + chunk, len(key) - 1)
         x = np.bitwise_xor(key[lo + 1 : hi + 1], key[lo:hi])
         if not x.all():
             return None
@@ -156,18 +172,30 @@ def _single_keys(key: np.ndarray) -> np.ndarray | None:
     return single
 
 
-def _edge_keys(t: np.ndarray, n: int) -> np.ndarray:
+def edge_keys(t: np.ndarray, n: int, chunk: int = 0) -> np.ndarray:
     """``(min * n + max) * 2 + (org > dst)`` for every edge of every cell.
 
     Written column by column into one array: the two uses of an interior
     edge get the same key but for the direction bit.  The cells are taken in
     cache-sized chunks: memory traffic, not arithmetic, is what this costs.
+    Ids out of range give meaningless keys, not an error (the cell pass of
+    :mod:`.measure` names the cell).  ``chunk`` (cells per block, default:
+    cache-sized) should be large on a second core, as in :func:`boundary_from_keys`.
+
+    Examples
+    --------
+    >>> edge_keys(np.array([[0, 1, 2]]), 3).tolist()  # edges 0-1, 1-2, 2-0
+    [2, 10, 5]
     """
+    if n >= 1 << 31:  # pragma: no cover - the key would overflow
+        msg = f"meshes of more than 2**31 points are not supported, got {n}"
+        raise InvalidMeshError(msg)
     m = len(t)
     key = np.empty(3 * m, dtype=np.int64)
     two_n = np.int64(2 * n)
-    for lo in range(0, m, _CHUNK):
-        c = t[lo : lo + _CHUNK]
+    chunk = chunk or _CHUNK
+    for lo in range(0, m, chunk):
+        c = t[lo : lo + chunk]
         k = len(c)
         for j in range(3):
             u, w = c[:, j], c[:, (j + 1) % 3]

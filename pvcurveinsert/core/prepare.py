@@ -15,7 +15,7 @@ from __future__ import annotations
 import warnings
 import weakref
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -25,8 +25,8 @@ from .clip import ClipResult, Domain, clip_curve, keep_chords_inside
 from .curve import Curve
 from .errors import CurveClippedWarning, CurveInsertError, InvalidCurveError, InvalidMeshError
 from .lengthscale import vertex_length_scale
-from .measure import MeshMeasures, measure_mesh
-from .meshcheck import check_conforming, planar_coordinates
+from .measure import MeshMeasures, conforming_length_scale, measure_mesh
+from .meshcheck import boundary_from_keys, check_conforming, edge_keys, planar_coordinates
 from .options import Options
 
 # A piece of a clipped curve shorter than this many length scales (at its
@@ -82,13 +82,16 @@ class PreparedRun:
 def prepare_run(points, triangles, curves: Sequence, options: Options, rings: int) -> PreparedRun:
     """Check the mesh and the curves, measure the mesh, find the tube around the curves.
 
-    Two shares of numpy work run side by side on two cores: the conformity
-    check (one sort of the edge keys, which does not depend on the
-    orientation and releases the GIL) followed by the tube of cells around
-    the unclipped curves (see :class:`~.band.Tube`) in a thread, and the
-    measuring pass of :mod:`.measure` in this one.  Then the curves, built
-    and checked for self-intersection first, are clipped to the domain.
-    Errors come in a fixed order: the cells', the topology's, the curves'.
+    Two shares of the whole-mesh work run side by side on two cores.  This
+    thread first makes the edge keys of the conformity check; a second one
+    then sorts them (one numpy call that releases the GIL), checks the
+    topology and finds the tube of cells around the unclipped curves (see
+    :class:`~.band.Tube`), while this one measures the cells (orientation,
+    smallest angles and the area sums of eq. (1), see :mod:`.measure`).  With
+    the boundary known, eq. (1) needs no angle per corner (see
+    :func:`~.measure.conforming_length_scale`).  Then the curves, built and
+    checked for self-intersection first, are clipped to the domain.  Errors
+    come in a fixed order: the cells', the topology's, the curves'.
 
     Examples
     --------
@@ -96,6 +99,8 @@ def prepare_run(points, triangles, curves: Sequence, options: Options, rings: in
     >>> run = prepare_run(pts, [[0, 1, 2], [0, 2, 3]], [[[0.1, 0.5], [0.9, 0.5]]], Options(), 3)
     >>> run.measures.orientation, len(run.curves), run.tube.cells.tolist()
     (1, 1, [0, 1])
+    >>> run.measures.length_scale.round(4).tolist()
+    [0.9213, 0.6515, 0.9213, 0.6515]
     """
     xy, z0, tris = _mesh_arrays(points, triangles)
     curve_error = None
@@ -103,14 +108,18 @@ def prepare_run(points, triangles, curves: Sequence, options: Options, rings: in
         objs = make_curves(curves, options)
     except CurveInsertError as exc:  # raised once the mesh has passed its checks
         objs, curve_error = [], exc
-    checks = Job(_conformity_and_tube, xy, tris, objs, rings, inline=_small(tris))
+    small = _small(tris)
+    checks = Job(_topology, xy, tris, small, inline=small)
     try:
-        measures = measure_mesh(xy, tris)
+        measures = measure_mesh(xy, tris, length_scale=False, area_sums=True)
     except BaseException:
         checks.wait()  # its verdict on invalid cells means nothing
         raise
-    boundary, tube = checks.result()
+    boundary = checks.result()
+    tube = curve_tube(xy, tris, objs, rings) if objs else None
     work = _counter_clockwise(tris, boundary, measures.orientation)
+    ls = conforming_length_scale(xy, measures.area_sums, boundary_edges(xy, work))
+    measures = replace(measures, length_scale=ls, area_sums=None)
     if curve_error is not None:
         raise curve_error
     if tube is not None and measures.orientation < 0:
@@ -123,11 +132,18 @@ def _small(tris: np.ndarray) -> bool:
     return np.ndim(tris) != 2 or len(tris) < INLINE_BELOW
 
 
-def _conformity_and_tube(xy, tris, curves: list, rings: int):
-    """The second core's share of :func:`prepare_run`: the conformity check
-    (a sort), then the tube (a pass over the points and one over the cells)."""
-    boundary = check_conforming(xy, tris)
-    return boundary, curve_tube(xy, tris, curves, rings) if curves else None
+def _topology(xy: np.ndarray, tris: np.ndarray, small: bool) -> np.ndarray | None:
+    """The second core's share of :func:`prepare_run`: the conformity check.
+
+    None for cells that the measuring pass refuses by their shape or type
+    alone (its message is the one to give).  Run on a second core, the
+    passes work in large blocks: each numpy call hands the GIL over between
+    the threads, and the sort in the middle is one call that releases it.
+    """
+    if tris.ndim != 2 or tris.shape[1] != 3 or not len(tris) or tris.dtype.kind not in "iu":
+        return None
+    keys = edge_keys(tris, len(xy), chunk=0 if small else 1 << 18)
+    return boundary_from_keys(xy, tris, keys, chunk=0 if small else 1 << 20)
 
 
 def _mesh_arrays(points, triangles) -> tuple[np.ndarray, float, np.ndarray]:
