@@ -264,3 +264,17 @@ def test_conforming_length_scale_is_eq1(square, mesh):
     if mesh == "holed L":  # 5 convex + 1 reflex corner outside, 4 reflex corners of the hole
         expect = 5 * np.pi / 2 + 3 * np.pi / 2 + 4 * 3 * np.pi / 2 + (len(boundary) - 10) * np.pi
     assert angles.sum() == pytest.approx(expect, rel=1e-12)
+
+
+@pytest.mark.parametrize("n", [1, 511, 512, 1000, 5000])
+def test_column_extremes_in_blocks(n):
+    from pvcurveinsert.core.meshcheck import _column_extremes
+
+    rng = np.random.default_rng(n)
+    pts = rng.normal(size=(n, 3))
+    lo, hi = _column_extremes(pts)
+    assert np.array_equal(lo, pts.min(axis=0)) and np.array_equal(hi, pts.max(axis=0))
+    pts[n // 2, 1] = np.nan  # nan propagates: planar_coordinates relies on it
+    assert np.isnan(_column_extremes(pts)[0][1]) and np.isnan(_column_extremes(pts)[1][1])
+    lo, hi = _column_extremes(np.asfortranarray(pts[:, :2]))  # not C-contiguous
+    assert np.isnan(lo[1]) and lo[0] == pts[:, 0].min()

@@ -34,9 +34,7 @@ def planar_coordinates(points: np.ndarray) -> tuple[np.ndarray, float]:
         raise InvalidMeshError("the mesh is empty: it has no points")
     # Two reductions over the points decide everything; the slow searches for
     # the offending point run only when there is one (nan propagates in min/max).
-    # (Per column: numpy reduces a strided 1-d column ~20x faster than axis=0.)
-    lo = np.array([pts[:, k].min() for k in range(pts.shape[1])])
-    hi = np.array([pts[:, k].max() for k in range(pts.shape[1])])
+    lo, hi = _column_extremes(pts)
     if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
         bad = np.flatnonzero(~np.isfinite(pts).all(axis=1))
         msg = f"point {int(bad[0])} has a non-finite coordinate {pts[bad[0]].tolist()}"
@@ -55,6 +53,26 @@ def planar_coordinates(points: np.ndarray) -> tuple[np.ndarray, float]:
         )
         raise InvalidMeshError(msg)
     return xy, z0
+
+
+def _column_extremes(pts: np.ndarray, block: int = 512) -> tuple[np.ndarray, np.ndarray]:
+    """Per-column min and max of (n, d) points, one pass over the memory each.
+
+    numpy reduces ``axis=0`` of an (n, 3) array slowly (a short inner loop
+    per row) and a strided column at a third of the memory speed; viewed as
+    rows of ``block`` points, ``axis=0`` runs along long contiguous rows.
+    """
+    d = pts.shape[1]
+    k = (len(pts) // block) * block
+    if not k or not pts.flags.c_contiguous:
+        return pts.min(axis=0), pts.max(axis=0)
+    body = pts[:k].reshape(-1, block * d)
+    lo = np.minimum.reduce(body, axis=0).reshape(block, d).min(axis=0)
+    hi = np.maximum.reduce(body, axis=0).reshape(block, d).max(axis=0)
+    if k < len(pts):
+        lo = np.minimum(lo, pts[k:].min(axis=0))
+        hi = np.maximum(hi, pts[k:].max(axis=0))
+    return lo, hi
 
 
 def check_triangles(xy: np.ndarray, tris: np.ndarray) -> int:
