@@ -50,8 +50,6 @@ def test_measures_agree_with_the_plain_formulas(square, small_chunks, monkeypatc
     np.testing.assert_allclose(m.length_scale, _reference_ls(xy, tris), rtol=1e-13)
     np.testing.assert_allclose(m.min_angle, triangle_angles(xy, tris).min(axis=1), atol=1e-10)
     assert np.array_equal(m.min_angle, min_angles(xy, tris))  # the same computation
-    edges = np.linalg.norm(xy[tris] - xy[np.roll(tris, 1, axis=1)], axis=2)
-    assert m.max_edge == pytest.approx(edges.max(), rel=1e-15)
     # subsets of vertices: the same sums, bit for bit
     want = np.arange(0, len(xy), 5)
     assert np.array_equal(vertex_length_scale(xy, tris, want), m.length_scale[want])

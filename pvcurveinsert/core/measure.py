@@ -43,13 +43,12 @@ class MeshMeasures:
     ``orientation`` is +1 (all cells counter-clockwise) or -1 (all
     clockwise); ``min_angle`` (m,) degrees, ``length_scale`` (n,) eq. (1)
     and ``area_sums`` (n,), the sum of twice the areas of the cells at each
-    vertex, are ``None`` when not requested; ``max_edge`` is the longest edge.
+    vertex, are ``None`` when not requested.
     """
 
     orientation: int
     min_angle: np.ndarray | None
     length_scale: np.ndarray | None
-    max_edge: float
     area_sums: np.ndarray | None = None
 
 
@@ -100,7 +99,6 @@ def measure_mesh(
     area = _AreaSums(t, n) if area_sums else None
     n_pos = n_neg = 0
     unsure: list[np.ndarray] = []
-    longest = 0.0
     with np.errstate(all="ignore"):  # inf/nan coordinates give nan, silently
         for lo in range(0, m, CHUNK):
             c = t[lo : lo + CHUNK]
@@ -114,7 +112,6 @@ def measure_mesh(
                 unsure.append(lo + np.flatnonzero(~(absdet > bound)))
             n_pos += pos
             n_neg += neg
-            longest = max(longest, float(np.max(sq)))
             rows = slice(lo, lo + len(c))
             if length_scale:
                 ang = sums.add(lo, absdet, sq)
@@ -127,9 +124,7 @@ def measure_mesh(
                 area.add(lo, c, absdet)
     orientation = _orientation(xy, t, n_pos, n_neg, unsure)
     ls = sums.length_scale() if length_scale else None
-    return MeshMeasures(
-        orientation, min_ang, ls, float(np.sqrt(longest)), area.sums() if area_sums else None
-    )
+    return MeshMeasures(orientation, min_ang, ls, area.sums() if area_sums else None)
 
 
 def smallest_angles(points, tris) -> np.ndarray:
