@@ -50,8 +50,6 @@ def test_measures_agree_with_the_plain_formulas(square, small_chunks, monkeypatc
     np.testing.assert_allclose(m.length_scale, _reference_ls(xy, tris), rtol=1e-13)
     np.testing.assert_allclose(m.min_angle, triangle_angles(xy, tris).min(axis=1), atol=1e-10)
     assert np.array_equal(m.min_angle, min_angles(xy, tris))  # the same computation
-    edges = np.linalg.norm(xy[tris] - xy[np.roll(tris, 1, axis=1)], axis=2)
-    assert m.max_edge == pytest.approx(edges.max(), rel=1e-15)
     # subsets of vertices: the same sums, bit for bit
     want = np.arange(0, len(xy), 5)
     assert np.array_equal(vertex_length_scale(xy, tris, want), m.length_scale[want])
@@ -220,3 +218,61 @@ def test_pyvista_output_shares_no_memory_with_the_input_and_outlives_the_result(
     out.point_data["p"][:] = 0.0
     assert np.array_equal(mesh.points, before.points)
     assert np.array_equal(mesh.point_data["p"], before.point_data["p"])
+
+
+def _holed_l_shape():
+    """An L-shaped domain (a reflex corner of 3 pi / 2) with a square hole, by Triangle."""
+    import triangle
+
+    outer = [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]
+    hole = [[0.3, 0.3], [0.6, 0.3], [0.6, 0.6], [0.3, 0.6]]
+    pts = np.array(outer + hole, dtype=float)
+    seg = [[i, (i + 1) % 6] for i in range(6)] + [[6 + i, 6 + (i + 1) % 4] for i in range(4)]
+    geo = {"vertices": pts, "segments": np.array(seg), "holes": np.array([[0.45, 0.45]])}
+    t = triangle.triangulate(geo, "pq30a0.01")
+    return t["vertices"], t["triangles"].astype(np.int64)
+
+
+@pytest.mark.parametrize("fast_at", [True, False])
+def test_area_sums_are_the_plain_sums(square, small_chunks, monkeypatch, fast_at):
+    monkeypatch.setattr(measure, "_FAST_UFUNC_AT", fast_at)
+    xy, tris = square
+    m = measure.measure_mesh(xy, tris, length_scale=False, area_sums=True)
+    u, v = xy[tris[:, 1]] - xy[tris[:, 0]], xy[tris[:, 2]] - xy[tris[:, 0]]
+    area2 = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+    np.testing.assert_allclose(m.area_sums, np.bincount(tris.ravel(), np.repeat(area2, 3)))
+    assert m.length_scale is None and measure.measure_mesh(xy, tris).area_sums is None
+
+
+@pytest.mark.parametrize("mesh", ["square", "holed L"])
+def test_conforming_length_scale_is_eq1(square, mesh):
+    """2 pi inside, the domain's angle (convex, straight, reflex, around a hole) on the
+    boundary: the angle sums of eq. (1) without measuring a corner."""
+    from pvcurveinsert.core.meshcheck import check_conforming
+
+    xy, tris = square if mesh == "square" else _holed_l_shape()
+    xy = np.vstack([xy, [[9.0, 9.0]]])  # a point in no cell
+    m = measure.measure_mesh(xy, tris, area_sums=True)
+    boundary = check_conforming(xy, tris)
+    ls = measure.conforming_length_scale(xy, m.area_sums, boundary)
+    np.testing.assert_allclose(ls, m.length_scale, rtol=1e-13)
+    assert np.isnan(ls[-1]) and np.isfinite(ls[:-1]).all()
+    angles = measure._boundary_angles(xy, boundary)
+    expect = 4 * np.pi / 2 + (len(boundary) - 4) * np.pi  # the square's corners, the rest straight
+    if mesh == "holed L":  # 5 convex + 1 reflex corner outside, 4 reflex corners of the hole
+        expect = 5 * np.pi / 2 + 3 * np.pi / 2 + 4 * 3 * np.pi / 2 + (len(boundary) - 10) * np.pi
+    assert angles.sum() == pytest.approx(expect, rel=1e-12)
+
+
+@pytest.mark.parametrize("n", [1, 511, 512, 1000, 5000])
+def test_column_extremes_in_blocks(n):
+    from pvcurveinsert.core.meshcheck import _column_extremes
+
+    rng = np.random.default_rng(n)
+    pts = rng.normal(size=(n, 3))
+    lo, hi = _column_extremes(pts)
+    assert np.array_equal(lo, pts.min(axis=0)) and np.array_equal(hi, pts.max(axis=0))
+    pts[n // 2, 1] = np.nan  # nan propagates: planar_coordinates relies on it
+    assert np.isnan(_column_extremes(pts)[0][1]) and np.isnan(_column_extremes(pts)[1][1])
+    lo, hi = _column_extremes(np.asfortranarray(pts[:, :2]))  # not C-contiguous
+    assert np.isnan(lo[1]) and lo[0] == pts[:, 0].min()

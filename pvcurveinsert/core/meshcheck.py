@@ -34,9 +34,7 @@ def planar_coordinates(points: np.ndarray) -> tuple[np.ndarray, float]:
         raise InvalidMeshError("the mesh is empty: it has no points")
     # Two reductions over the points decide everything; the slow searches for
     # the offending point run only when there is one (nan propagates in min/max).
-    # (Per column: numpy reduces a strided 1-d column ~20x faster than axis=0.)
-    lo = np.array([pts[:, k].min() for k in range(pts.shape[1])])
-    hi = np.array([pts[:, k].max() for k in range(pts.shape[1])])
+    lo, hi = _column_extremes(pts)
     if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
         bad = np.flatnonzero(~np.isfinite(pts).all(axis=1))
         msg = f"point {int(bad[0])} has a non-finite coordinate {pts[bad[0]].tolist()}"
@@ -55,6 +53,26 @@ def planar_coordinates(points: np.ndarray) -> tuple[np.ndarray, float]:
         )
         raise InvalidMeshError(msg)
     return xy, z0
+
+
+def _column_extremes(pts: np.ndarray, block: int = 512) -> tuple[np.ndarray, np.ndarray]:
+    """Per-column min and max of (n, d) points, one pass over the memory each.
+
+    numpy reduces ``axis=0`` of an (n, 3) array slowly (a short inner loop
+    per row) and a strided column at a third of the memory speed; viewed as
+    rows of ``block`` points, ``axis=0`` runs along long contiguous rows.
+    """
+    d = pts.shape[1]
+    k = (len(pts) // block) * block
+    if not k or not pts.flags.c_contiguous:
+        return pts.min(axis=0), pts.max(axis=0)
+    body = pts[:k].reshape(-1, block * d)
+    lo = np.minimum.reduce(body, axis=0).reshape(block, d).min(axis=0)
+    hi = np.maximum.reduce(body, axis=0).reshape(block, d).max(axis=0)
+    if k < len(pts):
+        lo = np.minimum(lo, pts[k:].min(axis=0))
+        hi = np.maximum(hi, pts[k:].max(axis=0))
+    return lo, hi
 
 
 def check_triangles(xy: np.ndarray, tris: np.ndarray) -> int:
@@ -111,15 +129,31 @@ def check_conforming(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
     ...
     pvcurveinsert.core.errors.InvalidMeshError: points 2 and 4 are both at (1.0, 1.0) ...
     """
+    t = np.asarray(tris, dtype=np.int64)
+    return boundary_from_keys(xy, t, edge_keys(t, len(xy)))
+
+
+def boundary_from_keys(xy: np.ndarray, tris: np.ndarray, key: np.ndarray, chunk: int = 0):
+    """:func:`check_conforming` once the :func:`edge_keys` of ``tris`` are made.
+
+    ``key`` is sorted in place.  The sort is one numpy call that releases the
+    GIL, so this runs well on a second core while the caller's thread measures
+    the cells; ``chunk`` (keys per numpy call in the pass after the sort)
+    then should be large, since every call hands the GIL over between the
+    threads (the default suits a single thread: the chunks stay in cache).
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> boundary_from_keys(xy, tris, edge_keys(tris, 4)).tolist()
+    [[0, 1], [1, 2], [2, 3], [3, 0]]
+    """
     xy = np.asarray(xy, dtype=np.float64)
     t = np.asarray(tris, dtype=np.int64)
     n = len(xy)
-    if n >= 1 << 31:  # pragma: no cover - the key below would overflow
-        msg = f"meshes of more than 2**31 points are not supported, got {n}"
-        raise InvalidMeshError(msg)
-    key = _edge_keys(t, n)
     key.sort()
-    single = _single_keys(key)
+    single = _single_keys(key, chunk or _CHUNK)
     if single is None:  # an edge used twice in one direction (the slow path: failures only)
         twice = key[1:] == key[:-1]
         _raise_same_side(xy, t, int(key[int(np.argmax(twice))]), n)
@@ -137,7 +171,7 @@ def check_conforming(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
 _CHUNK = 1 << 15  # cells (or keys) per chunk: the temporaries stay in the CPU caches
 
 
-def _single_keys(key: np.ndarray) -> np.ndarray | None:
+def _single_keys(key: np.ndarray, chunk: int = _CHUNK) -> np.ndarray | None:
     """Mask of the sorted keys whose edge has no twin; None if a key repeats.
 
     Neighbouring keys equal: an edge used twice in one direction; differing
@@ -145,8 +179,8 @@ def _single_keys(key: np.ndarray) -> np.ndarray | None:
     neighbours decides both, chunk by chunk (no mesh-sized temporary).
     """
     single = np.ones(len(key), dtype=bool)
-    for lo in range(0, len(key) - 1, _CHUNK):
-        hi = min(lo + _CHUNK, len(key) - 1)
+    for lo in range(0, len(key) - 1, chunk):
+        hi = min(lo + chunk, len(key) - 1)
         x = np.bitwise_xor(key[lo + 1 : hi + 1], key[lo:hi])
         if not x.all():
             return None
@@ -156,18 +190,30 @@ def _single_keys(key: np.ndarray) -> np.ndarray | None:
     return single
 
 
-def _edge_keys(t: np.ndarray, n: int) -> np.ndarray:
+def edge_keys(t: np.ndarray, n: int, chunk: int = 0) -> np.ndarray:
     """``(min * n + max) * 2 + (org > dst)`` for every edge of every cell.
 
     Written column by column into one array: the two uses of an interior
     edge get the same key but for the direction bit.  The cells are taken in
     cache-sized chunks: memory traffic, not arithmetic, is what this costs.
+    Ids out of range give meaningless keys, not an error (the cell pass of
+    :mod:`.measure` names the cell).  ``chunk`` (cells per block, default:
+    cache-sized) should be large on a second core, as in :func:`boundary_from_keys`.
+
+    Examples
+    --------
+    >>> edge_keys(np.array([[0, 1, 2]]), 3).tolist()  # edges 0-1, 1-2, 2-0
+    [2, 10, 5]
     """
+    if n >= 1 << 31:  # pragma: no cover - the key would overflow
+        msg = f"meshes of more than 2**31 points are not supported, got {n}"
+        raise InvalidMeshError(msg)
     m = len(t)
     key = np.empty(3 * m, dtype=np.int64)
     two_n = np.int64(2 * n)
-    for lo in range(0, m, _CHUNK):
-        c = t[lo : lo + _CHUNK]
+    chunk = chunk or _CHUNK
+    for lo in range(0, m, chunk):
+        c = t[lo : lo + chunk]
         k = len(c)
         for j in range(3):
             u, w = c[:, j], c[:, (j + 1) % 3]
