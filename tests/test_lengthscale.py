@@ -7,7 +7,13 @@ import pytest
 import triangle
 
 from pvcurveinsert.core.errors import InvalidMeshError
-from pvcurveinsert.core.lengthscale import LengthScaleField, corner_angles, vertex_length_scale
+from pvcurveinsert.core.lengthscale import (
+    LengthScaleField,
+    TriangleLocator,
+    _bucket_lists,
+    corner_angles,
+    vertex_length_scale,
+)
 
 EQUILATERAL_FACTOR = np.sqrt(np.sqrt(3.0) / np.pi)  # 0.74254...
 
@@ -245,3 +251,63 @@ def test_thin_band_over_a_large_extent_is_located():
         d2 = (cc[:, 0] - b[:, 0]) * (x[1] - b[:, 1]) - (cc[:, 1] - b[:, 1]) * (x[0] - b[:, 0])
         d3 = (a[:, 0] - cc[:, 0]) * (x[1] - cc[:, 1]) - (a[:, 1] - cc[:, 1]) * (x[0] - cc[:, 0])
         assert not np.any((d1 > 1e-12) & (d2 > 1e-12) & (d3 > 1e-12))
+
+
+# ------------------------------------------------- the locator's bucket lists
+def _plain_bucket_lists(i0x, i0y, wx, wy, ncols):
+    lists: dict[int, list[int]] = {}
+    for t in range(len(i0x)):
+        for dy in range(wy[t]):
+            for dx in range(wx[t]):
+                lists.setdefault(int((i0y[t] + dy) * ncols + i0x[t] + dx), []).append(t)
+    keys = sorted(lists)
+    start = np.cumsum([0] + [len(lists[k]) for k in keys])
+    return keys, start.tolist(), [t for k in keys for t in lists[k]]
+
+
+@pytest.mark.parametrize("widest", [3, 9], ids=["offsets", "written-out"])
+@pytest.mark.parametrize("huge", [False, True], ids=["packed", "argsort"])
+def test_bucket_lists_are_the_plain_lists(widest, huge):
+    rng = np.random.default_rng(7)
+    m = 400
+    shape = np.array([2**40, 2**30]) if huge else np.array([60, 40])
+    wx, wy = rng.integers(1, widest + 1, m), rng.integers(1, 4, m)
+    i0x, i0y = rng.integers(0, 60 - widest, m), rng.integers(0, 37, m)
+    keys, start, items = _bucket_lists(i0x, i0y, wx, wy, shape)
+    want = _plain_bucket_lists(i0x, i0y, wx, wy, int(shape[0]))
+    assert (keys.tolist(), start.tolist(), items.tolist()) == want
+    assert items.dtype == keys.dtype == np.int64
+
+
+def test_locator_of_corners_is_the_locator_of_the_mesh():
+    pts, tris = l_shape_mesh(0.01)
+    a = TriangleLocator.of_mesh(pts, tris)
+    b = TriangleLocator(pts[tris.T, 0], pts[tris.T, 1])
+    assert vars(a).keys() == vars(b).keys()
+    for name, value in vars(a).items():
+        np.testing.assert_array_equal(getattr(b, name), value)
+
+
+def test_guessed_cells_give_the_grid_answer_bit_for_bit():
+    pts, tris = l_shape_mesh(0.002)
+    loc = TriangleLocator.of_mesh(pts, tris)
+    rng = np.random.default_rng(8)
+    q = np.vstack([rng.uniform(-0.1, 2.1, (3000, 2)), pts[:100], pts[tris[:100, :2]].mean(axis=1)])
+    qx, qy = q[:, 0].copy(), q[:, 1].copy()
+    ref = loc._find_grid(qx, qy)
+    right = np.maximum(ref[0], 0)
+    wrong = rng.integers(0, len(tris), len(q))
+    none = np.full(len(q), -1)
+    hit = 0
+    for first, second in [
+        (right, wrong),
+        (wrong, right),
+        (wrong, wrong),
+        (none, right),
+        (right, right),
+    ]:
+        got = loc.find_guessed(qx, qy, first, second)
+        for a, b in zip(got, ref, strict=True):
+            np.testing.assert_array_equal(a, b)
+        hit += np.count_nonzero(got[0] == first)
+    assert hit > 3000  # most points were found in their guessed cell

@@ -49,6 +49,36 @@ def test_build_twins_matches_shared_edges():
 def test_build_twins_refuses_duplicated_directed_edge():
     with pytest.raises(CurveInsertError, match="used twice"):
         build_twins(np.array([[0, 1, 2], [0, 1, 3]]))
+    # Of several, the first in (origin, destination) order is named.
+    with pytest.raises(CurveInsertError, match=r"edge \(0, 1\) is used twice"):
+        build_twins(np.array([[5, 6, 7], [5, 6, 8], [0, 1, 2], [0, 1, 3]]))
+
+
+def _plain_twins(tris) -> list[int]:
+    """The twin table written out: the half-edge b -> a of each half-edge a -> b."""
+    tris = np.asarray(tris).tolist()
+    ends = [(t[NEXT[i]], t[PREV[i]]) for t in tris for i in range(3)]
+    where = {ab: e for e, ab in enumerate(ends)}
+    return [where.get((b, a), -1) for a, b in ends]
+
+
+@pytest.mark.parametrize("spread", [1, 300_001])  # packed keys / keys too large to pack
+def test_build_twins_is_the_plain_table(spread):
+    rng = np.random.default_rng(11)
+    t = triangle.triangulate({"vertices": rng.uniform(size=(300, 2))}, "")["triangles"]
+    ids = rng.permutation(t.max() + 1) * spread  # scattered vertex ids
+    tris = ids[t]
+    assert build_twins(tris).tolist() == _plain_twins(tris)
+    assert build_twins(tris[:1]).tolist() == [-1, -1, -1]
+
+
+def test_given_twin_table_builds_the_same_mesh():
+    rng = np.random.default_rng(12)
+    tri = triangle.triangulate({"vertices": rng.uniform(size=(200, 2))}, "")
+    pts, tris = tri["vertices"], tri["triangles"]
+    plain = TriMesh(pts, tris)
+    given = TriMesh(pts, tris, twin=build_twins(tris))
+    assert vars(given) == vars(plain)
 
 
 def test_boundary_marks_and_invariants():

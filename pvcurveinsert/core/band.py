@@ -18,7 +18,7 @@ import numpy as np
 
 from .curve import Curve
 from .errors import InvalidCurveError
-from .lengthscale import LengthScaleField
+from .lengthscale import TriangleLocator
 from .predicates import orient2d
 from .trimesh import (
     BOUNDARY,
@@ -27,6 +27,7 @@ from .trimesh import (
     V_CORNER,
     V_FROZEN,
     TriMesh,
+    build_twins,
 )
 
 DEFAULT_RINGS = 3
@@ -46,6 +47,8 @@ class Band:
     vertices: np.ndarray
     mesh: TriMesh
     crossed: np.ndarray  # global ids of the cells the curves pass through
+    # (len(cells), 3): the cells in local vertex ids, tris[cells] == vertices[local]
+    local: np.ndarray
 
 
 @dataclass
@@ -67,17 +70,14 @@ class Tube:
     edge: float  # typical edge length of the mesh
 
     def touching(self, xy: np.ndarray, centres: np.ndarray, radius: float):
-        """``(near, cells, subset)`` as the whole-mesh search would find them
-        (for a radius that keeps inside the tube): the mask of the tube points
-        within ``radius`` of a centre (and a few more), the cells touching
-        them, and those cells as ``(verts, local)`` (see :func:`_subset`;
-        ``verts`` may hold more points than the cells use)."""
-        inner = _points_near(xy[self.verts], centres, radius) & self.near[self.verts]
-        near = np.zeros(len(xy), dtype=bool)
-        near[self.verts[inner]] = True
-        g = inner[self.local]
+        """``(inner, cells, local)`` as the whole-mesh search would find them
+        (for a radius that keeps inside the tube): the mask over ``verts`` of
+        the tube points within ``radius`` of a centre (and a few more), the
+        cells touching them, and those cells in positions of ``verts``."""
+        inner = points_near(_rows(xy, self.verts), centres, radius) & self.near[self.verts]
+        g = np.take(inner, self.local)
         rows = np.flatnonzero(g[:, 0] | g[:, 1] | g[:, 2])
-        return near, self.cells[rows], (self.verts, self.local[rows])
+        return inner, self.cells[rows], np.take(self.local, rows, axis=0)
 
 
 def _subset(
@@ -113,7 +113,7 @@ def curve_tube(xy: np.ndarray, tris: np.ndarray, curves: list, rings: int) -> Tu
     edge = _typical_edge(xy, len(tris))
     radius = 2.0 * (rings + 2) * edge
     samples = [c.polyline(max(radius, c.length / 8192.0))[1] for c in curves]
-    near = _points_near(xy, np.concatenate(samples), 1.5 * radius)
+    near = points_near(xy, np.concatenate(samples), 1.5 * radius)
     cells = _cells_touching(tris, near)
     return Tube(near, cells, *_subset(tris, cells, len(xy)), edge)
 
@@ -141,9 +141,10 @@ def curve_cells(
         spacing = max(0.5 * radius, curve.length / 8192.0)  # every curve point is this
         samples = curve.polyline(spacing)[1]  # close to a sample, to within half of it
         if tube is not None:
-            near, cand, sub = tube.touching(xy, samples, radius + 0.5 * spacing)
+            inner, cand, local = tube.touching(xy, samples, radius + 0.5 * spacing)
+            sub = (tube.verts, local)
         else:
-            near = _points_near(xy, samples, radius + 0.5 * spacing)
+            near = points_near(xy, samples, radius + 0.5 * spacing)
             cand = _cells_touching(tris, near)
             sub = None
         whole = len(cand) == len(tris)
@@ -151,12 +152,27 @@ def curve_cells(
             msg = "the curve lies entirely outside the mesh (no cell overlaps its bounding box)"
             raise InvalidCurveError(msg)
         found = _locate_crossed(xy, tris, cand, curve, raise_outside=whole, sub=sub)
-        if found is not None and (whole or near[tris[found]].all()):
-            return found
+        if found is not None:
+            if tube is not None:  # (found is among cand: rows of local)
+                inside = inner[local[np.searchsorted(cand, found)]]
+            else:
+                inside = near[tris[found]]
+            if whole or inside.all():
+                return found
         if tube is not None:
             tube = None  # the curve's cells reach beyond the tube: search the whole mesh
             continue
         radius *= 2.0  # a cell reached beyond the tube: widen it
+
+
+def _rows(xy: np.ndarray, ids: np.ndarray) -> np.ndarray:
+    """``xy[ids]`` for (n, 2) float64 points: as one gather of complex numbers
+    ``x + iy`` when each point's two coordinates are adjacent in memory
+    (several times faster than numpy's gather of rows)."""
+    if xy.dtype == np.float64 and xy.ndim == 2 and xy.shape[1] == 2 and xy.strides[1] == 8:
+        z = np.ascontiguousarray(xy.view(np.complex128)[:, 0][ids])  # (ids may be transposed)
+        return z.view(np.float64).reshape(*z.shape, 2)
+    return xy[ids]
 
 
 def _bbox(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -185,16 +201,12 @@ def _locate_crossed(xy, tris, cand, curve: Curve, *, raise_outside: bool, sub=No
     ``sub`` is ``cand`` as ``(verts, local)`` when known (see :func:`_subset`)."""
     if len(cand) == 0:
         return None
-    verts, local = sub if sub is not None else _subset(tris, cand)
-    pts = xy[verts]
-    locator = LengthScaleField(pts, local, np.zeros(len(verts)))
-    a, b, c = pts[local[:, 0]], pts[local[:, 1]], pts[local[:, 2]]
-    area2 = np.abs(
-        (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    )
-    size = np.sqrt(area2)
+    ids = tris[cand].T if sub is None else sub[0][sub[1].T]  # (3, k): corner rows
+    corners = _rows(xy, ids)
+    locator = TriangleLocator(corners[..., 0], corners[..., 1])
+    size = np.sqrt(np.abs(locator.det))
     s = np.union1d(np.linspace(0.0, curve.length, 65), np.asarray(curve.corner_s, dtype=float))
-    cell = locator.locate(curve.xy(s))[0]
+    cell = _cells_at(locator, curve.xy(s))
     for _ in range(60):
         outside = np.flatnonzero(cell < 0)
         if len(outside):
@@ -214,16 +226,30 @@ def _locate_crossed(xy, tris, cand, curve: Curve, *, raise_outside: bool, sub=No
         # between their neighbours, so ``s`` stays sorted.
         mids = 0.5 * (s[need] + s[need + 1])
         s = np.insert(s, need + 1, mids)
-        cell = np.insert(cell, need + 1, locator.locate(curve.xy(mids))[0])
+        # Each midpoint is most likely in the cell of one of its two neighbours.
+        p = curve.xy(mids)
+        px, py = np.ascontiguousarray(p[:, 0]), np.ascontiguousarray(p[:, 1])
+        found = locator.find_guessed(px, py, cell[need], cell[need + 1])[0]
+        cell = np.insert(cell, need + 1, found)
     return np.unique(cand[cell])
 
 
-def _points_near(xy: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarray:
+def _cells_at(locator: TriangleLocator, p: np.ndarray) -> np.ndarray:
+    return locator.find(np.ascontiguousarray(p[:, 0]), np.ascontiguousarray(p[:, 1]))[0]
+
+
+def points_near(xy: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarray:
     """Mask of the points within ``radius`` of some centre (and a few more).
 
     A grid of squares of side ``radius`` over the centres: the squares
     holding a centre and their eight neighbours contain every point within
     ``radius`` of it.  One pass over the points, none over the cells.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0.0], [0.1, 0.0], [5.0, 5.0]])
+    >>> points_near(xy, np.array([[0.0, 0.05]]), 0.2).tolist()
+    [True, True, False]
     """
     lo = centres.min(axis=0) - 2.0 * radius
     hi = centres.max(axis=0) + 2.0 * radius
@@ -234,13 +260,16 @@ def _points_near(xy: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarr
     for di in (-1, 0, 1):
         for dj in (-1, 0, 1):
             grid[ij[:, 1] + dj, ij[:, 0] + di] = True
-    near = np.zeros(len(xy), dtype=bool)
+    flat, width = grid.reshape(-1), shape[0] + 2
+    near = np.empty(len(xy), dtype=bool)
     for start in range(0, len(xy), CHUNK):  # chunks: the temporaries stay in cache
         x, y = xy[start : start + CHUNK, 0], xy[start : start + CHUNK, 1]
-        inside = np.flatnonzero((x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1]))
-        pi = np.minimum(((x[inside] - lo[0]) / side).astype(np.int64), shape[0] - 1) + 1
-        pj = np.minimum(((y[inside] - lo[1]) / side).astype(np.int64), shape[1] - 1) + 1
-        near[start + inside[grid[pj, pi]]] = True
+        inside = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1])
+        # Every point gets a square (clipped into the grid: no gathers of the
+        # inside ones first); the mask drops the outside ones.
+        pi = np.clip((x - lo[0]) / side, -1.0, shape[0] - 1).astype(np.int64) + 1
+        pj = np.clip((y - lo[1]) / side, -1.0, shape[1] - 1).astype(np.int64) + 1
+        np.logical_and(inside, flat[pj * width + pi], out=near[start : start + CHUNK])
     return near
 
 
@@ -283,46 +312,71 @@ def build_band(
 ) -> Band:
     """Band = crossed cells grown by ``rings`` vertex rings, as a TriMesh.
 
-    The rings grow inside the cells near the crossed ones (a tube found by
-    one pass over the points and one over the cells, or inside ``tube``).
-    Growth inside the tube is exact as long as every vertex of the band is in
-    it -- then all cells around those vertices were candidates; otherwise
-    the tube widens.
+    The rings grow inside the cells of ``tube``, or else inside the cells near
+    the crossed ones (found by one pass over the points and one over the
+    cells).  Growth inside a set of cells is exact as long as every vertex of
+    the band is one whose cells are all in the set; otherwise the search
+    widens (to the whole mesh in the end).
     """
     crossed = np.asarray(crossed, dtype=np.int64)
+    grown = _grown_in_tube(tube, crossed, rings) if tube is not None else None
+    if grown is None:
+        grown = _grown_in_mesh(xy, tris, crossed, rings)
+    ids, verts, local, band_mask, outer_mask, used = grown
+    rows = np.flatnonzero(band_mask)
+    pos = np.cumsum(used) - 1  # candidate-local vertex -> band-local vertex
+    # (np.take and np.compress gather rows about twice as fast as indexing)
+    band_tris = np.take(local, rows, axis=0)
+    band_local = pos[band_tris]
+    twin = build_twins(band_local)
+    mesh = TriMesh(_rows(xy, verts[used]), band_local, twin=twin)
+    _mark_walls(mesh, twin, band_tris, np.compress(outer_mask, local, axis=0), used, pos)
+    return Band(cells=ids[rows], vertices=verts[used], mesh=mesh, crossed=crossed, local=band_local)
+
+
+def _grown_in_tube(tube: Tube, crossed: np.ndarray, rings: int):
+    """The band grown inside all of the tube's cells (see :func:`_grown_inside`),
+    or None if the tube misses a crossed cell or a cell around the band.
+
+    The tube holds every cell around each of its ``near`` points, so growth
+    in it is exact when all the band's vertices are ``near``.  (A pass over
+    the tube's cells per ring costs less than narrowing the tube first.)
+    """
+    rows = np.minimum(np.searchsorted(tube.cells, crossed), max(len(tube.cells) - 1, 0))
+    if len(tube.cells) == 0 or not np.array_equal(tube.cells[rows], crossed):
+        return None
+    local = tube.local
+    band_mask = np.zeros(len(local), dtype=bool)
+    band_mask[rows] = True
+    vmark = np.zeros(len(tube.verts), dtype=bool)
+    new = rows
+    for _ in range(rings):
+        vmark[np.take(local, new, axis=0)] = True  # (marks only grow: the new cells add any)
+        g = np.take(vmark, local)
+        grown = g[:, 0] | g[:, 1] | g[:, 2]
+        new = np.flatnonzero(grown & ~band_mask)
+        band_mask = grown
+    vmark[np.take(local, new, axis=0)] = True  # now the band's vertices
+    if not tube.near[tube.verts[vmark]].all():
+        return None
+    g = np.take(vmark, local)
+    outer_mask = (g[:, 0] | g[:, 1] | g[:, 2]) & ~band_mask
+    return tube.cells, tube.verts, local, band_mask, outer_mask, vmark
+
+
+def _grown_in_mesh(xy: np.ndarray, tris: np.ndarray, crossed: np.ndarray, rings: int):
+    """The band grown inside the cells near the crossed ones, widening the
+    search until it is exact (see :func:`_grown_inside`)."""
     seeds = np.unique(tris[crossed].reshape(-1))
     radius = 1.5 * (rings + 1) * _longest_edge(xy, tris[crossed])
     while True:
-        if tube is not None:
-            near, sub_ids, sub = tube.touching(xy, xy[seeds], radius)
-            if not _contains(sub_ids, crossed):  # the tube misses a crossed cell
-                tube = None
-                continue
-        else:
-            near = _points_near(xy, xy[seeds], radius)
-            sub_ids = _cells_touching(tris, near)
-            sub = _subset(tris, sub_ids, len(xy))
+        near = points_near(xy, xy[seeds], radius)
+        sub_ids = _cells_touching(tris, near)
+        sub = _subset(tris, sub_ids, len(xy))
         grown = _grown_inside(sub, sub_ids, crossed, rings, near, len(sub_ids) < len(tris))
         if grown is not None:
-            break
-        if tube is not None:
-            tube = None  # the band reaches beyond the tube: search the whole mesh
-            continue
-        radius *= 2.0  # the band reached beyond the tube: widen it
-    verts, local, band_mask, outer_mask = grown
-    used = np.zeros(len(verts), dtype=bool)
-    used[local[band_mask]] = True
-    pos = np.cumsum(used) - 1  # candidate-local vertex -> band-local vertex
-    band_local = pos[local[band_mask]]
-    mesh = TriMesh(xy[verts[used]], band_local)
-    _mark_rim(mesh, local[band_mask], local[outer_mask], used, pos)
-    _mark_vertices(mesh)
-    return Band(cells=sub_ids[band_mask], vertices=verts[used], mesh=mesh, crossed=crossed)
-
-
-def _contains(sorted_ids: np.ndarray, ids: np.ndarray) -> bool:
-    pos = np.minimum(np.searchsorted(sorted_ids, ids), max(len(sorted_ids) - 1, 0))
-    return bool(len(sorted_ids)) and bool(np.all(sorted_ids[pos] == ids))
+            return (sub_ids, *grown)
+        radius *= 2.0  # the band reached beyond the searched cells: widen them
 
 
 def _longest_edge(xy: np.ndarray, t: np.ndarray) -> float:
@@ -336,61 +390,72 @@ def _grown_inside(sub, sub_ids, crossed, rings, near, check: bool):
     given as ``sub = (verts, local)`` (see :func:`_subset`).
 
     Returns the candidates' sorted global vertex ids, their triangles in those
-    (candidate-local) ids, and the masks of the band and of its halo (the
-    cells outside it that share a vertex with it) -- or None if ``check`` and
-    the band has a vertex outside ``near`` (cells around it may be missing).
+    (candidate-local) ids, the masks of the band and of its halo (the cells
+    outside it that share a vertex with it), and the mask of the band's
+    vertices -- or None if ``check`` and the band has a vertex outside ``near``
+    (cells around it may be missing).
     """
     verts, local = sub
     seed = np.zeros(len(sub_ids), dtype=bool)
     seed[np.searchsorted(sub_ids, crossed)] = True
     band_mask = grow_rings(local, seed, len(verts), rings)
-    if check and not near[verts[np.unique(local[band_mask])]].all():
+    used = np.zeros(len(verts), dtype=bool)
+    used[local[band_mask]] = True
+    if check and not near[verts[used]].all():
         return None
     halo_mask = grow_rings(local, band_mask, len(verts), 1)
-    return verts, local, band_mask, halo_mask & ~band_mask
+    return verts, local, band_mask, halo_mask & ~band_mask, used
 
 
-def _mark_rim(mesh: TriMesh, band_tris, outer_tris, in_band, band_id) -> None:
-    """Band edges shared with a halo cell are RIM walls, their vertices FROZEN.
+def _mark_walls(mesh: TriMesh, twin, band_tris, outer_tris, in_band, band_id) -> None:
+    """Mark the rim (see :func:`_rim_edges`) and the boundary of the band's mesh:
+    the edges' ``cons`` and the vertices' ``vflag``, written once as whole lists."""
+    rim = _rim_edges(twin, band_tris, outer_tris, len(in_band))
+    cons = np.where(twin < 0, BOUNDARY, 0)
+    cons[rim] = RIM  # (and not BOUNDARY: a wall of the band, not of the domain)
+    in_outer = np.zeros(len(in_band), dtype=bool)
+    in_outer[outer_tris.reshape(-1)] = True
+    vflag = np.zeros(mesh.n_points, dtype=np.int64)
+    vflag[band_id[in_outer & in_band]] = V_FROZEN
+    mesh.cons = cons.tolist()
+    mesh.vflag = vflag.tolist()
+    _mark_vertices(mesh, np.flatnonzero(cons & BOUNDARY).tolist())
 
-    ``band_tris`` and ``outer_tris`` are in candidate-local vertex ids;
-    ``in_band`` marks the band's vertices and ``band_id`` maps them to the
-    mesh's ids.  A band half-edge without a twin in the band is a rim edge
-    when a halo cell has the reversed half-edge (else it is the domain's
-    boundary, as the mesh already marks it).
+
+def _rim_edges(twin, band_tris, outer_tris, n: int) -> np.ndarray:
+    """The band's half-edges shared with a halo cell: the RIM walls.
+
+    ``band_tris`` and ``outer_tris`` are in candidate-local vertex ids (below
+    ``n``).  A band half-edge without a twin in the band is a rim edge when a
+    halo cell has the reversed half-edge (else it is the domain's boundary).
     """
-    twin = np.asarray(mesh.twin, dtype=np.int64)
     e = np.flatnonzero(twin < 0)
     t, i = e // 3, e % 3
     org = band_tris[t, np.take([1, 2, 0], i)]
     dst = band_tris[t, np.take([2, 0, 1], i)]
-    n = len(in_band)
-    o_org = outer_tris[:, [1, 2, 0]].reshape(-1)
-    o_dst = outer_tris[:, [2, 0, 1]].reshape(-1)
-    rim = e[np.isin(dst * n + org, o_org * n + o_dst)]
-    for k in rim.tolist():
-        mesh.cons[k] = RIM
-    in_outer = np.zeros(n, dtype=bool)
-    in_outer[outer_tris.reshape(-1)] = True
-    for v in band_id[np.flatnonzero(in_outer & in_band)].tolist():
-        mesh.vflag[v] |= V_FROZEN
+    halo = np.sort(outer_tris[:, [1, 2, 0]].reshape(-1) * n + outer_tris[:, [2, 0, 1]].reshape(-1))
+    if len(halo) == 0:
+        return e[:0]
+    want = dst * n + org
+    at = np.minimum(np.searchsorted(halo, want), len(halo) - 1)
+    return e[halo[at] == want]
 
 
-def _mark_vertices(mesh: TriMesh) -> None:
+def _mark_vertices(mesh: TriMesh, boundary_edges: list[int]) -> None:
     """Flag boundary vertices, and corners where the boundary is not straight."""
     nxt: dict[int, int] = {}
     prv: dict[int, int] = {}
-    # Only the few boundary half-edges are visited (found by one numpy pass).
-    for e in np.flatnonzero(np.asarray(mesh.cons, dtype=np.int64) & BOUNDARY).tolist():
+    vflag = mesh.vflag
+    for e in boundary_edges:  # only the few boundary half-edges
         a, b = mesh.edge_vertices(e)
         nxt[a] = b
         prv[b] = a
-        mesh.vflag[a] |= V_BOUNDARY
-        mesh.vflag[b] |= V_BOUNDARY
+        vflag[a] |= V_BOUNDARY
+        vflag[b] |= V_BOUNDARY
     for v in set(nxt) | set(prv):
         if v not in nxt or v not in prv:
-            mesh.vflag[v] |= V_CORNER  # the boundary runs into the rim here
+            vflag[v] |= V_CORNER  # the boundary runs into the rim here
             continue
         p, q = prv[v], nxt[v]
         if orient2d(mesh.px[p], mesh.py[p], mesh.px[v], mesh.py[v], mesh.px[q], mesh.py[q]):
-            mesh.vflag[v] |= V_CORNER
+            vflag[v] |= V_CORNER

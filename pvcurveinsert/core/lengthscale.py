@@ -169,7 +169,7 @@ class LengthScaleField:
         self.factor = float(factor)
         # Each cell's three vertex values, as columns (gathered per query point).
         self._corner_ls = tuple(np.ascontiguousarray(used[:, k]) for k in range(3))
-        self._grid = _TriangleGrid(self._pts, self._tris)
+        self._grid = TriangleLocator.of_mesh(self._pts, self._tris)
         self._rim = None  # boundary edges, built on the first outside query
 
     @property
@@ -251,19 +251,74 @@ def _boundary_edges(tris: np.ndarray) -> np.ndarray:
     return e[cnt[inv.ravel()] == 1]
 
 
-class _TriangleGrid:
-    """Uniform bucket grid over triangles (each triangle in every bucket its box touches).
+def _bucket_lists(i0x, i0y, wx, wy, shape) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each bucket's list of triangles: triangle ``t`` is in the ``wx[t]`` by ``wy[t]``
+    buckets from ``(i0x[t], i0y[t])`` of a grid of ``shape`` (columns, rows).
 
-    Only the occupied buckets are stored, as sorted keys with the start of each
-    one's list of triangles.
+    Returns the sorted keys ``row * columns + column`` of the occupied buckets,
+    the start of each one's list (and the end of the last), and the lists, one
+    after the other, each in increasing triangle order.
+    """
+    m, ncols = len(i0x), int(shape[0])
+    bits = max(m - 1, 1).bit_length()
+    if float(shape[0]) * float(shape[1]) * 2.0**bits >= 2.0**62:
+        item = np.repeat(np.arange(m), wx * wy)
+        r = np.arange(len(item)) - np.repeat(np.cumsum(wx * wy) - wx * wy, wx * wy)
+        w = wx[item]
+        cell = (i0y[item] + r // w) * ncols + i0x[item] + r % w
+        order = np.argsort(cell, kind="stable")
+        cell, items = cell[order], item[order]
+    else:
+        # (bucket, triangle) packed in one integer: one sort of plain integers
+        # orders by bucket, then by triangle, much the fastest way.
+        base = ((i0y * ncols + i0x) << bits) | np.arange(m)
+        kx, ky = int(wx.max()), int(wy.max())
+        if kx * ky <= 16:  # cells of similar sizes: one slice of the cells per offset
+            parts = [
+                (base if dx == dy == 0 else base[(wx > dx) & (wy > dy)])
+                + ((dy * ncols + dx) << bits)
+                for dy in range(ky)
+                for dx in range(kx)
+            ]
+        else:  # a few large cells: the offsets of each cell written out
+            cnt = wx * wy
+            item = np.repeat(np.arange(m), cnt)
+            r = np.arange(len(item)) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+            w = wx[item]
+            parts = [base[item] + (((r // w) * ncols + r % w) << bits)]
+        key = np.sort(np.concatenate(parts))
+        cell, items = key >> bits, key & ((1 << bits) - 1)
+    new = np.flatnonzero(cell[1:] != cell[:-1]) + 1
+    keys = cell[np.concatenate([[0], new])] if len(cell) else cell
+    return keys, np.concatenate([[0], new, [len(cell)]]), items
+
+
+class TriangleLocator:
+    """Which of a set of non-overlapping triangles holds each point.
+
+    A uniform grid of buckets over the triangles, each triangle listed in every
+    bucket its bounding box touches; only the occupied buckets are stored, as
+    sorted keys with the start of each one's list of triangles.
+
+    Parameters
+    ----------
+    x, y : (3, m) array_like of float
+        Corner coordinates: ``x[k, t], y[k, t]`` is corner ``k`` of triangle ``t``.
+
+    Examples
+    --------
+    >>> x = [[0.0, 0.0], [1.0, 1.0], [1.0, 0.0]]  # row k: corner k of both triangles
+    >>> y = [[0.0, 0.0], [0.0, 1.0], [1.0, 1.0]]
+    >>> loc = TriangleLocator(x, y)
+    >>> loc.find(np.array([0.9, 0.1, 2.0]), np.array([0.5, 0.5, 0.0]))[0].tolist()
+    [0, 1, -1]
     """
 
-    def __init__(self, pts: np.ndarray, tris: np.ndarray) -> None:
+    def __init__(self, x, y) -> None:
         # Everything per coordinate and per corner, as 1-d arrays: numpy is many
         # times slower on the short axes of (m, 3, 2) arrays.
-        px, py = np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1])
-        t0, t1, t2 = tris[:, 0], tris[:, 1], tris[:, 2]
-        x0, x1, x2, y0, y1, y2 = px[t0], px[t1], px[t2], py[t0], py[t1], py[t2]
+        x0, x1, x2 = (np.ascontiguousarray(v, dtype=np.float64) for v in x)
+        y0, y1, y2 = (np.ascontiguousarray(v, dtype=np.float64) for v in y)
         lox, hix = np.minimum(np.minimum(x0, x1), x2), np.maximum(np.maximum(x0, x1), x2)
         loy, hiy = np.minimum(np.minimum(y0, y1), y2), np.maximum(np.maximum(y0, y1), y2)
         mag = max(float(np.max(np.abs(v))) for v in (lox, hix, loy, hiy))
@@ -272,7 +327,7 @@ class _TriangleGrid:
         lox, hix, loy, hiy = lox - pad, hix + pad, loy - pad, hiy + pad
         self.origin = np.array([lox.min(), loy.min()])
         extent = np.maximum(np.array([hix.max(), hiy.max()]) - self.origin, 1e-300)
-        m = len(tris)
+        m = len(x0)
         # Buckets about the size of a cell, of which only the occupied ones are
         # stored (sorted keys, found by binary search): a band of cells along a
         # curve fills little of its bounding box.  Larger buckets only if the
@@ -284,30 +339,17 @@ class _TriangleGrid:
             self.shape = np.floor(extent / size).astype(np.int64) + 1
             i0x, i1x = self._cell_index(lox, 0), self._cell_index(hix, 0)
             i0y, i1y = self._cell_index(loy, 1), self._cell_index(hiy, 1)
-            wx = i1x - i0x + 1
-            cnt = wx * (i1y - i0y + 1)
+            wx, wy = i1x - i0x + 1, i1y - i0y + 1
+            cnt = wx * wy
             if int(cnt.sum()) <= 8 * m + 1024:
                 break
             size *= 1.5
-        item = np.repeat(np.arange(m), cnt)
-        r = np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-        w = wx[item]
-        cell = (i0y[item] + r // w) * self.shape[0] + i0x[item] + r % w
-        # Sort by bucket, then triangle: each bucket lists its triangles in order.
-        if float(self.shape[0]) * float(self.shape[1]) * (m + 1) < 2.0**62:
-            key = np.sort(cell * m + item)  # one sort of plain integers: much the fastest
-            cell, self.items = key // m, key % m
-        else:
-            order = np.argsort(cell, kind="stable")
-            cell, self.items = cell[order], item[order]
-        new = np.flatnonzero(cell[1:] != cell[:-1]) + 1
-        self.keys = cell[np.concatenate([[0], new])] if len(cell) else cell
-        self.start = np.concatenate([[0], new, [len(cell)]])
+        self.keys, self.start, self.items = _bucket_lists(i0x, i0y, wx, wy, self.shape)
         # Corner coordinates relative to a corner (smaller cancellation).
         self.ax, self.ay = x0, y0
         self.abx, self.aby = x1 - x0, y1 - y0
         self.acx, self.acy = x2 - x0, y2 - y0
-        self.det = self.abx * self.acy - self.aby * self.acx
+        self.det = self.abx * self.acy - self.aby * self.acx  # twice the signed area
         # Barycentric tolerance of each cell: _BARY_TOL, plus the rounding of
         # the coordinates relative to the cell's height.
         bcx, bcy = self.acx - self.abx, self.acy - self.aby
@@ -324,6 +366,20 @@ class _TriangleGrid:
         # inside no other one, even counting the rounding of the coordinates
         # there (bounded by tol): the grid search would return this cell too.
         self.margin = max(1e-9, 8.0 * float(self.tol.max()))
+
+    @classmethod
+    def of_mesh(cls, points: np.ndarray, tris: np.ndarray) -> TriangleLocator:
+        """The locator of the triangles ``tris`` (rows of vertex ids) of ``points`` (n, 2).
+
+        Examples
+        --------
+        >>> pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+        >>> loc = TriangleLocator.of_mesh(pts, np.array([[0, 1, 2], [0, 2, 3]]))
+        >>> loc.find(np.array([0.9]), np.array([0.5]))[0].tolist()
+        [0]
+        """
+        corners = np.asarray(tris).T  # (3, m): the gathers below come out as rows
+        return cls(points[:, 0][corners], points[:, 1][corners])
 
     def _cell_index(self, v: np.ndarray, axis: int) -> np.ndarray:
         """Bucket index along ``axis`` of the coordinates ``v`` (clipped to the grid)."""
@@ -385,19 +441,39 @@ class _TriangleGrid:
         k = np.arange(n) // step
         ahead = (np.arange(n) - k * step) >= leave[k] * step
         first = np.where(ahead, acell[nxt][k], acell[k])
+        return self.find_guessed(qx, qy, first, np.where(ahead, acell[k], acell[nxt][k]))
+
+    def find_guessed(
+        self, qx: np.ndarray, qy: np.ndarray, first: np.ndarray, second: np.ndarray
+    ) -> tuple[np.ndarray, ...]:
+        """:meth:`find` for points likely to be in the cells ``first`` or else ``second``.
+
+        Each point tries its ``first`` cell, then its ``second`` one (-1: no
+        guess), and only the rest goes to the grid.  A point found well inside
+        a guessed cell (by more than ``margin``) is in no other, so the answer,
+        barycentric coordinates included, is the grid's whatever the guesses.
+
+        Examples
+        --------
+        >>> pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+        >>> loc = TriangleLocator.of_mesh(pts, np.array([[0, 1, 2], [0, 2, 3]]))
+        >>> qx, qy = np.array([0.9, 0.1]), np.array([0.5, 0.5])
+        >>> loc.find_guessed(qx, qy, np.array([1, 1]), np.array([-1, -1]))[0].tolist()
+        [0, 1]
+        """
         l0, l1, l2 = self._bary(first, qx, qy)  # (a guess of -1 fails here)
         ok = (np.minimum(np.minimum(l0, l1), l2) > self.margin) & (first >= 0)
         cell = np.where(ok, first, -1)
         l0[~ok], l1[~ok], l2[~ok] = np.nan, np.nan, np.nan
         rows = np.flatnonzero(~ok)
-        if len(rows):  # the other anchor's cell
-            kr = k[rows]
-            other = np.where(ahead[rows], acell[kr], acell[nxt[kr]])
-            b0, b1, b2 = self._bary(other, qx[rows], qy[rows])
+        two = rows[second[rows] != first[rows]]  # (the same cell again would fail again)
+        if len(two):
+            other = second[two]
+            b0, b1, b2 = self._bary(other, qx[two], qy[two])
             ok = (np.minimum(np.minimum(b0, b1), b2) > self.margin) & (other >= 0)
-            hit = rows[ok]
+            hit = two[ok]
             cell[hit], l0[hit], l1[hit], l2[hit] = other[ok], b0[ok], b1[ok], b2[ok]
-            rows = rows[~ok]
+            rows = rows[cell[rows] < 0]
         if len(rows):  # near an edge, past two cells, or outside: the grid
             cell[rows], l0[rows], l1[rows], l2[rows] = self._find_grid(qx[rows], qy[rows])
         return cell, l0, l1, l2

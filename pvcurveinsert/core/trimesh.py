@@ -69,6 +69,8 @@ class TriMesh:
         Vertex ids of each triangle, counter-clockwise.
     constrained_edges : (k, 2) array_like of int, optional
         Undirected edges to mark :data:`CURVE` on creation.
+    twin : (3m,) ndarray of int, optional
+        ``build_twins(triangles)``, when the caller has it already (not checked).
 
     Examples
     --------
@@ -78,13 +80,13 @@ class TriMesh:
     >>> m.check_invariants()
     """
 
-    def __init__(self, points, triangles, constrained_edges=None) -> None:
+    def __init__(self, points, triangles, constrained_edges=None, *, twin=None) -> None:
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         tris = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
         self.px: list[float] = pts[:, 0].tolist()
         self.py: list[float] = pts[:, 1].tolist()
         flat = tris.reshape(-1)
-        twin = build_twins(tris)
+        twin = build_twins(tris) if twin is None else np.asarray(twin, dtype=np.int64)
         self.tv: list[int] = flat.tolist()
         self.twin: list[int] = twin.tolist()
         # Built with numpy: the mesh is the whole band, and Python loops over
@@ -261,7 +263,27 @@ class TriMesh:
     def neighbors(self, v: int) -> list[int]:
         """Vertices joined to ``v`` by an edge, counter-clockwise."""
         tv = self.tv
-        out: list[int] = []
+        start = self.vtri[v]
+        if start < 0 or not self.alive[start]:
+            msg = f"vertex {v} has no live triangle"
+            raise CurveInsertError(msg)
+        # An interior vertex (nearly every call) in one walk round it, as in
+        # star: each edge e (previous vertex -> v) has the vertex after v as
+        # its apex tv[e]; the walk is back when it crosses into the hint
+        # triangle through its edge v -> next vertex.
+        twin = self.twin
+        e = 3 * start + NEXT[self.local_index(start, v)]
+        stop = e + _CW_STEP[e % 3]
+        out: list[int] = [tv[e]]
+        for _ in range(len(self.alive)):
+            f = twin[e]
+            if f == stop:
+                return out
+            if f < 0:
+                break  # v is on the rim
+            e = f + _CCW_STEP[f % 3]
+            out.append(tv[e])
+        out = []
         star = self.star(v)
         for t in star:
             b = 3 * t
@@ -502,9 +524,14 @@ class TriMesh:
         k = f % 3
         t3 = e - i
         u3 = f - k
+        # Half-edge 3t+j lies opposite vertex tv[3t+j]: s_ca is opposite b, etc.
+        s_ca = t3 + NEXT[i]
+        s_ab = t3 + PREV[i]
+        s_bd = u3 + NEXT[k]
+        s_dc = u3 + PREV[k]
         a = tv[e]
-        b = tv[t3 + NEXT[i]]
-        c = tv[t3 + PREV[i]]
+        b = tv[s_ca]
+        c = tv[s_ab]
         d = tv[f]
         if check and (self.orient(a, b, d) <= 0 or self.orient(a, d, c) <= 0):
             msg = f"flip of edge ({b}, {c}) would invert a triangle"
@@ -512,16 +539,38 @@ class TriMesh:
         # The outer edges b->d, a->b, d->c, c->a move, with their neighbours
         # and marks, to (a, b, d) in slot u (edges b->d, d->a, a->b) and
         # (a, d, c) in slot t (edges d->c, c->a, a->d); d-a is the diagonal.
-        # Written out in full: flips are the hottest topological change.
-        s_bd, s_ab, s_dc, s_ca = u3 + NEXT[k], t3 + PREV[i], u3 + PREV[k], t3 + NEXT[i]
-        g_bd, g_ab, g_dc, g_ca = twin[s_bd], twin[s_ab], twin[s_dc], twin[s_ca]
-        m_bd, m_ab, m_dc, m_ca = cons[s_bd], cons[s_ab], cons[s_dc], cons[s_ca]
-        k_bd, k_ab, k_dc, k_ca = ecurve[s_bd], ecurve[s_ab], ecurve[s_dc], ecurve[s_ca]
-        tv[u3], tv[u3 + 1], tv[u3 + 2] = a, b, d
-        tv[t3], tv[t3 + 1], tv[t3 + 2] = a, d, c
-        twin[u3], twin[u3 + 2], twin[t3], twin[t3 + 1] = g_bd, g_ab, g_dc, g_ca
-        cons[u3], cons[u3 + 2], cons[t3], cons[t3 + 1] = m_bd, m_ab, m_dc, m_ca
-        ecurve[u3], ecurve[u3 + 2], ecurve[t3], ecurve[t3 + 1] = k_bd, k_ab, k_dc, k_ca
+        # Written out in full, one assignment a statement (a tuple assignment
+        # of four builds a tuple): flips are the hottest topological change.
+        g_bd = twin[s_bd]
+        g_ab = twin[s_ab]
+        g_dc = twin[s_dc]
+        g_ca = twin[s_ca]
+        m_bd = cons[s_bd]
+        m_ab = cons[s_ab]
+        m_dc = cons[s_dc]
+        m_ca = cons[s_ca]
+        k_bd = ecurve[s_bd]
+        k_ab = ecurve[s_ab]
+        k_dc = ecurve[s_dc]
+        k_ca = ecurve[s_ca]
+        tv[u3] = a
+        tv[u3 + 1] = b
+        tv[u3 + 2] = d
+        tv[t3] = a
+        tv[t3 + 1] = d
+        tv[t3 + 2] = c
+        twin[u3] = g_bd
+        twin[u3 + 2] = g_ab
+        twin[t3] = g_dc
+        twin[t3 + 1] = g_ca
+        cons[u3] = m_bd
+        cons[u3 + 2] = m_ab
+        cons[t3] = m_dc
+        cons[t3 + 1] = m_ca
+        ecurve[u3] = k_bd
+        ecurve[u3 + 2] = k_ab
+        ecurve[t3] = k_dc
+        ecurve[t3 + 1] = k_ca
         if g_bd >= 0:
             twin[g_bd] = u3
         if g_ab >= 0:
@@ -534,7 +583,8 @@ class TriMesh:
         twin[t3 + 2] = u3 + 1
         cons[u3 + 1] = cons[t3 + 2] = 0
         ecurve[u3 + 1] = ecurve[t3 + 2] = -1
-        t, u = t3 // 3, u3 // 3
+        t = t3 // 3
+        u = u3 // 3
         self.tsrc[t] = self.tsrc[u] = -1
         vtri = self.vtri
         vtri[b] = u
@@ -556,30 +606,53 @@ class TriMesh:
         the three new triangles.  The caller checks that v is inside.
         """
         tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        # One assignment a statement, the slot indices computed once: this is
+        # every curve point's insertion.
         t3 = 3 * t
-        a, b, c = tv[t3], tv[t3 + 1], tv[t3 + 2]
-        s = self._new_slot()
-        r = self._new_slot()
-        s3, r3 = 3 * s, 3 * r
+        t1 = t3 + 1
+        t2 = t3 + 2
+        a = tv[t3]
+        b = tv[t1]
+        c = tv[t2]
+        free = self.free
+        s = free.pop() if free else self._new_slot()
+        r = free.pop() if free else self._new_slot()
+        s3 = 3 * s
+        s1 = s3 + 1
+        s2 = s3 + 2
+        r3 = 3 * r
+        r1 = r3 + 1
+        r2 = r3 + 2
         # (a, b, v) stays in slot t with its edge a->b; (b, c, v) in slot s
         # and (c, a, v) in slot r take over b->c and c->a as their edge 2.
-        g_bc, g_ca = twin[t3], twin[t3 + 1]
-        tv[t3 + 2] = v
-        tv[s3], tv[s3 + 1], tv[s3 + 2] = b, c, v
-        tv[r3], tv[r3 + 1], tv[r3 + 2] = c, a, v
-        twin[s3 + 2], cons[s3 + 2], ecurve[s3 + 2] = g_bc, cons[t3], ecurve[t3]
-        twin[r3 + 2], cons[r3 + 2], ecurve[r3 + 2] = g_ca, cons[t3 + 1], ecurve[t3 + 1]
+        g_bc = twin[t3]
+        g_ca = twin[t1]
+        tv[t2] = v
+        tv[s3] = b
+        tv[s1] = c
+        tv[s2] = v
+        tv[r3] = c
+        tv[r1] = a
+        tv[r2] = v
+        twin[s2] = g_bc
+        cons[s2] = cons[t3]
+        ecurve[s2] = ecurve[t3]
+        twin[r2] = g_ca
+        cons[r2] = cons[t1]
+        ecurve[r2] = ecurve[t1]
         if g_bc >= 0:
-            twin[g_bc] = s3 + 2
+            twin[g_bc] = s2
         if g_ca >= 0:
-            twin[g_ca] = r3 + 2
+            twin[g_ca] = r2
         # The spokes: b->v / v->b, v->a / a->v, c->v / v->c.
-        twin[t3], twin[s3 + 1] = s3 + 1, t3
-        twin[t3 + 1], twin[r3] = r3, t3 + 1
-        twin[s3], twin[r3 + 1] = r3 + 1, s3
-        cons[t3] = cons[t3 + 1] = cons[s3] = cons[s3 + 1] = cons[r3] = cons[r3 + 1] = 0
-        ecurve[t3] = ecurve[t3 + 1] = ecurve[s3] = ecurve[s3 + 1] = -1
-        ecurve[r3] = ecurve[r3 + 1] = -1
+        twin[t3] = s1
+        twin[s1] = t3
+        twin[t1] = r3
+        twin[r3] = t1
+        twin[s3] = r1
+        twin[r1] = s3
+        cons[t3] = cons[t1] = cons[s3] = cons[s1] = cons[r3] = cons[r1] = 0
+        ecurve[t3] = ecurve[t1] = ecurve[s3] = ecurve[s1] = ecurve[r3] = ecurve[r1] = -1
         alive, tsrc, vtri = self.alive, self.tsrc, self.vtri
         alive[s] = alive[r] = True
         tsrc[t] = tsrc[s] = tsrc[r] = -1
@@ -679,28 +752,49 @@ class TriMesh:
         t3 = e - i
         px, py = self.px, self.py
         a, b, c, d = tv[e], tv[t3 + NEXT[i]], tv[t3 + PREV[i]], tv[f]
-        ax, ay, dx, dy = px[a], py[a], px[d], py[d]
-        return (
-            orient2d(ax, ay, px[b], py[b], dx, dy) > 0
-            and orient2d(ax, ay, dx, dy, px[c], py[c]) > 0
-        )
+        # orient2d(a, b, d) > 0 and orient2d(a, d, c) > 0: b strictly right and
+        # c strictly left of the line a -> d.  Inlined, the side of p being
+        # orient2d(d, p, a) (Shewchuk's formula with the differences to a,
+        # the same sign as orient2d(a, d, p)), d - a computed once.
+        ax, ay, qx, qy = px[a], py[a], px[d], py[d]
+        ex, ey = qx - ax, qy - ay
+        x, y = px[b], py[b]
+        left = ex * (y - ay)
+        right = ey * (x - ax)
+        det = left - right
+        bound = CCW_BOUND * abs(left + right)
+        if -det <= bound and (det > bound or orient2d_exact(ax, ay, qx, qy, x, y) >= 0):
+            return False
+        x, y = px[c], py[c]
+        left = ex * (y - ay)
+        right = ey * (x - ax)
+        det = left - right
+        bound = CCW_BOUND * abs(left + right)
+        return det > bound or (-det <= bound and orient2d_exact(ax, ay, qx, qy, x, y) > 0)
 
     def set_point(self, v: int, x: float, y: float) -> None:
         self.px[v] = float(x)
         self.py[v] = float(y)
 
     # ------------------------------------------------------------- location
-    def locate(self, x: float, y: float, start: int = -1) -> tuple[int, int, int]:
+    def locate(
+        self, x: float, y: float, start: int = -1, *, retry: bool = True
+    ) -> tuple[int, int, int]:
         """Find the triangle containing (x, y) by a visibility walk.
 
         Returns ``(t, kind, i)`` where kind is 0 strictly inside, 1 on edge
-        ``3t+i``, 2 at vertex ``tv[3t+i]``; ``t = -1`` if the walk leaves the
-        mesh (the point is outside it, or beyond the band).
+        ``3t+i``, 2 at vertex ``tv[3t+i]``; ``t = -1`` if the point is outside
+        the mesh.  A walk that leaves through the rim proves nothing (the band
+        need not be convex): it is tried again, then an exhaustive search
+        decides; with ``retry=False``, ``t = -1`` is returned at once.
         """
-        px, py, tv, twin = self.px, self.py, self.tv, self.twin
-        t = start if 0 <= start < len(self.alive) and self.alive[start] else self._any_alive()
+        px, py = self.px, self.py
+        tv, twin = self.tv, self.twin
+        alive = self.alive
+        n = len(alive)
+        t = start if 0 <= start < n and alive[start] else self._any_alive()
         came = -1  # the half-edge the walk entered t through: (x, y) is on its left
-        for step in range(4 * len(self.alive) + 16):
+        for step in range(4 * n + 16):
             b = 3 * t
             # Vary the first edge tested so degenerate walks cannot cycle.
             zeros = None
@@ -708,21 +802,24 @@ class TriMesh:
                 if b + i == came:
                     continue  # its twin had (x, y) strictly on its right
                 a, c = tv[b + p], tv[b + q]
-                # orient2d(a, c, (x, y)) with its filter inlined.
-                ax, ay, cx, cy = px[a], py[a], px[c], py[c]
+                # orient2d(a, c, (x, y)) with its filter inlined (the bound
+                # as predicates.CCW_BOUND explains; one assignment a
+                # statement, as a tuple assignment of four builds a tuple).
+                ax = px[a]
+                ay = py[a]
+                cx = px[c]
+                cy = py[c]
                 left = (ax - x) * (cy - y)
                 right = (ay - y) * (cx - x)
                 det = left - right
-                bound = CCW_BOUND * (abs(left) + abs(right))
+                bound = CCW_BOUND * abs(left + right)
                 if det > bound:
                     continue
                 s = -1 if -det > bound else orient2d_exact(ax, ay, cx, cy, x, y)
                 if s < 0:
                     came = twin[b + i]
                     if came < 0:
-                        # The band need not be convex: leaving it through
-                        # its rim proves nothing, so search exhaustively.
-                        return self._locate_scan(x, y)
+                        return self._locate_off_rim(x, y) if retry else (-1, 0, -1)
                     t = came // 3
                     break
                 if s == 0:
@@ -736,6 +833,45 @@ class TriMesh:
                 return t, 2, ({0, 1, 2} - set(zeros)).pop()
         msg = f"point location did not terminate at ({x}, {y})"
         raise CurveInsertError(msg)
+
+    def _locate_off_rim(self, x: float, y: float) -> tuple[int, int, int]:
+        """:meth:`_locate_scan`'s answer, mostly without the scan (for :meth:`locate`).
+
+        A second walk, from the vertex nearest to (x, y), rarely meets the
+        rim.  Strictly inside a triangle, that triangle is the only one
+        containing the point; on an edge, the scan would return the lower of
+        its two triangles.  At a vertex (or if this walk too meets the rim)
+        the scan decides.
+        """
+        t0 = self._start_near(x, y)
+        if t0 >= 0:
+            t, kind, i = self.locate(x, y, t0, retry=False)
+            if t >= 0 and kind == 0:
+                return t, 0, -1
+            if t >= 0 and kind == 1:
+                f = self.twin[3 * t + i]
+                if 0 <= f < 3 * t:
+                    return f // 3, 1, f % 3
+                return t, 1, i
+        return self._locate_scan(x, y)
+
+    def _start_near(self, x: float, y: float) -> int:
+        """A live triangle at the vertex nearest to (x, y) (-1 if none).
+
+        One numpy pass over the points: a few hundred microseconds, against
+        milliseconds for a scan of the triangles in Python.
+        """
+        n = len(self.px)
+        dx = np.fromiter(self.px, dtype=np.float64, count=n) - x
+        dy = np.fromiter(self.py, dtype=np.float64, count=n) - y
+        dist = dx * dx + dy * dy
+        for _ in range(min(n, 64)):  # removed vertices (no triangle) are passed over
+            v = int(np.argmin(dist))
+            t = self.vtri[v]
+            if t >= 0 and self.alive[t]:
+                return t
+            dist[v] = np.inf
+        return -1
 
     def _locate_scan(self, x: float, y: float) -> tuple[int, int, int]:
         """Exhaustive location: the first live triangle containing (x, y)."""
@@ -864,8 +1000,9 @@ def build_twins(tris: np.ndarray) -> np.ndarray:
     """Vectorised twin table for (m, 3) CCW triangles (-1 where unmatched).
 
     Half-edge ``3t+i`` runs from ``tris[t, (i+1)%3]`` to ``tris[t, (i+2)%3]``;
-    its twin runs the other way.  Directed pairs are encoded as one int64 key,
-    sorted, and matched against the reversed keys by binary search.
+    its twin runs the other way.  Each half-edge gets one int64 key: its
+    undirected edge, then its direction in the lowest bit.  Sorted, the two
+    half-edges of an edge are neighbours, so one sort pairs them all.
     """
     tris = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
     m = len(tris)
@@ -873,20 +1010,37 @@ def build_twins(tris: np.ndarray) -> np.ndarray:
         return np.zeros(0, dtype=np.int64)
     org = tris[:, [1, 2, 0]].reshape(-1)
     dst = tris[:, [2, 0, 1]].reshape(-1)
-    n = int(max(org.max(), dst.max())) + 1
+    n = int(max(org.max(), dst.max())) + 1  # (keys below 2 n^2: no overflow below 2^31 points)
+    key = (np.minimum(org, dst) * n + np.maximum(org, dst)) * 2 + (org > dst)
+    bits = (3 * m - 1).bit_length()
+    if 2.0 * n * n * 2.0**bits < 2.0**63:
+        # Key and half-edge packed in one integer: sorting plain integers is
+        # about twice as fast as argsort (the keys are unique on a valid mesh,
+        # so the order is argsort's).
+        packed = np.sort((key << bits) | np.arange(3 * m))
+        order, sk = packed & ((1 << bits) - 1), packed >> bits
+    else:
+        order = np.argsort(key)  # keys are unique unless the mesh is bad: no need for stable
+        sk = key[order]
+    if np.any(sk[1:] == sk[:-1]):
+        _raise_repeated_edge(org, dst, n)
+    und = sk >> 1
+    pair = np.flatnonzero(und[1:] == und[:-1])  # at most two half-edges per edge now
+    a, b = order[pair], order[pair + 1]
+    twin = np.full(3 * m, -1, dtype=np.int64)
+    twin[a] = b
+    twin[b] = a
+    return twin
+
+
+def _raise_repeated_edge(org: np.ndarray, dst: np.ndarray, n: int) -> None:
+    """Name the first repeated half-edge in the order of its (origin, destination) key."""
     key = org * n + dst
-    rev = dst * n + org
-    order = np.argsort(key)  # keys are unique unless the mesh is bad: no need for stable
+    order = np.argsort(key)
     sk = key[order]
-    dup = np.flatnonzero(sk[1:] == sk[:-1])
-    if len(dup):
-        e = int(order[dup[0]])
-        msg = (
-            f"edge ({int(org[e])}, {int(dst[e])}) is used twice in the same direction: "
-            "the mesh is non-manifold or not consistently oriented"
-        )
-        raise CurveInsertError(msg)
-    pos = np.searchsorted(sk, rev)
-    pos = np.minimum(pos, len(sk) - 1)
-    found = sk[pos] == rev
-    return np.where(found, order[pos], -1)
+    e = int(order[np.flatnonzero(sk[1:] == sk[:-1])[0]])
+    msg = (
+        f"edge ({int(org[e])}, {int(dst[e])}) is used twice in the same direction: "
+        "the mesh is non-manifold or not consistently oriented"
+    )
+    raise CurveInsertError(msg)
