@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 
 import meshes_small as ms
@@ -10,11 +11,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pvcurveinsert.core.errors import CurveInsertError
-from pvcurveinsert.core.predicates import incircle
+from pvcurveinsert.core.errors import CurveInsertError, InvalidOptionError
+from pvcurveinsert.core.predicates import CCW_BOUND, incircle
 from pvcurveinsert.core.remove import (
+    _closest_first,
+    _ears,
     _is_ear,
     _power,
+    _rescore,
+    _star_polygon,
+    _star_walk,
     can_remove,
     ear_clip,
     remove_near_curve,
@@ -296,3 +302,168 @@ def test_ear_clip_cuts_the_ears_of_the_plain_loop(seed, n, snapped):
             ear_clip(m, ring, k)
         return
     assert ear_clip(m, ring, k) == want
+
+
+# ---------------------------------------------------------------- fast paths
+# Removal walks the star by half-edges, scores ears from cached corners, and
+# for a certified convex polygon wires the new triangles while cutting them.
+# Each test compares the result with the plain computation: TriMesh.star,
+# _power per ear, the ear loop above and TriMesh.replace.
+
+
+def _plain_star_polygon(mesh, v):
+    """(star, polygon, chord marks) of a removable vertex from TriMesh.star, else None."""
+    star = mesh.star(v)
+    ring, walls = [], 0
+    for t in star:
+        j = mesh.local_index(t, v)
+        ring.append(mesh.tv[3 * t + (j + 1) % 3])
+        for e in (3 * t + (j + 1) % 3, 3 * t + (j + 2) % 3):  # q -> v, v -> p
+            if mesh.cons[e]:
+                if mesh.twin[e] >= 0 or mesh.cons[e] != BOUNDARY:
+                    return None
+                walls += 1
+    if walls == 0:
+        return star, ring, None
+    last = star[-1]
+    nk = mesh.tv[3 * last + (mesh.local_index(last, v) + 2) % 3]
+    n0 = ring[0]
+    if walls != 2 or mesh.orient(nk, v, n0) != 0:
+        return None
+    (x0, y0), (xk, yk), (x, y) = mesh.point(n0), mesh.point(nk), mesh.point(v)
+    if (x0 - x) * (xk - x) + (y0 - y) * (yk - y) >= 0:
+        return None
+    e0 = 3 * star[0] + (mesh.local_index(star[0], v) + 2) % 3  # v -> n0
+    return star, [*ring, nk], (mesh.cons[e0], mesh.ecurve[e0])
+
+
+def _plain_remove(mesh, v):
+    """remove_vertex by the plain computation, or None if v may not go."""
+    found = _plain_star_polygon(mesh, v)
+    if found is None:
+        return None
+    star, ring, chord = found
+    tris = _plain_ear_clip(mesh, ring, v)
+    created = mesh.replace(star, tris, {(ring[-1], ring[0]): chord} if chord else None)
+    mesh.vflag[v] |= V_REMOVED
+    mesh.vtri[v] = -1
+    return created
+
+
+def _state(m):
+    return (m.tv, m.twin, m.cons, m.ecurve, m.alive, m.tsrc, m.vtri, m.vflag, m.free)
+
+
+def _marked_delaunay(seed: int, snapped: bool):
+    """A Delaunay mesh of the unit square with marks on a few edges (both
+    twins) and spare slots in the free list."""
+    rng = np.random.default_rng(seed)
+    pts = rng.random((60, 2))
+    if snapped:  # cocircular and collinear points: tied powers, flat ears
+        pts = np.round(pts * 5) / 5
+    pts = np.unique(np.vstack([pts, [[0, 0], [1, 0], [1, 1], [0, 1]]]), axis=0)
+    m = ms.delaunay(pts)
+    for e in rng.choice(len(m.tv), len(m.tv) // 30, replace=False).tolist():
+        m.mark_edge(e, CURVE, int(rng.integers(3)))
+    for _ in range(2):
+        m.free.append(m.n_triangles)
+        m.tv.extend((-1, -1, -1))
+        m.twin.extend((-1, -1, -1))
+        m.cons.extend((0, 0, 0))
+        m.ecurve.extend((-1, -1, -1))
+        m.alive.append(False)
+        m.tsrc.append(-1)
+    return m
+
+
+@pytest.mark.parametrize("seed", range(16))
+def test_fast_removal_does_what_the_plain_removal_does(seed):
+    m = _marked_delaunay(seed, snapped=seed % 2 == 1)
+    ref = copy.deepcopy(m)
+    kinds = set()
+    for v in np.random.default_rng(seed).permutation(m.n_points).tolist():
+        if m.vflag[v] & (V_CORNER | V_REMOVED):
+            continue
+        found = _plain_star_polygon(ref, v)
+        got = _star_polygon(m, v)
+        assert (got is None) == (found is None)
+        if found is None:
+            continue
+        star, ring, chord, link = got
+        assert (star, ring, chord) == found
+        assert link == {  # the rim fill_cavity gets: every polygon edge but the chord
+            (a, b): (ref.twin[e], ref.cons[e], ref.ecurve[e])
+            for t in star
+            for e in [3 * t + ref.local_index(t, v)]
+            for a, b in [ref.edge_vertices(e)]
+        }
+        convex = _ears(m, ring, v)[2]
+        kinds.add((convex, chord is not None))
+        want = _plain_remove(ref, v)
+        assert remove_vertex(m, v) == want
+        assert _state(m) == _state(ref)
+    m.check_invariants()
+    assert (True, False) in kinds and (False, False) in kinds
+    if seed % 2:
+        assert any(chord for _, chord in kinds)  # straight boundary runs on the lattice
+
+
+def test_star_walk_refuses_what_the_plain_walk_refuses():
+    m = ms.grid(4)
+    inner = [v for v in range(m.n_points) if m.is_interior_vertex(v)]
+    for v in inner:
+        for w in m.neighbors(v):  # a mark on each edge at v in turn
+            e = m.edge_between(v, w)
+            m.mark_edge(e, CURVE, 0)
+            assert _star_walk(m, v) is None and _plain_star_polygon(m, v) is None
+            m.cons[e] = m.cons[m.twin[e]] = 0
+        assert _star_walk(m, v) is not None
+    # A mark on the far side of the star only moves with the removal.
+    m.mark_edge(m.edge_between(6, 7), CURVE, 2)
+    assert _star_walk(m, 12) is not None
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.integers(3, 12), st.booleans())
+def test_cached_ear_powers_are_the_plain_powers(seed, n, snapped):
+    rng = np.random.default_rng(seed)
+    ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+    pts = np.column_stack([np.cos(ang), np.sin(ang)]) * rng.uniform(0.3, 1.0, (n, 1))
+    if snapped:
+        pts = np.round(pts * 4) / 4
+    m = TriMesh(np.vstack([pts, rng.uniform(-0.1, 0.1, (1, 2))]), np.zeros((0, 3), dtype=int))
+    poly = list(range(n))
+    corner, power, convex = _ears(m, poly, n)
+    bits = [float(p).hex() for p in power]
+    assert bits == [float(_power(m, poly, i, n)).hex() for i in range(n)]
+    # The certificate: every ear passes the orientation filter.
+    ccw = []
+    for i in range(n):
+        a, b, c = m.point(poly[i - 1]), m.point(poly[i]), m.point(poly[(i + 1) % n])
+        left, right = (b[0] - a[0]) * (c[1] - a[1]), (b[1] - a[1]) * (c[0] - a[0])
+        ccw.append(left - right > CCW_BOUND * (abs(left) + abs(right)))
+    assert convex == all(ccw)
+    # After a cut, the two changed ears again score as _power says.
+    while len(poly) > 4:
+        i = int(rng.integers(len(poly)))
+        del poly[i], corner[i], power[i]
+        i %= len(poly)
+        _rescore(corner, power, i)
+        assert [float(p).hex() for p in power] == [
+            float(_power(m, poly, k, n)).hex() for k in range(len(poly))
+        ]
+
+
+def test_closest_first_is_the_plain_sort():
+    rng = np.random.default_rng(3)
+    d = np.round(rng.random(200), 1)  # many ties: the id decides
+    d[::17] = np.nan
+    lim = rng.random(200)
+    lim[::5] = d[::5]  # exactly at the limit: stays
+    ids = rng.permutation(1000)[:200]
+    want = sorted((float(a), int(v)) for v, a, b in zip(ids, d, lim, strict=True) if a < b)
+    for cand in (ids, ids.tolist(), iter(ids.tolist())):
+        assert _closest_first(cand, d, lim) == want
+    assert _closest_first(ids.tolist(), d.tolist(), lim.tolist()) == want
+    with pytest.raises(InvalidOptionError, match="3 candidates, 2 distances"):
+        remove_near_curve(ms.grid(3), [4, 5, 6], [0.1, 0.2], [0.5, 0.5, 0.5])

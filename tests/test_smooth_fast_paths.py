@@ -3,9 +3,8 @@
 Smoothing must give bit-for-bit the results of the straightforward method, so
 each shortcut is checked against a plain version: the fan walk against
 ``TriMesh.star``, the shared-side angle/gradient evaluation against the
-per-triangle formulas, the inlined orientation filter against ``orient2d``,
-the numpy and partial filters against the per-star one, and whole smoothing
-runs with every shortcut switched off.
+per-triangle formulas, the inlined orientation filter against ``orient2d``, and whole smoothing runs
+with every shortcut switched off.
 """
 
 from __future__ import annotations
@@ -231,30 +230,6 @@ def test_sin2_bound_range():
     assert smooth._sin2_bound(30.0) == pytest.approx(0.25)
 
 
-def test_numpy_filter_matches_the_per_fan_filter():
-    rng = np.random.default_rng(7)
-    fans, px, py = [], [], []
-    for _ in range(300):
-        n = int(rng.integers(3, 10))
-        mesh = _fan(n, rng)
-        base = len(px)
-        px += mesh.px
-        py += mesh.py
-        ring = list(range(base, base + n))
-        fans.append((base + n, [*ring, ring[0]], None))
-    fans.append((base + n, ring[:3], 0))  # an open fan, as for a boundary vertex
-    for threshold in (10.0, 25.0, 35.0, 50.0):
-        s2 = smooth._sin2_bound(threshold)
-        got = smooth._clearly_above_all(px, py, fans, s2)
-        want = [
-            smooth._clearly_above(px[v], py[v], [px[w] for w in f], [py[w] for w in f], s2)
-            for v, f, _ in fans
-        ]
-        assert got == want
-        assert any(want) and not all(want)
-    assert smooth._clearly_above_all(px, py, [], 0.1) == []
-
-
 def _perturbed_square(seed: int, scale: float) -> TriMesh:
     pts = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
     out = triangle.triangulate({"vertices": pts}, "qa0.004")
@@ -273,29 +248,6 @@ def _perturbed_square(seed: int, scale: float) -> TriMesh:
     return mesh
 
 
-def test_partial_recheck_matches_the_full_filter():
-    mesh = _perturbed_square(3, 0.01)
-    interior = [v for v in range(mesh.n_points) if mesh.is_interior_vertex(v)]
-    fans = smooth._fans(mesh, interior)
-    s2 = smooth._sin2_bound(30.0)
-    good = smooth._clearly_above_all(mesh.px, mesh.py, fans, s2)
-    rng = np.random.default_rng(4)
-    moved_at = {}
-    for clock, w in enumerate(rng.choice(interior, 40, replace=False).tolist(), start=1):
-        x, y = mesh.point(w)
-        mesh.set_point(w, x + rng.normal(scale=0.006), y + rng.normal(scale=0.006))
-        moved_at[w] = clock
-    outcomes = set()
-    for ok, (v, fan, _) in zip(good, fans, strict=True):
-        if not ok or v in moved_at:
-            continue
-        full = smooth._still_good(mesh.px, mesh.py, v, fan, None, moved_at, s2)
-        assert smooth._still_good(mesh.px, mesh.py, v, fan, 0, moved_at, s2) == full
-        outcomes.add((full, moved_at.keys().isdisjoint(fan)))
-    assert (True, False) in outcomes and (False, False) in outcomes
-
-
-# ------------------------------------------------- whole runs, shortcuts off
 def _run(mesh_factory, **kwargs):
     mesh = mesh_factory()
     interior = [v for v in range(mesh.n_points) if mesh.is_interior_vertex(v)]

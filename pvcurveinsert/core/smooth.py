@@ -23,22 +23,24 @@ along it (the gradients are projected onto the boundary direction): the
 domain is unchanged exactly, because one coordinate never changes.
 
 This is the hot loop of the band work, so it is written for speed in plain
-floats, without changing a single bit of the result: each star is walked
-once into a fan of vertex ids; stars that are clearly good enough are
-rejected by a cheap sine test (all candidates at once with numpy, then again
-only when a fan vertex has moved); a shared side's vector and gradient are
-computed once for its two triangles; a line-search step is first tested on
-the triangle of the current minimum, which is where almost all rejected
+floats, without changing a single bit of the result.  Most candidates'
+stars are already at least the threshold: one numpy pass finds those that
+clearly are (a cheap sine test per triangle), and a move retests only the
+mover's triangles, so those vertices are skipped without even walking their
+stars (:class:`_Good`); a vertex tried before is not tried again until a
+neighbour moves.  In the ascent itself, a shared side's vector and gradient
+are computed once for its two triangles; a line-search step is first tested
+on the triangle of the current minimum, which is where almost all rejected
 steps fail; and the orientation test is skipped when the angle test already
-implies it.  ``tests/test_smooth_fast_paths.py`` checks each shortcut
-against the plain computation.
+implies it.  ``tests/test_smooth_fast_paths.py`` and ``tests/test_smooth.py``
+check each shortcut against the plain computation.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from itertools import chain
+from itertools import compress
 from operator import sub
 
 import numpy as np
@@ -73,6 +75,7 @@ _PINNED = V_FROZEN | V_CURVE | V_REMOVED | V_CORNER
 # Half-edge 3t+i runs v -> p when v is at local index NEXT[i]; the edge q -> v
 # of that triangle is then 3t+PREV[i], at this offset (by i).
 _IN_FROM_OUT = tuple(PREV[i] - i for i in range(3))
+_NEVER = 1 << 62  # an idle clock no move reaches: the vertex is never tried
 
 
 def smooth_vertices(
@@ -124,48 +127,44 @@ def smooth_vertices(
     [0.0, 0.0]
     """
     # Smoothing moves points only, never the topology, so each fan is found
-    # once.  The optimisation is deterministic: a vertex that did not move
-    # when last tried, and none of whose fan vertices has moved since,
+    # once, when first needed: most candidates are clearly good and never
+    # need theirs.  The optimisation is deterministic: a vertex that did not
+    # move when last tried, and none of whose neighbours has moved since,
     # would not move now either, and is not tried again.
-    fans = _fans(mesh, vertices)
-    s2 = _sin2_bound(threshold)
+    cands = _candidates(mesh, vertices)
     px, py = mesh.px, mesh.py
-    # fan index -> clock when its star was last found clearly good (see
-    # _still_good); the first sweep's filter is run for all fans at once.
-    good_at: dict[int, int] = {}
-    if s2 is not None:
-        good_at = {k: 0 for k, ok in enumerate(_clearly_above_all(px, py, fans, s2)) if ok}
+    fans: dict[int, tuple] = {}  # v -> (fan, axis) as in _fan; (None, None): v stays
+    good = _Good(mesh, cands, threshold)  # vertices that would not move
     moved: dict[int, None] = {}
     clock = 0
-    moved_at: dict[int, int] = {}  # vertex -> clock at its last move
-    has_moved = moved_at.keys()  # a live view
+    # vertex -> clock at the last move of a neighbour: the neighbours of v
+    # are its fan, and v is in the fan of each of them.
+    touched: dict[int, int] = {}
     idle_since: dict[int, int] = {}  # vertex -> clock when it last failed to move
     for _ in range(max(passes, 0)):
         changed = False
-        for k, (v, fan, axis) in enumerate(fans):
-            since = idle_since.get(v)
-            if since is not None and (
-                has_moved.isdisjoint(fan) or _unchanged_since(since, fan, moved_at)
-            ):
+        for v in cands:
+            if v in good:  # most vertices stop here
                 continue
-            if s2 is not None:
-                good_since = good_at.get(k)
-                # Most vertices stop here: their star is still clearly good.
-                if (good_since is not None and has_moved.isdisjoint(fan)) or _still_good(
-                    px, py, v, fan, good_since, moved_at, s2
-                ):
-                    good_at[k] = clock
-                    idle_since[v] = clock
-                    continue
-                good_at.pop(k, None)
-            if _optimise(px, py, v, fan, max_iterations, threshold, axis):
+            since = idle_since.get(v)
+            if since is not None and touched.get(v, -1) < since:
+                continue
+            fan, axis = fans.get(v) or fans.setdefault(v, _fan(mesh, v))
+            if fan is None:
+                idle_since[v] = _NEVER
+                continue
+            done, low = _optimise(px, py, v, fan, max_iterations, threshold, axis)
+            if done:
                 changed = True
                 moved.setdefault(v)
                 clock += 1
-                moved_at[v] = clock
                 idle_since.pop(v, None)
+                for w in fan:
+                    touched[w] = clock
+                good.moved(v, fan, low)
             else:
                 idle_since[v] = clock
+                good.stayed(v, low)
         if not changed:
             break
     for v in moved:
@@ -173,38 +172,82 @@ def smooth_vertices(
     return list(moved)
 
 
-def _still_good(px, py, v, fan, good_since, moved_at, s2) -> bool:
-    """:func:`_clearly_above` for v's star, rechecking only what changed.
+class _Good(set):
+    """The candidates that would not move: their stars are at least the threshold.
 
-    ``good_since`` is the clock at which the filter last held for this star
-    (None: never).  Only the triangles of fan vertices that moved after it
-    can have changed -- v itself has not, or the filter would have been
-    reset -- and the same arithmetic on the others gives the same answer.
+    Every triangle of such a star, when it last changed, was found to have
+    all its angles, as :func:`_optimise` computes them from the vertex, at
+    least the threshold: so the optimisation would stop at its first test,
+    and skipping the vertex changes nothing (trying one this misses only
+    costs the time to find that out).  Each triangle was checked in one of
+    three ways, the first two with a relative margin of 1e-9, far above the
+    rounding of angles computed from any corner of a triangle:
+
+    * the sine test of :func:`_clearly_above` (true from any corner): for
+      all candidates at once to begin with (:func:`_clearly_good_stars`),
+      and for the star of a vertex that has moved (:meth:`moved`), whose
+      triangles are the only ones a move changes;
+    * the angles the optimisation of a moved vertex ended with, when even
+      their minimum is above the threshold by the margin (:meth:`moved`);
+    * the exact test itself, for a vertex that did not move (:meth:`stayed`).
+
+    Empty, and never filled, when :func:`_sin2_bound` finds no usable bound.
     """
-    x, y = px[v], py[v]
-    if good_since is not None:
-        get = moved_at.get
-        changed = [i for i, w in enumerate(fan) if get(w, -1) > good_since]
-        if len(changed) <= 2:  # (a closed fan's p_0 is at both of its ends)
-            for i in changed:  # the one or two triangles of fan vertex i
-                near = fan[max(i - 1, 0) : i + 2]
-                if not _clearly_above(x, y, [px[w] for w in near], [py[w] for w in near], s2):
-                    return False
-            return True
-    return _clearly_above(x, y, [px[w] for w in fan], [py[w] for w in fan], s2)
+
+    def __init__(self, mesh: TriMesh, vertices: list[int], threshold: float | None) -> None:
+        super().__init__()
+        self.px, self.py = mesh.px, mesh.py
+        self.threshold = threshold
+        self.s2 = _sin2_bound(threshold)
+        if self.s2 is None:
+            return
+        self.safe = math.radians(threshold) * (1.0 + 1e-9)
+        if vertices:
+            self.update(compress(vertices, _clearly_good_stars(mesh, vertices, self.s2)))
+
+    def stayed(self, v: int, low: float) -> None:
+        """v did not move and its smallest angle is ``low`` (radians)."""
+        if self.s2 is not None and math.degrees(low) >= self.threshold:
+            self.add(v)  # as _optimise decides
+
+    def moved(self, v: int, fan: list[int], low: float) -> None:
+        """v has moved and its smallest angle is now ``low`` (radians)."""
+        if self.s2 is None:
+            return
+        if low >= self.safe:
+            self.add(v)  # and no neighbour lost anything
+            return
+        px, py = self.px, self.py
+        ok = _triangles_above(px[v], py[v], [px[w] for w in fan], [py[w] for w in fan], self.s2)
+        if all(ok):
+            self.add(v)
+            return
+        self.discard(v)
+        for k, fine in enumerate(ok):
+            if not fine:  # p_k and p_k+1 have this triangle in their stars too
+                self.discard(fan[k])
+                self.discard(fan[k + 1])
 
 
-def _unchanged_since(since: int, fan: list[int], moved_at: dict[int, int]) -> bool:
-    """True when no vertex of ``fan`` has moved at clock ``since`` or later."""
-    get = moved_at.get
-    for w in fan:
-        if get(w, -1) >= since:
-            return False
-    return True
+def _candidates(mesh: TriMesh, vertices: Iterable[int]) -> list[int]:
+    """The distinct vertices of ``vertices`` that exist and are not pinned."""
+    n, vflag = len(mesh.px), mesh.vflag
+    return [v for v in dict.fromkeys(vertices) if 0 <= v < n and not vflag[v] & _PINNED]
 
 
 def _fans(mesh: TriMesh, vertices: Iterable[int]) -> list[tuple[int, list[int], int | None]]:
-    """(v, fan, axis) of each distinct vertex of ``vertices`` that may move.
+    """(v, fan, axis) of each distinct vertex of ``vertices`` that may move
+    (see :func:`_fan`)."""
+    fans = []
+    for v in _candidates(mesh, vertices):
+        fan, axis = _fan(mesh, v)
+        if fan is not None:
+            fans.append((v, fan, axis))
+    return fans
+
+
+def _fan(mesh: TriMesh, v: int) -> tuple[list[int] | None, int | None]:
+    """(fan, axis) of an unpinned vertex v; (None, None) if it may not move.
 
     The fan lists the star's outer vertices p_0, p_1, ..., p_n counter-
     clockwise: the star triangles are (v, p_k, p_k+1), and a closed star
@@ -212,21 +255,12 @@ def _fans(mesh: TriMesh, vertices: Iterable[int]) -> list[tuple[int, list[int], 
     for a vertex that may slide along an axis-parallel boundary line (the
     coordinate that changes).
     """
-    n, vflag, vtri, alive = len(mesh.px), mesh.vflag, mesh.vtri, mesh.alive
-    tv, twin, cons = mesh.tv, mesh.twin, mesh.cons
-    fans = []
-    for v in dict.fromkeys(vertices):
-        if not 0 <= v < n or vflag[v] & _PINNED:
-            continue
-        if vflag[v] & V_BOUNDARY:
-            fan, axis = _boundary_fan(mesh, v)
-        else:
-            t0 = vtri[v]
-            fan = _walk(tv, twin, cons, v, t0) if t0 >= 0 and alive[t0] else None
-            axis = None
-        if fan is not None:
-            fans.append((v, fan, axis))
-    return fans
+    if mesh.vflag[v] & V_BOUNDARY:
+        return _boundary_fan(mesh, v)
+    t0 = mesh.vtri[v]
+    if t0 < 0 or not mesh.alive[t0]:
+        return None, None
+    return _walk(mesh.tv, mesh.twin, mesh.cons, v, t0), None
 
 
 def _boundary_fan(mesh: TriMesh, v: int):
@@ -267,20 +301,26 @@ def _walk(tv, twin, cons, v: int, t0: int) -> list[int] | None:
     ``star`` gives for a closed star.  The walk follows half-edges: in each
     triangle (v, p, q) the edge v -> p is e (its apex is q), the edge q -> v
     lies in the same triangle at a fixed offset from e, and its twin is the
-    edge v -> q of the next triangle.
+    edge v -> q of the next triangle, back at the first e when the fan
+    closes.  Twins carry the same marks, so after the first e only the edges
+    q -> v need checking.
     """
     b = 3 * t0
     j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
-    e = b + PREV[j]  # v -> p
+    e = e0 = b + PREV[j]  # v -> p
+    if cons[e] or twin[e] < 0:
+        return None
     fan = [tv[b + NEXT[j]]]
     offset = _IN_FROM_OUT
     for _ in range(10_000):
         e_in = e + offset[e % 3]  # q -> v
+        if cons[e_in]:
+            return None
         f = twin[e_in]
-        if cons[e_in] or cons[e] or f < 0 or twin[e] < 0:
+        if f < 0:
             return None
         fan.append(tv[e])  # q, the p of the next triangle
-        if f // 3 == t0:
+        if f == e0:
             return fan
         e = f
     return None  # pragma: no cover - corrupt mesh
@@ -306,9 +346,16 @@ def _clearly_above(x: float, y: float, xs: list[float], ys: list[float], s2: flo
     lengths).  ``s2`` is sin(T)^2 grown by a relative margin of 1e-9
     (:func:`_sin2_bound`); for 0.01 <= T < 90 degrees that is far above the
     rounding of c and of the side lengths, so whenever this says True the
-    exact test says so too; near the threshold the exact test decides.
-    Consecutive triangles of the fan share a side, computed once.
+    exact test says so too, from whichever corner the triangle's angles are
+    computed; near the threshold the exact test decides.
     """
+    return all(_triangles_above(x, y, xs, ys, s2))
+
+
+def _triangles_above(x: float, y: float, xs: list[float], ys: list[float], s2: float) -> list[bool]:
+    """The test of :func:`_clearly_above` for each triangle (v, p_k, p_k+1)
+    of the fan on its own; consecutive triangles share a side, computed once."""
+    out = []
     fan = zip(xs, ys)  # noqa: B905 - equal lengths; strict= costs a dict per call
     ax, ay = next(fan)
     ux, uy = ax - x, ay - y  # v -> p
@@ -319,53 +366,48 @@ def _clearly_above(x: float, y: float, xs: list[float], ys: list[float], s2: flo
         ww = wx * wx + wy * wy
         ee = ex * ex + ey * ey
         c = ux * wy - uy * wx
-        if c <= 0.0:
-            return False
         if ee <= uu and ee <= ww:
             big = uu * ww  # e shortest: the angle at v is the smallest
         elif uu <= ww:
             big = ww * ee  # v-p shortest: the angle at q
         else:
             big = uu * ee  # v-q shortest: the angle at p
-        if c * c < s2 * big:
-            return False
+        out.append(c > 0.0 and not c * c < s2 * big)
         ux, uy, uu, ax, ay = wx, wy, ww, bx, by
-    return True
+    return out
 
 
-def _clearly_above_all(px, py, fans, s2: float) -> list[bool]:
-    """:func:`_clearly_above` of every fan of ``fans`` (``(v, fan, axis)``
-    triples), with the same arithmetic in one numpy pass: most candidates of
-    a sweep are already good, and one call per fan costs far more."""
-    if not fans:
-        return []
-    centres, fan_lists, _ = zip(*fans, strict=True)
-    flat = list(chain.from_iterable(fan_lists))
-    fx, fy = _gather(px, flat), _gather(py, flat)
-    ends = np.cumsum(list(map(len, fan_lists)))
-    counts = np.diff(ends, prepend=0) - 1  # triangles per fan
-    x = np.repeat(_gather(px, centres), counts)
-    y = np.repeat(_gather(py, centres), counts)
-    # Triangle (v, p, q) of a fan takes p at a fan position and q at the next.
-    is_p = np.ones(len(flat), dtype=bool)
-    is_p[ends - 1] = False
-    p = np.flatnonzero(is_p)
-    ax, ay, bx, by = fx[p], fy[p], fx[p + 1], fy[p + 1]
-    ux, uy = ax - x, ay - y
-    wx, wy = bx - x, by - y
-    ex, ey = bx - ax, by - ay
+def _clearly_good_stars(mesh: TriMesh, vertices: list[int], s2: float) -> list[bool]:
+    """For each of ``vertices``: whether every live triangle around it passes
+    the sine test of :func:`_clearly_above` (constant ``s2``).
+
+    One numpy pass over the triangles that touch any of them, each tested
+    once from its first corner: the test's margin argument holds from any
+    corner, so True still implies the exact test.  Most candidates of a
+    sweep are already good, and this needs neither their fans nor a call per
+    star.
+    """
+    n = len(mesh.px)
+    tv = np.fromiter(mesh.tv, dtype=np.int64, count=len(mesh.tv)).reshape(-1, 3)
+    alive = np.frombuffer(bytes(mesh.alive), dtype=bool)
+    mark = np.zeros(n, dtype=bool)
+    mark[vertices] = True
+    g = mark[tv]  # (a dead slot may hold -1: it is dropped by `alive`)
+    tri = tv[alive & (g[:, 0] | g[:, 1] | g[:, 2])]
+    xs = np.fromiter(mesh.px, dtype=float, count=n)[tri]
+    ys = np.fromiter(mesh.py, dtype=float, count=n)[tri]
+    ux, uy = xs[:, 1] - xs[:, 0], ys[:, 1] - ys[:, 0]
+    wx, wy = xs[:, 2] - xs[:, 0], ys[:, 2] - ys[:, 0]
+    ex, ey = xs[:, 2] - xs[:, 1], ys[:, 2] - ys[:, 1]
     uu = ux * ux + uy * uy
     ww = wx * wx + wy * wy
     ee = ex * ex + ey * ey
     c = ux * wy - uy * wx
     big = np.where((ee <= uu) & (ee <= ww), uu * ww, np.where(uu <= ww, ww * ee, uu * ee))
     ok = (c > 0.0) & ~(c * c < s2 * big)
-    return np.logical_and.reduceat(ok, np.cumsum(counts) - counts).tolist()
-
-
-def _gather(values: list[float], ids) -> np.ndarray:
-    """``values[ids]`` as an array, without a Python-level loop."""
-    return np.fromiter(map(values.__getitem__, ids), dtype=float, count=len(ids))
+    bad = np.zeros(n, dtype=bool)
+    bad[tri[~ok].reshape(-1)] = True
+    return (~bad[vertices]).tolist()
 
 
 def _star_angles(x: float, y: float, x0: float, y0: float, links, lim: float = -math.inf):
@@ -520,8 +562,9 @@ def _links(xs: list[float], ys: list[float]) -> list[tuple[float, float, float, 
     return list(zip(bx, by, map(sub, bx, xs), map(sub, by, ys)))  # noqa: B905 - all n long
 
 
-def _optimise(px, py, v, fan, max_iterations, threshold, axis) -> bool:
-    """Ascent on the star's minimum angle; True if v moved."""
+def _optimise(px, py, v, fan, max_iterations, threshold, axis) -> tuple[bool, float]:
+    """Ascent on the star's minimum angle: (whether v moved, the star's
+    smallest angle in radians at the end; -inf for a degenerate star)."""
     x, y = px[v], py[v]
     xs = [px[w] for w in fan]
     ys = [py[w] for w in fan]
@@ -529,11 +572,11 @@ def _optimise(px, py, v, fan, max_iterations, threshold, axis) -> bool:
     x0, y0 = xs[0], ys[0]
     start = _star_angles(x, y, x0, y0, links)
     if start is None:
-        return False  # v sits on a fan vertex: nothing to optimise
+        return False, -math.inf  # v sits on a fan vertex: nothing to optimise
     angles, gx, gy = start
     current = min(angles)
     if threshold is not None and math.degrees(current) >= threshold:
-        return False
+        return False, current
     hypot = math.hypot
     shortest = min([hypot(ax - x, ay - y) for ax, ay in zip(xs[:-1], ys, strict=False)])
     moved = False
@@ -567,7 +610,7 @@ def _optimise(px, py, v, fan, max_iterations, threshold, axis) -> bool:
         moved = True
     if moved:
         px[v], py[v] = float(x), float(y)
-    return moved
+    return moved, current
 
 
 def _ascent(angles, gx, gy, current, shortest, axis):
