@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 
 import meshes_small as ms
@@ -11,7 +12,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pvcurveinsert.core.errors import CurveInsertError
-from pvcurveinsert.core.insert import insert_curve_points, insert_point
+from pvcurveinsert.core.insert import (
+    _clear_inside,
+    _near_edge,
+    _near_vertex,
+    insert_curve_points,
+    insert_point,
+)
+from pvcurveinsert.core.predicates import orient2d
 from pvcurveinsert.core.trimesh import (
     BOUNDARY,
     CURVE,
@@ -19,6 +27,7 @@ from pvcurveinsert.core.trimesh import (
     V_BOUNDARY,
     V_CURVE,
     V_INSERTED,
+    TriMesh,
 )
 
 TOL = {"vertex_tol": 0.05, "edge_tol": 1e-9, "wall_edge_tol": 0.05}
@@ -248,3 +257,133 @@ def test_non_convex_mesh_walk_from_far_hint():
     v, reused = insert_point(m, 0.5, 1.8, hint=t, **TOL)
     m.check_invariants()
     assert not reused and m.point(v) == (0.5, 1.8)
+
+
+def _walled_square(seed):
+    """Triangle's mesh of the square with a random walk of curve edges."""
+    m = ms.triangle_square(0.01)
+    r = np.random.default_rng(seed)
+    v = int(r.integers(m.n_points))
+    for _ in range(12):
+        nb = m.neighbors(v)
+        w = nb[int(r.integers(len(nb)))]
+        m.mark_edge(m.edge_between(v, w), CURVE, 0)
+        v = w
+    return m
+
+
+def test_clear_inside_only_when_nothing_is_near():
+    """insert_curve_points' fast path: _clear_inside says True only if the
+    plain _near_vertex and _near_edge find nothing, for points right at the
+    tolerances (just inside, just outside) of vertices, edges and walls."""
+    m = _walled_square(3)
+    rng = np.random.default_rng(5)
+    tris = m.alive_triangles()
+    seen = {True: 0, False: 0}
+    found = 0
+    for k in range(6000):
+        t = tris[int(rng.integers(len(tris)))]
+        pa, pb, pc = (np.array(m.point(v)) for v in m.tri(t))
+        tols = [float(rng.choice(c)) for c in ([0.0, 0.004, 0.02], [0.0, 1e-9, 1e-3], [0.0, 0.02])]
+        w = rng.dirichlet([1, 1, 1])
+        p = w[0] * pa + w[1] * pb + w[2] * pc
+        if k % 3 == 1:  # at a vertex's tolerance, from its side
+            d = p - pa
+            p = pa + d / np.linalg.norm(d) * tols[0] * (1 + rng.normal(0, 1e-7))
+        elif k % 3 == 2:  # at an edge's tolerance (wall or not)
+            u = (pb - pa) / np.linalg.norm(pb - pa)
+            s = rng.uniform(0.05, 0.95) * np.linalg.norm(pb - pa)
+            e = m.edge_between(*m.tri(t)[:2])
+            tol = tols[2] if m.cons[e] else tols[1]
+            p = pa + s * u + np.array([-u[1], u[0]]) * tol * (1 + rng.normal(0, 1e-7))
+        x, y = float(p[0]), float(p[1])
+        a, b, c = (m.point(v) for v in m.tri(t))
+        if min(orient2d(*a, *b, x, y), orient2d(*b, *c, x, y), orient2d(*c, *a, x, y)) <= 0:
+            continue  # strictly inside t only
+        clear = _clear_inside(m, t, x, y, *tols)
+        near = _near_vertex(m, t, 0, -1, x, y, tols[0]) >= 0
+        near = near or _near_edge(m, t, 0, -1, x, y, tols[1], tols[2])[0] >= 0
+        assert not (clear and near), (t, x, y, tols)
+        seen[clear] += 1
+        found += near
+    assert seen[True] > 1000 and seen[False] > 1000 and found > 500
+
+
+def _plain_insert_curve(mesh, xy, ls, closed=False):
+    """insert_curve_points stated plainly: insert_point for every point."""
+    chain, hint = [], -1
+    for (x, y), h in zip(xy, ls, strict=True):
+        v, _ = insert_point(
+            mesh, x, y, hint=hint, vertex_tol=0.05 * h, edge_tol=1e-9 * h, wall_edge_tol=0.05 * h
+        )
+        hint = mesh.vtri[v]
+        if not chain or chain[-1] != v:
+            chain.append(v)
+    if closed and chain and chain[-1] != chain[0]:
+        chain.append(chain[0])
+    return chain
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.booleans())
+def test_insert_curve_points_matches_the_plain_loop(seed, closed):
+    """Same chain, same slots, same points and flags as insert_point point by
+    point: the fast path for points clear inside a triangle changes nothing,
+    with points snapped near vertices and onto (curve) edges mixed in."""
+    m = _walled_square(seed)
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(5, 60))
+    t = np.linspace(0, 2 * np.pi, n, endpoint=not closed)
+    r = rng.uniform(0.1, 0.45)
+    xy = np.column_stack([0.5 + r * np.cos(t), 0.5 + 0.8 * r * np.sin(t)])
+    ls = rng.uniform(0.02, 0.08, n)
+    for k in rng.choice(n, n // 4, replace=False):  # near a vertex, on an edge
+        v = int(rng.integers(m.n_points))
+        w = m.neighbors(v)[0]
+        s = rng.choice([0.0, 0.5, rng.uniform()])
+        xy[k] = (1 - s) * np.array(m.point(v)) + s * np.array(m.point(w)) + rng.normal(0, 1e-4, 2)
+    ref = copy.deepcopy(m)
+    want = _plain_insert_curve(ref, xy.tolist(), ls.tolist(), closed)
+    assert insert_curve_points(m, xy, ls, closed=closed) == want
+    for name in ("tv", "twin", "cons", "ecurve", "alive", "tsrc", "vtri", "free", "px", "py"):
+        assert getattr(m, name) == getattr(ref, name), name
+    assert m.vflag == ref.vflag and m.vsrc == ref.vsrc
+
+
+def _ring_grid(n=8):
+    """An n x n lattice square with a square hole: walks leave it often."""
+    pts = [[i, j] for j in range(n + 1) for i in range(n + 1)]
+    tris = []
+    for j in range(n):
+        for i in range(n):
+            if 2 <= i < n - 2 and 2 <= j < n - 2:
+                continue
+            a = j * (n + 1) + i
+            tris += [[a, a + 1, a + n + 2], [a, a + n + 2, a + n + 1]]
+    return TriMesh(pts, tris)
+
+
+def test_locate_after_the_rim_matches_the_scan():
+    """A walk that meets the rim is answered as the exhaustive scan would:
+    inside a triangle, on an edge (the lower of its two triangles), at a
+    vertex, outside; from every starting triangle."""
+    m = _ring_grid()
+    rng = np.random.default_rng(2)
+    pts = [tuple(p) for p in rng.uniform(-0.5, 8.5, (40, 2)).tolist()]
+    pts += [(i + 0.5, j) for i in range(8) for j in (0, 1, 5, 8)]  # on lattice edges
+    pts += [(i + 0.25, i + 0.25) for i in range(8)]  # on diagonals
+    pts += [(2.0, 3.0), (6.0, 6.0), (0.0, 0.0)]  # at vertices
+    hit_rim = kinds = 0
+    seen = set()
+    for x, y in pts:
+        want = m._locate_scan(x, y)
+        for start in m.alive_triangles():
+            if m.locate(x, y, start, retry=False)[0] < 0:
+                hit_rim += 1
+                assert m.locate(x, y, start) == want, (x, y, start)
+            got = m.locate(x, y, start)
+            assert got[0] == want[0] or want[1] != 0  # in a triangle: the only one
+        assert m._locate_off_rim(x, y) == want
+        seen.add(want[1] if want[0] >= 0 else -1)
+        kinds += 1
+    assert seen == {-1, 0, 1, 2} and hit_rim > 100

@@ -7,12 +7,16 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from pvcurveinsert.core.predicates import (
+    CCW_BOUND,
+    DOT_BOUND,
     ICC_LIFT_BOUND,
     incircle,
     incircle_exact,
+    incircle_signs,
     orient2d,
     orient2d_array,
     orient2d_exact,
+    orient2d_signs,
 )
 
 coord = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
@@ -157,3 +161,74 @@ def test_exact_predicates_in_integers_match_fractions():
     assert orient2d_exact(0, 0, 1, 0, np.float64(0.5), Fraction(1, 3)) == 1
     assert incircle_exact(0, 0, 1, 0, 0, 1, Fraction(1, 1), 1) == 0
     assert incircle_exact(0, 0, 1, 0, 0, 1, Fraction(1, 2), 1) == 1
+
+
+def test_one_abs_orientation_bound_decides_as_two():
+    """CCW_BOUND * abs(left + right) (what the hot loops use) makes exactly the
+    filter decisions of CCW_BOUND * (abs(left) + abs(right)): equal factors for
+    products of one sign, a certain sign either way when the signs differ."""
+    rng = np.random.default_rng(21)
+    n = 20000
+    left = rng.normal(size=n) * 10.0 ** rng.integers(-8, 8, n)
+    right = left * (1 + rng.normal(size=n) * 10.0 ** rng.integers(-17, 0, n))  # cancellation
+    right[::3] = -right[::3]  # opposite signs
+    right[::7] = rng.normal(size=len(right[::7]))
+    left[::11] = 0.0
+    right[::13] = 0.0
+    kinds = set()
+    for u, w in zip(left.tolist(), right.tolist(), strict=True):
+        det = u - w
+        two = CCW_BOUND * (abs(u) + abs(w))
+        one = CCW_BOUND * abs(u + w)
+        assert (det > two, -det > two) == (det > one, -det > one), (u, w)
+        kinds.add((det > two, -det > two))
+    assert kinds == {(True, False), (False, True), (False, False)}
+
+
+def _exact_dot(a, b, c):
+    (ax, ay), (bx, by), (cx, cy) = [[Fraction(u) for u in p] for p in (a, b, c)]
+    return (bx - ax) * (cx - ax) + (by - ay) * (cy - ay)
+
+
+def test_dot_bound_certifies_acute_angles():
+    """m1 + m2 > DOT_BOUND * |m1 - m2| (swap's quick "no") only when the exact
+    dot product is positive, on nearly right angles at any scale and offset;
+    a bound 20 times smaller would certify some that are not."""
+    rng = np.random.default_rng(8)
+    wrong_if_smaller = 0
+    for _ in range(6000):
+        scale = 10.0 ** rng.integers(-6, 6)
+        a = rng.uniform(-1e3, 1e3, 2) * rng.choice([1e-3, 1.0, 1e3])
+        u = rng.normal(size=2) * scale
+        v = np.array([-u[1], u[0]]) * rng.uniform(0.1, 10.0)
+        v = v + u * rng.normal() * 10.0 ** rng.integers(-18, -12)  # a hair off 90 degrees
+        b, c = tuple(a + u), tuple(a + v)
+        a = tuple(a)
+        m1 = (b[0] - a[0]) * (c[0] - a[0])
+        m2 = (b[1] - a[1]) * (c[1] - a[1])
+        exact = _exact_dot(a, b, c)
+        if m1 + m2 > DOT_BOUND * abs(m1 - m2):
+            assert exact > 0
+        if m1 + m2 > DOT_BOUND / 20 * abs(m1 - m2) and exact <= 0:
+            wrong_if_smaller += 1
+    assert wrong_if_smaller > 0
+
+
+def test_sign_arrays_match_scalar_predicates():
+    """orient2d_signs and incircle_signs: row by row the scalar predicates,
+    nearly degenerate rows (exact fallbacks) included."""
+    rng = np.random.default_rng(4)
+    n = 600
+    a, b, d = rng.random((n, 2)), rng.random((n, 2)), rng.random((n, 2))
+    t = rng.random((n, 1))
+    c = a + t * (b - a)  # collinear, up to rounding
+    c[::3] = rng.random((len(c[::3]), 2))
+    lattice = rng.integers(0, 4, (n, 8)) / 4.0  # exact degeneracies
+    a[::5], b[::5], c[::5], d[::5] = (lattice[::5, 2 * k : 2 * k + 2] for k in range(4))
+    cols = [a[:, 0], a[:, 1], b[:, 0], b[:, 1], c[:, 0], c[:, 1], d[:, 0], d[:, 1]]
+    got_o = orient2d_signs(*cols[:6])
+    got_i = incircle_signs(*cols)
+    want_o = [orient2d(*a[k], *b[k], *c[k]) for k in range(n)]
+    want_i = [incircle(*a[k], *b[k], *c[k], *d[k]) for k in range(n)]
+    assert got_o.tolist() == want_o and got_i.tolist() == want_i
+    assert set(want_o) == {-1, 0, 1} and set(want_i) == {-1, 0, 1}

@@ -104,14 +104,14 @@ def test_long_segment_needs_repeated_passes():
     assert recover_segment(m, 0, 11) == [0, 11]
     m.check_invariants()
     assert counts[0] > 9  # several passes over unflippable edges
-    assert counts[1] == 9  # each crossing edge flipped exactly once here
+    assert counts[1] == 8  # each crossing edge flipped once; the last one is not tested
     assert_curve_chain(m, [0, 11])
     assert math.isclose(ms.total_area2(m), area, rel_tol=1e-12)
     # From the other end one pass is enough.
     m = ms.cap_fan(9)
     counts = count_flippable(m)
     assert recover_segment(m, 11, 0) == [11, 0]
-    assert counts == [0, 9]
+    assert counts == [0, 8]
     m.check_invariants()
 
 
@@ -310,3 +310,37 @@ def test_recovery_matches_the_plain_loop(lattice, seed):
         assert recover_segment(m, a, b, 2) == want
         for name in ("tv", "twin", "cons", "ecurve", "alive", "tsrc", "vtri", "free", "vflag"):
             assert getattr(m, name) == getattr(ref, name), name
+
+
+def test_flippable_matches_the_orientations():
+    """TriMesh.flippable (its orientation filters written out along the
+    line a -> d) against the plain statement with orient2d, on lattice
+    meshes where many quads have three collinear corners."""
+    from pvcurveinsert.core.predicates import orient2d
+
+    rng = np.random.default_rng(9)
+    answers = set()
+    for k in range(30):
+        pts = {(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)}
+        pts |= {tuple(p) for p in (rng.integers(0, 9, (25, 2)) / 8.0).tolist()}
+        m = ms.delaunay(sorted(pts))
+        for _ in range(3 * k):  # flip some, so that non-convex quads appear
+            e = int(rng.integers(3 * m.n_triangles))
+            if m.alive[e // 3] and m.flippable(e):
+                m.flip(e)
+        px, py = m.px, m.py
+        for e in range(3 * m.n_triangles):
+            if not m.alive[e // 3]:
+                continue
+            f = m.twin[e]
+            want = False
+            if f >= 0 and not m.cons[e]:
+                a, d = m.tv[e], m.tv[f]
+                b, c = m.edge_vertices(e)
+                want = (
+                    orient2d(px[a], py[a], px[b], py[b], px[d], py[d]) > 0
+                    and orient2d(px[a], py[a], px[d], py[d], px[c], py[c]) > 0
+                )
+            assert m.flippable(e) == want
+            answers.add(want)
+    assert answers == {True, False}

@@ -2,6 +2,7 @@
 
 import copy
 import random
+from fractions import Fraction
 
 import numpy as np
 import triangle
@@ -9,7 +10,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pvcurveinsert.core.predicates import incircle, orient2d
-from pvcurveinsert.core.swap import SwapResult, delaunay_swap, is_locally_delaunay
+from pvcurveinsert.core.swap import (
+    SwapResult,
+    _seed_stack,
+    _should_flip,
+    delaunay_swap,
+    is_locally_delaunay,
+    modified_triangles,
+)
 from pvcurveinsert.core.trimesh import CURVE, NEXT, PREV, TriMesh
 
 
@@ -180,3 +188,141 @@ def test_inlined_loop_matches_plain_lawson(seed, snapped, n_scramble):
     assert (r.flips, r.triangles) == want
     for name in ("tv", "twin", "cons", "ecurve", "alive", "tsrc", "vtri", "free"):
         assert getattr(m, name) == getattr(ref, name), name
+
+
+def _walled_mesh(seed, snapped, n_curve, n_scramble):
+    """A scrambled Delaunay mesh with a random walk of interior edges marked
+    as a curve; on snapped points many quads are exactly cocircular."""
+    rng = np.random.default_rng(seed)
+    pts = np.vstack([[[0, 0], [1, 0], [1, 1], [0, 1]], rng.random((70, 2))])
+    if snapped:
+        pts = np.unique(np.round(pts * 7) / 7, axis=0)
+    out = triangle.triangulate({"vertices": pts}, "")
+    m = TriMesh(out["vertices"], out["triangles"])
+    r = random.Random(seed)
+    v = r.randrange(m.n_points)
+    for _ in range(n_curve):
+        w = r.choice(m.neighbors(v))
+        e = m.edge_between(v, w)
+        if m.twin[e] >= 0:
+            m.mark_edge(e, CURVE, 3)
+        v = w
+    scramble(m, n_scramble, seed)
+    return m
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.booleans(), st.integers(0, 25), st.integers(5, 60))
+def test_swap_matches_plain_lawson_with_walls_and_array_seeds(seed, snapped, n_curve, n_scramble):
+    """The seed edges dropped before the loop (first test says no), the acute
+    shortcut and the written-out flip change nothing: same flips, same slots,
+    same marks, also with curve edges and with seeds given as a numpy array
+    (repeated, unsorted, dead and out-of-range ids ignored)."""
+    m = _walled_mesh(seed, snapped, n_curve, n_scramble)
+    r = random.Random(seed)
+    live = m.alive_triangles()
+    seeds = r.sample(live, len(live) // 2)
+    seeds += r.sample(seeds, len(seeds) // 4) + [-1, m.n_triangles + 5]
+    ref = copy.deepcopy(m)
+    want = _plain_swap(ref, seeds)
+    got = delaunay_swap(m, np.array(seeds))
+    assert (got.flips, got.triangles) == want
+    for name in ("tv", "twin", "cons", "ecurve", "alive", "tsrc", "vtri", "free"):
+        assert getattr(m, name) == getattr(ref, name), name
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.booleans(), st.integers(0, 25), st.integers(0, 60))
+def test_seed_stack_is_the_plain_seed_entries_that_would_flip(seed, snapped, n_curve, n_scramble):
+    """_seed_stack's numpy pass: exactly the entries the plain loop pushes for
+    the seeds (no walls, an edge between two seeds once, from the earlier
+    one), in its order, that the loop's first test would flip."""
+    m = _walled_mesh(seed, snapped, n_curve, n_scramble)
+    seeds = random.Random(seed).sample(m.alive_triangles(), m.n_alive * 2 // 3)
+    rank = {t: k for k, t in enumerate(seeds)}
+    want = []
+    for k in range(len(seeds) - 1, -1, -1):
+        for e in (3 * seeds[k] + 2, 3 * seeds[k] + 1, 3 * seeds[k]):
+            f = m.twin[e]
+            if f < 0 or m.cons[e] or rank.get(f // 3, len(seeds)) <= k:
+                continue
+            p, q = m.edge_vertices(e)
+            if _should_flip(m, m.tv[e], p, q, m.tv[f]):
+                want.append((e, p, q))
+    assert _seed_stack(m, np.array(seeds, dtype=np.int64)) == want
+
+
+def test_modified_triangles_matches_the_plain_scan():
+    assert modified_triangles(delaunay_mesh(20, seed=1)).tolist() == []
+    m = _walled_mesh(5, False, 10, 40)  # the scrambling flips made triangles
+    m.alive[m.tsrc.index(-1)] = False  # a dead slot is left out
+    want = [t for t, a in enumerate(m.alive) if a and m.tsrc[t] < 0]
+    assert modified_triangles(m).tolist() == want and 10 < len(want) < m.n_alive
+
+
+def test_acute_apexes_put_the_far_vertex_outside():
+    """The geometry behind swap's quick "no": when the angles at both apexes
+    of an edge are acute (exact dot products), the far vertex is strictly
+    outside the circle; on nearly cocircular quads with p-q nearly a
+    diameter (both angles nearly right), at any scale."""
+    rng = np.random.default_rng(17)
+    acute = inside = 0
+    for _ in range(3000):
+        centre = rng.uniform(-1e3, 1e3, 2) * rng.choice([1e-3, 1.0, 1e3])
+        t = rng.uniform(0, 2 * np.pi)
+        ang = [t + np.pi + rng.uniform(0.1, 3.0), t, t + rng.uniform(0.1, 3.0), t + np.pi]
+        ang[3] += rng.normal(0, 1e-9)
+        rad = rng.uniform(0.1, 10.0) * (1 + rng.normal(0, 1e-9, 4))
+        a, p, d, q = [
+            tuple(centre + r * np.array([np.cos(u), np.sin(u)]))
+            for r, u in zip(rad, ang, strict=True)
+        ]
+        # Triangles (a, p, q) and (d, q, p), both counter-clockwise.
+        if orient2d(*a, *p, *q) <= 0 or orient2d(*d, *q, *p) <= 0:
+            continue
+        dots = [
+            (Fraction(u[0]) - Fraction(o[0])) * (Fraction(w[0]) - Fraction(o[0]))
+            + (Fraction(u[1]) - Fraction(o[1])) * (Fraction(w[1]) - Fraction(o[1]))
+            for o, u, w in ((a, p, q), (d, p, q))
+        ]
+        if min(dots) > 0:
+            acute += 1
+            assert incircle(*a, *p, *q, *d) < 0
+        inside += incircle(*a, *p, *q, *d) > 0
+    assert acute > 300 and inside > 300
+
+
+def test_inlined_test_decides_as_should_flip_on_nearly_right_angles():
+    """Two triangles whose apex angles are both nearly right (the acute
+    shortcut's edge, and nearly cocircular): delaunay_swap flips exactly
+    when the plain _should_flip says so.  Thales circles on Pythagorean
+    points make the angles exactly right; one-ulp nudges then decide."""
+    rng = np.random.default_rng(23)
+    quads = []
+    for _ in range(1500):  # nearly right angles from rounding
+        centre = rng.uniform(-1e3, 1e3, 2) * rng.choice([1e-3, 1.0, 1e3])
+        t = rng.uniform(0, 2 * np.pi)
+        ang = [t + np.pi + rng.uniform(0.1, 3.0), t, t + rng.uniform(0.1, 3.0), t + np.pi]
+        ang[3] += rng.normal(0, 1e-9)
+        rad = rng.uniform(0.1, 10.0) * (1 + rng.normal(0, 1e-9, 4))
+        quads.append(
+            [centre + r * np.array([np.cos(u), np.sin(u)]) for r, u in zip(rad, ang, strict=True)]
+        )
+    for _ in range(3000):  # exactly right angles, nudged by ulps (rounding decides)
+        k = 2.0 ** int(rng.integers(-20, 20))
+        off = rng.integers(-1000, 1000, 2) * k * (rng.random() < 0.3)
+        a, p, d, q = (np.array(v) * k + off for v in ([3, 4], [-5, 0], [-4, -3], [5, 0]))
+        for v in (a, d):
+            for j in (0, 1):
+                for _ in range(int(rng.integers(3))):
+                    v[j] = np.nextafter(v[j], rng.choice([-np.inf, np.inf]))
+        quads.append([a, p, d, q])
+    flips = 0
+    for pts in quads:
+        m = TriMesh(pts, [[0, 1, 3], [2, 3, 1]])  # (a, p, q) and (d, q, p)
+        if m.orient(0, 1, 3) <= 0 or m.orient(2, 3, 1) <= 0:
+            continue
+        want = _should_flip(m, 0, 1, 3, 2)
+        assert delaunay_swap(m, [0, 1]).flips == want
+        flips += want
+    assert 500 < flips < 3500

@@ -29,6 +29,8 @@ from .trimesh import (
 
 # Squared-distance margin of the quick rejection in _near_edge.
 _FAR = 1.0 + 1e-6
+# Flags of a curve point inserted inside a triangle.
+_NEW_INSIDE = V_INSERTED | V_CURVE
 
 
 def insert_point(
@@ -91,8 +93,13 @@ def insert_point(
 
 
 def _insert(mesh: TriMesh, x, y, hint, vertex_tol, edge_tol, wall_edge_tol) -> tuple[int, bool]:
-    """:func:`insert_point` with positional arguments (the per-point loop calls it)."""
+    """:func:`insert_point` with positional arguments."""
     t, kind, i = mesh.locate(x, y, hint)
+    return _insert_located(mesh, t, kind, i, x, y, vertex_tol, edge_tol, wall_edge_tol)
+
+
+def _insert_located(mesh: TriMesh, t, kind, i, x, y, vertex_tol, edge_tol, wall_edge_tol):
+    """:func:`_insert` once ``mesh.locate`` has said ``(t, kind, i)``."""
     if t < 0:
         return _snap_from_outside(mesh, x, y, vertex_tol, wall_edge_tol)
     tv = mesh.tv
@@ -111,6 +118,69 @@ def _insert(mesh: TriMesh, x, y, hint, vertex_tol, edge_tol, wall_edge_tol) -> t
             raise CurveInsertError(msg)
         # The projection would invert a cell (extreme sliver): keep the point.
     return _split_triangle(mesh, t, x, y), False
+
+
+def _clear_inside(mesh: TriMesh, t: int, x, y, vertex_tol, edge_tol, wall_tol) -> bool:
+    """True if, for a point strictly inside t, :func:`_near_vertex` and
+    :func:`_near_edge` certainly find nothing (False: they must look).
+
+    The common case, decided on t's three points loaded once: a vertex
+    farther than ``_FAR * vertex_tol`` in x or in y is farther than the
+    tolerance whatever the rounding of its squared distance, and an edge
+    fails _near_edge's own quick rejection, computed here to the same value
+    (its ``dx * (y - ay) - dy * (x - ax)`` is ``dy * (ax - x) - dx * (ay - y)``
+    exactly: negation is exact).
+    """
+    tv, cons = mesh.tv, mesh.cons
+    px, py = mesh.px, mesh.py
+    b = 3 * t
+    u = tv[b]
+    v = tv[b + 1]
+    w = tv[b + 2]
+    ux = px[u]
+    uy = py[u]
+    vx = px[v]
+    vy = py[v]
+    wx = px[w]
+    wy = py[w]
+    # The vertices relative to the point.
+    rux = ux - x
+    ruy = uy - y
+    rvx = vx - x
+    rvy = vy - y
+    rwx = wx - x
+    rwy = wy - y
+    if vertex_tol > 0.0:
+        r = _FAR * vertex_tol
+        if -r < rux < r and -r < ruy < r:
+            return False
+        if -r < rvx < r and -r < rvy < r:
+            return False
+        if -r < rwx < r and -r < rwy < r:
+            return False
+    # Edge b + i runs from vertex i + 1 to vertex i + 2: v->w, w->u, u->v.
+    tol_e = wall_tol if cons[b] else edge_tol
+    if tol_e > 0.0:
+        dx = wx - vx
+        dy = wy - vy
+        cross = dy * rvx - dx * rvy
+        if cross * cross <= _FAR * tol_e * tol_e * (dx * dx + dy * dy):
+            return False
+    tol_e = wall_tol if cons[b + 1] else edge_tol
+    if tol_e > 0.0:
+        dx = ux - wx
+        dy = uy - wy
+        cross = dy * rwx - dx * rwy
+        if cross * cross <= _FAR * tol_e * tol_e * (dx * dx + dy * dy):
+            return False
+    tol_e = wall_tol if cons[b + 2] else edge_tol
+    if tol_e > 0.0:
+        dx = vx - ux
+        dy = vy - uy
+        cross = dy * rux - dx * ruy
+        if cross * cross <= _FAR * tol_e * tol_e * (dx * dx + dy * dy):
+            return False
+    return True
 
 
 def _refuse_rim(mesh: TriMesh, e: int, x: float, y: float) -> None:
@@ -249,7 +319,7 @@ def _split_edge(mesh: TriMesh, e: int, x: float, y: float) -> int:
 
 def _split_triangle(mesh: TriMesh, t: int, x: float, y: float) -> int:
     """Split triangle t 1 -> 3 at the interior point (x, y)."""
-    v = mesh.add_point(x, y, V_INSERTED | V_CURVE)
+    v = mesh.add_point(x, y, _NEW_INSIDE)
     mesh.split_triangle(t, v)
     return v
 
@@ -291,26 +361,33 @@ def insert_curve_points(
     [4, 5, 6]
     >>> m.check_invariants()
     """
-    pts = _xy_pairs(xy)
+    xs, ys = _xy_columns(xy)
     try:
         if isinstance(ls, np.ndarray) and ls.ndim == 1:
             scales = ls.astype(np.float64).tolist()  # one call, not one per point
         else:
             scales = [float(s) for s in ls]  # type: ignore[union-attr]
     except TypeError:  # a scalar (Python or numpy, 0-d arrays included)
-        scales = [float(ls)] * len(pts)  # type: ignore[arg-type]
+        scales = [float(ls)] * len(xs)  # type: ignore[arg-type]
     else:
-        if len(scales) != len(pts):
-            msg = f"{len(pts)} curve points but {len(scales)} length scales"
+        if len(scales) != len(xs):
+            msg = f"{len(xs)} curve points but {len(scales)} length scales"
             raise CurveInsertError(msg)
     chain: list[int] = []
-    hint = -1
-    vtri = mesh.vtri
-    for (x, y), h in zip(pts, scales, strict=True):
-        v, _ = _insert(mesh, x, y, hint, vertex_factor * h, edge_factor * h, wall_factor * h)
+    hint = last = -1
+    vtri, locate, add_point, split = mesh.vtri, mesh.locate, mesh.add_point, mesh.split_triangle
+    for x, y, h in zip(xs, ys, scales, strict=True):
+        vertex_tol, edge_tol, wall_tol = vertex_factor * h, edge_factor * h, wall_factor * h
+        t, kind, i = locate(x, y, hint)
+        if kind == 0 and t >= 0 and _clear_inside(mesh, t, x, y, vertex_tol, edge_tol, wall_tol):
+            v = add_point(x, y, _NEW_INSIDE)  # _split_triangle: what _insert_located would do
+            split(t, v)
+        else:
+            v, _ = _insert_located(mesh, t, kind, i, x, y, vertex_tol, edge_tol, wall_tol)
         hint = vtri[v]
-        if not chain or chain[-1] != v:
+        if v != last:
             chain.append(v)
+            last = v
     if closed and chain and chain[-1] != chain[0]:
         chain.append(chain[0])
     return chain
@@ -357,6 +434,15 @@ def check_chain(
         f"{vertex_factor * float(min(ls)):.3g} here, of a vertex is put on it)"
     )
     raise InvalidCurveError(msg)
+
+
+def _xy_columns(xy) -> tuple[list[float], list[float]]:
+    """The x and the y of the points as float lists; a numpy array converts in two calls."""
+    if isinstance(xy, np.ndarray) and xy.ndim == 2 and xy.shape[1] >= 2:
+        xy = xy[:, :2].astype(np.float64)
+        return xy[:, 0].tolist(), xy[:, 1].tolist()
+    pts = _xy_pairs(xy)
+    return [p[0] for p in pts], [p[1] for p in pts]
 
 
 def _xy_pairs(xy) -> list[tuple[float, float]]:

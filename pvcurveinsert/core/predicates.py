@@ -19,6 +19,12 @@ _EPS = 2.0**-53
 # function when it is not conclusive), as a function call costs as much as
 # the filter itself.
 CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
+# Its factor |left| + |right| (the two products of the determinant) may be
+# written abs(left + right), one call fewer: the two agree when the products
+# have the same sign, and when their signs differ (or one is zero) the sign
+# of det = left - right is certain, which both forms say (det is then at
+# least |left + right|, and CCW_BOUND * |det| < |det|).  Shewchuk's orient2d
+# takes the same shortcut.
 ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
 # A cheaper bound for the incircle filter: the permanent of the determinant,
 # sum |bdx*cdy| + |cdx*bdy| ... times the lifts, is at most
@@ -28,6 +34,14 @@ ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
 # short of the computed permanent.  It is a little less sharp, which only
 # sends a few more near-cocircular cases to the exact test.
 ICC_LIFT_BOUND = 12.0 * _EPS
+# A dot product (bx - ax) * (cx - ax) + (by - ay) * (cy - ay) computed as
+# m1 + m2 is certainly positive (angle bac strictly acute) when
+# m1 + m2 > DOT_BOUND * |m1 - m2|: each product carries at most 3 roundings
+# of relative size eps and the sum one more, so the error is below
+# (4 eps + O(eps^2)) (|m1| + |m2|); and |m1 - m2| = |m1| + |m2| when the
+# products differ in sign (when both are positive the sum is positive anyway,
+# and the test may only fail).  6 eps leaves room for the O(eps^2) terms.
+DOT_BOUND = 6.0 * _EPS
 
 
 def _sign(value) -> int:
@@ -74,7 +88,7 @@ def orient2d(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -
     left = (ax - cx) * (by - cy)
     right = (ay - cy) * (bx - cx)
     det = left - right
-    bound = CCW_BOUND * (abs(left) + abs(right))
+    bound = CCW_BOUND * abs(left + right)
     if det > bound:
         return 1
     if -det > bound:
@@ -162,4 +176,60 @@ def orient2d_array(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     unsure = np.flatnonzero(np.abs(det) <= bound)
     for k in unsure.tolist():
         out[k] = orient2d_exact(a[k, 0], a[k, 1], b[k, 0], b[k, 1], c[k, 0], c[k, 1])
+    return out
+
+
+def orient2d_signs(ax, ay, bx, by, cx, cy) -> np.ndarray:
+    """Exact orientation signs of triangles given by coordinate arrays.
+
+    :func:`orient2d` row by row: each argument is a 1-D float64 array (one
+    coordinate of one corner per row).  Returns an int8 array of +1, -1, 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> z, o = np.zeros(2), np.ones(2)
+    >>> orient2d_signs(z, z, o, np.array([0.0, 1.0]), np.array([0.0, 2.0]), np.array([1.0, 2.0]))
+    array([1, 0], dtype=int8)
+    """
+    left = (ax - cx) * (by - cy)
+    right = (ay - cy) * (bx - cx)
+    det = left - right
+    bound = CCW_BOUND * (np.abs(left) + np.abs(right))
+    out = (det > bound).view(np.int8) - (-det > bound).view(np.int8)
+    for k in np.flatnonzero(np.abs(det) <= bound).tolist():
+        args = (ax[k], ay[k], bx[k], by[k], cx[k], cy[k])
+        out[k] = orient2d_exact(*(float(v) for v in args))
+    return out
+
+
+def incircle_signs(ax, ay, bx, by, cx, cy, dx, dy) -> np.ndarray:
+    """Exact incircle signs (:func:`incircle`) for rows of coordinate arrays.
+
+    The filter is the one :mod:`.swap` inlines (:data:`ICC_LIFT_BOUND`);
+    the rows it leaves undecided go to :func:`incircle_exact` one by one.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> z, o = np.zeros(2), np.ones(2)
+    >>> incircle_signs(z, z, o, z, z, o, np.array([0.5, 1.0]), np.array([0.5, 1.0]))
+    array([1, 0], dtype=int8)
+    """
+    adx, ady = ax - dx, ay - dy
+    bdx, bdy = bx - dx, by - dy
+    cdx, cdy = cx - dx, cy - dy
+    alift = adx * adx + ady * ady
+    blift = bdx * bdx + bdy * bdy
+    clift = cdx * cdx + cdy * cdy
+    det = (
+        alift * (bdx * cdy - cdx * bdy)
+        + blift * (cdx * ady - adx * cdy)
+        + clift * (adx * bdy - bdx * ady)
+    )
+    bound = ICC_LIFT_BOUND * (alift * blift + blift * clift + clift * alift)
+    out = (det > bound).view(np.int8) - (-det > bound).view(np.int8)
+    for k in np.flatnonzero(np.abs(det) <= bound).tolist():
+        args = (ax[k], ay[k], bx[k], by[k], cx[k], cy[k], dx[k], dy[k])
+        out[k] = incircle_exact(*(float(v) for v in args))
     return out

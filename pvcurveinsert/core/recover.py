@@ -15,7 +15,7 @@ from collections import deque
 from collections.abc import Sequence
 
 from .errors import BandTooSmallError, CurveInsertError
-from .predicates import orient2d
+from .predicates import CCW_BOUND, orient2d, orient2d_exact
 from .trimesh import BOUNDARY, CURVE, NEXT, PREV, RIM, V_CURVE, TriMesh
 
 
@@ -40,25 +40,8 @@ def recover_segment(mesh: TriMesh, a: int, b: int, curve_id: int = 0) -> list[in
     [(1, 3)]
     """
     chain = [a]
-    cur = a
-    for _ in range(mesh.n_points + 1):  # each step reaches a new vertex of the segment
-        if cur == b:
-            return chain
-        stop, crossing = _walk(mesh, cur, b, a)
-        if crossing:
-            _flip_out(mesh, cur, stop, crossing)
-        e = mesh.find_edge(cur, stop)
-        if e < 0:
-            e = mesh.find_edge(stop, cur)
-        if e < 0:  # pragma: no cover - Sloan's flips always terminate with the edge
-            msg = f"recovery of edge ({cur}, {stop}) failed"
-            raise CurveInsertError(msg)
-        mesh.mark_edge(e, CURVE, curve_id)
-        mesh.vflag[stop] |= V_CURVE  # a vertex found on the segment is a curve vertex too
-        chain.append(stop)
-        cur = stop
-    msg = f"recovery of the segment ({a}, {b}) did not reach its end"  # pragma: no cover
-    raise CurveInsertError(msg)  # pragma: no cover
+    _recover_into(mesh, a, b, curve_id, chain)
+    return chain
 
 
 def recover_chain(mesh: TriMesh, chain: Sequence[int], curve_id: int = 0) -> list[int]:
@@ -77,8 +60,44 @@ def recover_chain(mesh: TriMesh, chain: Sequence[int], curve_id: int = 0) -> lis
     out = [ids[0]]
     for u, w in zip(ids[:-1], ids[1:], strict=True):
         if u != w:
-            out.extend(recover_segment(mesh, u, w, curve_id)[1:])
+            _recover_into(mesh, u, w, curve_id, out)
     return out
+
+
+def _recover_into(mesh: TriMesh, a: int, b: int, curve_id: int, out: list[int]) -> None:
+    """:func:`recover_segment`, appending the chain after a to ``out``."""
+    cons, ecurve, twin, vflag = mesh.cons, mesh.ecurve, mesh.twin, mesh.vflag
+    cur = a
+    for _ in range(len(mesh.px) + 1):  # each step reaches a new vertex of the segment
+        if cur == b:
+            return
+        stop, crossing, e = _walk(mesh, cur, b, a)
+        if len(crossing) == 1:
+            # The two triangles of the only crossing edge, (cur, p, q) and
+            # (q, p, stop), are CCW with p and q strictly on either side of
+            # cur-stop: a strictly convex quad, and its flip makes cur-stop.
+            e = mesh.flip(crossing[0][2], check=False)[1]
+        elif crossing:
+            e = _flip_out(mesh, cur, stop, crossing)
+        if e < 0:  # pragma: no cover - the walk or the last flip gives the edge
+            e = mesh.edge_between(cur, stop)
+        if e < 0:  # pragma: no cover - Sloan's flips always terminate with the edge
+            msg = f"recovery of edge ({cur}, {stop}) failed"
+            raise CurveInsertError(msg)
+        # mesh.mark_edge(e, CURVE, curve_id), inlined.
+        cons[e] |= CURVE
+        f = twin[e]
+        if f >= 0:
+            cons[f] |= CURVE
+        if curve_id >= 0:
+            ecurve[e] = curve_id
+            if f >= 0:
+                ecurve[f] = curve_id
+        vflag[stop] |= V_CURVE  # a vertex found on the segment is a curve vertex too
+        out.append(stop)
+        cur = stop
+    msg = f"recovery of the segment ({a}, {b}) did not reach its end"  # pragma: no cover
+    raise CurveInsertError(msg)  # pragma: no cover
 
 
 def _ahead(mesh: TriMesh, a: int, b: int, p: int) -> bool:
@@ -89,61 +108,122 @@ def _ahead(mesh: TriMesh, a: int, b: int, p: int) -> bool:
     return (py[p] > py[a]) == (py[b] > py[a]) and py[p] != py[a]
 
 
-def _walk(mesh: TriMesh, cur: int, b: int, a0: int) -> tuple[int, list[tuple[int, int, int]]]:
-    """Walk from cur towards b; return (stop vertex, crossed edges).
+def _walk(mesh: TriMesh, cur: int, b: int, a0: int) -> tuple[int, list[tuple[int, int, int]], int]:
+    """Walk from cur towards b; return (stop vertex, crossed edges, edge).
 
     The walk stops at b or at the first vertex lying exactly on the segment.
     Each crossed edge is given as (right, left, half-edge right -> left) of
-    the directed line cur->b.
+    the directed line cur->b.  With no crossed edge, ``edge`` is a half-edge
+    between cur and stop (else -1).
     """
     tv, twin, cons, px, py = mesh.tv, mesh.twin, mesh.cons, mesh.px, mesh.py
-    ax, ay, bx, by = px[cur], py[cur], px[b], py[b]
+    ax, ay = px[cur], py[cur]
+    bx, by = px[b], py[b]
+    # The side of a point p of the line cur -> b is that of orient2d(b, p, cur),
+    # Shewchuk's formula with the differences to cur, so b - cur is computed
+    # once per walk; the filter is orient2d's (predicates.CCW_BOUND).
+    dx, dy = bx - ax, by - ay
     # Find the wedge of cur's star that contains the direction of b.  It is
-    # unique (as is a neighbour exactly on the ray), so the fan is searched in
-    # any order and only until found.  Consecutive triangles share an edge:
-    # the side of one wedge's left end q is often that of the next wedge's
-    # right end p, computed once.
+    # unique (as is a neighbour exactly on the ray), so the star is searched
+    # in any order and only until found: counter-clockwise from the hint, and
+    # on the rim clockwise from it too.  h is a wedge's edge (q -> cur), with
+    # p = tv[h] after cur and q before it; counter-clockwise, the next wedge's
+    # p is this one's q, whose side is then known.
+    start = mesh.vtri[cur]
+    h = 3 * start
+    j = 0 if tv[h] == cur else 1 if tv[h + 1] == cur else 2
+    if start < 0 or not mesh.alive[start] or tv[h + j] != cur:  # pragma: no cover
+        msg = f"vertex {cur} has no live triangle"  # (curve vertices have a valid hint)
+        raise CurveInsertError(msg)
+    h0 = h = h + NEXT[j]
+    ccw = True
     e = -1
     q = sq = -1
-    for h in mesh.fan(cur):
+    for _ in range(len(mesh.alive) + 1):
         k = h % 3
         t3 = h - k
-        p = tv[h]  # the vertex after cur
-        sp = sq if p == q else orient2d(ax, ay, bx, by, px[p], py[p])
-        q = tv[t3 + NEXT[k]]  # the vertex before cur
-        sq = orient2d(ax, ay, bx, by, px[q], py[q])
+        p = tv[h]
+        if p == q:
+            sp = sq
+        else:  # orient2d(a, b, p), inlined as explained above
+            x = px[p]
+            y = py[p]
+            left = dx * (y - ay)
+            right = dy * (x - ax)
+            det = left - right
+            bound = CCW_BOUND * abs(left + right)
+            sp = 1 if det > bound else -1 if -det > bound else orient2d_exact(ax, ay, bx, by, x, y)
+        q = tv[t3 + NEXT[k]]
+        x = px[q]
+        y = py[q]
+        left = dx * (y - ay)
+        right = dy * (x - ax)
+        det = left - right
+        bound = CCW_BOUND * abs(left + right)
+        sq = 1 if det > bound else -1 if -det > bound else orient2d_exact(ax, ay, bx, by, x, y)
         if sp == 0 and _ahead(mesh, cur, b, p):
-            return p, []
+            return p, [], t3 + NEXT[k]  # the edge cur -> p
         if sq == 0 and _ahead(mesh, cur, b, q):
-            return q, []
+            return q, [], h
         if sp < 0 < sq:
             e = t3 + PREV[k]  # runs p -> q, right -> left
             break
+        if ccw:
+            f = twin[h]
+            if f >= 0:
+                if f // 3 == start:
+                    break  # round the whole star
+                h = f - f % 3 + PREV[f % 3]
+                continue
+            ccw = False  # on the rim: back to the hint, then clockwise
+            q = -1
+            k = h0 % 3
+            t3 = h0 - k
+        f = twin[t3 + NEXT[k]]  # the edge cur -> p, seen from the wedge clockwise
+        if f < 0:
+            break
+        h = f
     if e < 0:
         _fail_leaves(mesh, a0, b, cur)
     crossing: list[tuple[int, int, int]] = []
+    rv, lv = p, q  # the ends of e right and left of the line
     for _ in range(len(mesh.alive) + 2):
         if cons[e]:
             _fail_crosses(mesh, a0, b, e)
-        k = e % 3
-        crossing.append((tv[e - k + NEXT[k]], tv[e - k + PREV[k]], e))
+        crossing.append((rv, lv, e))
         f = twin[e]
         k = f % 3
         r = tv[f]
         if r == b:
-            return b, crossing
-        s = orient2d(ax, ay, bx, by, px[r], py[r])
+            return b, crossing, -1
+        x = px[r]
+        y = py[r]
+        left = dx * (y - ay)
+        right = dy * (x - ax)
+        det = left - right
+        bound = CCW_BOUND * abs(left + right)
+        s = 1 if det > bound else -1 if -det > bound else orient2d_exact(ax, ay, bx, by, x, y)
         if s == 0:
-            return r, crossing
-        # Triangle (left, right, r) is CCW; leave through the edge whose ends
-        # lie on either side of the line, again stored right -> left.
-        e = f - k + (PREV[k] if s < 0 else NEXT[k])
+            return r, crossing, -1
+        # Triangle (lv, rv, r) is CCW; leave through the edge whose ends lie
+        # on either side of the line, again stored right -> left.
+        if s < 0:
+            e = f - k + PREV[k]
+            rv = r
+        else:
+            e = f - k + NEXT[k]
+            lv = r
     msg = f"walk from vertex {cur} to vertex {b} did not terminate"  # pragma: no cover
     raise CurveInsertError(msg)  # pragma: no cover
 
 
-def _flip_out(mesh: TriMesh, a: int, b: int, crossing: list[tuple[int, int, int]]) -> None:
+def _flip_out(mesh: TriMesh, a: int, b: int, crossing: list[tuple[int, int, int]]) -> int:
     """Sloan's loop: flip the edges crossing the open segment a-b until none is left.
+
+    Returns the half-edge of the new edge a-b, which the last flip makes: the
+    queue holds exactly the edges that still cross the segment (a flipped
+    edge leaves it, a new diagonal joins it if it crosses), and a-b can be an
+    edge only when none does.
 
     Queue entries are (origin, destination, half-edge hint): flips recycle
     slots, so the hint is used only while it still joins the same vertices
@@ -151,10 +231,12 @@ def _flip_out(mesh: TriMesh, a: int, b: int, crossing: list[tuple[int, int, int]
     """
     queue = deque(crossing)
     tv, twin, alive, px, py = mesh.tv, mesh.twin, mesh.alive, mesh.px, mesh.py
-    flippable = mesh.flippable
+    flip, flippable = mesh.flip, mesh.flippable
     ax, ay, bx, by = px[a], py[a], px[b], py[b]
     n = len(crossing)
     budget = 50 * (n + 1) * (n + 1) + 1000
+    made = -1
+    h = g = 0  # the last flip's new diagonal, u3 + 1 and t3 + 2 (see TriMesh.flip); 0: none yet
     while queue:
         budget -= 1
         if budget < 0:
@@ -166,22 +248,35 @@ def _flip_out(mesh: TriMesh, a: int, b: int, crossing: list[tuple[int, int, int]
         u, w, e = entry = queue.popleft()
         k = e % 3
         if not (alive[e // 3] and tv[e - k + NEXT[k]] == u and tv[e - k + PREV[k]] == w):
-            e = mesh.find_edge(u, w)
+            # Moved by a flip: most often the last one, which puts the outer
+            # edges of the triangle across into edge 0 of both its triangles.
+            if h and tv[h] == u and tv[h + 1] == w:
+                e = h - 1
+            elif h and tv[g - 1] == u and tv[g] == w:
+                e = g - 2
+            else:
+                e = mesh.find_edge(u, w)
             if e < 0:  # pragma: no cover - queued edges are live edges
                 msg = f"crossing edge ({u}, {w}) vanished during recovery"
                 raise CurveInsertError(msg)
             entry = (u, w, e)
-        if not flippable(e):
+        # The last crossing edge needs no test: its two triangles hold a and
+        # b (the segment passes through them only), a strictly convex quad.
+        if queue and not flippable(e):
             queue.append(entry)
             continue
-        c, d = tv[twin[e]], tv[e]  # the new diagonal runs c -> d
-        h, g = mesh.flip(e, check=False)  # flippable tested the convexity exactly
+        c = tv[twin[e]]
+        d = tv[e]  # the new diagonal runs c -> d
+        h, g = flip(e, check=False)  # the convexity was just tested exactly
         if c == a or c == b or d == a or d == b:
+            if (c == a and d == b) or (c == b and d == a):
+                made = h
             continue
         sc = orient2d(ax, ay, bx, by, px[c], py[c])
         sd = orient2d(ax, ay, bx, by, px[d], py[d])
         if sc * sd < 0:
             queue.append((c, d, h) if sc < 0 else (d, c, g))
+    return made
 
 
 def _fail_leaves(mesh: TriMesh, a: int, b: int, v: int) -> None:

@@ -20,14 +20,20 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from operator import itemgetter
+
+import numpy as np
 
 from .predicates import (
     CCW_BOUND,
+    DOT_BOUND,
     ICC_LIFT_BOUND,
     incircle,
     incircle_exact,
+    incircle_signs,
     orient2d,
     orient2d_exact,
+    orient2d_signs,
 )
 from .trimesh import NEXT, PREV, TriMesh
 
@@ -83,60 +89,61 @@ def delaunay_swap(
     >>> r.flips, sorted(m.tri(t) for t in r.triangles)
     (1, [(1, 2, 3), (1, 3, 0)])
     """
-    tv, twin, cons, alive = mesh.tv, mesh.twin, mesh.cons, mesh.alive
-    n = len(alive)
-    seeds = [t for t in dict.fromkeys(triangles) if 0 <= t < n and alive[t]]
+    tv, twin, cons = mesh.tv, mesh.twin, mesh.cons
+    seeds = _live_seeds(mesh, triangles)
     budget = 50 * len(seeds) + 1000 if max_flips is None else max_flips
     # Each entry is (half-edge, origin, destination): slots are recycled by
     # flips, so an entry is valid only while the half-edge still joins the same
     # two vertices.  A stale entry is simply dropped -- the flip that killed it
     # pushed the edges that replaced it.  Walls and rim edges are not pushed:
     # flips carry marks and rim status with the edge, so they never change.
-    #
-    # An edge between two seeds is pushed once, from the seed popped first
-    # (the earlier one).  The later entry would test it again only after that
-    # test, and the test is symmetric; if a flip changed the edge's quad in
-    # between, that flip pushed it again on top; if a flip created it, it is
-    # Delaunay by construction.  So the second test could only say "no".
-    order = [len(seeds)] * n
-    for k, t in enumerate(seeds):
-        order[t] = k
-    stack: list[tuple[int, int, int]] = []
+    # The seed edges go in as _seed_stack selects them (most of them never).
+    stack = _seed_stack(mesh, seeds)
     push = stack.append
-    for k in range(len(seeds) - 1, -1, -1):
-        b = 3 * seeds[k]
-        p, q, r = tv[b], tv[b + 1], tv[b + 2]
-        f = twin[b + 2]
-        if f >= 0 and not cons[b + 2] and order[f // 3] > k:
-            push((b + 2, p, q))
-        f = twin[b + 1]
-        if f >= 0 and not cons[b + 1] and order[f // 3] > k:
-            push((b + 1, r, p))
-        f = twin[b]
-        if f >= 0 and not cons[b] and order[f // 3] > k:
-            push((b, q, r))
     result = SwapResult()
     flipped = result.triangles
     flips = 0
-    px, py = mesh.px, mesh.py
+    px, py, ecurve, tsrc, vtri = mesh.px, mesh.py, mesh.ecurve, mesh.tsrc, mesh.vtri
     while stack:
         e, p, q = stack.pop()
         i = e % 3
         t3 = e - i
+        s_qa = t3 + NEXT[i]  # t's edge q -> a, opposite p
+        s_ap = t3 + PREV[i]  # t's edge a -> p, opposite q
         # (Every queued slot is live: seeds are, and flips reuse their slots.)
-        if tv[t3 + NEXT[i]] != p or tv[t3 + PREV[i]] != q:
+        # A valid entry is an unconstrained interior edge: it was when pushed,
+        # and an edge keeps its marks and its neighbour side through flips.
+        if tv[s_qa] != p or tv[s_ap] != q:
             continue
         f = twin[e]
-        if cons[e] or f < 0:
-            continue
-        a, d = tv[e], tv[f]
+        a = tv[e]
+        d = tv[f]
         # _should_flip(mesh, a, p, q, d), written out: this is the hot test.
         # First incircle(a, p, q, d) > 0, filtered with the cheaper bound
         # predicates.ICC_LIFT_BOUND (see there), then the strict convexity.
-        ax, ay, bx, by, cx, cy, dx, dy = px[a], py[a], px[p], py[p], px[q], py[q], px[d], py[d]
-        adx, ady = ax - dx, ay - dy
+        # (One assignment a statement: a tuple assignment of four or more
+        # builds a tuple.)
+        ax = px[a]
+        ay = py[a]
+        bx = px[p]
+        by = py[p]
+        cx = px[q]
+        cy = py[q]
+        dx = px[d]
+        dy = py[d]
         bdx, bdy = bx - dx, by - dy
         cdx, cdy = cx - dx, cy - dy
+        # Most edges have acute angles at both apexes, which puts d strictly
+        # outside the circle (the angles sum to less than pi): a cheaper
+        # certain "no" than the incircle (predicates.DOT_BOUND).
+        m1 = bdx * cdx
+        m2 = bdy * cdy
+        if m1 + m2 > DOT_BOUND * abs(m1 - m2):
+            m1 = (bx - ax) * (cx - ax)
+            m2 = (by - ay) * (cy - ay)
+            if m1 + m2 > DOT_BOUND * abs(m1 - m2):
+                continue
+        adx, ady = ax - dx, ay - dy
         alift = adx * adx + ady * ady
         blift = bdx * bdx + bdy * bdy
         clift = cdx * cdx + cdy * cdy
@@ -164,28 +171,192 @@ def delaunay_swap(
             result.capped = True
             break
         flips += 1
-        t, u = t3 // 3, f // 3
-        mesh.flip(e, check=False)  # the convexity was just tested exactly
-        # The new triangles are (a, p, d) in slot u and (a, d, q) in slot t.
-        # Their outer edges may now be illegal; the new diagonal a-d is
-        # Delaunay by construction.
+        # mesh.flip(e), written out with what is known here (see TriMesh.flip;
+        # tests/test_swap.py compares the two): (a, p, d) goes to slot u and
+        # (a, d, q) to slot t, taking the outer edges p->d, a->p, d->q, q->a
+        # with their neighbours and marks.
+        k = f % 3
+        u3 = f - k
+        s_pd = u3 + NEXT[k]
+        s_dq = u3 + PREV[k]
+        g_pd = twin[s_pd]
+        g_ap = twin[s_ap]
+        g_dq = twin[s_dq]
+        g_qa = twin[s_qa]
+        m_pd = cons[s_pd]
+        m_ap = cons[s_ap]
+        m_dq = cons[s_dq]
+        m_qa = cons[s_qa]
+        k_pd = ecurve[s_pd]
+        k_ap = ecurve[s_ap]
+        k_dq = ecurve[s_dq]
+        k_qa = ecurve[s_qa]
+        tv[u3] = a
+        tv[u3 + 1] = p
+        tv[u3 + 2] = d
+        tv[t3] = a
+        tv[t3 + 1] = d
+        tv[t3 + 2] = q
+        twin[u3] = g_pd
+        twin[u3 + 2] = g_ap
+        twin[t3] = g_dq
+        twin[t3 + 1] = g_qa
+        cons[u3] = m_pd
+        cons[u3 + 2] = m_ap
+        cons[t3] = m_dq
+        cons[t3 + 1] = m_qa
+        ecurve[u3] = k_pd
+        ecurve[u3 + 2] = k_ap
+        ecurve[t3] = k_dq
+        ecurve[t3 + 1] = k_qa
+        if g_pd >= 0:
+            twin[g_pd] = u3
+        if g_ap >= 0:
+            twin[g_ap] = u3 + 2
+        if g_dq >= 0:
+            twin[g_dq] = t3
+        if g_qa >= 0:
+            twin[g_qa] = t3 + 1
+        twin[u3 + 1] = t3 + 2
+        twin[t3 + 2] = u3 + 1
+        cons[u3 + 1] = cons[t3 + 2] = 0
+        ecurve[u3 + 1] = ecurve[t3 + 2] = -1
+        t = t3 // 3
+        u = u3 // 3
+        tsrc[t] = tsrc[u] = -1
+        vtri[p] = u
+        vtri[a] = vtri[d] = vtri[q] = t
         # Discard, then add: the steps of the plain loop, so that even the
         # iteration order of the set (which follows its history) is the same.
         flipped.discard(t)
         flipped.discard(u)
         flipped.add(u)
         flipped.add(t)
-        u3 = 3 * u
-        if not cons[u3] and twin[u3] >= 0:
+        # The outer edges may now be illegal; the new diagonal a-d is
+        # Delaunay by construction.
+        if not m_pd and g_pd >= 0:
             push((u3, p, d))
-        if not cons[u3 + 2] and twin[u3 + 2] >= 0:
+        if not m_ap and g_ap >= 0:
             push((u3 + 2, a, p))
-        if not cons[t3] and twin[t3] >= 0:
+        if not m_dq and g_dq >= 0:
             push((t3, d, q))
-        if not cons[t3 + 1] and twin[t3 + 1] >= 0:
+        if not m_qa and g_qa >= 0:
             push((t3 + 1, q, a))
     result.flips = flips
     return result
+
+
+def modified_triangles(mesh: TriMesh) -> np.ndarray:
+    """Ids of the live triangles made since ``mesh`` was built, in slot order.
+
+    Those with no source cell (``tsrc < 0``): the seeds of the swap after
+    insertion and recovery.  Two numpy passes instead of a Python loop.
+
+    Examples
+    --------
+    >>> from pvcurveinsert.core.trimesh import TriMesh
+    >>> m = TriMesh([[0, 0], [2, -0.2], [4, 0], [2, 0.2]], [[0, 1, 2], [0, 2, 3]])
+    >>> modified_triangles(m).tolist(), delaunay_swap(m, [0]).flips, modified_triangles(m).tolist()
+    ([], 1, [0, 1])
+    """
+    n = len(mesh.alive)
+    alive = np.frombuffer(bytes(mesh.alive), dtype=np.bool_)  # a list of bools is bytes 0/1
+    new = np.fromiter(mesh.tsrc, dtype=np.int64, count=n) < 0
+    return np.flatnonzero(new & alive)
+
+
+def _live_seeds(mesh: TriMesh, triangles: Iterable[int]) -> np.ndarray:
+    """The live ids among ``triangles``, first occurrences in order (int64)."""
+    alive = mesh.alive
+    n = len(alive)
+    if not isinstance(triangles, np.ndarray):
+        seeds = [t for t in dict.fromkeys(triangles) if 0 <= t < n and alive[t]]
+        return np.array(seeds, dtype=np.int64)
+    ids = triangles.astype(np.int64, copy=False).reshape(-1)
+    ids = ids[(ids >= 0) & (ids < n)]
+    ids = ids[np.frombuffer(bytes(alive), dtype=np.bool_)[ids]]
+    if len(ids) > 1 and not np.all(ids[1:] > ids[:-1]):  # not sorted, so maybe repeated
+        _, first = np.unique(ids, return_index=True)
+        ids = ids[np.sort(first)]
+    return ids
+
+
+def _seed_stack(mesh: TriMesh, seeds: np.ndarray) -> list[tuple[int, int, int]]:
+    """The seeds' stack entries that can lead to a flip, in the plain loop's order.
+
+    The plain loop pushes, from the last seed to the first, the edges 2, 1, 0
+    of each seed that are not walls, and it pushes an edge between two seeds
+    once, from the earlier seed: the later entry would test it again only
+    after the earlier one and the test is symmetric; if a flip changed the
+    edge's quad in between, that flip pushed it again on top; if a flip
+    created it, it is Delaunay by construction.  So that test could only say
+    "no".
+
+    The same argument drops every seed edge whose *first* test says "no", and
+    that test can be made here, for all the seed edges at once in numpy: when
+    such an entry comes off the stack, either its quad is still the one
+    tested here (no flip), or the last flip that changed the quad pushed the
+    edge again, on top, and its test said no (had it said yes, the edge would
+    be gone), or a flip created the edge (Delaunay by construction).  So only
+    the seed edges that would be flipped if popped first are pushed; a stale
+    one among them is dropped by the loop as before.
+    """
+    tv, twin, cons = mesh.tv, mesh.twin, mesh.cons
+    if not len(seeds):
+        return []
+    # Half-edges in push order: seeds from last to first, edges 2, 1, 0.
+    rev = seeds[::-1]
+    n_seeds = len(seeds)
+    half = (3 * rev[:, None] + np.array([2, 1, 0])).ravel()
+    pick = itemgetter(*half.tolist())
+    apex = _gather(tv, pick, len(half))  # in the seed: the vertices r, q, p
+    nbr = _gather(twin, pick, len(half))
+    # Edge b+2 runs p -> q, b+1 r -> p, b q -> r.
+    corner = apex.reshape(-1, 3)
+    org = corner[:, [2, 0, 1]].ravel()
+    dst = corner[:, [1, 2, 0]].ravel()
+    # Where each triangle stands in the seed order (past the end: not a seed).
+    rank = np.full(len(mesh.alive), n_seeds, dtype=np.int64)
+    rank[rev] = np.arange(n_seeds - 1, -1, -1)
+    own = np.repeat(np.arange(n_seeds - 1, -1, -1), 3)
+    cand = np.flatnonzero(nbr >= 0)
+    f = nbr[cand]
+    f_rank = rank[f // 3]
+    keep = f_rank > own[cand]
+    cand, f, f_rank = cand[keep], f[keep], f_rank[keep]
+    if not len(cand):
+        return []
+    # The vertex across: for a seed neighbour, in `apex` already (its edge
+    # f is at row 3 * (its reversed position) + 2 - f % 3), else looked up.
+    across = np.empty(len(cand), dtype=np.int64)
+    inner = f_rank < n_seeds
+    across[inner] = apex[3 * (n_seeds - 1 - f_rank[inner]) + 2 - f[inner] % 3]
+    outer = np.flatnonzero(~inner)
+    if len(outer):
+        across[outer] = _gather(tv, itemgetter(*f[outer].tolist()), len(outer))
+    a, p, q = apex[cand], org[cand], dst[cand]
+    px = np.fromiter(mesh.px, dtype=np.float64, count=len(mesh.px))
+    py = np.fromiter(mesh.py, dtype=np.float64, count=len(mesh.py))
+    ax, ay, dx, dy = px[a], py[a], px[across], py[across]
+    bx, by, cx, cy = px[p], py[p], px[q], py[q]
+    # The loop's test: strictly inside the circle, then a strictly convex quad.
+    keep = np.flatnonzero(incircle_signs(ax, ay, bx, by, cx, cy, dx, dy) > 0)
+    for u, v, w in ((a, p, across), (a, across, q)):
+        u, v, w = u[keep], v[keep], w[keep]
+        keep = keep[orient2d_signs(px[u], py[u], px[v], py[v], px[w], py[w]) > 0]
+    walls = [cons[h] for h in half[cand[keep]].tolist()]  # few are left to look up
+    keep = keep[np.array(walls, dtype=np.int64) == 0]
+    rows = cand[keep]
+    return list(zip(half[rows].tolist(), org[rows].tolist(), dst[rows].tolist(), strict=True))
+
+
+def _gather(values: list[int], pick: itemgetter, count: int) -> np.ndarray:
+    """``pick(values)`` as an int64 array: an itemgetter of many indices gathers
+    from a list faster than a loop, and faster than converting all of it."""
+    got = pick(values)
+    if count == 1:
+        return np.array([got], dtype=np.int64)  # an itemgetter of one returns the item
+    return np.fromiter(got, dtype=np.int64, count=count)
 
 
 def _should_flip(mesh: TriMesh, a: int, p: int, q: int, d: int) -> bool:
