@@ -286,7 +286,11 @@ def test_engine_on_a_large_mesh_in_paraviews_python(pvpython, package_path, tmp_
     ccw, cw = report["runs"]
     for run in (ccw, cw):
         assert run["Inserted"] > 100 and run["FinalMinAngle"] > 25.0
-    # the same insertion whichever way the cells turn
-    assert {k: v for k, v in ccw.items() if k != "orientation"} == {
-        k: v for k, v in cw.items() if k != "orientation"
+    # The same insertion whichever way the cells turn.  A cell's smallest angle is
+    # computed from its corners in their order, so it may differ in the last bit.
+    angles = ("orientation", "InitialMinAngle", "FinalMinAngle")
+    assert {k: v for k, v in ccw.items() if k not in angles} == {
+        k: v for k, v in cw.items() if k not in angles
     }
+    for k in angles[1:]:
+        assert ccw[k] == pytest.approx(cw[k], rel=1e-13)

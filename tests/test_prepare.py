@@ -175,3 +175,21 @@ def test_split_conformity_check_is_the_plain_one(square):
     doubled = np.vstack([tris, tris[:1]])
     with pytest.raises(InvalidMeshError, match="same side|non-manifold"):
         meshcheck.boundary_from_keys(xy, doubled, meshcheck.edge_keys(doubled, len(xy)), 50)
+
+
+def test_length_scale_is_the_same_bit_for_bit_in_both_orientations(threaded):
+    """On a grid every cell's area is exact either way round, so the area sums --
+    added cell by cell, whichever way the corners turn -- and eq. (1) are equal."""
+    k = 40
+    g = np.linspace(0.0, 1.0, k + 1)
+    x, y = np.meshgrid(g, g)
+    xy = np.column_stack([x.ravel(), y.ravel()])
+    i, j = np.meshgrid(np.arange(k), np.arange(k))
+    v = (j * (k + 1) + i).ravel()
+    tris = np.concatenate(
+        [np.column_stack([v, v + 1, v + k + 2]), np.column_stack([v, v + k + 2, v + k + 1])]
+    )
+    ccw = prepare.prepare_run(xy, tris, [EXAMPLE1_CUBIC], Options(), 3).measures
+    cw = prepare.prepare_run(xy, tris[:, ::-1].copy(), [EXAMPLE1_CUBIC], Options(), 3).measures
+    assert np.array_equal(ccw.length_scale, cw.length_scale)
+    assert np.array_equal(ccw.min_angle, cw.min_angle)

@@ -295,8 +295,10 @@ class _AreaSums:
 
     def add(self, lo: int, cells: np.ndarray, area2: np.ndarray) -> None:
         if _FAST_UFUNC_AT:
-            for j in range(3):
-                np.add.at(self.acc, cells[:, j], area2)
+            # Row by row (not column by column): each vertex adds its cells in
+            # cell order whichever way they turn, so the sums are bit for bit
+            # the same for the clockwise and counter-clockwise input.
+            np.add.at(self.acc, cells.reshape(-1), np.repeat(area2, 3))
         else:
             self.acc[lo : lo + len(cells)] = area2[:, None]
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .assemble import assemble
-from .band import Band, build_band, curve_cells, curve_tube
+from .band import Band, build_band, curve_cells, curve_tube, points_near
 from .curve import Curve  # noqa: F401  (type of CurveRun.curve)
 from .equidistribute import place_curve_points
 from .errors import BandTooSmallError, CurveInsertError, QualityWarning
@@ -33,7 +33,7 @@ from .refine import refine
 from .remove import remove_near_curve
 from .result import InsertionResult
 from .smooth import smooth_vertices
-from .swap import delaunay_swap
+from .swap import delaunay_swap, modified_triangles
 from .trimesh import V_CURVE, V_FROZEN, V_REMOVED, TriMesh
 
 Progress = Callable[[float, str], None]
@@ -235,7 +235,7 @@ def _run_stages(prepared, options, rings, progress, keep_stages) -> Context:
         tube = curve_tube(xy, tris, curves, rings)  # the only whole-mesh passes of the band
     crossed = np.unique(np.concatenate([curve_cells(xy, tris, c, tube) for c in curves]))
     band = build_band(xy, tris, crossed, rings, tube)
-    local = np.searchsorted(band.vertices, tris[band.cells])
+    local = band.local
     fld = LengthScaleField(
         xy[band.vertices], local, ls[band.vertices], factor=options.length_scale_factor
     )
@@ -331,12 +331,19 @@ def _remove(ctx: Context) -> None:
     dist = np.full(len(cand), np.inf)
     limit = np.zeros(len(cand))
     for run_ in ctx.curves:
-        s, d = run_.curve.closest(pts)
-        closer = d < dist
-        dist = np.where(closer, d, dist)
-        near = np.flatnonzero(closer & (d < reach))
-        limit[closer] = 0.0
-        limit[near] = ctx.options.removal_factor * ctx.field(run_.curve.xy(s[near]))
+        # Samples h apart along the curve are within h / 2 of each of its
+        # points: a candidate within reach of the curve is within reach + h / 2
+        # of a sample, and only those need their exact distance (the others
+        # stay farther than any limit, with or without it).
+        h = max(reach, run_.curve.length / 65536.0)
+        _, samples = run_.curve.polyline(h)
+        maybe = np.flatnonzero(points_near(pts, samples, 1.01 * (reach + 0.5 * h)))
+        s, d = run_.curve.closest(pts[maybe])
+        closer = d < dist[maybe]
+        dist[maybe[closer]] = d[closer]
+        limit[maybe[closer]] = 0.0
+        near = closer & (d < reach)
+        limit[maybe[near]] = ctx.options.removal_factor * ctx.field(run_.curve.xy(s[near]))
     ctx.removed = list(remove_near_curve(mesh, cand.tolist(), dist, limit))
 
 
@@ -353,12 +360,8 @@ def _recover(ctx: Context) -> None:
         run_.chain = recover_chain(ctx.mesh, run_.chain, curve_id=k)
 
 
-def _modified_triangles(mesh: TriMesh) -> list[int]:
-    return [t for t, a in enumerate(mesh.alive) if a and mesh.tsrc[t] < 0]
-
-
 def _swap(ctx: Context) -> None:
-    delaunay_swap(ctx.mesh, _modified_triangles(ctx.mesh))
+    delaunay_swap(ctx.mesh, modified_triangles(ctx.mesh))
 
 
 def _smooth(ctx: Context) -> None:
@@ -395,7 +398,7 @@ def _refine(ctx: Context) -> None:
     mesh = ctx.mesh
     if not ctx.options.refine:
         return  # refinement off: no quality promise, no warning
-    seeds = set(_modified_triangles(mesh))
+    seeds = set(modified_triangles(mesh).tolist())
     for v in ctx.moved:
         seeds.update(mesh.star(v))
     res = _refine_once(ctx, seeds)
