@@ -29,8 +29,8 @@ _QUERY_CHUNK = 2048
 _QUERY_BATCH = 16 * _QUERY_CHUNK  # queries searched and refined together
 _FEW_SEGMENTS = 128  # dense chains this short are searched without blocks
 # Rows of the (rows, 10) quadrature temporaries computed at a time, so that they
-# stay in cache; the weighted sum is still one product over all rows (its
-# rounding depends on how BLAS blocks the rows, so it must see the same ones).
+# stay in cache (each row's weighted sum is a fixed-order sum over its nodes, so
+# the blocking does not change its bits).
 _SPEED_ROWS = 2048
 _GUESS_NODES = 16  # sub-intervals per panel in the table of first guesses for s -> t
 _GUESS_ROWS = 8192  # queries per block of first guesses

@@ -82,12 +82,12 @@ class PreparedRun:
 def prepare_run(points, triangles, curves: Sequence, options: Options, rings: int) -> PreparedRun:
     """Check the mesh and the curves, measure the mesh, find the tube around the curves.
 
-    Two shares of the whole-mesh work run side by side on two cores.  This
-    thread first makes the edge keys of the conformity check; a second one
-    then sorts them (one numpy call that releases the GIL), checks the
-    topology and finds the tube of cells around the unclipped curves (see
-    :class:`~.band.Tube`), while this one measures the cells (orientation,
-    smallest angles and the area sums of eq. (1), see :mod:`.measure`).  With
+    Two shares of the whole-mesh work run side by side on two cores: a
+    second thread makes the edge keys of the conformity check, sorts them
+    (one numpy call that releases the GIL) and checks the topology, while
+    this one measures the cells (orientation, smallest angles and the area
+    sums of eq. (1), see :mod:`.measure`) and then finds the tube of cells
+    around the unclipped curves (see :class:`~.band.Tube`).  With
     the boundary known, eq. (1) needs no angle per corner (see
     :func:`~.measure.conforming_length_scale`).  Then the curves, built and
     checked for self-intersection first, are clipped to the domain.  Errors
@@ -115,8 +115,9 @@ def prepare_run(points, triangles, curves: Sequence, options: Options, rings: in
     except BaseException:
         checks.wait()  # its verdict on invalid cells means nothing
         raise
-    boundary = checks.result()
+    # The tube needs only valid ids: it overlaps the sort still running.
     tube = curve_tube(xy, tris, objs, rings) if objs else None
+    boundary = checks.result()
     work = _counter_clockwise(tris, boundary, measures.orientation)
     ls = conforming_length_scale(xy, measures.area_sums, boundary_edges(xy, work))
     measures = replace(measures, length_scale=ls, area_sums=None)
