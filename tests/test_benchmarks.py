@@ -87,3 +87,17 @@ def test_triangle_gets_the_curve_as_segments(scaling, closed):
     assert all(tuple(sorted(e)) in edges for e in zip(chain[:-1], chain[1:], strict=True))
     # the square's sides are split where the open curve ends on them
     assert len(geo["segments"]) == (4 + 4 if closed else 6 + 3)
+
+
+def test_stage_script_prints_a_row_per_size_and_curve():
+    import subprocess
+    import sys
+
+    script = ROOT / "benchmarks" / "stages.py"
+    cmd = [sys.executable, str(script), "--sizes", "10000", "--reps", "1"]
+    done = subprocess.run(cmd, capture_output=True, text=True, check=True, timeout=300)
+    rows = [line for line in done.stdout.splitlines() if line.startswith("| 10,")]
+    assert [r.split("|")[2].strip() for r in rows] == ["cubic", "circle"]
+    for r in rows:
+        total = float(r.rstrip(" |").split("|")[-1])
+        assert total > 0.0
