@@ -195,3 +195,44 @@ def test_points_are_never_inserted_beyond_a_wall():
     assert m.find_edge(4, 5) >= 0 or m.find_edge(5, 4) >= 0
     assert r.new_vertices == [] and r.rejected == 3  # circumcentre and both off-centres
     assert r.unresolved_triangles == sliver
+
+
+def _jittered_grid(seed: int, n: int = 14) -> TriMesh:
+    rng = random.Random(seed)
+    pts = []
+    for j in range(n):
+        for i in range(n):
+            inner = 0 < i < n - 1 and 0 < j < n - 1
+            dx, dy = (rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)) if inner else (0.0, 0.0)
+            pts.append([i + dx, j + dy])
+    cells = [k for k in range(n * n - n) if k % n < n - 1]
+    tris = [[k, k + 1, k + n + 1] for k in cells] + [[k, k + n + 1, k + n] for k in cells]
+    return TriMesh(pts, tris)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_vectorised_seed_filter_changes_nothing(monkeypatch, seed):
+    import pvcurveinsert.core.refine as refine_module
+
+    results = []
+    for vector_from in (refine_module._VECTOR_FROM, 10**9):
+        monkeypatch.setattr(refine_module, "_VECTOR_FROM", vector_from)
+        m = _jittered_grid(seed)
+        r = refine(m, range(m.n_triangles), min_angle=25.0, max_points=200)
+        results.append((r.new_vertices, r.unresolved_triangles, m.tv, m.px, m.py))
+    assert len(results[0][0]) > 0  # the grid had bad triangles to refine
+    assert results[0] == results[1]
+
+
+def test_seed_filter_keeps_every_triangle_at_or_below_the_target():
+    from pvcurveinsert.core.refine import _maybe_bad
+
+    m = _jittered_grid(5)
+    seeds = list(range(m.n_triangles))
+    for target in sorted({tri_min_angle(m, t) for t in seeds})[::7]:
+        # Triangles exactly at the target are not bad (strictly below is), so the
+        # filter may keep them; it must keep every one strictly below.
+        kept = set(_maybe_bad(m, seeds, target, None))
+        assert {t for t in seeds if tri_min_angle(m, t) < target} <= kept
+        assert all(tri_min_angle(m, t) <= target + 1e-6 for t in kept)
+    assert _maybe_bad(m, [3, 3, -1, 10**6, 2], 25.0, lambda p: 1.0) == [3, 2]

@@ -30,8 +30,10 @@ import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .predicates import incircle, orient2d
-from .quality import corner_min_angle, smallest_angle_index, tri_min_angle
+from .quality import corner_min_angle, min_angles, smallest_angle_index, tri_min_angle
 from .trimesh import NEXT, PREV, V_INSERTED, V_REFINED, TriMesh
 
 SizeFunction = Callable[[tuple[float, float]], float]
@@ -125,9 +127,8 @@ def refine(
     >>> m.check_invariants()
     """
     state = _Refiner(mesh, min_angle, size, never_worsen)
-    for t in dict.fromkeys(seeds):
-        if 0 <= t < mesh.n_triangles and mesh.alive[t]:
-            state.push(t)
+    for t in _maybe_bad(mesh, seeds, state.min_angle, size):
+        state.push(t)
     result = RefineResult()
     # Each pop either discards an entry or ends in an insertion (which pushes
     # at most the size of its fan); this cap is only a safety net.
@@ -160,6 +161,33 @@ def refine(
     )
     result.created_triangles = sorted(t for t in state.created if mesh.alive[t])
     return result
+
+
+# Seeds whose smallest angle the vectorised pass puts this far (degrees) above
+# the target are good whichever way the angle is rounded: the two formulas
+# differ by a few ulps, some 1e-14 degrees.
+_GOOD_MARGIN = 1e-6
+_VECTOR_FROM = 64  # seeds: below this, the plain loop is as fast
+
+
+def _maybe_bad(mesh: TriMesh, seeds: Iterable[int], min_angle: float, size) -> list[int]:
+    """The live seeds, in their order, less those certainly not bad.
+
+    Nearly all seeds are good (the triangles swapping and smoothing left),
+    and testing each in Python costs a microsecond; one numpy pass over
+    their corners (:func:`~.quality.min_angles`) sets aside those clearly
+    above the target, and only the rest get the exact test of ``push``.
+    A size function needs the per-triangle test: then nothing is set aside.
+    """
+    live = [t for t in dict.fromkeys(seeds) if 0 <= t < mesh.n_triangles and mesh.alive[t]]
+    if size is not None or len(live) < _VECTOR_FROM:
+        return live
+    tv, px, py = mesh.tv, mesh.px, mesh.py
+    corners = [tv[b + k] for b in (3 * t for t in live) for k in (0, 1, 2)]
+    pts = np.column_stack([[px[v] for v in corners], [py[v] for v in corners]])
+    angle = min_angles(pts, np.arange(len(corners)).reshape(-1, 3))
+    good = angle > min_angle + _GOOD_MARGIN
+    return [t for t, g in zip(live, good.tolist(), strict=True) if not g]
 
 
 class _Refiner:
