@@ -33,6 +33,9 @@ from .options import Options
 # ends on the boundary) is dropped: its end points would merge into one vertex.
 MIN_PIECE = 0.25
 
+# Cells per block of the edge keys made on the second core (see _topology).
+_KEY_BLOCK = 1 << 18
+
 # The boundary found by the last prepare_mesh, for the prepare_curves that
 # follows it on the same triangle array (one sort of the edges, not two).
 _last_boundary: tuple = (lambda: None, None)
@@ -143,7 +146,7 @@ def _topology(xy: np.ndarray, tris: np.ndarray, small: bool) -> np.ndarray | Non
     """
     if tris.ndim != 2 or tris.shape[1] != 3 or not len(tris) or tris.dtype.kind not in "iu":
         return None
-    keys = edge_keys(tris, len(xy), chunk=0 if small else 1 << 18)
+    keys = edge_keys(tris, len(xy), chunk=0 if small else _KEY_BLOCK)
     return boundary_from_keys(xy, tris, keys, chunk=0 if small else 1 << 20)
 
 
