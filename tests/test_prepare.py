@@ -193,3 +193,17 @@ def test_length_scale_is_the_same_bit_for_bit_in_both_orientations(threaded):
     cw = prepare.prepare_run(xy, tris[:, ::-1].copy(), [EXAMPLE1_CUBIC], Options(), 3).measures
     assert np.array_equal(ccw.length_scale, cw.length_scale)
     assert np.array_equal(ccw.min_angle, cw.min_angle)
+
+
+def test_topology_errors_come_before_a_failing_tube(square, threaded, monkeypatch):
+    xy, tris = square
+
+    def broken_tube(*args):
+        raise RuntimeError("the tube failed")
+
+    monkeypatch.setattr(prepare, "curve_tube", broken_tube)
+    doubled = np.vstack([tris, tris[:1]])
+    with pytest.raises(InvalidMeshError, match="same side|non-manifold"):
+        prepare.prepare_run(xy, doubled, [EXAMPLE1_CUBIC], Options(), 3)
+    with pytest.raises(RuntimeError, match="the tube failed"):
+        prepare.prepare_run(xy, tris, [EXAMPLE1_CUBIC], Options(), 3)

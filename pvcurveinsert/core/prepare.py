@@ -119,7 +119,11 @@ def prepare_run(points, triangles, curves: Sequence, options: Options, rings: in
         checks.wait()  # its verdict on invalid cells means nothing
         raise
     # The tube needs only valid ids: it overlaps the sort still running.
-    tube = curve_tube(xy, tris, objs, rings) if objs else None
+    try:
+        tube = curve_tube(xy, tris, objs, rings) if objs else None
+    except BaseException:
+        checks.result()  # a topology error comes first
+        raise
     boundary = checks.result()
     work = _counter_clockwise(tris, boundary, measures.orientation)
     ls = conforming_length_scale(xy, measures.area_sums, boundary_edges(xy, work))
