@@ -6,6 +6,8 @@ each vertex -- derives from the same corner coordinates and edge vectors.
 :func:`measure_mesh` gathers them once and works through the cells in
 cache-sized chunks: no (m, 3, 2) fancy-index gather, and no fresh mesh-sized
 temporaries, whose first-touch page faults cost more than the arithmetic.
+For a mesh known to be conforming, :func:`conforming_length_scale` needs only
+the area sums of eq. (1): its angle sums follow from the boundary.
 
 Angles come from the law of cosines: with ``L_i`` the squared length of the
 edge opposite corner ``i`` and ``C`` twice the cell's area, the angle at
