@@ -767,3 +767,56 @@ def test_box_pairs_finds_every_overlap():
     overlap = (np.maximum(lo[:, None], lo[None]) <= np.minimum(hi[:, None], hi[None])).all(axis=2)
     truth = {(a, b) for a, b in zip(*np.nonzero(np.triu(overlap, 1)), strict=True)}
     assert truth <= found
+
+
+def _square_cells(lo, hi, area):
+    import triangle
+
+    box = np.array([[lo, lo], [hi, lo], [hi, hi], [lo, hi]], dtype=float)
+    t = triangle.triangulate(
+        {"vertices": box, "segments": [[0, 1], [1, 2], [2, 3], [3, 0]]}, f"pqa{area}"
+    )
+    return t["vertices"], t["triangles"].astype(np.int64)
+
+
+def _ring_cells(outer, inner, area):
+    import triangle
+
+    box = lambda lo, hi: [[lo, lo], [hi, lo], [hi, hi], [lo, hi]]  # noqa: E731
+    pts = np.array(box(*outer) + box(*inner), dtype=float)
+    seg = [[i, (i + 1) % 4] for i in range(4)] + [[4 + i, 4 + (i + 1) % 4] for i in range(4)]
+    mid = 0.5 * (inner[0] + inner[1])
+    t = triangle.triangulate(
+        {"vertices": pts, "segments": seg, "holes": [[mid, mid]]}, f"pqa{area}"
+    )
+    return t["vertices"], t["triangles"].astype(np.int64)
+
+
+def _joined(*parts):
+    pts, tris, n = [], [], 0
+    for p, t in parts:
+        pts.append(p)
+        tris.append(t + n)
+        n += len(p)
+    return np.vstack(pts), np.vstack(tris)
+
+
+@pytest.mark.parametrize("flip", [False, True], ids=["ccw", "cw"])
+def test_a_part_of_the_mesh_inside_another_is_refused(flip):
+    from pvcurveinsert.core.meshcheck import check_conforming
+
+    outer, inner = _square_cells(0.0, 1.0, 0.01), _square_cells(0.3, 0.7, 0.005)
+    xy, tris = _joined(outer, inner)
+    tris = tris[:, ::-1] if flip else tris
+    with pytest.raises(InvalidMeshError, match="cells overlap: the boundary through point"):
+        check_conforming(xy, tris)
+    # Valid nestings: a hole, an island in a hole, parts side by side.
+    island = _joined(_ring_cells((0.0, 1.0), (0.2, 0.8), 0.01), _square_cells(0.3, 0.7, 0.005))
+    apart = _joined(_square_cells(0.0, 1.0, 0.02), _square_cells(2.0, 3.0, 0.02))
+    for xy, tris in (_ring_cells((0.0, 1.0), (0.3, 0.7), 0.01), island, apart):
+        tris = tris[:, ::-1] if flip else tris
+        assert len(check_conforming(xy, tris)) > 0
+    # A part inside the island again covers the island twice.
+    xy, tris = _joined(island, _square_cells(0.4, 0.6, 0.002))
+    with pytest.raises(InvalidMeshError, match="cells overlap"):
+        check_conforming(xy, tris[:, ::-1] if flip else tris)

@@ -100,8 +100,9 @@ def check_conforming(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
     boundary -- usually a tiny fraction of the edges -- must then be closed
     loops that meet nowhere: a vertex on two loops (a pinch), two points at
     the same coordinates (a crack between cells that share no edge), a vertex
-    lying on a boundary edge (a T-junction) or crossing boundary edges
-    (overlapping cells) are all refused.
+    lying on a boundary edge (a T-junction), crossing boundary edges
+    (overlapping cells) and loops nested as no single cover of the plane
+    nests them (a part of the mesh lying inside another) are all refused.
 
     Parameters
     ----------
@@ -259,6 +260,87 @@ def _check_boundary_loops(xy: np.ndarray, edges: np.ndarray) -> None:
             "boundary passes through it twice): the mesh is non-manifold there"
         )
         raise InvalidMeshError(msg)
+    _check_nesting(xy, edges)
+
+
+def _check_nesting(xy: np.ndarray, edges: np.ndarray) -> None:
+    """The boundary loops must nest as the boundary of one cover of the plane.
+
+    Disjoint simple loops do not yet make a valid domain: a part of the mesh
+    lying inside another, with no hole there, covers that region twice (the
+    cells overlap although no boundary edges cross).  A loop enclosed by an
+    even number of other loops bounds the domain from outside, and one
+    enclosed by an odd number bounds a hole; with the domain on a fixed side
+    of every directed edge, the first kind turns one way and the second the
+    other.  So ``sign(area) * (-1) ** (number of loops around it)`` must be
+    the same for every loop.  The count is the parity of the crossings of a
+    ray from one vertex of the loop with the other loops (exact tests).
+    """
+    first, loop = _loops(edges)
+    n_loops = len(first)
+    if n_loops < 2:
+        return
+    a, b = xy[edges[:, 0], :2], xy[edges[:, 1], :2]
+    origin = a[first[loop]]  # shoelace about a point of the loop: less cancellation
+    u, w = a - origin, b - origin
+    terms = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+    area2 = np.bincount(loop, weights=terms, minlength=n_loops)
+    scale = np.bincount(loop, weights=np.abs(terms), minlength=n_loops)
+    sure = np.abs(area2) > 1e-12 * scale  # the sign is certain
+    parity = _crossings_of_others(a, b, loop, a[first]) % 2
+    side = np.where(area2 > 0, 1, -1) * np.where(parity == 1, -1, 1)
+    if not sure.any() or np.all(side[sure] == side[sure][0]):
+        return
+    # The loops of the minority kind are the ones inside another part of the mesh.
+    kind = side[sure]
+    minority = 1 if np.count_nonzero(kind == 1) < np.count_nonzero(kind == -1) else -1
+    bad = int(np.flatnonzero(sure & (side == minority))[0])
+    v = int(edges[first[bad], 0])
+    msg = (
+        f"cells overlap: the boundary through point {v} {_fmt(xy[v])} lies inside another "
+        "part of the mesh without bounding a hole of it, so two parts cover the same region "
+        "(no boundary edges cross, but the mesh is a double cover there)"
+    )
+    raise InvalidMeshError(msg)
+
+
+def _loops(edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(an edge of each loop, the loop number 0, 1, ... of each edge) of
+    directed boundary edges.
+
+    Each boundary vertex starts exactly one edge (checked before), so
+    following the edges is a permutation of closed loops; pointer doubling
+    labels each edge with the smallest edge index of its loop.
+    """
+    k = len(edges)
+    order = np.argsort(edges[:, 0], kind="stable")
+    nxt = order[np.searchsorted(edges[order, 0], edges[:, 1])]  # the edge after each
+    label = np.arange(k)
+    step = nxt
+    span = 1
+    while span < k:
+        label = np.minimum(label, label[step])
+        step = step[step]
+        span *= 2
+    first, loop = np.unique(label, return_inverse=True)
+    return first, loop.reshape(-1)
+
+
+def _crossings_of_others(a, b, loop, q) -> np.ndarray:
+    """For each loop i, how often a ray from ``q[i]`` towards +x crosses the
+    edges ``a -> b`` of the other loops (half-open in y, exact)."""
+    lo_e, hi_e = np.minimum(a, b), np.maximum(a, b)
+    far = float(np.max(hi_e[:, 0]))
+    ray_hi = np.column_stack([np.maximum(q[:, 0], far), q[:, 1]])
+    i, j = box_pairs(q, ray_hi, lo_e, hi_e)
+    keep = loop[j] != i
+    i, j = i[keep], j[keep]
+    qi, aj, bj = q[i], a[j], b[j]
+    spans = (aj[:, 1] > qi[:, 1]) != (bj[:, 1] > qi[:, 1])
+    o = orient2d_array(aj, bj, qi)
+    up = bj[:, 1] > aj[:, 1]
+    right = np.where(up, o > 0, o < 0)  # the edge passes on the ray's side of q
+    return np.bincount(i[spans & right], minlength=len(q))
 
 
 def _check_touching(xy: np.ndarray, edges: np.ndarray) -> None:
