@@ -21,6 +21,25 @@ from pvcurveinsert.core.trimesh import (
 )
 
 
+def shake_interior(mesh: TriMesh, seed: int, scale: float) -> TriMesh:
+    """Move each interior vertex by a normal random step (up to 20 tries), keeping
+    its star valid and every angle above 2 degrees; boundary vertices stay."""
+    from pvcurveinsert.core.quality import tri_min_angle
+
+    rng = np.random.default_rng(seed)
+    for v in range(mesh.n_points):
+        if not mesh.is_interior_vertex(v):
+            continue
+        x, y = mesh.point(v)
+        for _ in range(20):
+            dx, dy = rng.normal(scale=scale, size=2)
+            mesh.set_point(v, x + dx, y + dy)
+            if all(mesh.area2(t) > 0 and tri_min_angle(mesh, t) > 2.0 for t in mesh.star(v)):
+                break
+            mesh.set_point(v, x, y)
+    return mesh
+
+
 def flag_boundary(mesh: TriMesh) -> TriMesh:
     """Set V_BOUNDARY on rim vertices and V_CORNER where the rim turns."""
     for t in mesh.alive_triangles():

@@ -8,6 +8,7 @@ import pytest
 import triangle
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from meshes_small import shake_interior
 
 from pvcurveinsert.core import smooth
 from pvcurveinsert.core.quality import mesh_min_angle, tri_min_angle
@@ -163,18 +164,7 @@ def _shaken_square(seed: int, scale: float = 0.02) -> TriMesh:
             m.cons[e] = BOUNDARY
             for v in m.edge_vertices(e):
                 m.vflag[v] |= V_BOUNDARY
-    rng = np.random.default_rng(seed)
-    for v in range(m.n_points):
-        if not m.is_interior_vertex(v):
-            continue
-        x, y = m.point(v)
-        for _ in range(20):
-            dx, dy = rng.normal(scale=scale, size=2)
-            m.set_point(v, x + dx, y + dy)
-            if all(m.area2(t) > 0 and tri_min_angle(m, t) > 2.0 for t in m.star(v)):
-                break
-            m.set_point(v, x, y)
-    return m
+    return shake_interior(m, seed, scale)
 
 
 def _plain_fan(m: TriMesh, v: int):

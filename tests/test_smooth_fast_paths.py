@@ -14,10 +14,10 @@ import math
 import numpy as np
 import pytest
 import triangle
+from meshes_small import shake_interior
 
 from pvcurveinsert.core import smooth
 from pvcurveinsert.core.predicates import orient2d
-from pvcurveinsert.core.quality import tri_min_angle
 from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, NEXT, PREV, V_BOUNDARY, TriMesh
 
 
@@ -233,19 +233,7 @@ def test_sin2_bound_range():
 def _perturbed_square(seed: int, scale: float) -> TriMesh:
     pts = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
     out = triangle.triangulate({"vertices": pts}, "qa0.004")
-    mesh = TriMesh(out["vertices"], out["triangles"])
-    rng = np.random.default_rng(seed)
-    for v in range(mesh.n_points):
-        if not mesh.is_interior_vertex(v):
-            continue
-        x, y = mesh.point(v)
-        for _ in range(20):
-            dx, dy = rng.normal(scale=scale, size=2)
-            mesh.set_point(v, x + dx, y + dy)
-            if all(mesh.area2(t) > 0 and tri_min_angle(mesh, t) > 2.0 for t in mesh.star(v)):
-                break
-            mesh.set_point(v, x, y)
-    return mesh
+    return shake_interior(TriMesh(out["vertices"], out["triangles"]), seed, scale)
 
 
 def _run(mesh_factory, **kwargs):
