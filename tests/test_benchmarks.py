@@ -101,3 +101,24 @@ def test_stage_script_prints_a_row_per_size_and_curve():
     for r in rows:
         total = float(r.rstrip(" |").split("|")[-1])
         assert total > 0.0
+
+
+def test_pages_script_compares_both_modes():
+    import sys
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        spec = importlib.util.spec_from_file_location(
+            "pages_bench", ROOT / "benchmarks" / "pages.py"
+        )
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        medians = module.compare(10_000, "cubic", procs=1, reps=1)
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    # the library switched the advice off, except where the variable asked for it
+    assert medians["ordinary"]["advice_in_call"] == [False]
+    assert medians["huge"]["advice_in_call"] == [True]
+    for r in medians.values():
+        assert r["first_s"] > 0.0 and r["loop_s"] > 0.0 and r["first_faults"] > 0
+    assert module.table(medians).count("\n| ") == 2  # a row per mode

@@ -26,6 +26,7 @@ from .errors import BandTooSmallError, CurveInsertError, QualityWarning
 from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
+from .pages import ordinary_pages
 from .prepare import chords_inside, prepare_run
 from .quality import tri_min_angle
 from .recover import recover_chain
@@ -147,7 +148,7 @@ def run(
     >>> res.statistics["Inserted"] >= 2
     True
     """
-    with _cyclic_gc_paused():
+    with _cyclic_gc_paused(), ordinary_pages():  # see .pages: huge pages stall here
         data = (point_data, cell_data)
         return _run(points, triangles, curves, options, data, progress, keep_stages)
 

@@ -1,0 +1,89 @@
+"""Fresh memory in ordinary pages for the length of a call.
+
+numpy asks Linux to back every large array with 2 MiB transparent huge pages
+(``madvise(MADV_HUGEPAGE)``).  Where the kernel's THP ``defrag`` setting is
+``madvise`` -- the default of many distributions -- the first touch of such a
+page may stall in direct memory compaction until a free 2 MiB block exists.
+An insertion into a 1 M-vertex mesh touches about 250 MB of fresh memory (the
+conformity check's edge keys, the output's arrays), and on a machine whose
+memory is fragmented by earlier work those stalls cost more than everything
+else together: a first call in a fresh process took 0.8-0.95 s with the
+advice and 0.47-0.57 s without (system time 0.4-0.6 s against 0.14-0.17 s;
+``benchmarks/pages.py`` compares the two).  In a loop that keeps reusing the
+same memory huge pages win a little, by fewer TLB misses; a call in ParaView
+or a script is the other case.
+
+So the advice is switched off while a call runs and restored afterwards, unless
+the user chose it explicitly with numpy's ``NUMPY_MADVISE_HUGEPAGE`` variable.
+Arrays allocated during the call, the results included, live in 4 KiB pages;
+nothing else changes (numpy's flag only decides whether it calls ``madvise``).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import numpy as np
+
+_multiarray = getattr(np, "_core", None) or np.core  # numpy 2 / numpy 1
+_SET_ADVICE = getattr(getattr(_multiarray, "multiarray", None), "_set_madvise_hugepage", None)
+
+_lock = threading.Lock()
+_depth = 0  # calls inside the context, over all threads
+_saved = True  # numpy's setting before the outermost call
+
+
+def huge_page_advice() -> bool | None:
+    """numpy's current setting (None where numpy has none: not Linux, or too old).
+
+    Examples
+    --------
+    >>> with ordinary_pages():
+    ...     huge_page_advice() in (False, None)
+    True
+    """
+    if _SET_ADVICE is None:
+        return None
+    with _lock:
+        state = _SET_ADVICE(True)
+        _SET_ADVICE(state)
+    return bool(state)
+
+
+def _user_chose() -> bool:
+    return "NUMPY_MADVISE_HUGEPAGE" in os.environ
+
+
+@contextmanager
+def ordinary_pages() -> Iterator[None]:
+    """Allocate without numpy's huge-page advice inside the block (reentrant, thread-safe).
+
+    The outermost block of all threads restores numpy's setting.
+
+    Examples
+    --------
+    >>> before = huge_page_advice()
+    >>> with ordinary_pages():
+    ...     with ordinary_pages():
+    ...         pass
+    >>> huge_page_advice() == before
+    True
+    """
+    global _depth, _saved
+    active = _SET_ADVICE is not None and not _user_chose()
+    if active:
+        with _lock:
+            if _depth == 0:
+                _saved = bool(_SET_ADVICE(False))
+            _depth += 1
+    try:
+        yield
+    finally:
+        if active:
+            with _lock:
+                _depth -= 1
+                if _depth == 0:
+                    _SET_ADVICE(_saved)
