@@ -212,7 +212,8 @@ def _status_kib(key: str) -> int:
 
 def child(method: str, n: int, curve: str) -> dict:
     """Peak RSS growth (bytes) of one method in this process: the peak is reset
-    (``/proc/self/clear_refs``) after imports and loading the input."""
+    (``/proc/self/clear_refs``) after imports and loading the input.  The call's
+    time is that of a first call on the mesh, as a script or ParaView makes it."""
     points, tris = square_mesh(n)
     mesh = pyvista_mesh(points, tris)
     geometry = None
@@ -225,15 +226,21 @@ def child(method: str, n: int, curve: str) -> dict:
     with open("/proc/self/clear_refs", "w") as f:
         f.write("5")  # reset VmHWM to the current RSS
     base = _status_kib("VmRSS")
+    t = time.perf_counter()
     if method == "insert":
         out = pvcurveinsert.insert_curve(mesh, CURVES[curve]())
     elif method == "triangle":
         out = run_triangle(geometry, n)[0]
     else:
         out = run_copy(mesh)[0]
+    seconds = time.perf_counter() - t
     peak = _status_kib("VmHWM")
     del out
-    return {"rss_growth": 1024 * (peak - base), "input_bytes": input_nbytes(mesh)}
+    return {
+        "rss_growth": 1024 * (peak - base),
+        "input_bytes": input_nbytes(mesh),
+        "first_s": seconds,
+    }
 
 
 def measure_rss(method: str, n: int, curve: str) -> dict:
@@ -297,7 +304,9 @@ def bench(n: int, curve: str, reps: int, memory: bool = True) -> dict:
     }
     if memory:
         for method in METHODS:
-            row[f"{method}_rss"] = measure_rss(method, n, curve)["rss_growth"]
+            fresh = measure_rss(method, n, curve)
+            row[f"{method}_rss"] = fresh["rss_growth"]
+            row[f"{method}_first_s"] = fresh["first_s"]
     _check(points, tris, out, res)
     return row
 
@@ -386,6 +395,23 @@ def stage_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def first_call_table(rows: list[dict]) -> str:
+    """Each method's one call in a fresh process (the memory runs), ms."""
+    lines = [
+        "| vertices | curve | insert_curve | Triangle remesh | deep copy | Triangle / insert |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        if "insert_first_s" not in r:
+            continue
+        ins, tri, cp = (1e3 * r[f"{m}_first_s"] for m in METHODS)
+        lines.append(
+            f"| {r['vertices']:,} | {r['curve']} | {ins:.1f} ms | {tri:.1f} ms | {cp:.1f} ms "
+            f"| {tri / ins:.1f}x |"
+        )
+    return "\n".join(lines)
+
+
 def _mb(nbytes: float) -> str:
     return f"{nbytes / 2**20:.0f} MB"
 
@@ -442,7 +468,7 @@ def targets(rows: list[dict]) -> list[dict]:
 
 
 def results_markdown(report: dict) -> str:
-    """Machine, command, the three tables."""
+    """Machine, command, the four tables."""
     m = report["machine"]
     return "\n\n".join(
         [
@@ -453,6 +479,9 @@ def results_markdown(report: dict) -> str:
             table(report["rows"]),
             "Time per stage of `insert_curve`, ms (medians):",
             stage_table(report["rows"]),
+            "First call in a fresh process (one run each, in the memory measurement's "
+            "processes; the input loaded and a small insertion made first):",
+            first_call_table(report["rows"]),
             "Targets:",
             target_table(report["targets"]),
         ]

@@ -48,6 +48,7 @@ def test_smallest_size_measures_every_method(report, scaling):
         assert r["insert_rss"] > 0
         # a 10 k copy or remesh (~1 MB) may fit in memory the allocator already holds
         assert r["copy_rss"] >= 0 and r["triangle_rss"] >= 0
+        assert min(r["insert_first_s"], r["triangle_first_s"], r["copy_first_s"]) > 0.0
     saved = json.loads((out / "s.json").read_text())
     assert saved["machine"]["numpy"] == np.__version__ and len(saved["rows"]) == 2
     assert {t["met"] for t in saved["targets"]} <= {True, False}
@@ -58,6 +59,7 @@ def test_tables_have_a_row_per_size_and_curve(report, scaling):
     rows = report[0]["rows"]
     assert scaling.table(rows).count("\n| 10,067 |") == 2
     assert scaling.stage_table(rows).count("\n| 10,067 |") == 2
+    assert scaling.first_call_table(rows).count("\n| 10,067 |") == 2
     assert "| target | measured | limit | met |" in scaling.target_table(scaling.targets(rows))
 
 
