@@ -4,14 +4,14 @@ numpy asks Linux to back every large array with 2 MiB transparent huge pages
 (``madvise(MADV_HUGEPAGE)``).  Where the kernel's THP ``defrag`` setting is
 ``madvise`` -- the default of many distributions -- the first touch of such a
 page may stall in direct memory compaction until a free 2 MiB block exists.
-An insertion into a 1 M-vertex mesh touches about 250 MB of fresh memory (the
-conformity check's edge keys, the output's arrays), and on a machine whose
-memory is fragmented by earlier work those stalls cost more than everything
-else together: a first call in a fresh process took 0.8-0.95 s with the
-advice and 0.47-0.57 s without (system time 0.4-0.6 s against 0.14-0.17 s;
-``benchmarks/pages.py`` compares the two).  In a loop that keeps reusing the
-same memory huge pages win a little, by fewer TLB misses; a call in ParaView
-or a script is the other case.
+An insertion into a 1 M-vertex mesh touches about 250 MB of fresh memory
+(the conformity check's edge keys, the output's arrays), and on a machine
+whose memory is fragmented by earlier work those stalls can cost more than
+everything else together: on the benchmark machine a first call in a fresh
+process took 0.59-0.95 s with the advice and 0.47-0.57 s without
+(``benchmarks/pages.py`` compares the two; see docs/benchmarks.md, "fourth
+round").  In a loop that keeps reusing the same memory huge pages win a
+little, by fewer TLB misses; a call in ParaView or a script is the other case.
 
 So the advice is switched off while a call runs and restored afterwards, unless
 the user chose it explicitly with numpy's ``NUMPY_MADVISE_HUGEPAGE`` variable.
