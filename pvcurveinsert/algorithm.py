@@ -29,7 +29,7 @@ from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
 
 from .core.errors import CurveInsertError
 from .core.options import Options
-from .vtkio import insert_curve_vtk
+from .vtkio import insert_curve_vtk, mesh_state
 
 _DEFAULTS = Options()
 
@@ -99,6 +99,11 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
         self._options = _DEFAULTS.as_dict()
         self._progress_floor = 0.0
         self.LastResult = None  # the InsertionResult of the last successful run
+        # (mesh_state of the input, its CheckedMesh) from the last successful run:
+        # re-executing on an unmodified mesh (a new curve, other options) skips the
+        # whole-mesh checks.  It holds the input's measures: about 25 MB at 1 M points (70 MB
+        # when the cells turn clockwise: the engine's counter-clockwise copy of them too).
+        self._checked: tuple | None = None
 
     # ---------------------------------------------------------------- options
 
@@ -175,11 +180,15 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
             output.Initialize()
         self.LastResult = None
         self._progress_floor = 0.0
+        state = mesh_state(mesh)
+        if self._checked is not None and self._checked[0] != state:
+            self._checked = None  # another or a modified mesh: let the old checks go
+        checked = self._checked[1] if self._checked is not None else None
         try:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 *produced, result = insert_curve_vtk(
-                    mesh, curve, self.GetOptions(), progress=self._progress
+                    mesh, curve, self.GetOptions(), progress=self._progress, checked=checked
                 )
         except _Aborted:
             self._report(vtkCommand.WarningEvent, "aborted; the outputs are empty")
@@ -195,6 +204,7 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
         for output, data in zip(outputs, produced, strict=True):
             output.ShallowCopy(data)
         self.LastResult = result
+        self._checked = (state, result.checked_mesh)
         return 1
 
     def GetOutput(self, port: int = 0):

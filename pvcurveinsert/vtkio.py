@@ -171,13 +171,17 @@ def cell_types(grid: vtkUnstructuredGrid) -> np.ndarray:
     >>> cell_types(grid).tolist()
     [5]
     """
-    try:
-        types = grid.GetCellTypes()  # VTK >= 9.6 (there GetCellTypesArray is deprecated)
-    except TypeError:
-        types = grid.GetCellTypesArray()  # VTK 9.2 - 9.5: GetCellTypes needs an argument
+    types = _cell_types_array(grid)
     if types is None:
         return np.zeros(0, dtype=np.uint8)
     return vtk_to_numpy(types)
+
+
+def _cell_types_array(grid: vtkUnstructuredGrid):
+    try:
+        return grid.GetCellTypes()  # VTK >= 9.6 (there GetCellTypesArray is deprecated)
+    except TypeError:
+        return grid.GetCellTypesArray()  # VTK 9.2 - 9.5: GetCellTypes needs an argument
 
 
 def _triangles_of_unstructured_grid(mesh: vtkUnstructuredGrid) -> np.ndarray:
@@ -501,12 +505,56 @@ def curve_to_polydata(result: InsertionResult) -> vtkPolyData:
 # --------------------------------------------------------------------------- one call
 
 
+def mesh_state(mesh: vtkDataSet) -> tuple:
+    """What stays the same exactly while ``mesh``'s points and cells do.
+
+    The VTK object's address and the modification times of the dataset, its
+    points and its cell arrays: VTK stamps every ``Modified()`` with a new,
+    larger time, so an equal state means nothing was modified since (data
+    changed behind VTK's back, without ``Modified()``, is not seen -- by this
+    or by any VTK pipeline).  :class:`~pvcurveinsert.algorithm.CurveInsertFilter`
+    reuses its last run's mesh checks while the state of its input stays equal.
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
+    >>> plane = vtkPlaneSource(); _ = plane.Update(); poly = plane.GetOutput()
+    >>> before = mesh_state(poly)
+    >>> before == mesh_state(poly)
+    True
+    >>> poly.GetPoints().Modified()
+    >>> before == mesh_state(poly)
+    False
+    """
+    state = [mesh.__this__, mesh.GetMTime(), mesh.GetNumberOfPoints(), mesh.GetNumberOfCells()]
+    points = mesh.GetPoints() if mesh.IsA("vtkPointSet") else None
+    if points is not None:
+        state += [points.GetMTime(), points.GetData().GetMTime()]
+    if mesh.IsA("vtkUnstructuredGrid"):
+        cell_arrays = [mesh.GetCells()]
+        types = _cell_types_array(mesh)
+        state.append(types.GetMTime() if types is not None else None)
+    elif mesh.IsA("vtkPolyData"):
+        cell_arrays = [mesh.GetVerts(), mesh.GetLines(), mesh.GetPolys(), mesh.GetStrips()]
+    else:
+        cell_arrays = []
+    for cells in cell_arrays:
+        if cells is None:
+            state.append(None)
+            continue
+        state.append(cells.GetMTime())
+        if hasattr(cells, "GetOffsetsArray"):  # VTK >= 9: the two arrays of a cell array
+            state += [cells.GetOffsetsArray().GetMTime(), cells.GetConnectivityArray().GetMTime()]
+    return tuple(state)
+
+
 def insert_curve_vtk(
     mesh: vtkDataSet,
     curve: vtkPolyData | np.ndarray | Sequence[np.ndarray],
     options: Options | None = None,
     *,
     progress: Callable[[float, str], None] | None = None,
+    checked=None,
 ) -> tuple[vtkDataSet, vtkDataSet, vtkPolyData, InsertionResult]:
     """Insert ``curve`` into a VTK triangle mesh; exceptions reach the caller.
 
@@ -520,6 +568,9 @@ def insert_curve_vtk(
         Defaults to ``Options()``.
     progress : callable(fraction, stage), optional
         Called between stages; may raise to abort.
+    checked : CheckedMesh, optional
+        ``result.checked_mesh`` of an earlier call on this mesh, unmodified
+        since (see :func:`mesh_state`): its checks are not repeated.
 
     Returns
     -------
@@ -556,6 +607,7 @@ def insert_curve_vtk(
         point_data=point_data,
         cell_data=cell_data,
         progress=progress,
+        checked=checked,
     )
     return (
         result_to_vtk(result, mesh),

@@ -124,3 +124,20 @@ def test_pages_script_compares_both_modes():
     for r in medians.values():
         assert r["first_s"] > 0.0 and r["loop_s"] > 0.0 and r["first_faults"] > 0
     assert module.table(medians).count("\n| ") == 2  # a row per mode
+
+
+def test_reexecute_script_reuses_the_checks_only_while_the_mesh_is_unchanged():
+    import sys
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        spec = importlib.util.spec_from_file_location(
+            "reexecute", ROOT / "benchmarks" / "reexecute.py"
+        )
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        res = module.measure(10_000, "cubic", reps=2)
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    assert res["flags"] == {"reused": [1, 1], "checked": [0, 0]}
+    assert res["reused"] > 0.0 and res["checked"] > 0.0

@@ -170,6 +170,38 @@ def test_spline_source_curve_into_a_read_grid_gives_all_ports(fetched):
     assert fetched["spline"]["fetched_statistics"] == stats  # field data survives Fetch
 
 
+def test_moving_the_curve_reexecutes_on_the_checked_mesh_as_a_fresh_filter_would(fetched):
+    assert fetched["spline"]["statistics"]["ReusedMeshChecks"] == 0
+    assert fetched["moved"]["statistics"]["ReusedMeshChecks"] == 1
+    assert fetched["moved_fresh"]["statistics"]["ReusedMeshChecks"] == 0
+    moved, fresh = (
+        {k: read_dataset(p["file"]) for k, p in enumerate(fetched[name]["ports"])}
+        for name in ("moved", "moved_fresh")
+    )
+    assert curve_edges_missing(moved[0], moved[2]) == []
+    for port in range(3):
+        a, b = moved[port], fresh[port]
+        np.testing.assert_array_equal(
+            vtk_to_numpy(a.GetPoints().GetData()), vtk_to_numpy(b.GetPoints().GetData())
+        )
+        for attrs in ("GetPointData", "GetCellData"):
+            da, db = getattr(a, attrs)(), getattr(b, attrs)()
+            assert array_names(da) == array_names(db)
+            for name in array_names(da):
+                np.testing.assert_array_equal(
+                    vtk_to_numpy(da.GetArray(name)), vtk_to_numpy(db.GetArray(name))
+                )
+    cells = moved[0].GetCells().GetConnectivityArray()
+    np.testing.assert_array_equal(
+        vtk_to_numpy(cells), vtk_to_numpy(fresh[0].GetCells().GetConnectivityArray())
+    )
+    stats = {k: v for k, v in fetched["moved"]["statistics"].items() if not k.startswith("Time_")}
+    ref = {
+        k: v for k, v in fetched["moved_fresh"]["statistics"].items() if not k.startswith("Time_")
+    }
+    assert {**stats, "ReusedMeshChecks": 0} == ref
+
+
 def test_polyline_source_into_triangulated_plane_stays_polydata(fetched):
     ports = fetched["polyline"]["ports"]
     assert [p["class"] for p in ports] == ["vtkPolyData"] * 3

@@ -207,3 +207,75 @@ def test_topology_errors_come_before_a_failing_tube(square, threaded, monkeypatc
         prepare.prepare_run(xy, doubled, [EXAMPLE1_CUBIC], Options(), 3)
     with pytest.raises(RuntimeError, match="the tube failed"):
         prepare.prepare_run(xy, tris, [EXAMPLE1_CUBIC], Options(), 3)
+
+
+# ----------------------------------------------------------------------------- reusing the checks
+
+
+def _same_result(a, b) -> None:
+    """Two results equal in every array and statistic (timings and the reuse flag aside)."""
+    np.testing.assert_array_equal(a.points, b.points)
+    np.testing.assert_array_equal(a.triangles, b.triangles)
+    for name in ("point_data", "cell_data", "input_point_data", "input_cell_data"):
+        da, db = getattr(a, name), getattr(b, name)
+        assert da.keys() == db.keys()
+        for key in da:
+            np.testing.assert_array_equal(da[key], db[key])
+    np.testing.assert_array_equal(a.curve_points, b.curve_points)
+    sa = {**a.statistics, "ReusedMeshChecks": 0}
+    assert sa == b.statistics
+
+
+@pytest.mark.parametrize("flip", [False, True], ids=["ccw", "cw"])
+def test_a_checked_mesh_gives_what_a_fresh_run_gives_without_the_checks(square, flip, monkeypatch):
+    xy, tris = square
+    tris = tris[:, ::-1].copy() if flip else tris
+    first = pipeline.run(xy, tris, [EXAMPLE1_CUBIC])
+    assert first.statistics["ReusedMeshChecks"] == 0
+    moved = EXAMPLE1_CUBIC + [0.0, 0.03]
+    fresh = pipeline.run(xy, tris, [moved])
+
+    def no_check(*args, **kwargs):
+        raise AssertionError("a whole-mesh check ran again")
+
+    for name in ("edge_keys", "measure_mesh", "check_conforming"):
+        monkeypatch.setattr(prepare, name, no_check)
+    again = pipeline.run(xy, tris, [moved], checked=first.checked_mesh)
+    assert again.statistics["ReusedMeshChecks"] == 1
+    assert again.checked_mesh is first.checked_mesh
+    _same_result(again, fresh)
+    twice = pipeline.run(xy, tris, [moved], checked=again.checked_mesh)  # and again
+    _same_result(twice, fresh)
+
+
+def test_a_checked_mesh_of_another_size_is_refused(square):
+    xy, tris = square
+    checked = pipeline.run(xy, tris, [EXAMPLE1_CUBIC]).checked_mesh
+    with pytest.raises(ValueError, match="made from another mesh"):
+        pipeline.run(xy, tris[:-1], [EXAMPLE1_CUBIC], checked=checked)
+
+
+def test_curve_errors_still_come_with_a_checked_mesh(square):
+    xy, tris = square
+    checked = pipeline.run(xy, tris, [EXAMPLE1_CUBIC]).checked_mesh
+    with pytest.raises(InvalidCurveError, match="intersects itself"):
+        pipeline.run(xy, tris, [SELF_CROSSING], checked=checked)
+    with pytest.raises(InvalidCurveError, match="outside the mesh"):
+        pipeline.run(xy, tris, [[[2.0, 2.0], [3.0, 2.5]]], checked=checked)
+
+
+def test_the_checked_arrays_are_read_only_but_the_callers_are_not_touched(square):
+    xy, tris = square
+    xy, tris = xy.copy(), tris[:, ::-1].copy()  # clockwise: the engine keeps its own CCW copy
+    res = pipeline.run(xy, tris, [EXAMPLE1_CUBIC])
+    checked = res.checked_mesh
+    assert xy.flags.writeable and tris.flags.writeable  # the caller's arrays as they were
+    for a in (checked.tris, checked.boundary, checked.measures.min_angle):
+        assert not a.flags.writeable
+    assert not checked.measures.length_scale.flags.writeable
+    # what the result hands out of them cannot change the checks behind the caller's back
+    with pytest.raises(ValueError, match="read-only"):
+        res.input_cell_data["MinAngle"][0] = 0.0
+    ccw_tris = tris[:, ::-1].copy()  # counter-clockwise: the engine works on the caller's array
+    ccw = pipeline.run(xy, ccw_tris, [EXAMPLE1_CUBIC]).checked_mesh
+    assert ccw.tris is ccw_tris and ccw_tris.flags.writeable

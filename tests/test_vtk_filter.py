@@ -276,6 +276,84 @@ def test_changing_an_option_reexecutes_and_setting_the_same_value_does_not(mesh_
     assert field_value(f.GetOutputDataObject(0), "Inserted") > inserted
 
 
+def _outputs(f) -> list:
+    """Points, connectivity and every array of the three ports, for comparing runs."""
+    out = []
+    for port in range(3):
+        data = f.GetOutputDataObject(port)
+        cells = (
+            data.GetLines()
+            if port == 2
+            else (data.GetCells() if data.IsA("vtkUnstructuredGrid") else data.GetPolys())
+        )
+        out.append(vtk_to_numpy(data.GetPoints().GetData()).copy())
+        out.append(vtk_to_numpy(cells.GetConnectivityArray()).copy())
+        for attrs in (data.GetPointData(), data.GetCellData()):
+            numeric = sorted(n for n in names(attrs) if attrs.GetArray(n) is not None)
+            out += [(n, array(attrs, n).copy()) for n in numeric]
+    return out
+
+
+def _assert_same_outputs(a: list, b: list) -> None:
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        if isinstance(x, tuple):
+            assert x[0] == y[0]
+            np.testing.assert_array_equal(x[1], y[1])
+        else:
+            np.testing.assert_array_equal(x, y)
+
+
+def test_a_moved_curve_reuses_the_mesh_checks_and_matches_a_fresh_filter(mesh_file):
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(mesh_file))
+    curve = polyline_source(EXAMPLE1_CURVE)
+    f = make_filter(reader, curve)
+    f.Update()
+    assert field_value(f.GetOutputDataObject(0), "ReusedMeshChecks") == 0
+    moved = [(x, y + 0.04) for x, y in EXAMPLE1_CURVE]
+    for i, (x, y) in enumerate(moved):
+        curve.SetPoint(i, x, y, 0.0)
+    f.Update()
+    assert field_value(f.GetOutputDataObject(0), "ReusedMeshChecks") == 1
+    fresh = make_filter(reader, polyline_source(moved))
+    fresh.Update()
+    assert field_value(fresh.GetOutputDataObject(0), "ReusedMeshChecks") == 0
+    _assert_same_outputs(_outputs(f), _outputs(fresh))
+    f.SetMinAngle(20.0)  # another option: the same mesh, still no checks
+    f.Update()
+    assert field_value(f.GetOutputDataObject(0), "ReusedMeshChecks") == 1
+
+
+def test_a_modified_mesh_is_checked_again(mesh_file):
+    grid = read_vtu(mesh_file)
+    f = CurveInsertFilter()
+    f.SetInputDataObject(0, grid)
+    curve = polyline_source(EXAMPLE1_CURVE)
+    f.SetInputConnection(1, curve.GetOutputPort())
+    f.upstream = curve
+    f.Update()
+    assert field_value(f.GetOutputDataObject(0), "ReusedMeshChecks") == 0
+    # Move one interior point across its neighbours: a cell turns over.  With
+    # Modified() the filter must see it and check the mesh again.
+    xyz = vtk_to_numpy(grid.GetPoints().GetData())
+    tris = vtk_to_numpy(grid.GetCells().GetConnectivityArray()).reshape(-1, 3)
+    inner = int(tris[0][np.argmax(np.abs(xyz[tris[0], 0] - 0.5) + np.abs(xyz[tris[0], 1] - 0.5))])
+    centre = xyz[tris].mean(axis=1)
+    far = int(np.argmax(np.linalg.norm(centre - xyz[inner], axis=1)))
+    saved = xyz[inner].copy()
+    xyz[inner] = centre[far]
+    grid.GetPoints().Modified()
+    messages = []
+    f.AddObserver(vtkCommand.ErrorEvent, string_observer(messages))
+    assert f.GetExecutive().Update() == 0
+    assert messages and ("overlap" in messages[0] or "inverted" in messages[0]), messages
+    xyz[inner] = saved  # back as it was: valid again, and checked again
+    grid.GetPoints().Modified()
+    f.Update()
+    assert field_value(f.GetOutputDataObject(0), "ReusedMeshChecks") == 0
+
+
 def test_progress_events_rise_to_one_and_name_the_stages(mesh_file):
     reader = vtkXMLUnstructuredGridReader()
     reader.SetFileName(str(mesh_file))
@@ -504,3 +582,19 @@ def test_curves_from_points_only_closed_cells_and_chained_segments():
     assert [len(c) for c in curves_from_polydata(segments)] == [2, 3]
     with pytest.raises(InvalidCurveError, match="no points"):
         curves_from_polydata(vtkPolyData())
+
+
+def test_mesh_state_changes_with_every_array_the_checks_read(mesh_file):
+    grid = read_vtu(mesh_file)
+    state = vtkio.mesh_state(grid)
+    assert vtkio.mesh_state(grid) == state  # reading changes nothing
+    for touch in (
+        lambda: grid.GetPoints().GetData().Modified(),
+        lambda: grid.GetCells().GetConnectivityArray().Modified(),
+        lambda: grid.GetCells().GetOffsetsArray().Modified(),
+        lambda: vtkio._cell_types_array(grid).Modified(),
+    ):
+        touch()
+        assert vtkio.mesh_state(grid) != state
+        state = vtkio.mesh_state(grid)
+    assert vtkio.mesh_state(read_vtu(mesh_file)) != state  # another object, same contents

@@ -120,7 +120,9 @@ def _in_sorted(sorted_ids: np.ndarray, ids: np.ndarray) -> np.ndarray:
     return sorted_ids[pos] == ids
 
 
-def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> InsertionResult:
+def assemble(
+    ctx, *, points, z0, orientation, point_data, cell_data, reused: bool = False
+) -> InsertionResult:
     """Build the :class:`InsertionResult` of a finished run."""
     input_min = ctx.input_min
     band, tris = ctx.band, ctx.tris
@@ -255,6 +257,7 @@ def assemble(ctx, *, points, z0, orientation, point_data, cell_data) -> Insertio
         "UnchangedVertices": n - len(removed_local) - n_moved,
         "EquidistributionSweeps": ctx.sweeps,
         "BandCells": len(band.cells),
+        "ReusedMeshChecks": int(reused),
     }
     field_data = {k: np.array([v]) for k, v in stats.items()}
     for k, v in ctx.options.as_dict().items():

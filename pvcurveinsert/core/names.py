@@ -71,4 +71,5 @@ STATISTICS = (
     "UnchangedVertices",
     "EquidistributionSweeps",
     "BandCells",
+    "ReusedMeshChecks",
 )

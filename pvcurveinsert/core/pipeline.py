@@ -27,7 +27,7 @@ from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
 from .pages import ordinary_pages
-from .prepare import chords_inside, prepare_run
+from .prepare import CheckedMesh, chords_inside, prepare_run
 from .quality import tri_min_angle
 from .recover import recover_chain
 from .refine import refine
@@ -105,6 +105,7 @@ def run(
     cell_data: dict | None = None,
     progress: Progress | None = None,
     keep_stages: bool = False,
+    checked: CheckedMesh | None = None,
 ) -> InsertionResult:
     """Insert ``curves`` into a planar triangle mesh.
 
@@ -124,6 +125,11 @@ def run(
         ``progress(fraction, stage)`` between stages; may raise to abort.
     keep_stages : bool, default: False
         Record the whole mesh after each stage in ``stage_snapshots``.
+    checked : CheckedMesh, optional
+        ``checked_mesh`` of an earlier result on the *same, unchanged* points
+        and triangles: the whole-mesh checks and measures are not repeated
+        (the ``ReusedMeshChecks`` statistic says so).  Only the sizes are
+        compared; that nothing else changed is the caller's to guarantee.
 
     Returns
     -------
@@ -150,7 +156,7 @@ def run(
     """
     with _cyclic_gc_paused(), ordinary_pages():  # see .pages: huge pages stall here
         data = (point_data, cell_data)
-        return _run(points, triangles, curves, options, data, progress, keep_stages)
+        return _run(points, triangles, curves, options, data, progress, keep_stages, checked)
 
 
 @contextmanager
@@ -172,13 +178,13 @@ def _cyclic_gc_paused():
             gc.enable()
 
 
-def _run(points, triangles, curves, options, data, progress, keep_stages):
+def _run(points, triangles, curves, options, data, progress, keep_stages, checked):
     point_data, cell_data = data
     options = options or Options()
     t0 = time.perf_counter()
     _report(progress, "length scale")
     # Validation, eq. (1), every cell's min angle, the curves: see prepare_run.
-    prepared = prepare_run(points, triangles, curves, options, RING_SCHEDULE[0])
+    prepared = prepare_run(points, triangles, curves, options, RING_SCHEDULE[0], checked)
     prep = time.perf_counter() - t0
     last_error: Exception | None = None
     for rings in RING_SCHEDULE:
@@ -197,7 +203,9 @@ def _run(points, triangles, curves, options, data, progress, keep_stages):
             orientation=prepared.measures.orientation,
             point_data=point_data or {},
             cell_data=cell_data or {},
+            reused=prepared.reused,
         )
+        result.checked_mesh = prepared.mesh
         ctx.timings["stitching"] = time.perf_counter() - t
         result.timings = dict(ctx.timings)
         result.timings["total"] = time.perf_counter() - t0

@@ -66,7 +66,32 @@ def prepare_mesh(points, triangles) -> tuple[np.ndarray, float, np.ndarray, int]
     except BaseException:
         conforming.wait()  # its verdict on invalid cells means nothing
         raise
-    return xy, z0, _counter_clockwise(tris, conforming.result(), orientation), orientation
+    work, _ = _counter_clockwise(tris, conforming.result(), orientation)
+    return xy, z0, work, orientation
+
+
+@dataclass(frozen=True)
+class CheckedMesh:
+    """A mesh that passed every check of :func:`prepare_run`, with its whole-mesh measures.
+
+    A run returns it (``InsertionResult.checked_mesh``); a later run on the
+    *same, unchanged* arrays may take it back (``pipeline.run(..., checked=)``)
+    and skip the whole-mesh checks and measures: only the curves are then
+    prepared.  Whether the arrays are unchanged is the caller's to know -- the
+    VTK filter compares its input's modification times.  The arrays are
+    read-only, so no later step can change what a following run relies on.
+    """
+
+    xy: np.ndarray  # (n, 2) coordinates
+    z0: float  # the plane's z
+    tris: np.ndarray  # (m, 3) counter-clockwise triangles
+    measures: MeshMeasures  # orientation, every cell's min angle, eq. (1)
+    boundary: np.ndarray  # the directed boundary edges of ``tris``
+    shape: tuple[int, int]  # (points, cells) of the input it was made from
+
+    def matches(self, points, triangles) -> bool:
+        """The sizes agree with these inputs (a sanity check, not a proof of sameness)."""
+        return (len(points), len(triangles)) == self.shape
 
 
 @dataclass
@@ -80,9 +105,18 @@ class PreparedRun:
     curves: list  # the Curve/SubCurve objects to insert, clipped to the domain
     tube: Tube | None  # cells around the curves for the first band (None: search anew)
     tube_rings: int  # the ring count the tube was made for
+    mesh: CheckedMesh  # what a later run on the same arrays may reuse
+    reused: bool = False  # the checks came from an earlier run's CheckedMesh
 
 
-def prepare_run(points, triangles, curves: Sequence, options: Options, rings: int) -> PreparedRun:
+def prepare_run(
+    points,
+    triangles,
+    curves: Sequence,
+    options: Options,
+    rings: int,
+    checked: CheckedMesh | None = None,
+) -> PreparedRun:
     """Check the mesh and the curves, measure the mesh, find the tube around the curves.
 
     Two shares of the whole-mesh work run side by side on two cores: a
@@ -96,6 +130,9 @@ def prepare_run(points, triangles, curves: Sequence, options: Options, rings: in
     checked for self-intersection first, are clipped to the domain.  Errors
     come in a fixed order: the cells', the topology's, the curves'.
 
+    With ``checked`` (from an earlier run on the same, unchanged arrays) the
+    mesh is not checked or measured again; only the curves are prepared.
+
     Examples
     --------
     >>> pts = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
@@ -104,7 +141,13 @@ def prepare_run(points, triangles, curves: Sequence, options: Options, rings: in
     (1, 1, [0, 1])
     >>> run.measures.length_scale.round(4).tolist()
     [0.9213, 0.6515, 0.9213, 0.6515]
+    >>> again = prepare_run(pts, [[0, 1, 2], [0, 2, 3]], [[[0.1, 0.4], [0.9, 0.6]]], Options(), 3,
+    ...                     checked=run.mesh)
+    >>> again.reused, again.tris is run.tris
+    (True, True)
     """
+    if checked is not None:
+        return _prepare_curves_only(checked, points, triangles, curves, options, rings)
     xy, z0, tris = _mesh_arrays(points, triangles)
     curve_error = None
     try:
@@ -125,14 +168,49 @@ def prepare_run(points, triangles, curves: Sequence, options: Options, rings: in
         checks.result()  # a topology error comes first
         raise
     boundary = checks.result()
-    work = _counter_clockwise(tris, boundary, measures.orientation)
-    ls = conforming_length_scale(xy, measures.area_sums, boundary_edges(xy, work))
+    work, boundary = _counter_clockwise(tris, boundary, measures.orientation)
+    ls = conforming_length_scale(xy, measures.area_sums, boundary)
     measures = replace(measures, length_scale=ls, area_sums=None)
+    mesh = _checked_mesh(xy, z0, work, measures, boundary, (points, triangles))
     if curve_error is not None:
         raise curve_error
     if tube is not None and measures.orientation < 0:
         tube.local = np.ascontiguousarray(tube.local[:, ::-1])  # as cells of ``work``
-    return PreparedRun(xy, z0, work, measures, clip_curves(objs, options, xy, work), tube, rings)
+    curves_in = clip_curves(objs, options, xy, work)
+    return PreparedRun(xy, z0, work, measures, curves_in, tube, rings, mesh)
+
+
+def _checked_mesh(xy, z0, work, measures, boundary, inputs) -> CheckedMesh:
+    """The run's checks as a :class:`CheckedMesh`, the arrays it made read-only
+    (the caller's own arrays, or views of them, are left as they are)."""
+    points, triangles = inputs
+    mine = [measures.min_angle, measures.length_scale, boundary]
+    mine += [a for a, given in ((xy, points), (work, triangles)) if not _shares(a, given)]
+    for a in mine:
+        a.flags.writeable = False
+    return CheckedMesh(xy, z0, work, measures, boundary, (len(xy), len(work)))
+
+
+def _shares(a: np.ndarray, given) -> bool:
+    return isinstance(given, np.ndarray) and np.may_share_memory(a, given)
+
+
+def _prepare_curves_only(checked: CheckedMesh, points, triangles, curves, options, rings):
+    """:func:`prepare_run` for a mesh checked by an earlier run: the curves alone."""
+    if np.ndim(triangles) != 2 or not checked.matches(points, triangles):
+        msg = (
+            f"the checked mesh has {checked.shape[0]} points and {checked.shape[1]} cells, the "
+            f"input {len(points)} and {len(triangles)}: it was made from another mesh"
+        )
+        raise ValueError(msg)
+    objs = make_curves(curves, options)
+    _remember_boundary(checked.tris, checked.boundary)
+    xy, tris = checked.xy, checked.tris
+    tube = curve_tube(xy, tris, objs, rings)
+    curves_in = clip_curves(objs, options, xy, tris)
+    return PreparedRun(
+        xy, checked.z0, tris, checked.measures, curves_in, tube, rings, checked, reused=True
+    )
 
 
 def _small(tris: np.ndarray) -> bool:
@@ -165,17 +243,21 @@ def _mesh_arrays(points, triangles) -> tuple[np.ndarray, float, np.ndarray]:
     return xy, z0, tris
 
 
-def _counter_clockwise(tris: np.ndarray, boundary: np.ndarray, orientation: int) -> np.ndarray:
-    """The CCW triangles; their boundary is remembered for :func:`boundary_edges`."""
-    global _last_boundary, _last_domain
+def _counter_clockwise(tris: np.ndarray, boundary: np.ndarray, orientation: int):
+    """The CCW triangles and their boundary, remembered for :func:`boundary_edges`."""
     work = tris
     if orientation < 0:  # clockwise: work on the reversed cells
         work = np.ascontiguousarray(tris[:, ::-1])
         boundary = boundary[:, ::-1]
         boundary = boundary[np.lexsort((boundary[:, 1], boundary[:, 0]))]
+    _remember_boundary(work, boundary)
+    return work, boundary
+
+
+def _remember_boundary(work: np.ndarray, boundary: np.ndarray) -> None:
+    global _last_boundary, _last_domain
     _last_boundary = (weakref.ref(work), boundary)
     _last_domain = (lambda: None, None)  # ``work`` may be the caller's array, changed since
-    return work
 
 
 def boundary_edges(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:

@@ -43,6 +43,9 @@ class InsertionResult:
         Output point id of each curve point.
     stage_snapshots : dict
         Optional intermediate meshes (only with ``keep_stages=True``).
+    checked_mesh : CheckedMesh or None
+        The input's checks and whole-mesh measures, for a later run on the
+        same, unchanged input (``pipeline.run(..., checked=)``).
     """
 
     points: np.ndarray
@@ -60,6 +63,7 @@ class InsertionResult:
     curve_point_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     timings: dict = field(default_factory=dict)
     stage_snapshots: dict = field(default_factory=dict)
+    checked_mesh: object = field(default=None, repr=False)
 
     @property
     def statistics(self) -> dict:

@@ -13,6 +13,7 @@ if not hasattr(inspect, "getargspec"):
     inspect.getargspec = inspect.getfullargspec
 
 EXAMPLE1_CURVE = [0.0, 0.5, 0.0, 0.3, 0.4, 0.0, 0.7, 0.6, 0.0, 1.0, 0.5, 0.0]
+MOVED_CURVE = [0.0, 0.45, 0.0, 0.3, 0.35, 0.0, 0.7, 0.62, 0.0, 1.0, 0.55, 0.0]
 
 
 def load_plugin(path, namespace):

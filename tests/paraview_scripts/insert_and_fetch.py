@@ -3,6 +3,8 @@
 Builds two pipelines in ParaView and writes every output port of "Curve Insert"
 to OUTDIR, plus OUTDIR/report.json with what ParaView says about the filter:
 1. "spline": the .vtu read by ParaView's reader, a Spline Source curve, defaults;
+   then "moved": the same filter after the spline's points moved, and
+   "moved_fresh": a new filter on the moved curve;
 2. "polyline": Plane + Triangulate (polydata), a Poly Line Source, Kind=polyline.
 """
 
@@ -65,6 +67,13 @@ if report["loaded"]:
     spline_insert = CurveInsert(Mesh=reader, Curve=spline)  # noqa: F821 (made by LoadPlugin)
     report["proxy"] = describe(spline_insert)
     report["spline"] = fetch_ports("spline", spline_insert)
+    # Move the curve: the filter re-executes on the unchanged mesh, reusing its checks;
+    # a fresh filter on the moved curve is the reference.
+    spline.ParametricFunction.Points = _common.MOVED_CURVE
+    report["moved"] = fetch_ports("moved", spline_insert)
+    fresh = CurveInsert(Mesh=reader, Curve=spline)  # noqa: F821
+    report["moved_fresh"] = fetch_ports("moved_fresh", fresh)
+    Delete(fresh)
     Delete(spline_insert)
 
     plane = Plane(Origin=[0, 0, 0], Point1=[1, 0, 0], Point2=[0, 1, 0])
