@@ -10,7 +10,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from shapes import square_mesh
 
@@ -75,3 +75,43 @@ def test_random_insertions_are_valid_or_refused(mesh, curve):
     assert res.statistics["FinalMinAngle"] > 0.0
     input_min = float(min_angles(points[:, :2], tris).min())
     assert res.statistics["InitialMinAngle"] == input_min
+
+
+def _run_quietly(points, tris, control, opts, **kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", QualityWarning)
+        warnings.simplefilter("ignore", CurveClippedWarning)
+        return run(points, tris, [control], opts, **kwargs)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(meshes(), curves(), curves(), st.booleans())
+def test_reusing_the_mesh_checks_gives_what_a_fresh_run_gives(mesh, first, second, clockwise):
+    points, tris = mesh
+    if clockwise:
+        tris = tris[:, ::-1].copy()
+    try:
+        checked = _run_quietly(points, tris, first[0], Options(closed=first[1])).checked_mesh
+    except CurveInsertError:
+        event("first curve refused")
+        return  # the mesh is fine, the first curve was not: nothing to reuse
+    opts = Options(closed=second[1])
+    outcomes = []
+    for reuse in (None, checked):
+        try:
+            outcomes.append(_run_quietly(points, tris, second[0], opts, checked=reuse))
+        except CurveInsertError as exc:
+            outcomes.append(str(exc))
+    fresh, again = outcomes
+    if isinstance(fresh, str):
+        event("second curve refused")
+        assert again == fresh  # the same refusal, with the same message
+        return
+    event("results compared")
+    np.testing.assert_array_equal(again.points, fresh.points)
+    np.testing.assert_array_equal(again.triangles, fresh.triangles)
+    for key, values in fresh.cell_data.items():
+        np.testing.assert_array_equal(again.cell_data[key], values)
+    for key, values in fresh.point_data.items():
+        np.testing.assert_array_equal(again.point_data[key], values)
+    assert again.statistics == {**fresh.statistics, "ReusedMeshChecks": 1}
