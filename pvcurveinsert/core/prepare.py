@@ -78,8 +78,11 @@ class CheckedMesh:
     *same, unchanged* arrays may take it back (``pipeline.run(..., checked=)``)
     and skip the whole-mesh checks and measures: only the curves are then
     prepared.  Whether the arrays are unchanged is the caller's to know -- the
-    VTK filter compares its input's modification times.  The arrays are
-    read-only, so no later step can change what a following run relies on.
+    VTK filter compares its input's modification times.  The arrays the
+    engine made for it (the measures, the boundary, a counter-clockwise copy
+    of clockwise cells) are read-only, also where a result hands them out, so
+    no later step can change what a following run relies on; views of the
+    caller's own arrays are left as they are.
     """
 
     xy: np.ndarray  # (n, 2) coordinates
