@@ -12,7 +12,8 @@ several repetitions):
   and the area constraint the input was made with) -- the alternative of the
   paper's Fig. 7;
 * ``mesh.copy(deep=True)``, the floor for anything that touches every cell;
-* the growth of peak resident memory of each, in a separate process;
+* the growth of peak resident memory of each, in a separate process, and
+  the time of that one call there (a first call on a freshly loaded mesh);
 * the unchanged-vertex fraction and the final minimum angle of each result.
 
 It prints a markdown table and the targets of issue 5, and writes a JSON file
