@@ -542,9 +542,8 @@ def mesh_state(mesh: vtkDataSet) -> tuple:
         if cells is None:
             state.append(None)
             continue
-        state.append(cells.GetMTime())
-        if hasattr(cells, "GetOffsetsArray"):  # VTK >= 9: the two arrays of a cell array
-            state += [cells.GetOffsetsArray().GetMTime(), cells.GetConnectivityArray().GetMTime()]
+        offsets, connectivity = cells.GetOffsetsArray(), cells.GetConnectivityArray()
+        state += [cells.GetMTime(), offsets.GetMTime(), connectivity.GetMTime()]
     return tuple(state)
 
 

@@ -13,12 +13,19 @@ import triangle
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.fixture(scope="module")
-def scaling():
-    spec = importlib.util.spec_from_file_location("scaling", ROOT / "benchmarks" / "scaling.py")
+def load_script(name: str):
+    """A script of benchmarks/ as a module (its own imports of ``scaling`` need the
+    folder on ``sys.path``: the caller puts it there)."""
+    path = ROOT / "benchmarks" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"bench_{name}", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+@pytest.fixture(scope="module")
+def scaling():
+    return load_script("scaling")
 
 
 @pytest.fixture(scope="module")
@@ -105,19 +112,10 @@ def test_stage_script_prints_a_row_per_size_and_curve():
         assert total > 0.0
 
 
-def test_pages_script_compares_both_modes():
-    import sys
-
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        spec = importlib.util.spec_from_file_location(
-            "pages_bench", ROOT / "benchmarks" / "pages.py"
-        )
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        medians = module.compare(10_000, "cubic", procs=1, reps=1)
-    finally:
-        sys.path.remove(str(ROOT / "benchmarks"))
+def test_pages_script_compares_both_modes(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    module = load_script("pages")
+    medians = module.compare(10_000, "cubic", procs=1, reps=1)
     # the library switched the advice off, except where the variable asked for it
     assert medians["ordinary"]["advice_in_call"] == [False]
     assert medians["huge"]["advice_in_call"] == [True]
@@ -126,18 +124,8 @@ def test_pages_script_compares_both_modes():
     assert module.table(medians).count("\n| ") == 2  # a row per mode
 
 
-def test_reexecute_script_reuses_the_checks_only_while_the_mesh_is_unchanged():
-    import sys
-
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        spec = importlib.util.spec_from_file_location(
-            "reexecute", ROOT / "benchmarks" / "reexecute.py"
-        )
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        res = module.measure(10_000, "cubic", reps=2)
-    finally:
-        sys.path.remove(str(ROOT / "benchmarks"))
+def test_reexecute_script_reuses_the_checks_only_while_the_mesh_is_unchanged(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    res = load_script("reexecute").measure(10_000, "cubic", reps=2)
     assert res["flags"] == {"reused": [1, 1], "checked": [0, 0]}
     assert res["reused"] > 0.0 and res["checked"] > 0.0
