@@ -18,6 +18,7 @@ from __future__ import annotations
 from .core.errors import (
     CurveClippedWarning,
     CurveInsertError,
+    InternalError,
     InvalidCurveError,
     InvalidMeshError,
     InvalidOptionError,
@@ -31,6 +32,7 @@ __all__ = [
     "CurveClippedWarning",
     "CurveInsertError",
     "CurveInsertFilter",
+    "InternalError",
     "InvalidCurveError",
     "InvalidMeshError",
     "InvalidOptionError",

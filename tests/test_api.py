@@ -139,3 +139,11 @@ def test_first_cell_not_of_size_by_blocks_and_in_fixed_size_storage(monkeypatch)
     assert vtkio._first_cell_not_of_size(quad.GetPolys(), 3) == 0
     with pytest.raises(pvcurveinsert.InvalidMeshError, match="cell 0 is a VTK_QUAD"):
         pvcurveinsert.insert_curve(quad, CUBIC)
+
+
+def test_internal_error_is_not_a_caller_error():
+    """Engine bugs must never be caught by handlers meant for the caller's mistakes."""
+    from pvcurveinsert import CurveInsertError, InternalError
+
+    assert not issubclass(InternalError, ValueError)
+    assert not issubclass(InternalError, CurveInsertError)

@@ -24,6 +24,16 @@ class InvalidOptionError(CurveInsertError, ValueError):
     """An option is out of range or of the wrong type."""
 
 
+class InternalError(RuntimeError):
+    """An engine invariant failed: a bug in pvcurveinsert, never the caller's input.
+
+    Deliberately outside the :class:`CurveInsertError` hierarchy, so that code
+    catching the caller's errors (``except ValueError``, ``except
+    CurveInsertError``) never hides an engine bug.  Please report it with the
+    mesh and curve that raised it.
+    """
+
+
 class QualityWarning(UserWarning):
     """The result is valid but misses a quality target."""
 
