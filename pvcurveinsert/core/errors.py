@@ -42,5 +42,9 @@ class CurveClippedWarning(UserWarning):
     """Part of the curve lay outside the domain and was dropped."""
 
 
+class CurveOffPlaneWarning(UserWarning):
+    """A planar curve lay off the mesh's plane; it was inserted projected onto it."""
+
+
 class BandTooSmallError(CurveInsertError):
     """A stage needed cells beyond the band; the pipeline retries with a wider one."""

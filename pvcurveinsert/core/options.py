@@ -1,9 +1,42 @@
-"""All options of the insertion, in one validated frozen dataclass."""
+"""The options of the insertion: declared once in :data:`OPTIONS`, validated by :class:`Options`.
+
+Every front reads this one table: the frozen dataclass :class:`Options` (its
+fields, defaults and validation are made from it), the keywords of
+:func:`pvcurveinsert.insert_curve` (its docstring's option entries are made
+from it; a test checks its signature), the command line's flags
+(:mod:`pvcurveinsert.cli` builds them from it), the ``SetXxx``/``GetXxx``
+methods of :class:`pvcurveinsert.algorithm.CurveInsertFilter` (made from it),
+the ParaView plugin's properties (its XML is made from it) and the options
+table of the README (``python -m pvcurveinsert.core.options`` prints it).
+``tests/test_options.py`` checks every front against the table: names,
+defaults, ranges, choices.
+
+Adding an option
+----------------
+1. Append an :class:`OptionSpec` to :data:`OPTIONS` (name, type, default,
+   range or choices, one doc sentence, CLI flag, VTK/ParaView name and panel
+   label; ``advanced=True`` hides it behind ParaView's gear button).  Its
+   default must leave the results unchanged (``python
+   benchmarks/fingerprint.py --check benchmarks/fingerprints.json``).
+2. Add the keyword to :func:`pvcurveinsert.insert_curve`'s signature, with
+   its type hint and the schema's default (``tests/test_options.py`` says
+   exactly what it wants if you forget).  Its docstring, the CLI flag, the
+   filter's Set/Get pair and the ParaView property follow by themselves.
+3. Paste the new output of ``python -m pvcurveinsert.core.options`` into the
+   README's "Python (PyVista)" table (the test compares them).
+4. Use ``options.<name>`` in the engine.
+
+Types: ``str`` options need ``choices``; ``float`` and ``int`` options take
+an inclusive ``[low, high]`` (``high=None``: no upper bound); ``bool``
+options are on/off flags; ``optional=True`` (only for ``bool``) adds ``None``
+for "decide from the input" (``closed``).
+"""
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+import sys
+from dataclasses import asdict, dataclass, field, fields, make_dataclass
 
 from .errors import InvalidOptionError
 
@@ -12,8 +45,237 @@ METHODS = ("gauss-seidel", "exact")
 
 
 @dataclass(frozen=True)
-class Options:
-    """Options of :func:`pvcurveinsert.insert_curve` (see its docstring).
+class OptionSpec:
+    """One option, declared once for every front (see the module docstring).
+
+    Examples
+    --------
+    >>> spec = OptionSpec("min_angle", float, 25.65, "Quality target, degrees.",
+    ...                   cli=("--min-angle",), vtk="MinAngle", label="Min Angle",
+    ...                   low=0.0, high=33.0)
+    >>> spec.check(40.0)
+    Traceback (most recent call last):
+    ...
+    pvcurveinsert.core.errors.InvalidOptionError: min_angle must be in [0, 33], got 40.0
+    """
+
+    name: str  # the Python keyword and Options field
+    type: type  # str, bool, int or float
+    default: object
+    doc: str  # one or two sentences, shown by every front
+    cli: tuple[str, ...]  # the flag; a bool: the flag that flips the default; optional: (on, off)
+    vtk: str  # SetXxx/GetXxx of the VTK filter and the ParaView property name
+    label: str  # the ParaView panel label
+    low: float | None = None
+    high: float | None = None  # None: no upper bound
+    choices: tuple[str, ...] = ()
+    optional: bool = False  # None is a value too ("decide from the input")
+    advanced: bool = False  # ParaView: behind the gear button
+    metavar: str | None = None  # the CLI's name for the value
+
+    def check(self, value) -> None:
+        """Raise :class:`InvalidOptionError` unless ``value`` is valid for this option."""
+        if self.choices:
+            if value not in self.choices:
+                _fail(f"{self.name} must be one of {_listing(self.choices)}, got {value!r}")
+        elif self.type is bool:
+            if self.optional and value is None:
+                return
+            if not isinstance(value, bool):
+                allowed = "None, True or False" if self.optional else "True or False"
+                _fail(f"{self.name} must be {allowed}, got {value!r}")
+        elif self.type is int:
+            if isinstance(value, bool) or not isinstance(value, int) or not self._inside(value):
+                _fail(f"{self.name} must be an integer {self.range_text()}, got {value!r}")
+        else:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                _fail(f"{self.name} must be a number, got {value!r}")
+            if not math.isfinite(value) or not self._inside(value):
+                _fail(f"{self.name} must be in {self.range_text()}, got {value!r}")
+
+    def _inside(self, value) -> bool:
+        return (self.low is None or value >= self.low) and (self.high is None or value <= self.high)
+
+    def range_text(self) -> str:
+        """``[low, high]`` or ``>= low``; the choices of a ``str`` option; ``""`` for a bool."""
+        if self.choices:
+            return _listing(self.choices)
+        if self.low is None:
+            return ""
+        if self.high is None:
+            return f">= {self.low:g}"
+        return f"[{self.low:g}, {self.high:g}]"
+
+    def type_text(self) -> str:
+        """The numpydoc type: ``{"a", "b"}``, ``float``, ``bool, optional`` ..."""
+        if self.choices:
+            return "{" + ", ".join(f'"{c}"' for c in self.choices) + "}"
+        return self.type.__name__ + (", optional" if self.optional else "")
+
+    def default_text(self) -> str:
+        """The default as Python source (``"spline"``, ``None``, ``10000``)."""
+        return f'"{self.default}"' if isinstance(self.default, str) else repr(self.default)
+
+
+def _fail(msg: str) -> None:
+    raise InvalidOptionError(msg)
+
+
+def _listing(values) -> str:
+    return ", ".join(map(repr, values))
+
+
+OPTIONS: tuple[OptionSpec, ...] = (
+    OptionSpec(
+        "kind",
+        str,
+        "spline",
+        "spline: a parametric cubic spline through the control points; polyline: straight "
+        "pieces, every control point a corner vertex.",
+        cli=("--kind",),
+        vtk="Kind",
+        label="Kind",
+        choices=KINDS,
+    ),
+    OptionSpec(
+        "closed",
+        bool,
+        None,
+        "Whether the curve is closed (periodic); None: closed exactly when its first and last "
+        "points coincide.",
+        cli=("--closed", "--open"),
+        vtk="Closed",
+        label="Closed",
+        optional=True,
+    ),
+    OptionSpec(
+        "length_scale_factor",
+        float,
+        1.0,
+        "Multiplies the length scale of eq. (1), the target spacing of the curve vertices.",
+        cli=("--length-scale-factor",),
+        vtk="LengthScaleFactor",
+        label="Length Scale Factor",
+        low=1e-3,
+        high=1e3,
+        metavar="F",
+    ),
+    OptionSpec(
+        "removal_factor",
+        float,
+        0.5,
+        "Mesh vertices closer to the curve than this many length scales are removed before "
+        "the curve vertices go in (the paper's 0.5).",
+        cli=("--removal-factor",),
+        vtk="RemovalFactor",
+        label="Removal Factor",
+        low=0.0,
+        high=2.0,
+        metavar="F",
+    ),
+    OptionSpec(
+        "equidistribution",
+        str,
+        "gauss-seidel",
+        "How the curve vertices are equidistributed: the paper's Gauss-Seidel iteration of "
+        "eq. (4), or an exact solve.",
+        cli=("--equidistribution",),
+        vtk="Equidistribution",
+        label="Equidistribution",
+        choices=METHODS,
+        advanced=True,
+    ),
+    OptionSpec(
+        "equidistribution_tolerance",
+        float,
+        0.01,
+        "Gauss-Seidel stops when the total relative movement of the curve vertices is below "
+        "this.",
+        cli=("--tolerance",),
+        vtk="EquidistributionTolerance",
+        label="Equidistribution Tolerance",
+        low=1e-12,
+        high=1.0,
+        advanced=True,
+        metavar="T",
+    ),
+    OptionSpec(
+        "max_sweeps",
+        int,
+        10_000,
+        "Cap on the Gauss-Seidel sweeps.",
+        cli=("--max-sweeps",),
+        vtk="MaxSweeps",
+        label="Max Sweeps",
+        low=0,
+        advanced=True,
+        metavar="N",
+    ),
+    OptionSpec(
+        "smooth",
+        bool,
+        True,
+        "Optimisation-based smoothing of the vertices next to the curve.",
+        cli=("--no-smooth",),
+        vtk="Smooth",
+        label="Smooth",
+    ),
+    OptionSpec(
+        "refine",
+        bool,
+        True,
+        "Local circumcentre refinement of the cells near the curve below min_angle.",
+        cli=("--no-refine",),
+        vtk="Refine",
+        label="Refine",
+    ),
+    OptionSpec(
+        "min_angle",
+        float,
+        25.65,
+        "Quality target of the refinement: the smallest angle, degrees (25.65 is the "
+        "guaranteed bound).",
+        cli=("--min-angle",),
+        vtk="MinAngle",
+        label="Min Angle",
+        low=0.0,
+        high=33.0,
+        metavar="DEG",
+    ),
+    OptionSpec(
+        "max_refinement_points",
+        int,
+        100_000,
+        "Cap on the points the refinement may add.",
+        cli=("--max-refinement-points",),
+        vtk="MaxRefinementPoints",
+        label="Max Refinement Points",
+        low=0,
+        advanced=True,
+        metavar="N",
+    ),
+)
+
+SPECS: dict[str, OptionSpec] = {spec.name: spec for spec in OPTIONS}
+
+
+def _validate(self) -> None:
+    for spec in OPTIONS:
+        spec.check(getattr(self, spec.name))
+
+
+def _as_dict(self) -> dict:
+    return asdict(self)
+
+
+def _names(cls) -> tuple[str, ...]:
+    return tuple(f.name for f in fields(cls))
+
+
+_OPTIONS_DOC = """Options of :func:`pvcurveinsert.insert_curve`, one field per entry of :data:`OPTIONS`.
+
+    Frozen and validated on construction (:class:`InvalidOptionError` names the
+    option, its range and the value).
 
     Examples
     --------
@@ -23,59 +285,66 @@ class Options:
     Traceback (most recent call last):
     ...
     pvcurveinsert.core.errors.InvalidOptionError: removal_factor must be in [0, 2], got -1
+    >>> Options.names()[:3]
+    ('kind', 'closed', 'length_scale_factor')
     """
 
-    kind: str = "spline"
-    closed: bool | None = None
-    length_scale_factor: float = 1.0
-    removal_factor: float = 0.5
-    equidistribution: str = "gauss-seidel"
-    equidistribution_tolerance: float = 0.01
-    max_sweeps: int = 10_000
-    smooth: bool = True
-    refine: bool = True
-    min_angle: float = 25.65
-    max_refinement_points: int = 100_000
 
-    def __post_init__(self) -> None:
-        _choice("kind", self.kind, KINDS)
-        _choice("equidistribution", self.equidistribution, METHODS)
-        if self.closed is not None and not isinstance(self.closed, bool):
-            _fail(f"closed must be None, True or False, got {self.closed!r}")
-        for name in ("smooth", "refine"):
-            if not isinstance(getattr(self, name), bool):
-                _fail(f"{name} must be True or False, got {getattr(self, name)!r}")
-        _range("length_scale_factor", self.length_scale_factor, 1e-3, 1e3, low_open=False)
-        _range("removal_factor", self.removal_factor, 0.0, 2.0)
-        _range("equidistribution_tolerance", self.equidistribution_tolerance, 1e-12, 1.0)
-        _range("min_angle", self.min_angle, 0.0, 33.0)
-        _integer("max_sweeps", self.max_sweeps, 0)
-        _integer("max_refinement_points", self.max_refinement_points, 0)
-
-    def as_dict(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def names(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in fields(cls))
+def _annotation(spec: OptionSpec):
+    return spec.type | None if spec.optional else spec.type
 
 
-def _fail(msg: str) -> None:
-    raise InvalidOptionError(msg)
+Options = make_dataclass(
+    "Options",
+    [(spec.name, _annotation(spec), field(default=spec.default)) for spec in OPTIONS],
+    frozen=True,
+    namespace={
+        "__doc__": _OPTIONS_DOC,
+        "__post_init__": _validate,
+        "as_dict": _as_dict,
+        "names": classmethod(_names),
+    },
+)
+Options.__module__ = __name__  # pickling, doctest and repr look for it here
 
 
-def _choice(name: str, value, allowed) -> None:
-    if value not in allowed:
-        _fail(f"{name} must be one of {', '.join(map(repr, allowed))}, got {value!r}")
+def numpydoc_parameters(indent: str = "    ") -> str:
+    """The numpydoc ``Parameters`` entries of every option (for ``insert_curve``'s docstring).
+
+    Examples
+    --------
+    >>> print(numpydoc_parameters("").splitlines()[0])
+    kind : {"spline", "polyline"}, default: "spline"
+    """
+    lines = []
+    for spec in OPTIONS:
+        default = "" if spec.optional else f", default: {spec.default_text()}"
+        lines.append(f"{indent}{spec.name} : {spec.type_text()}{default}")
+        extra = f" Range {spec.range_text()}." if spec.type in (int, float) else ""
+        lines.append(f"{indent}    {spec.doc}{extra}")
+    return "\n".join(lines)
 
 
-def _range(name, value, low, high, low_open=False) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        _fail(f"{name} must be a number, got {value!r}")
-    if not math.isfinite(value) or value < low or value > high or (low_open and value == low):
-        _fail(f"{name} must be in [{low:g}, {high:g}], got {value!r}")
+def markdown_table() -> str:
+    """The README's options table (``python -m pvcurveinsert.core.options`` prints it).
+
+    Examples
+    --------
+    >>> markdown_table().splitlines()[0]
+    '| Option | Default | Range | CLI | VTK / ParaView | Meaning |'
+    """
+    rows = [
+        "| Option | Default | Range | CLI | VTK / ParaView | Meaning |",
+        "|---|---|---|---|---|---|",
+    ]
+    for spec in OPTIONS:
+        cli = " / ".join(f"`{flag}`" for flag in spec.cli)
+        rows.append(
+            f"| `{spec.name}` | `{spec.default_text()}` | {spec.range_text() or '-'} | {cli} "
+            f"| `Set{spec.vtk}` | {spec.doc} |"
+        )
+    return "\n".join(rows)
 
 
-def _integer(name, value, low) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        _fail(f"{name} must be an integer >= {low}, got {value!r}")
+if __name__ == "__main__":
+    sys.stdout.write(markdown_table() + "\n")

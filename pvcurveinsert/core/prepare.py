@@ -4,10 +4,11 @@ Everything the engine refuses is refused here, before any work, with a
 message that names the problem: the cell checks of :mod:`.meshcheck`
 (shape, indices, finite and planar points, orientation, zero area), the
 topology (non-manifold edges, cracks from duplicate points, T-junctions),
-and the curves (shape, finite points, at least two distinct points, no
-self-intersection).  A curve that runs outside the domain is clipped to it
-(:mod:`.clip`) with a :class:`~.errors.CurveClippedWarning`; each piece
-inside becomes a curve of its own.
+and the curves (read by :mod:`.curveinput`: numbers, shape, finite points,
+planarity; then at least two distinct points, no self-intersection).  A
+curve that runs outside the domain is clipped to it (:mod:`.clip`) with a
+:class:`~.errors.CurveClippedWarning`; each piece inside becomes a curve of
+its own.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from .background import INLINE_BELOW, Job
 from .band import Tube, curve_tube
 from .clip import ClipResult, Domain, clip_curve, keep_chords_inside
 from .curve import Curve
+from .curveinput import as_curve_list, check_plane
 from .errors import CurveClippedWarning, CurveInsertError, InvalidCurveError, InvalidMeshError
 from .lengthscale import vertex_length_scale
 from .measure import MeshMeasures, conforming_length_scale, measure_mesh
@@ -154,9 +156,10 @@ def prepare_run(
     xy, z0, tris = _mesh_arrays(points, triangles)
     curve_error = None
     try:
-        objs = make_curves(curves, options)
+        arrays = as_curve_list(curves)
+        objs = make_curves(arrays, options)
     except CurveInsertError as exc:  # raised once the mesh has passed its checks
-        objs, curve_error = [], exc
+        arrays, objs, curve_error = [], [], exc
     small = _small(tris)
     checks = Job(_topology, xy, tris, small, inline=small)
     try:
@@ -177,6 +180,7 @@ def prepare_run(
     mesh = _checked_mesh(xy, z0, work, measures, boundary, (points, triangles))
     if curve_error is not None:
         raise curve_error
+    check_plane(arrays, z0)
     if tube is not None and measures.orientation < 0:
         tube.local = np.ascontiguousarray(tube.local[:, ::-1])  # as cells of ``work``
     curves_in = clip_curves(objs, options, xy, work)
@@ -206,7 +210,9 @@ def _prepare_curves_only(checked: CheckedMesh, points, triangles, curves, option
             f"input {len(points)} and {len(triangles)}: it was made from another mesh"
         )
         raise ValueError(msg)
-    objs = make_curves(curves, options)
+    arrays = as_curve_list(curves)
+    objs = make_curves(arrays, options)
+    check_plane(arrays, checked.z0)
     _remember_boundary(checked.tris, checked.boundary)
     xy, tris = checked.xy, checked.tris
     tube = curve_tube(xy, tris, objs, rings)
@@ -368,7 +374,7 @@ def make_curves(curves: Sequence, options: Options) -> list:
     >>> [c.kind for c in make_curves([[[0.2, 0.2], [0.8, 0.7]]], Options())]
     ['spline']
     """
-    objs = [_make_curve(k, c, options) for k, c in enumerate(_curve_list(curves))]
+    objs = [_make_curve(k, c, options) for k, c in enumerate(as_curve_list(curves))]
     for k, c in enumerate(objs):
         if c.self_intersects():
             msg = (
@@ -400,29 +406,11 @@ def clip_curves(objs: list, options: Options, xy: np.ndarray, tris: np.ndarray) 
     return out
 
 
-def _curve_list(curves) -> list:
-    """A list of control-point arrays; a single (k, 2|3) array is one curve."""
-    if isinstance(curves, np.ndarray) and curves.dtype != object and curves.ndim == 2:
-        return [curves]
-    items = list(curves)
-    if not items:
-        raise InvalidCurveError("no curve was given")
-    if all(np.ndim(c) == 1 and len(c) in (2, 3) for c in items) and np.ndim(items[0]) == 1:
-        try:  # a plain list of points, not of curves
-            return [np.asarray(items, dtype=np.float64)]
-        except (TypeError, ValueError):
-            pass
-    return items
-
-
 def _make_curve(k: int, points, options: Options) -> Curve:
     try:
         return Curve(points, kind=options.kind, closed=options.closed)
     except InvalidCurveError as exc:
         raise InvalidCurveError(f"curve {k}: {exc}") from None
-    except (TypeError, ValueError) as exc:
-        msg = f"curve {k}: control points must be an (n, 2) or (n, 3) array of numbers ({exc})"
-        raise InvalidCurveError(msg) from None
 
 
 def _keep_pieces(k, curve, clipped: ClipResult, dom, xy, tris, options, first_id: int):
