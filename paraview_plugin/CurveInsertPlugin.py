@@ -11,6 +11,7 @@ this file only describes its properties to ParaView.
 import importlib.util
 import inspect
 import sys
+from xml.sax.saxutils import escape
 
 # ParaView 5.11's plugin helpers call inspect.getargspec, removed in Python 3.11.
 if not hasattr(inspect, "getargspec"):
@@ -28,140 +29,65 @@ if importlib.util.find_spec("pvcurveinsert") is None:
 from paraview.util.vtkAlgorithm import smdomain, smhint, smproperty, smproxy  # noqa: E402
 
 from pvcurveinsert.algorithm import CurveInsertFilter  # noqa: E402
-from pvcurveinsert.core.options import Options  # noqa: E402
+from pvcurveinsert.core.options import OPTIONS  # noqa: E402
 
 paraview_plugin_name = "CurveInsert"
 paraview_plugin_version = "0.1.0"
 
-_D = Options()
+
+# The panel's words for False and True of an on/off/auto option.
+_ENUMERATION_TEXT = {"closed": ("Open", "Closed")}
 
 
 def _doc(text):
-    return f"<Documentation>{text}</Documentation>"
+    return f"<Documentation>{escape(text)}</Documentation>"
 
 
-def _advanced(advanced):
-    return ' panel_visibility="advanced"' if advanced else ""
-
-
-def _string_list(name, default, values, doc, advanced=False):
-    strings = "".join(f'<String value="{v}"/>' for v in values)
+def _attributes(spec, default):
+    """The attributes every property of an option has (name, command, default, label)."""
+    advanced = ' panel_visibility="advanced"' if spec.advanced else ""
     return (
-        f'<StringVectorProperty name="{name}" command="Set{name}" number_of_elements="1" '
-        f'default_values="{default}"{_advanced(advanced)}>'
-        f'<StringListDomain name="list">{strings}</StringListDomain>{_doc(doc)}'
-        "</StringVectorProperty>"
+        f'name="{spec.vtk}" label="{escape(spec.label)}" command="Set{spec.vtk}" '
+        f'number_of_elements="1" default_values="{default}"{advanced}'
     )
 
 
-def _double(name, default, low, high, doc, advanced=False):
+def _property(spec):
+    """The XML of one option of the schema; its domain is the schema's range or choices."""
+    if spec.choices:
+        strings = "".join(f'<String value="{escape(v)}"/>' for v in spec.choices)
+        return (
+            f"<StringVectorProperty {_attributes(spec, escape(spec.default))}>"
+            f'<StringListDomain name="list">{strings}</StringListDomain>{_doc(spec.doc)}'
+            "</StringVectorProperty>"
+        )
+    if spec.type is bool and spec.optional:  # -1 is None: decided from the input
+        no, yes = _ENUMERATION_TEXT.get(spec.name, ("False", "True"))
+        entries = f'<Entry value="-1" text="Auto"/><Entry value="0" text="{no}"/>'
+        entries += f'<Entry value="1" text="{yes}"/>'
+        default = -1 if spec.default is None else int(spec.default)
+        return (
+            f"<IntVectorProperty {_attributes(spec, default)}>"
+            f'<EnumerationDomain name="enum">{entries}</EnumerationDomain>{_doc(spec.doc)}'
+            "</IntVectorProperty>"
+        )
+    if spec.type is bool:
+        return (
+            f"<IntVectorProperty {_attributes(spec, int(spec.default))}>"
+            f'<BooleanDomain name="bool"/>{_doc(spec.doc)}</IntVectorProperty>'
+        )
+    kind = "Double" if spec.type is float else "Int"
+    bounds = f'min="{spec.low!r}"' + ("" if spec.high is None else f' max="{spec.high!r}"')
     return (
-        f'<DoubleVectorProperty name="{name}" command="Set{name}" number_of_elements="1" '
-        f'default_values="{default!r}"{_advanced(advanced)}>'
-        f'<DoubleRangeDomain name="range" min="{low!r}" max="{high!r}"/>{_doc(doc)}'
-        "</DoubleVectorProperty>"
+        f"<{kind}VectorProperty {_attributes(spec, repr(spec.default))}>"
+        f'<{kind}RangeDomain name="range" {bounds}/>{_doc(spec.doc)}'
+        f"</{kind}VectorProperty>"
     )
 
 
-def _int(name, default, low, high, doc, advanced=False):
-    return (
-        f'<IntVectorProperty name="{name}" command="Set{name}" number_of_elements="1" '
-        f'default_values="{default}"{_advanced(advanced)}>'
-        f'<IntRangeDomain name="range" min="{low}" max="{high}"/>{_doc(doc)}'
-        "</IntVectorProperty>"
-    )
-
-
-def _checkbox(name, default, doc, advanced=False):
-    return (
-        f'<IntVectorProperty name="{name}" command="Set{name}" number_of_elements="1" '
-        f'default_values="{int(default)}"{_advanced(advanced)}>'
-        f'<BooleanDomain name="bool"/>{_doc(doc)}</IntVectorProperty>'
-    )
-
-
-_CLOSED = (
-    '<IntVectorProperty name="Closed" command="SetClosed" number_of_elements="1" '
-    'default_values="-1"><EnumerationDomain name="enum">'
-    '<Entry value="-1" text="Auto"/><Entry value="0" text="Open"/>'
-    '<Entry value="1" text="Closed"/></EnumerationDomain>'
-    + _doc(
-        "Auto: a curve whose first and last points coincide is closed (periodic); "
-        "Open or Closed force it."
-    )
-    + "</IntVectorProperty>"
-)
-
-# Panel order is the order of this list; advanced ones show behind the gear button.
-_PROPERTIES = "".join(
-    [
-        _string_list(
-            "Kind",
-            _D.kind,
-            ("spline", "polyline"),
-            "spline: a smooth cubic spline through the curve's points. polyline: straight "
-            "pieces, every input point kept as a corner vertex.",
-        ),
-        _CLOSED,
-        _double(
-            "LengthScaleFactor",
-            _D.length_scale_factor,
-            0.25,
-            4.0,
-            "Spacing of the new curve vertices, as a multiple of the mesh length scale "
-            "(eq. 1 of Zaide and Ollivier-Gooch).",
-        ),
-        _double(
-            "RemovalFactor",
-            _D.removal_factor,
-            0.0,
-            2.0,
-            "Mesh vertices closer to the curve than this many length scales are removed "
-            "before the curve points are inserted (the paper uses 0.5).",
-        ),
-        _checkbox("Smooth", _D.smooth, "Smooth the vertices next to the curve."),
-        _checkbox("Refine", _D.refine, "Refine cells below Min Angle near the curve."),
-        _double(
-            "MinAngle",
-            _D.min_angle,
-            0.0,
-            33.0,
-            "Refinement target: smallest angle, degrees (25.65 is the guaranteed bound).",
-        ),
-        _string_list(
-            "Equidistribution",
-            _D.equidistribution,
-            ("gauss-seidel", "exact"),
-            "How the curve vertices are equidistributed: the paper's Gauss-Seidel "
-            "iteration or an exact solve.",
-            advanced=True,
-        ),
-        _double(
-            "EquidistributionTolerance",
-            _D.equidistribution_tolerance,
-            1e-6,
-            0.1,
-            "Gauss-Seidel stops when the total relative movement is below this.",
-            advanced=True,
-        ),
-        _int(
-            "MaxSweeps",
-            _D.max_sweeps,
-            0,
-            100000,
-            "Maximum Gauss-Seidel sweeps.",
-            advanced=True,
-        ),
-        _int(
-            "MaxRefinementPoints",
-            _D.max_refinement_points,
-            0,
-            1000000,
-            "Maximum number of points refinement may add.",
-            advanced=True,
-        ),
-    ]
-)
+# Every option of the schema, the panel's order: the default ones, then the advanced
+# ones (behind the gear button), each group in the schema's order.
+_PROPERTIES = "".join(_property(spec) for spec in sorted(OPTIONS, key=lambda spec: spec.advanced))
 
 _OUTPUT_PORTS = (
     '<OutputPort name="Mesh" index="0"/>'

@@ -28,7 +28,7 @@ from vtkmodules.vtkCommonDataModel import (
 from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
 
 from .core.errors import CurveInsertError
-from .core.options import Options
+from .core.options import OPTIONS, Options, OptionSpec
 from .vtkio import insert_curve_vtk, mesh_state
 
 _DEFAULTS = Options()
@@ -59,8 +59,16 @@ def _float_value(value):
     return float(value) if isinstance(value, int) and not isinstance(value, bool) else value
 
 
-def _accessors(field: str, convert, doc: str):
-    """A VTK-style Set/Get pair for one field of :class:`Options`."""
+def _converter(spec: OptionSpec):
+    """How a value from VTK or ParaView (ints for flags, -1 for "auto") becomes the option's."""
+    if spec.type is bool:
+        return _closed_value if spec.optional else _bool_value
+    return {int: _int_value, float: _float_value}.get(spec.type, str)
+
+
+def _accessors(spec: OptionSpec):
+    """A VTK-style Set/Get pair for one option of the schema."""
+    field, convert = spec.name, _converter(spec)
 
     def setter(self, value) -> None:
         self._set_option(field, convert(value))
@@ -68,15 +76,30 @@ def _accessors(field: str, convert, doc: str):
     def getter(self):
         return self._options[field]
 
-    setter.__doc__ = f"Set ``{field}`` (default {getattr(_DEFAULTS, field)!r}). {doc}"
+    extra = " None or -1: auto; 0: False; 1: True." if spec.optional else ""
+    setter.__name__, getter.__name__ = f"Set{spec.vtk}", f"Get{spec.vtk}"
+    setter.__doc__ = f"Set ``{field}`` (default {spec.default!r}). {spec.doc}{extra}"
     getter.__doc__ = f"Return ``{field}``."
     return setter, getter
 
 
+def _with_option_accessors(cls):
+    """Give ``cls`` a ``Set<vtk>``/``Get<vtk>`` pair per entry of the schema."""
+    for spec in OPTIONS:
+        setter, getter = _accessors(spec)
+        setter.__qualname__ = f"{cls.__qualname__}.{setter.__name__}"
+        getter.__qualname__ = f"{cls.__qualname__}.{getter.__name__}"
+        setattr(cls, setter.__name__, setter)
+        setattr(cls, getter.__name__, getter)
+    return cls
+
+
+@_with_option_accessors
 class CurveInsertFilter(VTKPythonAlgorithmBase):
     """Insert the curve of input port 1 into the triangle mesh of input port 0.
 
-    One ``SetXxx``/``GetXxx`` pair per option of :class:`~pvcurveinsert.core.options.Options`;
+    One ``SetXxx``/``GetXxx`` pair per option of the schema
+    :data:`~pvcurveinsert.core.options.OPTIONS` (``Xxx`` its ``vtk`` name);
     setters call ``Modified()`` only when the value changes. Values are
     validated when the filter runs (a bad value makes the update fail with the
     message of :class:`~pvcurveinsert.core.errors.InvalidOptionError`).
@@ -112,32 +135,6 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
         if old != value or type(old) is not type(value):
             self._options[field] = value
             self.Modified()
-
-    SetKind, GetKind = _accessors("kind", str, '"spline" or "polyline".')
-    SetClosed, GetClosed = _accessors(
-        "closed", _closed_value, "None or -1: closed when the ends meet; 0 open; 1 closed."
-    )
-    SetLengthScaleFactor, GetLengthScaleFactor = _accessors(
-        "length_scale_factor", _float_value, "Multiplies the mesh length scale of eq. (1)."
-    )
-    SetRemovalFactor, GetRemovalFactor = _accessors(
-        "removal_factor", _float_value, "Remove vertices closer than this times LS."
-    )
-    SetEquidistribution, GetEquidistribution = _accessors(
-        "equidistribution", str, '"gauss-seidel" (the paper) or "exact".'
-    )
-    SetEquidistributionTolerance, GetEquidistributionTolerance = _accessors(
-        "equidistribution_tolerance", _float_value, "Stop when sum |dl| / L is below this."
-    )
-    SetMaxSweeps, GetMaxSweeps = _accessors("max_sweeps", _int_value, "Gauss-Seidel sweep cap.")
-    SetSmooth, GetSmooth = _accessors("smooth", _bool_value, "Optimisation-based smoothing.")
-    SetRefine, GetRefine = _accessors("refine", _bool_value, "Circumcentre refinement.")
-    SetMinAngle, GetMinAngle = _accessors(
-        "min_angle", _float_value, "Refinement target angle, degrees."
-    )
-    SetMaxRefinementPoints, GetMaxRefinementPoints = _accessors(
-        "max_refinement_points", _int_value, "Cap on points added by refinement."
-    )
 
     def SetOptions(self, options: Options) -> None:
         """Set every option from an :class:`Options` (``Modified()`` if any changed)."""

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
 import pyvista as pv
 
-from .core.options import Options
+from .core.options import OPTIONS, Options, numpydoc_parameters
 from .core.pipeline import run
 from .core.result import InsertionResult
 from .progress import ProgressBar
-from .vtkio import curves_from_polydata, mesh_to_arrays, result_to_vtk
+from .vtkio import curve_arrays, mesh_to_arrays, result_to_vtk
+
+# Where insert_curve's docstring lists the options, made from the schema.
+_OPTIONS_MARK = "    (the options: filled in from pvcurveinsert.core.options.OPTIONS on import)\n"
 
 
 def insert_curve(
@@ -28,6 +30,7 @@ def insert_curve(
     smooth: bool = True,
     refine: bool = True,
     min_angle: float = 25.65,
+    max_refinement_points: int = 100_000,
     progress_bar: bool = False,
     return_result: bool = False,
 ):
@@ -42,28 +45,10 @@ def insert_curve(
         Triangles in one plane z = const, with any point and cell data.
     curve : array_like or pyvista.PolyData
         ``(n, 2)`` or ``(n, 3)`` control points, a list of such arrays (one
-        per curve), or a polyline dataset (one curve per line cell).
-    kind : {"spline", "polyline"}, default: "spline"
-        ``"spline"`` interpolates a parametric cubic spline through the control
-        points; ``"polyline"`` keeps every control point as a corner vertex.
-    closed : bool, optional
-        Default: closed exactly when the first and last points coincide.
-    length_scale_factor : float, default: 1.0
-        Multiplies the length scale of eq. (1) (the target spacing on the curve).
-    removal_factor : float, default: 0.5
-        Vertices closer to the curve than this times the length scale go.
-    equidistribution : {"gauss-seidel", "exact"}, default: "gauss-seidel"
-        The paper's iteration of eq. (4), or an exact equidistribution.
-    equidistribution_tolerance : float, default: 0.01
-        Stop Gauss–Seidel when the total relative movement is below this.
-    max_sweeps : int, default: 10000
-        Cap on the Gauss–Seidel sweeps.
-    smooth : bool, default: True
-        Optimisation-based smoothing of the vertices next to the curve.
-    refine : bool, default: True
-        Local circumcentre refinement of cells below ``min_angle``.
-    min_angle : float, default: 25.65
-        Quality target of the refinement, degrees.
+        per curve), or a polyline dataset (one curve per line cell).  Given z,
+        a curve must be planar; one off the mesh's plane is projected onto it
+        (with a ``CurveOffPlaneWarning`` that gives the distance).
+    (the options: filled in from pvcurveinsert.core.options.OPTIONS on import)
     progress_bar : bool, default: False
         Show a progress bar on stderr.
     return_result : bool, default: False
@@ -79,7 +64,15 @@ def insert_curve(
     Raises
     ------
     InvalidMeshError, InvalidCurveError, InvalidOptionError, CurveInsertError
-        With a message that names what is wrong.
+        With a message that names what is wrong (the first three are also
+        ``ValueError``): for example a mesh that is not a dataset, a curve of
+        strings, complex numbers, NaN or ragged points, a non-planar curve.
+
+    Warns
+    -----
+    QualityWarning, CurveClippedWarning, CurveOffPlaneWarning
+        A quality target missed, part of the curve outside the mesh dropped,
+        the curve projected onto the mesh's plane.
 
     Examples
     --------
@@ -90,19 +83,9 @@ def insert_curve(
     >>> int(out.field_data["Inserted"][0]) > 5
     True
     """
-    options = Options(
-        kind=kind,
-        closed=closed,
-        length_scale_factor=length_scale_factor,
-        removal_factor=removal_factor,
-        equidistribution=equidistribution,
-        equidistribution_tolerance=equidistribution_tolerance,
-        max_sweeps=max_sweeps,
-        smooth=smooth,
-        refine=refine,
-        min_angle=min_angle,
-    )
-    curves = _curves(curve)
+    given = locals()  # the keywords are the schema's (tests/test_options.py checks them)
+    options = Options(**{spec.name: given[spec.name] for spec in OPTIONS})
+    curves = curve_arrays(curve)
     points, triangles, point_data, cell_data = mesh_to_arrays(mesh)
     with ProgressBar(enabled=progress_bar) as bar:
         result = run(
@@ -121,12 +104,8 @@ def insert_curve(
     return (wrapped, result) if return_result else wrapped
 
 
-def _curves(curve) -> list[np.ndarray]:
-    if hasattr(curve, "IsA") and curve.IsA("vtkPolyData"):
-        return curves_from_polydata(curve)
-    if isinstance(curve, (list, tuple)) and curve and np.ndim(curve[0]) == 2:
-        return [np.asarray(c, dtype=np.float64) for c in curve]
-    return [np.asarray(curve, dtype=np.float64)]
+if insert_curve.__doc__:  # None under python -OO
+    insert_curve.__doc__ = insert_curve.__doc__.replace(_OPTIONS_MARK, numpydoc_parameters() + "\n")
 
 
 def annotated_input(mesh: pv.DataSet, result: InsertionResult) -> pv.DataSet:

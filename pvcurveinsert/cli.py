@@ -28,6 +28,7 @@ import numpy as np
 
 from . import __version__
 from .core.errors import CurveInsertError
+from .core.options import OPTIONS, OptionSpec
 
 PROG = "pvcurveinsert"
 EXIT_ERROR = 2
@@ -144,78 +145,53 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _add_insertion_options(parser: argparse.ArgumentParser, *, kind: bool = True) -> None:
-    """One flag per keyword of :func:`pvcurveinsert.insert_curve`."""
+    """One flag per option of the schema (:data:`pvcurveinsert.core.options.OPTIONS`).
+
+    The values are checked by :class:`~pvcurveinsert.core.options.Options`,
+    whose message is the one-line error (exit code 2).
+    """
     group = parser.add_argument_group("insertion options (see pvcurveinsert.insert_curve)")
-    if kind:
-        group.add_argument(
-            "--kind",
-            choices=("spline", "polyline"),
-            default="spline",
-            help="spline: cubic spline through the control points (default); "
-            "polyline: straight lines, every control point a corner",
+    for spec in OPTIONS:
+        if spec.name != "kind" or kind:
+            _add_option(group, spec)
+
+
+def _add_option(group, spec: OptionSpec) -> None:
+    """The flag(s) of one option: a value, a choice, an on/off switch or an on/off/auto pair."""
+    if spec.type is bool and spec.optional:
+        (on, off), pair = spec.cli, group.add_mutually_exclusive_group()
+        doc = f"{spec.name}=True (default: None). {spec.doc}"
+        pair.add_argument(
+            on, dest=spec.name, action="store_const", const=True, default=None, help=doc
         )
-    closed = group.add_mutually_exclusive_group()
-    closed.add_argument(
-        "--closed",
-        dest="closed",
-        action="store_const",
-        const=True,
-        default=None,
-        help="treat the curve as closed (default: closed if its first and last points coincide)",
-    )
-    closed.add_argument(
-        "--open", dest="closed", action="store_const", const=False, help="treat the curve as open"
-    )
-    group.add_argument(
-        "--length-scale-factor",
-        type=float,
-        default=1.0,
-        metavar="F",
-        help="multiplies the length scale of eq. (1), the spacing on the curve (default: 1.0)",
-    )
-    group.add_argument(
-        "--removal-factor",
-        type=float,
-        default=0.5,
-        metavar="F",
-        help="remove vertices closer to the curve than F times the length scale (default: 0.5)",
-    )
-    group.add_argument(
-        "--equidistribution",
-        choices=("gauss-seidel", "exact"),
-        default="gauss-seidel",
-        help="the paper's Gauss-Seidel iteration of eq. (4) (default) or an exact solve",
-    )
-    group.add_argument(
-        "--tolerance",
-        type=float,
-        default=0.01,
-        metavar="T",
-        help="stop Gauss-Seidel below this total relative movement (default: 0.01)",
-    )
-    group.add_argument(
-        "--max-sweeps",
-        type=int,
-        default=10_000,
-        metavar="N",
-        help="cap on the Gauss-Seidel sweeps (default: 10000)",
-    )
-    group.add_argument(
-        "--no-smooth",
-        dest="smooth",
-        action="store_false",
-        help="skip the smoothing of the vertices next to the curve",
-    )
-    group.add_argument(
-        "--no-refine", dest="refine", action="store_false", help="skip the local refinement"
-    )
-    group.add_argument(
-        "--min-angle",
-        type=float,
-        default=25.65,
-        metavar="DEG",
-        help="quality target of the refinement, degrees (default: 25.65)",
-    )
+        pair.add_argument(
+            off, dest=spec.name, action="store_const", const=False, help=f"{spec.name}=False"
+        )
+    elif spec.type is bool:
+        # The flag flips the default: --no-smooth for smooth=True.
+        action = "store_false" if spec.default else "store_true"
+        doc = f"{spec.name}={not spec.default} (default: {spec.default}). {spec.doc}"
+        group.add_argument(*spec.cli, dest=spec.name, action=action, help=doc)
+    elif spec.choices:
+        doc = f"{spec.doc} (default: {spec.default})"
+        group.add_argument(
+            *spec.cli, dest=spec.name, choices=spec.choices, default=spec.default, help=doc
+        )
+    else:
+        doc = f"{spec.doc} (range {spec.range_text()}, default: {spec.default})"
+        group.add_argument(
+            *spec.cli,
+            dest=spec.name,
+            type=spec.type,
+            default=spec.default,
+            metavar=spec.metavar,
+            help=doc.replace("%", "%%"),
+        )
+
+
+def option_values(args: argparse.Namespace) -> dict:
+    """The keywords of :func:`~pvcurveinsert.insert_curve` that the parsed flags give."""
+    return {spec.name: getattr(args, spec.name) for spec in OPTIONS}
 
 
 def _add_common(parser: argparse.ArgumentParser) -> None:
@@ -290,20 +266,7 @@ def _insert(mesh, curve, args: argparse.Namespace):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         out, result = insert_curve(
-            mesh,
-            curve,
-            kind=args.kind,
-            closed=args.closed,
-            length_scale_factor=args.length_scale_factor,
-            removal_factor=args.removal_factor,
-            equidistribution=args.equidistribution,
-            equidistribution_tolerance=args.tolerance,
-            max_sweeps=args.max_sweeps,
-            smooth=args.smooth,
-            refine=args.refine,
-            min_angle=args.min_angle,
-            progress_bar=progress,
-            return_result=True,
+            mesh, curve, **option_values(args), progress_bar=progress, return_result=True
         )
     if not args.quiet:
         for warning in caught:

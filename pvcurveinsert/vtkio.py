@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkPoints, vtkStringArray
+from vtkmodules.vtkCommonCore import vtkObjectBase, vtkPoints, vtkStringArray
 from vtkmodules.vtkCommonDataModel import (
     VTK_TRIANGLE,
     vtkCellArray,
@@ -26,6 +26,7 @@ from vtkmodules.vtkCommonDataModel import (
 )
 
 from .core import names
+from .core.curveinput import as_curve_list
 from .core.errors import InvalidCurveError, InvalidMeshError
 from .core.options import Options
 from .core.pages import ordinary_pages
@@ -231,8 +232,8 @@ def mesh_to_arrays(
     Raises
     ------
     InvalidMeshError
-        If the mesh has no cells, or a cell that is not a triangle (the message
-        names the first such cell and its VTK type).
+        If the mesh is not a VTK dataset, has no cells, or a cell that is not a
+        triangle (the message names the first such cell and its VTK type).
 
     Examples
     --------
@@ -244,6 +245,13 @@ def mesh_to_arrays(
     >>> points.shape, triangles.shape
     ((4, 3), (2, 3))
     """
+    if not isinstance(mesh, vtkDataSet):
+        msg = (
+            f"the mesh is a {type(mesh).__name__}, not a VTK or PyVista dataset; give a "
+            "pyvista.UnstructuredGrid or PolyData of triangles (from arrays: "
+            "pyvista.PolyData.from_regular_faces(points, triangles))"
+        )
+        raise InvalidMeshError(msg)
     if mesh.GetNumberOfCells() == 0:
         msg = f"the mesh has no cells ({mesh.GetNumberOfPoints()} points); it must be triangles"
         raise InvalidMeshError(msg)
@@ -283,6 +291,26 @@ def _polyline_cells(curve: vtkPolyData) -> list[np.ndarray]:
     return [np.asarray(c, dtype=np.int64) for c in chains if len(c) > 0]
 
 
+def curve_arrays(curve) -> list[np.ndarray]:
+    """Curve input of any front as ``(n, 2|3)`` float64 arrays: polylines converted here,
+    the rest read by :func:`~pvcurveinsert.core.curveinput.as_curve_list`.
+
+    Examples
+    --------
+    >>> [c.shape for c in curve_arrays([[0.0, 0.0], [1.0, 0.5]])]
+    [(2, 2)]
+    """
+    if isinstance(curve, vtkObjectBase):
+        if not curve.IsA("vtkPolyData"):
+            msg = (
+                f"the curve is a {curve.GetClassName()}; give a vtkPolyData of lines or "
+                "points, or control points as arrays"
+            )
+            raise InvalidCurveError(msg)
+        return curves_from_polydata(curve)
+    return as_curve_list(curve)
+
+
 def curves_from_polydata(curve: vtkPolyData) -> list[np.ndarray]:
     """The curves of a polyline vtkPolyData, as (k, 3) float64 control-point arrays.
 
@@ -292,10 +320,14 @@ def curves_from_polydata(curve: vtkPolyData) -> list[np.ndarray]:
     A cell whose last point id equals its first is closed: the first point is
     repeated at the end.
 
+    The arrays go through :func:`~pvcurveinsert.core.curveinput.as_curve_list`,
+    the one reader of curve input, like every other front's.
+
     Raises
     ------
     InvalidCurveError
-        If there are no points, or a curve has fewer than two points.
+        If there are no points, a curve has fewer than two points or a
+        coordinate that is not finite.
 
     Examples
     --------
@@ -312,11 +344,7 @@ def curves_from_polydata(curve: vtkPolyData) -> list[np.ndarray]:
         curves = [points]
     else:
         curves = [points[ids] for ids in _polyline_cells(curve)]
-    for i, c in enumerate(curves):
-        if len(c) < 2:
-            msg = f"curve {i} has {len(c)} point; a curve needs at least 2 points"
-            raise InvalidCurveError(msg)
-    return curves
+    return as_curve_list(curves)
 
 
 # --------------------------------------------------------------------------- numpy -> VTK
@@ -592,12 +620,7 @@ def insert_curve_vtk(
     ('vtkPolyData', True, True)
     """
     points, triangles, point_data, cell_data = mesh_to_arrays(mesh)
-    if isinstance(curve, vtkPolyData):
-        curves = curves_from_polydata(curve)
-    elif isinstance(curve, np.ndarray) and curve.ndim == 2:
-        curves = [curve]
-    else:
-        curves = [np.asarray(c, dtype=np.float64) for c in curve]
+    curves = curve_arrays(curve)
     result = run(
         points,
         triangles,

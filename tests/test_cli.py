@@ -13,21 +13,10 @@ import pytest
 import pyvista as pv
 
 from pvcurveinsert import cli, datasets
+from pvcurveinsert.core.options import OPTIONS
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-FLAG_PARAMETERS = (
-    "kind",
-    "closed",
-    "length_scale_factor",
-    "removal_factor",
-    "equidistribution",
-    "equidistribution_tolerance",
-    "max_sweeps",
-    "smooth",
-    "refine",
-    "min_angle",
-)
 
 
 def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -188,6 +177,8 @@ def test_every_insertion_flag_reaches_insert_curve(files, tmp_path, monkeypatch,
             "--no-refine",
             "--min-angle",
             "20",
+            "--max-refinement-points",
+            "7",
             "--no-progress",
         ]
     )
@@ -203,9 +194,11 @@ def test_every_insertion_flag_reaches_insert_curve(files, tmp_path, monkeypatch,
         "smooth": False,
         "refine": False,
         "min_angle": 20.0,
+        "max_refinement_points": 7,
         "progress_bar": False,
     }
     assert {k: seen[k] for k in expected} == expected
+    assert {spec.name for spec in OPTIONS} <= set(expected)  # every option has a flag here
 
 
 def test_defaults_are_those_of_insert_curve():
@@ -214,10 +207,9 @@ def test_defaults_are_those_of_insert_curve():
     defaults = {name: p.default for name, p in inspect.signature(insert_curve).parameters.items()}
     for argv in (["insert", "m.vtu", "c.csv", "-o", "o.vtu"], ["demo"]):
         args = vars(cli.build_parser().parse_args(argv))
-        args["equidistribution_tolerance"] = args.pop("tolerance")
-        for name in FLAG_PARAMETERS:
-            if name in args:
-                assert args[name] == defaults[name], name
+        for spec in OPTIONS:
+            if spec.name in args:
+                assert args[spec.name] == defaults[spec.name], spec.name
 
 
 def test_bad_arguments_exit_with_code_2(capsys):

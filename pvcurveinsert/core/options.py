@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 import sys
+import textwrap
 from dataclasses import asdict, dataclass, field, fields, make_dataclass
 
 from .errors import InvalidOptionError
@@ -189,8 +190,7 @@ OPTIONS: tuple[OptionSpec, ...] = (
         "equidistribution_tolerance",
         float,
         0.01,
-        "Gauss-Seidel stops when the total relative movement of the curve vertices is below "
-        "this.",
+        "Gauss-Seidel stops when the total relative movement of the curve vertices is below this.",
         cli=("--tolerance",),
         vtk="EquidistributionTolerance",
         label="Equidistribution Tolerance",
@@ -272,7 +272,7 @@ def _names(cls) -> tuple[str, ...]:
     return tuple(f.name for f in fields(cls))
 
 
-_OPTIONS_DOC = """Options of :func:`pvcurveinsert.insert_curve`, one field per entry of :data:`OPTIONS`.
+_OPTIONS_DOC = """The options of :func:`pvcurveinsert.insert_curve`, one per :data:`OPTIONS` entry.
 
     Frozen and validated on construction (:class:`InvalidOptionError` names the
     option, its range and the value).
@@ -321,7 +321,9 @@ def numpydoc_parameters(indent: str = "    ") -> str:
         default = "" if spec.optional else f", default: {spec.default_text()}"
         lines.append(f"{indent}{spec.name} : {spec.type_text()}{default}")
         extra = f" Range {spec.range_text()}." if spec.type in (int, float) else ""
-        lines.append(f"{indent}    {spec.doc}{extra}")
+        lines += textwrap.wrap(
+            spec.doc + extra, 88, initial_indent=indent + "    ", subsequent_indent=indent + "    "
+        )
     return "\n".join(lines)
 
 
