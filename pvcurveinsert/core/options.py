@@ -308,7 +308,7 @@ Options = make_dataclass(
 Options.__module__ = __name__  # pickling, doctest and repr look for it here
 
 
-def numpydoc_parameters(indent: str = "    ") -> str:
+def numpydoc_parameters(indent: str = "    ", specs: tuple[OptionSpec, ...] = OPTIONS) -> str:
     """The numpydoc ``Parameters`` entries of every option (for ``insert_curve``'s docstring).
 
     Examples
@@ -317,7 +317,7 @@ def numpydoc_parameters(indent: str = "    ") -> str:
     kind : {"spline", "polyline"}, default: "spline"
     """
     lines = []
-    for spec in OPTIONS:
+    for spec in specs:
         default = "" if spec.optional else f", default: {spec.default_text()}"
         lines.append(f"{indent}{spec.name} : {spec.type_text()}{default}")
         extra = f" Range {spec.range_text()}." if spec.type in (int, float) else ""
@@ -327,7 +327,7 @@ def numpydoc_parameters(indent: str = "    ") -> str:
     return "\n".join(lines)
 
 
-def markdown_table() -> str:
+def markdown_table(specs: tuple[OptionSpec, ...] = OPTIONS) -> str:
     """The README's options table (``python -m pvcurveinsert.core.options`` prints it).
 
     Examples
@@ -339,7 +339,7 @@ def markdown_table() -> str:
         "| Option | Default | Range | CLI | VTK / ParaView | Meaning |",
         "|---|---|---|---|---|---|",
     ]
-    for spec in OPTIONS:
+    for spec in specs:
         cli = " / ".join(f"`{flag}`" for flag in spec.cli)
         rows.append(
             f"| `{spec.name}` | `{spec.default_text()}` | {spec.range_text() or '-'} | {cli} "
