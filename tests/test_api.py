@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 import pyvista as pv
@@ -147,3 +149,65 @@ def test_internal_error_is_not_a_caller_error():
 
     assert not issubclass(InternalError, ValueError)
     assert not issubclass(InternalError, CurveInsertError)
+
+
+# ----------------------------------------------------------------------------- bad input
+
+BAD_CURVES = {
+    "ragged": ([[0.0, 0.5], [0.3], [1.0, 0.5]], "curve 0 is ragged"),
+    "string": ("0,0.5 1,0.5", "the curve is a string"),
+    "complex": (np.array(CUBIC) * (1 + 1e-3j), "complex coordinates"),
+    "strings": ([["0", "a"], ["1", "b"]], "holds strings (for example 'a')"),
+    "None": ([[0.0, 0.5], [None, 0.5]], "not numbers (for example None"),
+    "booleans": (np.ones((4, 2), dtype=bool), "dtype bool"),
+    "NaN": ([[0.0, 0.5], [0.5, np.nan], [1.0, 0.5]], "curve 0: curve point 1 is not finite"),
+    "not planar": ([[0.0, 0.5, 0.0], [0.5, 0.4, 0.1], [1.0, 0.5, 0.0]], "not planar"),
+    "a mesh as curve": (pv.Plane().triangulate().cast_to_unstructured_grid(), "vtkUnstructured"),
+}
+
+
+@pytest.mark.parametrize("case", BAD_CURVES)
+def test_bad_curve_is_a_clear_invalid_curve_error(grid, case):
+    curve, fragment = BAD_CURVES[case]
+    with pytest.raises(pvcurveinsert.InvalidCurveError) as caught:
+        pvcurveinsert.insert_curve(grid, curve)
+    assert isinstance(caught.value, ValueError)
+    assert fragment in str(caught.value)
+    assert "inhomogeneous" not in str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("mesh", "fragment"),
+    [
+        (np.zeros((10, 3)), "the mesh is a ndarray, not a VTK or PyVista dataset"),
+        ([[0, 0, 0], [1, 0, 0], [0, 1, 0]], "the mesh is a list"),
+        (None, "the mesh is a NoneType"),
+    ],
+)
+def test_a_mesh_that_is_no_dataset_is_a_clear_invalid_mesh_error(mesh, fragment):
+    with pytest.raises(pvcurveinsert.InvalidMeshError, match=fragment) as caught:
+        pvcurveinsert.insert_curve(mesh, CUBIC)
+    assert isinstance(caught.value, ValueError)
+
+
+def test_a_curve_off_the_mesh_plane_is_projected_with_a_warning(grid):
+    from pvcurveinsert.core.errors import CurveOffPlaneWarning
+
+    lifted = np.column_stack([CUBIC, np.full(len(CUBIC), 0.3)])
+    with pytest.warns(CurveOffPlaneWarning, match=r"curve 0 lies 0\.3 off the mesh's plane"):
+        out = pvcurveinsert.insert_curve(grid, lifted)
+    flat = pvcurveinsert.insert_curve(grid, CUBIC)
+    assert np.array_equal(out.points, flat.points)  # inserted in the mesh's plane z = 0
+
+
+def test_max_refinement_points_reaches_the_engine(grid):
+    zigzag = [(0.1, 0.2), (0.3, 0.8), (0.5, 0.2), (0.7, 0.8), (0.9, 0.2)]
+    options = {"kind": "polyline", "min_angle": 33.0, "smooth": False}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pvcurveinsert.QualityWarning)
+        free = pvcurveinsert.insert_curve(grid, zigzag, **options)
+        capped = pvcurveinsert.insert_curve(grid, zigzag, **options, max_refinement_points=3)
+    assert int(free.field_data["RefinementPoints"][0]) > 3
+    assert int(capped.field_data["RefinementPoints"][0]) == 3
+    with pytest.raises(pvcurveinsert.InvalidOptionError, match="max_refinement_points"):
+        pvcurveinsert.insert_curve(grid, CUBIC, max_refinement_points=-1)

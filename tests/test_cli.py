@@ -138,6 +138,41 @@ def test_curve_outside_the_mesh_is_a_one_line_error(files, tmp_path):
     assert not (tmp_path / "out.vtu").exists()
 
 
+def test_non_planar_curve_file_is_a_one_line_error(files, tmp_path):
+    (tmp_path / "bent.csv").write_text("0,0.5,0\n0.5,0.4,0.2\n1,0.5,0\n")
+    proc = run_cli("insert", str(files["vtu"]), "bent.csv", "-o", "out.vtu", cwd=tmp_path)
+    assert_one_line_error(proc, "curve 0 is not planar", "from 0 to 0.2")
+    assert not (tmp_path / "out.vtu").exists()
+
+
+def test_curve_off_the_mesh_plane_is_inserted_with_a_warning(files, tmp_path, capsys):
+    (tmp_path / "lifted.csv").write_text("0,0.5,0.3\n0.3,0.4,0.3\n0.7,0.6,0.3\n1,0.5,0.3\n")
+    argv = [str(files["vtu"]), str(tmp_path / "lifted.csv"), "-o", str(tmp_path / "o.vtu")]
+    assert cli.main(["insert", *argv, "-q"]) == 0  # quiet: not a word
+    assert capsys.readouterr().err == ""
+    assert cli.main(["insert", *argv]) == 0
+    err = capsys.readouterr().err
+    assert "pvcurveinsert: warning: curve 0 lies 0.3 off the mesh's plane" in err
+    assert np.all(pv.read(tmp_path / "o.vtu").points[:, 2] == 0.0)
+
+
+def test_non_finite_point_of_a_vtk_curve_file_is_a_one_line_error(tmp_path, capsys):
+    mesh = tmp_path / "m.vtu"
+    datasets.example_mesh("example1-coarse").save(mesh)
+    points = np.array([[0.0, 0.5, 0.0], [0.5, np.nan, 0.0], [1.0, 0.5, 0.0]])
+    pv.PolyData(points, lines=[3, 0, 1, 2]).save(tmp_path / "nan.vtp")
+    assert cli.main(["insert", str(mesh), str(tmp_path / "nan.vtp"), "-o", "o.vtu"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "pvcurveinsert: error: curve 0: curve point 1 is not finite: [0.5, nan, 0.0]"
+
+
+def test_out_of_range_max_refinement_points_is_a_one_line_error(files, tmp_path, capsys):
+    argv = ["insert", str(files["vtu"]), str(files["csv"]), "-o", str(tmp_path / "o.vtu")]
+    assert cli.main([*argv, "--max-refinement-points", "-1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "pvcurveinsert: error: max_refinement_points must be an integer >= 0, got -1"
+
+
 # ---------------------------------------------------------------------------
 # In-process: options, parsing, writing
 

@@ -598,3 +598,81 @@ def test_mesh_state_changes_with_every_array_the_checks_read(mesh_file):
         assert vtkio.mesh_state(grid) != state
         state = vtkio.mesh_state(grid)
     assert vtkio.mesh_state(read_vtu(mesh_file)) != state  # another object, same contents
+
+
+# ----------------------------------------------------------------------------- bad curve input
+
+
+def polyline_source_3d(points) -> vtkPolyLineSource:
+    source = vtkPolyLineSource()
+    source.SetNumberOfPoints(len(points))
+    for i, point in enumerate(points):
+        source.SetPoint(i, *point)
+    return source
+
+
+def _run_filter(mesh_file, curve_source):
+    """Update a filter on the mesh file; (update status, error texts, warning texts)."""
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(mesh_file))
+    f = make_filter(reader, curve_source)
+    errors: list[str] = []
+    warned: list[str] = []
+    f.AddObserver(vtkCommand.ErrorEvent, string_observer(errors))
+    f.AddObserver(vtkCommand.WarningEvent, string_observer(warned))
+    return f, f.GetExecutive().Update(), errors, warned
+
+
+def test_a_curve_off_the_mesh_plane_is_a_vtk_warning_with_the_distance(mesh_file):
+    lifted = [(x, y, 0.3) for x, y in EXAMPLE1_CURVE]
+    f, status, errors, warned = _run_filter(mesh_file, polyline_source_3d(lifted))
+    assert status == 1 and errors == []
+    assert len(warned) == 1
+    assert "CurveOffPlaneWarning: curve 0 lies 0.3 off the mesh's plane" in warned[0]
+    z = vtk_to_numpy(f.GetOutputDataObject(0).GetPoints().GetData())[:, 2]
+    assert np.all(z == 0.0)
+
+
+@pytest.mark.parametrize(
+    ("points", "fragment"),
+    [
+        ([(0.0, 0.5, 0.0), (0.5, 0.4, 0.1), (1.0, 0.5, 0.0)], "curve 0 is not planar"),
+        ([(0.0, 0.5, 0.0), (0.5, float("nan"), 0.0), (1.0, 0.5, 0.0)], "point 1 is not finite"),
+    ],
+)
+def test_a_bad_curve_fails_the_update_with_its_message_not_an_internal_error(
+    mesh_file, points, fragment
+):
+    f, status, errors, _ = _run_filter(mesh_file, polyline_source_3d(points))
+    assert status == 0
+    assert len(errors) == 1 and fragment in errors[0]
+    assert "internal error" not in errors[0]
+    assert all(f.GetOutputDataObject(p).GetNumberOfPoints() == 0 for p in range(3))
+
+
+def _triangles() -> vtkPolyData:
+    plane = vtkPlaneSource()
+    plane.SetResolution(4, 4)
+    tri = vtkTriangleFilter()
+    tri.SetInputConnection(plane.GetOutputPort())
+    tri.Update()
+    return tri.GetOutput()
+
+
+@pytest.mark.parametrize(
+    ("curve", "fragment"),
+    [
+        ("0 0 1 1", "the curve is a string"),
+        ([[-0.4, 0.0], [0.0, 0.1 + 1j], [0.4, 0.0]], "complex coordinates"),
+        ([[-0.4, 0.0], [0.0], [0.4, 0.0]], "curve 0 is ragged"),
+        (vtkUnstructuredGrid(), "the curve is a vtkUnstructuredGrid"),
+    ],
+)
+def test_insert_curve_vtk_refuses_bad_curves_clearly(curve, fragment):
+    with pytest.raises(InvalidCurveError, match=fragment):
+        insert_curve_vtk(_triangles(), curve)
+
+
+def test_insert_curve_vtk_refuses_an_array_as_mesh():
+    with pytest.raises(InvalidMeshError, match="the mesh is a ndarray, not a VTK"):
+        insert_curve_vtk(np.zeros((4, 3)), np.array(EXAMPLE1_CURVE))

@@ -60,8 +60,8 @@ def as_curve_list(curves) -> list[np.ndarray]:
     >>> as_curve_list([[0, 0], [1 + 2j, 0]])
     Traceback (most recent call last):
     ...
-    pvcurveinsert.core.errors.InvalidCurveError: curve 0 has complex coordinates \
-(complex128); coordinates must be real numbers
+    pvcurveinsert.core.errors.InvalidCurveError: curve 0 has complex coordinates; coordinates \
+must be real numbers
     """
     items = _split(curves)
     return [_curve_array(k, item) for k, item in enumerate(items)]
@@ -77,7 +77,7 @@ def _split(curves) -> list:
             return list(curves)
         return [curves]
     if not _is_sequence(curves):
-        msg = f"the curve is a {type(curves).__name__}; {_WHAT}"
+        msg = f"the curve is of type {type(curves).__name__}; {_WHAT}"
         raise InvalidCurveError(msg)
     items = list(curves)
     if not items:
@@ -150,37 +150,46 @@ def _numbers(k: int, arr: np.ndarray) -> np.ndarray:
     kind = arr.dtype.kind
     if kind in "fiu":
         return arr.astype(np.float64, copy=False)
-    if kind == "c" or (kind == "O" and any(isinstance(v, complex) for v in arr.ravel())):
-        msg = f"curve {k} has complex coordinates ({arr.dtype}); coordinates must be real numbers"
+    if kind == "O":  # numpy would turn None into NaN and drop imaginary parts with a warning
+        odd = [v for v in arr.ravel() if not _is_real(v)][:1]
+        if not odd:
+            return arr.astype(np.float64)
+        odd = odd[0]
+        if not isinstance(odd, (complex, np.complexfloating)):
+            msg = (
+                f"curve {k} holds values that are not numbers (for example {_short(odd)} "
+                f"of type {type(odd).__name__}); {_WHAT}"
+            )
+            raise InvalidCurveError(msg)
+    if kind in "cO":
+        msg = f"curve {k} has complex coordinates; coordinates must be real numbers"
         raise InvalidCurveError(msg)
-    if kind in "US":
-        example = _short(arr.ravel()[0]) if arr.size else "''"
+    if kind in "US":  # numpy makes [[0, "b"], ...] all strings: show one that is no number
+        values = arr.ravel().tolist()
+        example = _short(next((v for v in values if not _parses(v)), values[0]))
         msg = f"curve {k} holds strings (for example {example}); coordinates must be numbers"
         raise InvalidCurveError(msg)
-    if kind == "O":
-        try:
-            return arr.astype(np.float64)
-        except (TypeError, ValueError):
-            example = next(v for v in arr.ravel() if not _is_number(v))
-            msg = (
-                f"curve {k} holds values that are not numbers (for example {_short(example)} "
-                f"of type {type(example).__name__}); {_WHAT}"
-            )
-            raise InvalidCurveError(msg) from None
     msg = f"curve {k} has coordinates of dtype {arr.dtype}; coordinates must be real numbers"
     raise InvalidCurveError(msg)
 
 
-def _is_number(value) -> bool:
+def _is_real(value) -> bool:
+    """A real number (int, float, numpy scalars, Fraction ...); not a bool, string or None."""
+    if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating)):
+        return False
+    return _parses(value)
+
+
+def _parses(value) -> bool:
     try:
         float(value)
     except (TypeError, ValueError):
         return False
-    return not isinstance(value, (str, bytes, bool, np.bool_))
+    return True
 
 
 def _short(value) -> str:
-    text = repr(value)
+    text = repr(str(value) if isinstance(value, (str, np.str_)) else value)
     return text if len(text) <= 40 else text[:37] + "..."
 
 
