@@ -18,6 +18,7 @@ from __future__ import annotations
 from .core.errors import (
     CurveClippedWarning,
     CurveInsertError,
+    CurveOffPlaneWarning,
     InternalError,
     InvalidCurveError,
     InvalidMeshError,
@@ -32,6 +33,7 @@ __all__ = [
     "CurveClippedWarning",
     "CurveInsertError",
     "CurveInsertFilter",
+    "CurveOffPlaneWarning",
     "InternalError",
     "InvalidCurveError",
     "InvalidMeshError",

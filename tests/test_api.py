@@ -191,10 +191,10 @@ def test_a_mesh_that_is_no_dataset_is_a_clear_invalid_mesh_error(mesh, fragment)
 
 
 def test_a_curve_off_the_mesh_plane_is_projected_with_a_warning(grid):
-    from pvcurveinsert.core.errors import CurveOffPlaneWarning
-
     lifted = np.column_stack([CUBIC, np.full(len(CUBIC), 0.3)])
-    with pytest.warns(CurveOffPlaneWarning, match=r"curve 0 lies 0\.3 off the mesh's plane"):
+    with pytest.warns(
+        pvcurveinsert.CurveOffPlaneWarning, match=r"curve 0 lies 0\.3 off the mesh's plane"
+    ):
         out = pvcurveinsert.insert_curve(grid, lifted)
     flat = pvcurveinsert.insert_curve(grid, CUBIC)
     assert np.array_equal(out.points, flat.points)  # inserted in the mesh's plane z = 0
