@@ -5,7 +5,8 @@ Load it with Tools > Manage Plugins > Load New..., or put this folder on
 ``pvcurveinsert`` package: put the folder that contains the package on
 ``PYTHONPATH`` (never a virtualenv's site-packages: its VTK would shadow
 ParaView's). The filter itself is :class:`pvcurveinsert.algorithm.CurveInsertFilter`;
-this file only describes its properties to ParaView.
+this file only describes its properties to ParaView, one per entry of the option schema
+:data:`pvcurveinsert.core.options.OPTIONS` (name, label, default, range or choices, doc).
 """
 
 import importlib.util
