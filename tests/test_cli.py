@@ -13,21 +13,10 @@ import pytest
 import pyvista as pv
 
 from pvcurveinsert import cli, datasets
+from pvcurveinsert.core.options import OPTIONS
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-FLAG_PARAMETERS = (
-    "kind",
-    "closed",
-    "length_scale_factor",
-    "removal_factor",
-    "equidistribution",
-    "equidistribution_tolerance",
-    "max_sweeps",
-    "smooth",
-    "refine",
-    "min_angle",
-)
 
 
 def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -149,6 +138,41 @@ def test_curve_outside_the_mesh_is_a_one_line_error(files, tmp_path):
     assert not (tmp_path / "out.vtu").exists()
 
 
+def test_non_planar_curve_file_is_a_one_line_error(files, tmp_path):
+    (tmp_path / "bent.csv").write_text("0,0.5,0\n0.5,0.4,0.2\n1,0.5,0\n")
+    proc = run_cli("insert", str(files["vtu"]), "bent.csv", "-o", "out.vtu", cwd=tmp_path)
+    assert_one_line_error(proc, "curve 0 is not planar", "from 0 to 0.2")
+    assert not (tmp_path / "out.vtu").exists()
+
+
+def test_curve_off_the_mesh_plane_is_inserted_with_a_warning(files, tmp_path, capsys):
+    (tmp_path / "lifted.csv").write_text("0,0.5,0.3\n0.3,0.4,0.3\n0.7,0.6,0.3\n1,0.5,0.3\n")
+    argv = [str(files["vtu"]), str(tmp_path / "lifted.csv"), "-o", str(tmp_path / "o.vtu")]
+    assert cli.main(["insert", *argv, "-q"]) == 0  # quiet: not a word
+    assert capsys.readouterr().err == ""
+    assert cli.main(["insert", *argv]) == 0
+    err = capsys.readouterr().err
+    assert "pvcurveinsert: warning: curve 0 lies 0.3 off the mesh's plane" in err
+    assert np.all(pv.read(tmp_path / "o.vtu").points[:, 2] == 0.0)
+
+
+def test_non_finite_point_of_a_vtk_curve_file_is_a_one_line_error(tmp_path, capsys):
+    mesh = tmp_path / "m.vtu"
+    datasets.example_mesh("example1-coarse").save(mesh)
+    points = np.array([[0.0, 0.5, 0.0], [0.5, np.nan, 0.0], [1.0, 0.5, 0.0]])
+    pv.PolyData(points, lines=[3, 0, 1, 2]).save(tmp_path / "nan.vtp")
+    assert cli.main(["insert", str(mesh), str(tmp_path / "nan.vtp"), "-o", "o.vtu"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "pvcurveinsert: error: curve 0: curve point 1 is not finite: [0.5, nan, 0.0]"
+
+
+def test_out_of_range_max_refinement_points_is_a_one_line_error(files, tmp_path, capsys):
+    argv = ["insert", str(files["vtu"]), str(files["csv"]), "-o", str(tmp_path / "o.vtu")]
+    assert cli.main([*argv, "--max-refinement-points", "-1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "pvcurveinsert: error: max_refinement_points must be an integer >= 0, got -1"
+
+
 # ---------------------------------------------------------------------------
 # In-process: options, parsing, writing
 
@@ -188,6 +212,8 @@ def test_every_insertion_flag_reaches_insert_curve(files, tmp_path, monkeypatch,
             "--no-refine",
             "--min-angle",
             "20",
+            "--max-refinement-points",
+            "7",
             "--no-progress",
         ]
     )
@@ -203,9 +229,11 @@ def test_every_insertion_flag_reaches_insert_curve(files, tmp_path, monkeypatch,
         "smooth": False,
         "refine": False,
         "min_angle": 20.0,
+        "max_refinement_points": 7,
         "progress_bar": False,
     }
     assert {k: seen[k] for k in expected} == expected
+    assert {spec.name for spec in OPTIONS} <= set(expected)  # every option has a flag here
 
 
 def test_defaults_are_those_of_insert_curve():
@@ -214,10 +242,9 @@ def test_defaults_are_those_of_insert_curve():
     defaults = {name: p.default for name, p in inspect.signature(insert_curve).parameters.items()}
     for argv in (["insert", "m.vtu", "c.csv", "-o", "o.vtu"], ["demo"]):
         args = vars(cli.build_parser().parse_args(argv))
-        args["equidistribution_tolerance"] = args.pop("tolerance")
-        for name in FLAG_PARAMETERS:
-            if name in args:
-                assert args[name] == defaults[name], name
+        for spec in OPTIONS:
+            if spec.name in args:
+                assert args[spec.name] == defaults[spec.name], spec.name
 
 
 def test_bad_arguments_exit_with_code_2(capsys):
