@@ -1,7 +1,8 @@
 """The ``pvcurveinsert`` command line.
 
-    pvcurveinsert demo [--size coarse|medium|fine] [-o OUT] [--screenshot PNG]
-    pvcurveinsert insert MESH CURVE -o OUT [options] [--screenshot PNG]
+    pvcurveinsert demo [--size coarse|medium|fine] [-o OUT] [--screenshot PNG] [--report PNG]
+    pvcurveinsert insert MESH CURVE -o OUT [options] [--screenshot PNG] [--report PNG]
+    pvcurveinsert paraview-setup [--pvpython PATH] [--uninstall]
 
 ``demo`` runs Example 1 of the paper (the cubic through (0, 0.5), (0.3, 0.4),
 (0.7, 0.6), (1, 0.5) in a uniform unit-square mesh) without any input file and
@@ -9,7 +10,9 @@ prints our Table 1 row beside the paper's.  ``insert`` reads any mesh PyVista
 or meshio reads and a curve given as a text/CSV file of control points (2 or 3
 columns, optional header line, comma or whitespace separated, ``#`` comments)
 or as a VTK polyline file (``.vtp``, ``.vtk``), and writes the result in the
-format of OUT's extension.  Errors are one line on stderr and exit code 2.
+format of OUT's extension.  ``paraview-setup`` makes ParaView's own Python
+import this package and load the plugin (:mod:`pvcurveinsert.paraview_setup`).
+Errors are one line on stderr and exit code 2.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ import numpy as np
 
 from . import __version__
 from .core.errors import CurveInsertError
+from .paraview_setup import ParaViewSetupError
 
 PROG = "pvcurveinsert"
 EXIT_ERROR = 2
@@ -70,7 +74,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except (CommandLineError, CurveInsertError) as exc:
+    except (CommandLineError, CurveInsertError, ParaViewSetupError) as exc:
         print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_ERROR
     except KeyboardInterrupt:
@@ -140,6 +144,24 @@ def build_parser() -> argparse.ArgumentParser:
     _add_insertion_options(insert)
     _add_common(insert)
     insert.set_defaults(run=_run_insert)
+
+    setup = commands.add_parser(
+        "paraview-setup",
+        help="make ParaView's own Python import pvcurveinsert and load the plugin",
+        description="Write a .pth file into ParaView's user site-packages that makes ParaView's "
+        "Python (GUI, pvpython, pvbatch) import this pvcurveinsert package -- and nothing else "
+        "of this environment -- and restores inspect.getargspec for ParaView 5.11's plugin "
+        "loader; then print how to load the plugin.",
+    )
+    setup.add_argument(
+        "--pvpython",
+        metavar="PATH",
+        help="ParaView's Python interpreter (default: pvpython on PATH)",
+    )
+    setup.add_argument(
+        "--uninstall", action="store_true", help="remove what an earlier paraview-setup wrote"
+    )
+    setup.set_defaults(run=_run_paraview_setup)
     return parser
 
 
@@ -225,6 +247,13 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
         metavar="PNG",
         help="also render the result off-screen, coloured by MinAngle, with the curve",
     )
+    parser.add_argument(
+        "--report",
+        type=Path,
+        metavar="PNG",
+        help="also write a quality report: the minimum angles of the band's cells before and "
+        "after, as two histograms (needs matplotlib)",
+    )
     parser.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     progress = parser.add_mutually_exclusive_group()
     progress.add_argument(
@@ -269,6 +298,7 @@ def _run_demo(args: argparse.Namespace) -> int:
     if paper is not None:
         rows.append(("paper, Table 1", paper))
     _finish(args, out, curve, rows)
+    _write_report(args, mesh, out, curve)
     return 0
 
 
@@ -277,6 +307,37 @@ def _run_insert(args: argparse.Namespace) -> int:
     curve = read_curve(args.curve)
     out, line = _insert(mesh, curve, args)
     _finish(args, out, line, [(args.mesh.name, statistics(out))])
+    _write_report(args, mesh, out, line)
+    return 0
+
+
+def _write_report(args: argparse.Namespace, mesh, out, curve) -> None:
+    """``--report PNG``: the band's minimum angles before and after."""
+    if args.report is None:
+        return
+    from .plotting import quality_report
+
+    try:
+        quality_report(mesh, out, curve=curve, min_angle=args.min_angle, filename=args.report)
+    except ImportError as exc:
+        raise CommandLineError(f"--report: {exc}") from exc
+    except OSError as exc:
+        msg = f"cannot write report '{args.report}': {_one_line(exc)}"
+        raise CommandLineError(msg) from exc
+    _say(args, f"wrote {args.report}")
+
+
+def _run_paraview_setup(args: argparse.Namespace) -> int:
+    from . import paraview_setup
+
+    if args.uninstall:
+        removed = paraview_setup.uninstall(args.pvpython)
+        for path in removed:
+            print(f"removed {path}")
+        if not removed:
+            print("nothing to remove: paraview-setup had not written anything there")
+        return 0
+    print(paraview_setup.instructions(paraview_setup.install(args.pvpython)))
     return 0
 
 

@@ -6,6 +6,7 @@ and a ``.pth`` file must have made pvcurveinsert importable and patched inspect.
 """
 
 import json
+import os
 import sys
 
 import paraview.simple as simple
@@ -20,5 +21,6 @@ if report["autoloaded"]:
     mesh = simple.XMLUnstructuredGridReader(FileName=[mesh_file])
     insert = simple.CurveInsert(Mesh=mesh, Curve=spline)
     report["cells"] = servermanager.Fetch(insert).GetNumberOfCells()
+    report["package"] = os.path.dirname(os.path.realpath(sys.modules["pvcurveinsert"].__file__))
 with open(report_file, "w") as stream:
     json.dump(report, stream)
