@@ -41,6 +41,28 @@ BACKGROUND = "white"
 STATUS_COLORS = ("#d9d9d9", "#ff7f00")  # CellStatus 0 unchanged, 1 new or modified
 REMOVED_COLOR = "#ff00ff"
 MARKER_COLORS = ("#ffffff", "#000000", REMOVED_COLOR)
+PLAIN_CELL_COLOR = "#f2f2f2"  # cells under a point array drawn as dots
+
+REGION = getattr(names, "REGION", "Region")
+CATEGORIES = {
+    names.CELL_STATUS: (
+        (names.CELL_UNCHANGED, "unchanged", STATUS_COLORS[0]),
+        (names.CELL_MODIFIED, "new or modified", STATUS_COLORS[1]),
+    ),
+    names.POINT_STATUS: (
+        (names.UNCHANGED, "unchanged", "#bdbdbd"),
+        (names.MOVED, "moved", "#377eb8"),
+        (names.ON_CURVE, "on curve", "#000000"),
+        (names.REFINED, "refinement", "#4daf4a"),
+    ),
+}
+"""The categorical arrays with a fixed meaning: (value, label, colour) of every category."""
+REGION_COLORS = (
+    "#8dd3c7", "#fdb462", "#bebada", "#80b1d3", "#b3de69",
+    "#fccde5", "#ffffb3", "#bc80bd", "#ccebc5", "#fb8072",
+)  # fmt: skip
+"""One light colour per region id (cycled), so that the red curve and dark edges stay visible."""
+_MAX_LEGEND = 6  # legend entries shown; more regions are summarised
 
 # Heights above the mesh plane: later layers must win the depth test.
 _Z_CURVE = 0.01
@@ -82,8 +104,11 @@ class Panel:
     title : str
         Text at the top of the panel.
     scalars : str
-        Cell array that colours the cells: ``"MinAngle"`` (continuous, fixed
-        range ``clim``) or ``"CellStatus"`` (unchanged grey, modified orange).
+        Point or cell array that colours the mesh.  ``MinAngle`` on the fixed
+        range ``clim``; the categorical arrays (``CellStatus``,
+        ``PointStatus``, ``Region``, see :func:`categories`) one colour per
+        category with a legend (point categories as dots on plain cells); any
+        other array continuous, on ``clim`` or its own range.
     curves : list of (k, 2) arrays
         Polylines drawn thick on top of the mesh.
     thin_curves : list of (k, 2) arrays
@@ -99,8 +124,9 @@ class Panel:
     bounds : (xmin, xmax, ymin, ymax), optional
         Region to show (a zoom): the mesh and curves are clipped to it.
         Default the whole mesh.
-    clim : (float, float)
-        Colour range of ``MinAngle``.
+    clim : (float, float), optional
+        Colour range of a continuous array; default 20-60 degrees for
+        ``MinAngle``, the data range otherwise.
     curve_width : float
         Width of ``curves`` in pixels at the default panel size.
     """
@@ -114,8 +140,73 @@ class Panel:
     outline_color: str = OUTLINE_COLOR
     markers: list = field(default_factory=list)
     bounds: tuple | None = None
-    clim: tuple = DEFAULT_CLIM
+    clim: tuple | None = None
     curve_width: float = 5.0
+
+
+def categories(name: str, values=None) -> tuple[tuple[int, str, str], ...] | None:
+    """``(value, label, colour)`` of each category of array ``name``, or None if continuous.
+
+    ``CellStatus`` and ``PointStatus`` have fixed categories; ``Region`` one
+    per id present in ``values``.
+
+    Examples
+    --------
+    >>> [label for _, label, _ in categories("PointStatus")]
+    ['unchanged', 'moved', 'on curve', 'refinement']
+    >>> categories("Region", [4, 2, 4])
+    ((2, 'region 2', '#8dd3c7'), (4, 'region 4', '#fdb462'))
+    >>> categories("MinAngle") is None
+    True
+    """
+    if name in CATEGORIES:
+        return CATEGORIES[name]
+    if name == REGION:
+        ids = np.unique(np.asarray(values if values is not None else [], dtype=np.int64))
+        return tuple(
+            (int(v), f"region {int(v)}", REGION_COLORS[k % len(REGION_COLORS)])
+            for k, v in enumerate(ids)
+        )
+    return None
+
+
+def association(mesh: pv.DataSet, name: str) -> str:
+    """``"cell"`` or ``"point"``: where ``mesh`` holds array ``name`` (cells first).
+
+    Raises
+    ------
+    KeyError
+        Naming the arrays the mesh has.
+    """
+    if name in mesh.cell_data:
+        return "cell"
+    if name in mesh.point_data:
+        return "point"
+    have = ", ".join([*mesh.cell_data.keys(), *mesh.point_data.keys()]) or "none"
+    msg = f"the mesh has no point or cell array {name!r} to colour by (it has: {have})"
+    raise KeyError(msg)
+
+
+def panel_categories(panel: Panel):
+    """The categories the panel's mesh is coloured by (see :func:`categories`), or None."""
+    where = association(panel.mesh, panel.scalars)
+    data = panel.mesh.cell_data if where == "cell" else panel.mesh.point_data
+    return categories(panel.scalars, data[panel.scalars])
+
+
+def panel_clim(panel: Panel) -> tuple[float, float]:
+    """The colour range of a continuous array: ``clim``, else MinAngle's or the data's."""
+    if panel.clim is not None:
+        return tuple(panel.clim)
+    if panel.scalars == names.MIN_ANGLE:
+        return DEFAULT_CLIM
+    where = association(panel.mesh, panel.scalars)
+    data = panel.mesh.cell_data if where == "cell" else panel.mesh.point_data
+    values = np.asarray(data[panel.scalars], dtype=np.float64)
+    if values.size == 0:
+        return (0.0, 1.0)
+    low, high = float(np.nanmin(values)), float(np.nanmax(values))
+    return (low, high) if high > low else (low - 0.5, high + 0.5)
 
 
 # ---------------------------------------------------------------------------
@@ -152,27 +243,45 @@ def _clip(data: pv.DataSet, bounds) -> pv.DataSet:
 
 def draw_panel(plotter: pv.Plotter, panel: Panel, scale: float, colorbar: bool):
     """Draw ``panel`` into the plotter's active renderer; return the mesh actor."""
-    if panel.scalars not in panel.mesh.cell_data:
-        have = ", ".join(panel.mesh.cell_data.keys()) or "none"
-        msg = f"the mesh has no cell array {panel.scalars!r} to colour by (it has: {have})"
-        raise KeyError(msg)
+    where = association(panel.mesh, panel.scalars)
+    cats = panel_categories(panel)
     pixel = _frame(plotter, panel, colorbar)
     mesh = panel.mesh if panel.bounds is None else _clip(panel.mesh, panel.bounds)
     style = {"show_scalar_bar": False, "lighting": False, **_edge_style(mesh, pixel, scale)}
-    if panel.scalars == names.CELL_STATUS:
+    dots = []
+    if cats is not None and where == "point":
+        # A point category is a property of a vertex: a dot, not a blend across cells.
+        actor = plotter.add_mesh(mesh, color=PLAIN_CELL_COLOR, **style)
+        values = np.asarray(panel.mesh.point_data[panel.scalars])
+        inside = _inside(np.asarray(panel.mesh.points), panel.bounds)
+        for value, _, color in cats:
+            chosen = (values == value) & inside
+            size = 6.0 if value == names.UNCHANGED else 11.0
+            if chosen.any():
+                dots.append(Markers(np.asarray(panel.mesh.points)[chosen], color, size))
+    elif cats is not None:
         mesh = mesh.copy(deep=False)
-        status = np.asarray(mesh.cell_data[names.CELL_STATUS]) != names.CELL_UNCHANGED
-        mesh.cell_data["_status"] = status.astype(np.float64)
+        values = np.asarray(mesh.cell_data[panel.scalars])
+        index = np.full(len(values), -1.0)
+        for k, (value, _, _) in enumerate(cats):
+            index[values == value] = k
+        mesh.cell_data["_category"] = index
         actor = plotter.add_mesh(
-            mesh, scalars="_status", cmap=list(STATUS_COLORS), clim=(0.0, 1.0), **style
+            mesh,
+            scalars="_category",
+            preference="cell",
+            cmap=[color for _, _, color in cats],
+            clim=(-0.5, len(cats) - 0.5),
+            n_colors=len(cats),
+            **style,
         )
     else:
         actor = plotter.add_mesh(
             mesh,
             scalars=panel.scalars,
-            preference="cell",
+            preference=where,
             cmap=DEFAULT_CMAP,
-            clim=panel.clim,
+            clim=panel_clim(panel),
             **style,
         )
     layers = (
@@ -190,13 +299,22 @@ def draw_panel(plotter: pv.Plotter, panel: Panel, scale: float, colorbar: bool):
             plotter.add_mesh(
                 poly, color=color, line_width=width * scale, opacity=opacity, lighting=False
             )
-    for k, m in enumerate(panel.markers):
+    for k, m in enumerate([*dots, *panel.markers]):
         _draw_markers(plotter, m, pixel * scale, _Z_MARKERS + 0.002 * k)
     if panel.title:
         plotter.add_text(
             panel.title, position="upper_edge", font_size=int(round(13 * scale)), color="black"
         )
     return actor
+
+
+def _inside(points: np.ndarray, bounds) -> np.ndarray:
+    """Which points lie in the zoom box (all without one)."""
+    if bounds is None:
+        return np.ones(len(points), dtype=bool)
+    x0, x1, y0, y1 = bounds
+    x, y = points[:, 0], points[:, 1]
+    return (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
 
 
 def _edge_style(mesh: pv.DataSet, pixel: float, scale: float) -> dict:
@@ -275,16 +393,18 @@ def _viewport_pixels(plotter: pv.Plotter) -> tuple[float, float]:
     return max(1.0, (x1 - x0) * w), max(1.0, (y1 - y0) * h)
 
 
-def add_colorbar(plotter: pv.Plotter, actor, scalars: str, scale: float, *, strip: bool) -> None:
+def add_colorbar(plotter: pv.Plotter, actor, panel: Panel, scale: float, *, strip: bool) -> None:
     """The shared colour bar (or legend) in the active renderer: a panel or a bottom strip."""
     # Normalised viewport box of the bar: the whole strip, or the panel's bottom band.
     y, h = (0.25, 0.5) if strip else (0.03, 0.07)
     font = int(round((20 if not strip else 24) * scale))
-    if scalars == names.CELL_STATUS:
-        _legend(plotter, y, h, font)
+    cats = panel_categories(panel)
+    if cats is not None:
+        _legend(plotter, [(label, color) for _, label, color in cats], y, h, font)
         return
+    title = "min angle" if panel.scalars == names.MIN_ANGLE else panel.scalars
     plotter.add_text(
-        "min angle",
+        title,
         position=(0.04 if not strip else 0.1, y),
         viewport=True,
         font_size=int(round(0.6 * font)),
@@ -294,7 +414,7 @@ def add_colorbar(plotter: pv.Plotter, actor, scalars: str, scale: float, *, stri
         "",
         mapper=actor.mapper,
         n_labels=5,
-        fmt="%.0f\u00b0",
+        fmt="%.0f\u00b0" if panel.scalars == names.MIN_ANGLE else "%.3g",
         vertical=False,
         color="black",
         label_font_size=font,
@@ -306,15 +426,20 @@ def add_colorbar(plotter: pv.Plotter, actor, scalars: str, scale: float, *, stri
     )
 
 
-def _legend(plotter: pv.Plotter, y: float, h: float, font: int) -> None:
-    """Two outlined colour swatches with their labels: the CellStatus legend."""
+def _legend(plotter: pv.Plotter, entries, y: float, h: float, font: int) -> None:
+    """Outlined colour swatches with their labels, in one row: a categorical array's legend."""
+    if len(entries) > _MAX_LEGEND:
+        hidden = len(entries) - (_MAX_LEGEND - 1)
+        entries = [*entries[: _MAX_LEGEND - 1], (f"+{hidden} more", "#ffffff")]
     width, height = _viewport_pixels(plotter)
-    side = h * height  # square swatches, in pixels
-    entries = (
-        (0.22, STATUS_COLORS[0], "unchanged input cell"),
-        (0.57, STATUS_COLORS[1], "new or modified"),
-    )
-    for x, color, label in entries:
+    side = 0.8 * h * height  # square swatches, in pixels
+    step = 0.92 / len(entries)
+    # The labels must fit beside their swatch: a 0.6 * font character is ~1/57 of the width.
+    room = step - side / width - 0.025
+    longest = max(len(label) for label, _ in entries)
+    size = int(round(min(0.6, 0.6 * room * 57.0 / longest) * font))
+    for k, (label, color) in enumerate(entries):
+        x = 0.05 + k * step
         pad = 1.5 / width, 1.5 / height
         w = side / width
         _swatch(plotter, (x - pad[0], y - pad[1], w + 2 * pad[0], h + 2 * pad[1]), "black")
@@ -323,7 +448,7 @@ def _legend(plotter: pv.Plotter, y: float, h: float, font: int) -> None:
             label,
             position=(x + w + 0.01, y),
             viewport=True,
-            font_size=int(round(0.6 * font)),
+            font_size=size,
             color="black",
         )
 

@@ -34,26 +34,33 @@ from .core.quality import min_angles
 from .core.result import InsertionResult
 from .panels import (
     BACKGROUND,
+    CATEGORIES,
     CURVE_COLOR,
     DEFAULT_CLIM,
     DEFAULT_CMAP,
     MARKER_COLORS,
     PANEL_SIZE,
+    PLAIN_CELL_COLOR,
+    REGION_COLORS,
     REMOVED_COLOR,
     STATUS_COLORS,
     Markers,
     Panel,
     add_colorbar,
+    categories,
     draw_panel,
     quiet_vtk,
 )
 
 __all__ = [
+    "CATEGORIES",
     "CURVE_COLOR",
     "DEFAULT_CLIM",
     "DEFAULT_CMAP",
     "MARKER_COLORS",
     "PANEL_SIZE",
+    "PLAIN_CELL_COLOR",
+    "REGION_COLORS",
     "STAGES",
     "STATUS_COLORS",
     "Markers",
@@ -63,7 +70,10 @@ __all__ = [
     "curve_lines",
     "edge_lines",
     "plot_mesh",
+    "band_min_angles",
+    "categories",
     "plot_stages",
+    "quality_report",
     "rectangle",
     "region_outline",
     "render",
@@ -434,7 +444,7 @@ def _draw_all(plotter, panels, cols, scale, *, colorbar, single, strip) -> None:
     for k, panel in enumerate(panels):
         plotter.subplot(k // cols, k % cols)
         actor = draw_panel(plotter, panel, scale, colorbar and single)
-        first = first or (actor, panel.scalars)
+        first = first or (actor, panel)
     if colorbar and first is not None:
         if strip:
             plotter.subplot(plotter.shape[0] - 1, 0)  # the merged bottom row
@@ -452,31 +462,37 @@ def plot_mesh(
     curve=None,
     markers: Sequence[Markers] = (),
     title: str = "",
-    clim: tuple[float, float] = DEFAULT_CLIM,
+    clim: tuple[float, float] | None = None,
     bounds: tuple[float, float, float, float] | None = None,
     colorbar: bool = True,
     window_size: tuple[int, int] = PANEL_SIZE,
     filename: str | Path | None = None,
     off_screen: bool | None = None,
 ) -> pv.Plotter:
-    """One mesh coloured by a cell array, edges thin, the curve thick on top.
+    """One mesh coloured by a point or cell array, edges thin, the curve thick on top.
 
     Parameters
     ----------
     mesh : pyvista.DataSet, InsertionResult or dict
         The mesh (see :func:`to_grid`).  For an ``InsertionResult`` without an
         explicit ``curve`` its inserted curve edges are drawn.
-    scalars : {"MinAngle", "CellStatus"}, default: "MinAngle"
-        ``MinAngle`` on the fixed range ``clim``; ``CellStatus`` in two colours
-        (grey unchanged, orange new or modified).
+    scalars : str, default: "MinAngle"
+        A cell or point array of the mesh.  ``MinAngle`` on the fixed range
+        ``clim``; the categorical arrays as categories with a legend:
+        ``CellStatus`` (unchanged, new or modified), ``PointStatus`` (dots:
+        unchanged, moved, on curve, refinement) and ``Region`` (one colour per
+        id); any other array continuous.
     curve : array_like, list of arrays, pyvista.PolyData or InsertionResult, optional
-        Polyline(s) drawn thick on top of the mesh.
+        Polyline(s) drawn thick on top of the mesh: the control points, or the
+        ``InsertionResult`` of ``insert_curve(..., return_result=True)`` for
+        the inserted curve edges.
     markers : sequence of Markers, optional
         Points drawn as outlined dots.
     title : str, optional
         Text at the top.
-    clim : (float, float), default: (20, 60)
-        Colour range of ``MinAngle`` in degrees.
+    clim : (float, float), optional
+        Colour range of a continuous array; default 20-60 degrees for
+        ``MinAngle``, the data range for others.
     bounds : (xmin, xmax, ymin, ymax), optional
         Region to show (a zoom); default the whole mesh.
     colorbar : bool, default: True
@@ -492,9 +508,14 @@ def plot_mesh(
     -------
     pyvista.Plotter
 
+    Raises
+    ------
+    KeyError
+        When the mesh has no point or cell array ``scalars`` (the message lists those it has).
+
     See Also
     --------
-    plot_stages, compare, render
+    plot_stages, compare, render, quality_report
 
     Examples
     --------
@@ -505,6 +526,7 @@ def plot_mesh(
     >>> out = pvcurveinsert.insert_curve(mesh, [[-0.5, 0.1], [0.0, -0.1], [0.5, 0.1]])
     >>> plot_mesh(out, curve=[[-0.5, 0.1], [0.0, -0.1], [0.5, 0.1]],
     ...           title="inserted", filename="out.png")  # doctest: +SKIP
+    >>> plot_mesh(out, "PointStatus", filename="status.png")  # doctest: +SKIP
     """
     grid = to_grid(mesh)
     lines = _polylines(curve)
@@ -581,7 +603,7 @@ def compare(
     titles: tuple[str, str] = ("before", "after"),
     curves: tuple = (None, None),
     scalars: str = names.MIN_ANGLE,
-    clim: tuple[float, float] = DEFAULT_CLIM,
+    clim: tuple[float, float] | None = None,
     panel_size: tuple[int, int] | None = None,
     filename: str | Path | None = None,
     off_screen: bool | None = None,
@@ -597,10 +619,10 @@ def compare(
         Panel titles.
     curves : (curve, curve), optional
         Curve to draw on each panel (see :func:`plot_mesh`).
-    scalars : {"MinAngle", "CellStatus"}, default: "MinAngle"
-        The cell array that colours both panels.
-    clim : (float, float), default: (20, 60)
-        Colour range of ``MinAngle``.
+    scalars : str, default: "MinAngle"
+        The point or cell array that colours both panels (see :func:`plot_mesh`).
+    clim : (float, float), optional
+        Colour range of a continuous array (default 20-60 degrees for ``MinAngle``).
     panel_size : (int, int), optional
         Pixels per panel; default 800 x 800.
     filename : str or Path, optional
@@ -635,3 +657,157 @@ def compare(
         filename=filename,
         off_screen=off_screen,
     )
+
+
+# ---------------------------------------------------------------------------
+# Quality report
+
+REPORT_BEFORE_COLOR = "#969696"
+REPORT_AFTER_COLOR = STATUS_COLORS[1]
+
+
+def band_min_angles(before, after) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest angles of the input cells the insertion replaced, and of the cells replacing them.
+
+    Parameters
+    ----------
+    before : pyvista.DataSet or dict
+        The input mesh (see :func:`to_grid`).
+    after : pyvista.DataSet or InsertionResult
+        The result of the insertion into ``before``, with its ``CellStatus``
+        and ``OriginalCellId`` arrays.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        Degrees: the replaced input cells' (every input cell that is not kept
+        unchanged), and the new or modified output cells'.
+
+    Raises
+    ------
+    KeyError
+        When ``after`` lacks ``CellStatus`` or ``OriginalCellId``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import pvcurveinsert
+    >>> mesh = pv.Plane(i_resolution=8, j_resolution=8).triangulate()
+    >>> out = pvcurveinsert.insert_curve(mesh, [[-0.5, 0.1], [0.0, -0.1], [0.5, 0.1]])
+    >>> old, new = band_min_angles(mesh, out)
+    >>> len(old) > 0 and len(new) > 0, float(new.min()) > 25.0
+    (True, True)
+    """
+    grid_before, grid_after = to_grid(before), to_grid(after)
+    for key in (names.CELL_STATUS, names.ORIGINAL_CELL_ID):
+        if key not in grid_after.cell_data:
+            msg = f"'after' has no cell array {key!r}: give the result of insert_curve"
+            raise KeyError(msg)
+    status = np.asarray(grid_after.cell_data[names.CELL_STATUS])
+    kept = np.asarray(grid_after.cell_data[names.ORIGINAL_CELL_ID])[status == names.CELL_UNCHANGED]
+    replaced = np.ones(grid_before.n_cells, dtype=bool)
+    replaced[kept[(kept >= 0) & (kept < grid_before.n_cells)]] = False
+    old = np.asarray(grid_before.cell_data[names.MIN_ANGLE], dtype=np.float64)[replaced]
+    new = np.asarray(grid_after.cell_data[names.MIN_ANGLE], dtype=np.float64)
+    return old, new[status != names.CELL_UNCHANGED]
+
+
+def quality_report(
+    before,
+    after,
+    *,
+    curve=None,
+    min_angle: float | None = 25.65,
+    title: str | None = None,
+    bin_width: float = 2.5,
+    filename: str | Path | None = None,
+):
+    """The band's minimum angles before and after the insertion, as a figure (matplotlib).
+
+    Left, the histograms of the smallest angle of the input cells the
+    insertion replaced (grey) and of the cells that replaced them (orange);
+    right, the same as cumulative fractions, which shows at a glance how many
+    cells lie below a quality threshold.  The dashed line is the refinement
+    target ``min_angle``.  Cells outside the band are the input's, bit for bit,
+    and are left out.
+
+    Parameters
+    ----------
+    before : pyvista.DataSet or dict
+        The input mesh.
+    after : pyvista.DataSet or InsertionResult
+        The result of inserting into ``before`` (see :func:`band_min_angles`).
+    curve : optional
+        Unused by the plot; accepted so that callers can pass what they pass
+        to :func:`plot_mesh`.
+    min_angle : float or None, default: 25.65
+        The refinement target to mark, degrees; None for no mark.
+    title : str, optional
+        Default: a summary of the two minimum angles.
+    bin_width : float, default: 2.5
+        Histogram bin width, degrees.
+    filename : str or Path, optional
+        Write the figure to this file (PNG at 150 dpi).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ImportError
+        When matplotlib is not installed.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> import pvcurveinsert
+    >>> from pvcurveinsert.plotting import quality_report
+    >>> mesh = pv.Plane(i_resolution=8, j_resolution=8).triangulate()
+    >>> out = pvcurveinsert.insert_curve(mesh, [[-0.5, 0.1], [0.0, -0.1], [0.5, 0.1]])
+    >>> fig = quality_report(mesh, out, filename="report.png")  # doctest: +SKIP
+    """
+    del curve  # see the docstring
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as exc:
+        msg = "the quality report needs matplotlib: pip install matplotlib"
+        raise ImportError(msg) from exc
+    old, new = band_min_angles(before, after)
+    top = max(60.0, float(np.max(np.concatenate([old, new, [0.0]]))))
+    bins = np.arange(0.0, top + bin_width, bin_width)
+    fig = Figure(figsize=(10.0, 4.2), layout="constrained")
+    hist, cumulative = fig.subplots(1, 2)
+    series = (
+        (old, REPORT_BEFORE_COLOR, "replaced input cells"),
+        (new, REPORT_AFTER_COLOR, "new or modified cells"),
+    )
+    for values, color, label in series:
+        text = f"{label} ({len(values)}, min {_min_text(values)})"
+        hist.hist(values, bins=bins, color=color, alpha=0.55, label=text, edgecolor=color)
+        if len(values):
+            xs = np.sort(values)
+            ys = np.arange(1, len(xs) + 1) / len(xs)
+            cumulative.step(np.r_[0.0, xs], np.r_[0.0, ys], where="post", color=color, lw=2)
+    for axes in (hist, cumulative):
+        if min_angle is not None:
+            axes.axvline(min_angle, color="black", ls="--", lw=1)
+        axes.set_xlim(0.0, top)
+        axes.set_xlabel("smallest angle of the cell (degrees)")
+        axes.grid(alpha=0.3)
+    if min_angle is not None:
+        hist.plot([], [], color="black", ls="--", lw=1, label=f"target {min_angle:g}\u00b0")
+    hist.set_ylabel("cells")
+    hist.legend(loc="upper left", fontsize=9)
+    cumulative.set_ylabel("fraction of cells below")
+    cumulative.set_ylim(0.0, 1.02)
+    fig.suptitle(
+        title or f"cells near the curve: min angle {_min_text(old)} before, {_min_text(new)} after"
+    )
+    if filename is not None:
+        fig.savefig(filename, dpi=150)
+    return fig
+
+
+def _min_text(values: np.ndarray) -> str:
+    return f"{float(np.min(values)):.2f}\u00b0" if len(values) else "-"

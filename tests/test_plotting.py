@@ -9,7 +9,7 @@ import pytest
 import pyvista as pv
 from PIL import Image
 
-from pvcurveinsert import insert_curve, plotting
+from pvcurveinsert import insert_curve, panels, plotting
 from pvcurveinsert.core.pipeline import run
 
 pv.OFF_SCREEN = True
@@ -99,8 +99,92 @@ def test_compare_by_cell_status_uses_two_colours_and_keeps_input(tmp_path):
 def test_missing_cell_array_is_named():
     pts, tris = grid_mesh(2)
     mesh = pv.UnstructuredGrid({pv.CellType.TRIANGLE: tris}, pts)
-    with pytest.raises(KeyError, match="no cell array 'CellStatus'"):
+    with pytest.raises(KeyError, match="no point or cell array 'CellStatus'"):
         plotting.compare(mesh, mesh, scalars="CellStatus", off_screen=True)
+
+
+@pytest.fixture(scope="module")
+def inserted():
+    pts, tris = grid_mesh()
+    mesh = pv.UnstructuredGrid({pv.CellType.TRIANGLE: tris}, pts)
+    out, result = insert_curve(mesh, CURVE, return_result=True)
+    return mesh, out, result
+
+
+def test_point_status_is_drawn_as_dots_one_colour_per_category(tmp_path, inserted):
+    _, out, result = inserted
+    status = np.asarray(out.point_data["PointStatus"])
+    path = tmp_path / "points.png"
+    plotting.plot_mesh(out, "PointStatus", curve=result, window_size=(400, 400), filename=path)
+    image = pixels(path)
+    colours = {v: c for v, _, c in plotting.categories("PointStatus")}
+    assert count_color(image, plotting.PLAIN_CELL_COLOR, tol=4) > 1000  # plain cells
+    for value in (0, 1, 2):
+        assert (status == value).any()
+        assert count_color(image, colours[value], tol=12) > 20, value
+    # The legend names the four categories: four swatches of their colours.
+    legend = image[-60:]
+    assert count_color(legend, colours[3], tol=12) > 100  # refinement: in the legend only
+    assert not (status == 3).any()
+
+
+def test_categorical_cell_arrays_use_only_their_category_colours(tmp_path, inserted):
+    _, out, result = inserted
+    grid = out.copy()
+    grid.cell_data["Region"] = np.where(grid.cell_centers().points[:, 1] > 0.4, 7, 2)
+    path = tmp_path / "region.png"
+    plotting.plot_mesh(grid, "Region", curve=result, window_size=(300, 300), filename=path)
+    image = pixels(path)
+    (_, _, low), (_, _, high) = plotting.categories("Region", [2, 7])
+    assert count_color(image, low, tol=6) > 2000 and count_color(image, high, tol=6) > 2000
+    # No gradient between the two: nothing of the colour half-way between them.
+    rgb = [np.array([int(c[i : i + 2], 16) for i in (1, 3, 5)]) for c in (low, high)]
+    halfway = "#" + "".join(f"{int(v):02x}" for v in (rgb[0] + rgb[1]) // 2)
+    assert count_color(image, halfway, tol=4) < 50
+    assert "_category" not in grid.cell_data
+
+
+def test_categories_of_region_follow_the_ids_present():
+    cats = plotting.categories("Region", np.array([5, 1, 5, 3], dtype=np.int32))
+    assert [v for v, _, _ in cats] == [1, 3, 5]
+    assert [label for _, label, _ in cats] == ["region 1", "region 3", "region 5"]
+    assert len({c for _, _, c in cats}) == 3
+
+
+def test_continuous_point_array_gets_its_own_range(tmp_path, inserted):
+    _, out, _ = inserted
+    path = tmp_path / "ls.png"
+    panel = plotting.Panel(out, scalars="LengthScale")
+    ls = np.asarray(out.point_data["LengthScale"])
+    assert panels.panel_clim(panel) == (ls.min(), ls.max())
+    assert panels.panel_clim(plotting.Panel(out)) == plotting.DEFAULT_CLIM
+    plotting.plot_mesh(out, "LengthScale", window_size=(200, 200), filename=path)
+    assert pixels(path).std() > 20.0
+
+
+def test_band_min_angles_are_the_replaced_and_the_new_cells(inserted):
+    mesh, out, _ = inserted
+    old, new = plotting.band_min_angles(mesh, out)
+    status = np.asarray(out.cell_data["CellStatus"])
+    assert len(new) == int((status == 1).sum())
+    kept = np.asarray(out.cell_data["OriginalCellId"])[status == 0]
+    assert len(old) == mesh.n_cells - len(np.unique(kept))
+    assert np.allclose(new, np.asarray(out.cell_data["MinAngle"])[status == 1])
+    with pytest.raises(KeyError, match="'CellStatus'"):
+        plotting.band_min_angles(mesh, mesh)
+
+
+def test_quality_report_draws_both_histograms(tmp_path, inserted):
+    mesh, out, _ = inserted
+    path = tmp_path / "report.png"
+    fig = plotting.quality_report(mesh, out, filename=path)
+    hist, cumulative = fig.axes
+    assert len(hist.patches) > 10 and len(cumulative.lines) >= 2
+    labels = [t.get_text() for t in hist.get_legend().get_texts()]
+    assert labels[0].startswith("replaced input cells") and "target 25.65" in labels[2]
+    image = pixels(path)
+    assert image.shape[1] == 1500
+    assert count_color(image, plotting.REPORT_AFTER_COLOR, tol=60) > 500
 
 
 def test_compare_rejects_non_triangles():
