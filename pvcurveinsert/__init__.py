@@ -39,18 +39,20 @@ __all__ = [
     "Options",
     "QualityWarning",
     "insert_curve",
+    "interactive",
 ]
 
 _LAZY = {
     "insert_curve": ("pvcurveinsert.api", "insert_curve"),
     "CurveInsertFilter": ("pvcurveinsert.algorithm", "CurveInsertFilter"),
+    "interactive": ("pvcurveinsert.live", "interactive"),
 }
 
 
 if "pyvista" in __import__("sys").modules:  # PyVista already loaded: offer mesh.curveinsert
     from . import api as _api  # noqa: F401
 
-_SUBMODULES = ("datasets", "plotting", "cli", "api", "algorithm", "vtkio")
+_SUBMODULES = ("datasets", "plotting", "cli", "api", "algorithm", "vtkio", "live")
 
 
 def __getattr__(name: str):

@@ -246,3 +246,23 @@ def test_docstring_examples():
     result = doctest.testmod(plotting, optionflags=doctest.ELLIPSIS)
     assert result.failed == 0
     assert result.attempted >= 8
+
+
+def test_cli_demo_writes_the_quality_report(tmp_path, capsys):
+    from pvcurveinsert import cli
+
+    report = tmp_path / "report.png"
+    code = cli.main(["demo", "-o", str(tmp_path / "out.vtu"), "--report", str(report)])
+    assert code == 0, capsys.readouterr().err
+    assert f"wrote {report}" in capsys.readouterr().out
+    assert pixels(report).shape[1] == 1500
+
+
+def test_cli_report_into_a_missing_folder_is_one_line(tmp_path, capsys):
+    from pvcurveinsert import cli
+
+    target = tmp_path / "no-such-dir" / "report.png"
+    code = cli.main(["demo", "-q", "-o", str(tmp_path / "out.vtu"), "--report", str(target)])
+    err = capsys.readouterr().err
+    assert code == cli.EXIT_ERROR
+    assert err.startswith("pvcurveinsert: error: cannot write report") and err.count("\n") == 1
