@@ -49,7 +49,11 @@ _LAZY = {
 }
 
 
-if "pyvista" in __import__("sys").modules:  # PyVista already loaded: offer mesh.curveinsert
+# mesh.curveinsert: an installed package declares it as a "pyvista.accessors" entry point,
+# which PyVista resolves on first use whatever the import order; without the package's
+# metadata (a checkout on sys.path) or with an older PyVista, this registers it when
+# PyVista is already loaded, and importing pvcurveinsert.api always does.
+if "pyvista" in __import__("sys").modules:
     from . import api as _api  # noqa: F401
 
 _SUBMODULES = ("datasets", "plotting", "cli", "api", "algorithm", "vtkio", "live")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Sequence
 
 import numpy as np
@@ -146,8 +147,13 @@ def curve_polydata(result: InsertionResult) -> pv.PolyData:
 class CurveInsertAccessor:
     """``mesh.curveinsert``: :func:`insert_curve` as a method of PyVista meshes.
 
-    Registered on :class:`pyvista.DataSet` when :mod:`pvcurveinsert` is imported
-    after PyVista, or when this module is imported (PyVista >= 0.48).
+    ``mesh.curveinsert.insert(curve, **options)`` is
+    ``insert_curve(mesh, curve, **options)``.  PyVista versions that read the
+    ``pyvista.accessors`` entry points (``register_dataset_accessor``, 0.48
+    and later) find it whatever the import order, even before
+    :mod:`pvcurveinsert` is imported; older ones get it when
+    :mod:`pvcurveinsert.api` is imported (or :mod:`pvcurveinsert` after
+    PyVista).
 
     Examples
     --------
@@ -163,12 +169,35 @@ class CurveInsertAccessor:
         self._mesh = mesh
 
     def insert(self, curve, **options):
-        """Same as ``insert_curve(mesh, curve, **options)``."""
         return insert_curve(self._mesh, curve, **options)
 
+    insert.__doc__ = (
+        "``mesh.curveinsert.insert(curve, **options)`` is ``insert_curve(mesh, curve, "
+        "**options)``:\n\n    " + (insert_curve.__doc__ or "").strip()
+    )
+    insert.__signature__ = inspect.signature(insert_curve).replace(
+        parameters=[
+            inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD),
+            *list(inspect.signature(insert_curve).parameters.values())[1:],
+        ]
+    )
 
-if hasattr(pv, "register_dataset_accessor"):
-    pv.register_dataset_accessor("curveinsert", pv.DataSet)(CurveInsertAccessor)
+
+def _register_accessor() -> None:
+    """Attach ``curveinsert`` to PyVista's datasets (registering the same class twice is a no-op).
+
+    Only ``vars()`` looks at the class: ``getattr`` on a PyVista class would
+    ask PyVista to resolve the pending entry point, that is to import this
+    module again while it is being imported.
+    """
+    if hasattr(pv, "register_dataset_accessor"):
+        pv.register_dataset_accessor("curveinsert", pv.DataSet)(CurveInsertAccessor)
+    elif "curveinsert" not in vars(pv.DataSet):
+        # Older PyVista: a plain property does the same.
+        pv.DataSet.curveinsert = property(CurveInsertAccessor, doc=CurveInsertAccessor.__doc__)
+
+
+_register_accessor()
 
 
 __all__: Sequence[str] = [
