@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pyvista as pv
 
+from .categories import CATEGORIES, REGION, STATUS_COLORS, region_categories  # noqa: F401 (re-exported)
 from .core import names
 
 DEFAULT_CLIM = (20.0, 60.0)
@@ -38,30 +39,10 @@ EDGE_COLOR = "#303030"
 LIGHT_EDGE_COLOR = "#8c8c8c"  # for cells only a few pixels wide
 OUTLINE_COLOR = "white"
 BACKGROUND = "white"
-STATUS_COLORS = ("#d9d9d9", "#ff7f00")  # CellStatus 0 unchanged, 1 new or modified
 REMOVED_COLOR = "#ff00ff"
 MARKER_COLORS = ("#ffffff", "#000000", REMOVED_COLOR)
 PLAIN_CELL_COLOR = "#f2f2f2"  # cells under a point array drawn as dots
 
-REGION = getattr(names, "REGION", "Region")
-CATEGORIES = {
-    names.CELL_STATUS: (
-        (names.CELL_UNCHANGED, "unchanged", STATUS_COLORS[0]),
-        (names.CELL_MODIFIED, "new or modified", STATUS_COLORS[1]),
-    ),
-    names.POINT_STATUS: (
-        (names.UNCHANGED, "unchanged", "#bdbdbd"),
-        (names.MOVED, "moved", "#377eb8"),
-        (names.ON_CURVE, "on curve", "#000000"),
-        (names.REFINED, "refinement", "#4daf4a"),
-    ),
-}
-"""The categorical arrays with a fixed meaning: (value, label, colour) of every category."""
-REGION_COLORS = (
-    "#8dd3c7", "#fdb462", "#bebada", "#80b1d3", "#b3de69",
-    "#fccde5", "#ffffb3", "#bc80bd", "#ccebc5", "#fb8072",
-)  # fmt: skip
-"""One light colour per region id (cycled), so that the red curve and dark edges stay visible."""
 _MAX_LEGEND = 6  # legend entries shown; more regions are summarised
 
 # Heights above the mesh plane: later layers must win the depth test.
@@ -163,10 +144,7 @@ def categories(name: str, values=None) -> tuple[tuple[int, str, str], ...] | Non
         return CATEGORIES[name]
     if name == REGION:
         ids = np.unique(np.asarray(values if values is not None else [], dtype=np.int64))
-        return tuple(
-            (int(v), f"region {int(v)}", REGION_COLORS[k % len(REGION_COLORS)])
-            for k, v in enumerate(ids)
-        )
+        return region_categories(ids.tolist())
     return None
 
 

@@ -29,21 +29,19 @@ from pathlib import Path
 import numpy as np
 import pyvista as pv
 
+from .categories import CATEGORIES, REGION_COLORS, STATUS_COLORS
 from .core import names
 from .core.quality import min_angles
 from .core.result import InsertionResult
 from .panels import (
     BACKGROUND,
-    CATEGORIES,
     CURVE_COLOR,
     DEFAULT_CLIM,
     DEFAULT_CMAP,
     MARKER_COLORS,
     PANEL_SIZE,
     PLAIN_CELL_COLOR,
-    REGION_COLORS,
     REMOVED_COLOR,
-    STATUS_COLORS,
     Markers,
     Panel,
     add_colorbar,

@@ -326,3 +326,51 @@ def test_engine_on_a_large_mesh_in_paraviews_python(pvpython, package_path, tmp_
     }
     for k in angles[1:]:
         assert ccw[k] == pytest.approx(cw[k], rel=1e-13)
+
+
+# ----------------------------------------------------------------------------- help and colours
+
+
+@pytest.fixture(scope="module")
+def help_and_colours(pvpython, package_path, tmp_path_factory):
+    out = tmp_path_factory.mktemp("help")
+    report_file = out / "report.json"
+    done = run_pvpython(
+        [pvpython], package_path, SCRIPTS / "help_and_colours.py", PLUGIN, MESH, report_file
+    )
+    assert report_file.exists(), f"pvpython wrote no report:\n{done.stdout}\n{done.stderr}"
+    report = json.loads(report_file.read_text())
+    assert report["loaded"], done.stderr
+    return report
+
+
+def test_filter_documentation_comes_from_the_docstring(help_and_colours):
+    report = help_and_colours
+    description = " ".join(report["description"].split())
+    assert report["short_help"] == report["description"].splitlines()[0]
+    assert report["short_help"].startswith("Insert a curve into a 2D triangle mesh")
+    assert report["long_help"].startswith("Inserts the curve of the Curve input")
+    assert "Annotated Input" in description and "MinAngle" in description
+    # pvpython's help(CurveInsert): the description, then paraview.simple's own lines.
+    assert " ".join(report["help_text"].split()).startswith(description)
+    assert report["panel_hint"]  # shown at the top of the Properties panel
+
+
+def test_status_arrays_are_categorical_with_labels_and_min_angle_keeps_its_range(
+    help_and_colours,
+):
+    luts = help_and_colours["luts"]
+    assert luts["CellStatus"]["categorical"] == 1
+    assert luts["CellStatus"]["annotations"] == ["0", "unchanged", "1", "new or modified"]
+    assert luts["PointStatus"]["categorical"] == 1
+    assert luts["PointStatus"]["annotations"][1::2] == [
+        "unchanged",
+        "moved",
+        "on curve",
+        "refinement",
+    ]
+    assert len(luts["PointStatus"]["indexed_colors"]) == 12
+    # The quality check's low end: 20-60 degrees, not the data range (30-60 here).
+    assert luts["MinAngle"]["range"] == [20.0, 60.0]
+    assert luts["MinAngle"]["categorical"] == 0
+    assert "Never" in luts["MinAngle"]["rescale"]
