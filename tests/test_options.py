@@ -197,6 +197,10 @@ def filter_drift(schema, cls=CurveInsertFilter) -> list[str]:
     return drift
 
 
+# The file that declares the properties; the top-level PLUGIN only re-exports its class.
+PACKAGED_PLUGIN = PLUGIN.parents[1] / "pvcurveinsert" / "paraview_plugin" / "CurveInsertPlugin.py"
+
+
 def plugin_xml() -> str:
     """The XML the plugin hands ParaView, caught by stand-ins for ParaView's decorators."""
     caught: list[str] = []
@@ -213,8 +217,8 @@ def plugin_xml() -> str:
     saved = {n: sys.modules.get(n) for n in names}
     sys.modules.update({n: stand_in for n in names})
     try:
-        source = PLUGIN.read_text(encoding="utf-8")
-        exec(compile(source, str(PLUGIN), "exec"), {"__name__": "curve_insert_plugin"})
+        source = PACKAGED_PLUGIN.read_text(encoding="utf-8")
+        exec(compile(source, str(PACKAGED_PLUGIN), "exec"), {"__name__": "curve_insert_plugin"})
     finally:
         for n, module in saved.items():
             if module is None:
