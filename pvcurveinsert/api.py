@@ -28,6 +28,7 @@ def insert_curve(
     smooth: bool = True,
     refine: bool = True,
     min_angle: float = 25.65,
+    cell_data_transfer: str = "conservative",
     progress_bar: bool = False,
     return_result: bool = False,
 ):
@@ -64,6 +65,12 @@ def insert_curve(
         Local circumcentre refinement of cells below ``min_angle``.
     min_angle : float, default: 25.65
         Quality target of the refinement, degrees.
+    cell_data_transfer : {"conservative", "parent"}, default: "conservative"
+        Cell data of the new cells: ``"conservative"`` intersects them exactly
+        with the input cells, float arrays get the area-weighted mean (the sum
+        of value times area is kept), other arrays the value of the largest
+        overlap (always on the cell's own side of the curve); ``"parent"``
+        copies the input cell under the centroid (see docs/data.md).
     progress_bar : bool, default: False
         Show a progress bar on stderr.
     return_result : bool, default: False
@@ -74,7 +81,8 @@ def insert_curve(
     pyvista.UnstructuredGrid or pyvista.PolyData
         Same type as the input.  Point arrays ``LengthScale``, ``PointStatus``,
         ``OriginalPointId``; cell arrays ``MinAngle``, ``CellStatus``,
-        ``OriginalCellId``; the input's own arrays; statistics in field data.
+        ``OriginalCellId``, ``Region``; the input's own arrays; statistics
+        and the curve edges (``CurveEdges``) in field data.
 
     Raises
     ------
@@ -101,6 +109,7 @@ def insert_curve(
         smooth=smooth,
         refine=refine,
         min_angle=min_angle,
+        cell_data_transfer=cell_data_transfer,
     )
     curves = _curves(curve)
     points, triangles, point_data, cell_data = mesh_to_arrays(mesh)

@@ -216,6 +216,13 @@ def _add_insertion_options(parser: argparse.ArgumentParser, *, kind: bool = True
         metavar="DEG",
         help="quality target of the refinement, degrees (default: 25.65)",
     )
+    group.add_argument(
+        "--cell-data-transfer",
+        choices=("conservative", "parent"),
+        default="conservative",
+        help="cell data of new cells: exact-overlap averages, largest overlap for ids "
+        "(conservative, default) or the cell under the centroid (parent)",
+    )
 
 
 def _add_common(parser: argparse.ArgumentParser) -> None:
@@ -302,6 +309,7 @@ def _insert(mesh, curve, args: argparse.Namespace):
             smooth=args.smooth,
             refine=args.refine,
             min_angle=args.min_angle,
+            cell_data_transfer=args.cell_data_transfer,
             progress_bar=progress,
             return_result=True,
         )

@@ -204,9 +204,10 @@ def _raise_bad_cell(cell_id: int, cell_type: int) -> None:
 
 def _engine_names(on: str) -> set[str]:
     """Array names the engine writes on points or cells (input arrays of these names,
-    left by an earlier run, are not carried over: the new values replace them)."""
+    left by an earlier run, are not carried over: the new values replace them),
+    except those it reads back (``Region``: the earlier regions keep their ids)."""
     specs = names.RESULT_ARRAYS + names.ANNOTATED_INPUT_ARRAYS
-    return {spec.name for spec in specs if spec.on == on}
+    return {spec.name for spec in specs if spec.on == on} - set(names.CARRIED_INPUT_ARRAYS)
 
 
 def mesh_to_arrays(

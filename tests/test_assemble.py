@@ -251,7 +251,9 @@ def test_stitching_matches_the_plain_computation(
         "diagonal": [np.array([[0.0, 0.0], [1.0, 1.0]])],
     }[curve]
     kind = "polyline" if curve == "diagonal" else "spline"
-    options = Options(kind=kind, length_scale_factor=factor)
+    # (the parent rule, which _check_against_the_definitions checks; the
+    # conservative one is tested in test_transfer.py)
+    options = Options(kind=kind, length_scale_factor=factor, cell_data_transfer="parent")
     _, (ctx, kw) = _finished_runs(
         pts, tris, curves, options, point_data=point_data, cell_data=cell_data
     )
@@ -321,8 +323,20 @@ def test_no_cell_data_means_no_search_for_source_cells(monkeypatch, coarse_squar
     calls = []
     real = assemble._source_cells
     monkeypatch.setattr(assemble, "_source_cells", lambda *a: calls.append(1) or real(*a))
-    pipeline.run(pts, tris, [EXAMPLE1_CUBIC], cell_data={"m": np.ones(len(tris))})
+    parent = Options(cell_data_transfer="parent")
+    pipeline.run(pts, tris, [EXAMPLE1_CUBIC], parent, cell_data={"m": np.ones(len(tris))})
+    pipeline.run(pts, tris, [EXAMPLE1_CUBIC], parent)
+    assert calls == []
+    pipeline.run(pts, tris, [EXAMPLE1_CUBIC], parent, cell_data={"m": np.arange(len(tris))})
+    assert calls == [1]
+
+
+def test_no_cell_data_means_no_overlaps(monkeypatch, coarse_square):
+    pts, tris = coarse_square
+    calls = []
+    real = assemble._ChangedCells.overlaps
+    monkeypatch.setattr(assemble._ChangedCells, "overlaps", lambda s: calls.append(1) or real(s))
     pipeline.run(pts, tris, [EXAMPLE1_CUBIC])
     assert calls == []
-    pipeline.run(pts, tris, [EXAMPLE1_CUBIC], cell_data={"m": np.arange(len(tris))})
+    pipeline.run(pts, tris, [EXAMPLE1_CUBIC], cell_data={"m": np.ones(len(tris))})
     assert calls == [1]

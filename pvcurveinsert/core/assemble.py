@@ -24,9 +24,12 @@ from __future__ import annotations
 import numpy as np
 
 from . import names
+from .errors import InternalError
 from .quality import min_angles
 from .result import InsertionResult
-from .transfer import interpolate_point_array
+from .overlap import triangle_overlaps
+from .regions import label_regions, previous_regions
+from .transfer import interpolate_point_array, is_density, largest_overlap, overlap_mean
 from .trimesh import CURVE, NEXT, PREV, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
 
 
@@ -221,21 +224,34 @@ def assemble(
         if len(moved_out):
             out[moved_out] = vals[nq:]
         pd[key] = out
-    cd = {}
     arrays = {key: np.asarray(arr) for key, arr in cell_data.items()}
-    new_values = {key: _band_constant(arr, band.cells) for key, arr in arrays.items()}
-    if any(v is None for v in new_values.values()):
-        source_cells = _source_cells(ctx, lpts, new_local_tris)
-    for key, arr in arrays.items():
-        out = crow.take(arr)
-        out[crow.new] = arr[source_cells] if new_values[key] is None else new_values[key]
-        cd[key] = out
+    previous = None
+    if names.REGION in arrays:  # an earlier run's regions: carried like a material id
+        previous = arrays[names.REGION] = previous_regions(arrays[names.REGION])
+    changed_cells = _ChangedCells(
+        ctx,
+        crow,
+        gone=band.cells[gone],
+        new_tris=lpts[new_local_tris],
+        touched=touched,
+        touched_tris=lpts[kept_local[hit]] if len(touched) else np.zeros((0, 3, 2)),
+    )
+    cd = _cell_data(ctx, arrays, crow, changed_cells, lpts, new_local_tris)
     pd[names.LENGTH_SCALE] = ls_out
     pd[names.POINT_STATUS] = status
     pd[names.ORIGINAL_POINT_ID] = opid
     cd[names.MIN_ANGLE] = min_ang
     cd[names.CELL_STATUS] = cell_status
     cd[names.ORIGINAL_CELL_ID] = ocid
+    curve_edges = _curve_edge_table(ctx, local_to_out)
+    cd[names.REGION] = label_regions(
+        out_tris,
+        len(out_points),
+        curve_edges[:, :2],
+        previous=cd.get(names.REGION) if previous is not None else None,
+        xy=out_points[:, :2],
+        previous_max=int(previous.max()) if previous is not None and len(previous) else None,
+    )
 
     removed_flag = np.zeros(n, dtype=np.uint8)
     removed_flag[removed_global] = 1
@@ -260,6 +276,7 @@ def assemble(
         "ReusedMeshChecks": int(reused),
     }
     field_data = {k: np.array([v]) for k, v in stats.items()}
+    field_data[names.CURVE_EDGES] = curve_edges
     for k, v in ctx.options.as_dict().items():
         field_data[f"Option_{k}"] = np.array([str(v) if not isinstance(v, (int, float)) else v])
 
@@ -314,6 +331,81 @@ def _nearest_cell_fallback(ctx, qxy, cell, bary):
         cell[k] = j
         bary[k] = (1 / 3, 1 / 3, 1 / 3)
     return cell
+
+
+class _ChangedCells:
+    """The band cells whose geometry changed, before and after, for the
+    conservative transfer: the input cells dropped or touched (a kept cell
+    with a smoothed vertex), and the output's new and touched cells -- the two
+    sets tile the same polygon, since no vertex on its rim moved."""
+
+    def __init__(self, ctx, crow: Slots, *, gone, new_tris, touched, touched_tris) -> None:
+        self.old = np.concatenate([gone, touched]).astype(np.int64)
+        self.rows = np.concatenate([crow.new, crow.position(touched)]).astype(np.int64)
+        self.n_new = len(new_tris)  # the first n_new rows are the new cells
+        self.tris = np.concatenate([new_tris, touched_tris]).reshape(-1, 3, 2)
+        self.ctx = ctx
+
+    def overlaps(self):
+        """(output row index into ``rows``, input cell, area) of every overlap."""
+        ctx = self.ctx
+        old_tris = ctx.xy[ctx.tris[self.old]]
+        i, j, w = triangle_overlaps(self.tris, old_tris)
+        total = np.bincount(i, weights=w, minlength=len(self.rows))
+        area = _areas(self.tris)
+        if not np.all(np.abs(total - area) <= 1e-3 * area):
+            bad = int(np.argmax(np.abs(total - area) / area))
+            msg = (
+                f"the input cells covered by new cell {int(self.rows[bad])} add up to "
+                f"{total[bad]:.6g} of its area {area[bad]:.6g}"
+            )
+            raise InternalError(msg)
+        return i, self.old[j], w
+
+
+def _areas(tris: np.ndarray) -> np.ndarray:
+    d1, d2 = tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]
+    return 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+
+
+def _cell_data(ctx, arrays: dict, crow: Slots, changed: _ChangedCells, lpts, new_local_tris):
+    """The input's cell arrays on the output (see :mod:`.transfer` for the rules)."""
+    cd = {}
+    if not arrays:
+        return cd
+    if ctx.options.cell_data_transfer == "conservative":
+        new, old, w = changed.overlaps()
+        winner = None
+        for key, arr in arrays.items():
+            out = crow.take(arr)
+            if is_density(arr):  # new and touched cells: the overlap-weighted mean
+                out[changed.rows] = overlap_mean(arr, new, old, w, len(changed.rows))
+            else:  # new cells: the largest overlap; touched cells keep their own
+                if winner is None:
+                    winner = largest_overlap(new, old, w, len(changed.rows))[: changed.n_new]
+                out[crow.new] = arr[winner]
+            cd[key] = out
+        return cd
+    new_values = {key: _band_constant(arr, ctx.band.cells) for key, arr in arrays.items()}
+    if any(v is None for v in new_values.values()):
+        source_cells = _source_cells(ctx, lpts, new_local_tris)
+    for key, arr in arrays.items():
+        out = crow.take(arr)
+        out[crow.new] = arr[source_cells] if new_values[key] is None else new_values[key]
+        cd[key] = out
+    return cd
+
+
+def _curve_edge_table(ctx, local_to_out: np.ndarray) -> np.ndarray:
+    """Every curve edge of this call as (point, point, curve id) output ids, int64,
+    in curve order (the field-data array ``CurveEdges``)."""
+    parts = []
+    for k, run_ in enumerate(ctx.curves):
+        chain = local_to_out[np.asarray(run_.chain, dtype=np.int64)]
+        part = np.empty((max(len(chain) - 1, 0), 3), dtype=np.int64)
+        part[:, 0], part[:, 1], part[:, 2] = chain[:-1], chain[1:], k
+        parts.append(part)
+    return np.concatenate(parts) if parts else np.zeros((0, 3), dtype=np.int64)
 
 
 def _source_cells(ctx, lpts: np.ndarray, new_local_tris: np.ndarray) -> np.ndarray:

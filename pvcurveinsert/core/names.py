@@ -24,6 +24,8 @@ REMOVED = "Removed"
 ARC_LENGTH = "ArcLength"
 INITIAL_ARC_LENGTH = "InitialArcLength"
 CURVE_ID = "CurveId"
+REGION = "Region"
+CURVE_EDGES = "CurveEdges"
 
 # PointStatus values
 UNCHANGED = 0
@@ -42,7 +44,13 @@ RESULT_ARRAYS = (
     ArraySpec(MIN_ANGLE, "cells", np.float64, "smallest angle of the cell, degrees"),
     ArraySpec(CELL_STATUS, "cells", np.uint8, "0 unchanged input cell, 1 new or modified"),
     ArraySpec(ORIGINAL_CELL_ID, "cells", np.int64, "input cell id, -1 for new cells"),
+    ArraySpec(REGION, "cells", np.int32, "cells connected without crossing an interface"),
+    ArraySpec(CURVE_EDGES, "field", np.int64, "(point, point, curve id) of every curve edge"),
 )
+
+# Output arrays an input may carry from an earlier run that the engine reads
+# (rather than replaces): the earlier regions keep their ids.
+CARRIED_INPUT_ARRAYS = (REGION,)
 
 ANNOTATED_INPUT_ARRAYS = (
     ArraySpec(LENGTH_SCALE, "points", np.float64, "vertex length scale, eq. (1)"),

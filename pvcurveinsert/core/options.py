@@ -9,6 +9,7 @@ from .errors import InvalidOptionError
 
 KINDS = ("spline", "polyline")
 METHODS = ("gauss-seidel", "exact")
+TRANSFERS = ("conservative", "parent")
 
 
 @dataclass(frozen=True)
@@ -36,10 +37,12 @@ class Options:
     refine: bool = True
     min_angle: float = 25.65
     max_refinement_points: int = 100_000
+    cell_data_transfer: str = "conservative"
 
     def __post_init__(self) -> None:
         _choice("kind", self.kind, KINDS)
         _choice("equidistribution", self.equidistribution, METHODS)
+        _choice("cell_data_transfer", self.cell_data_transfer, TRANSFERS)
         if self.closed is not None and not isinstance(self.closed, bool):
             _fail(f"closed must be None, True or False, got {self.closed!r}")
         for name in ("smooth", "refine"):

@@ -1,0 +1,225 @@
+"""The ``Region`` cell array: which cells are connected without crossing an interface.
+
+An *interface edge* is a curve edge of this call, or an edge between two cells
+whose carried ``Region`` differs (the interfaces of earlier runs: outside the
+band those cells keep their input ids, inside it the new cells take theirs
+from the input cell they overlap most, on their own side of the curve).  A
+region is a connected component of the cells across all other edges.
+
+Numbering (deterministic, see docs/data.md):
+
+* without a previous ``Region``: ids ``0, 1, ...`` in the order of the
+  smallest output cell id of each region;
+* with one: a previous region that is still in one piece keeps its id; of
+  the pieces of a previous id, the one with the largest area keeps it (on a
+  tie, the one with the smallest cell id) and the others take ``max + 1,
+  max + 2, ...`` (``max`` over the previous array) in the order of their
+  smallest cell id.  A previous id held by cells that were already apart is
+  treated the same way, so every output id is one connected region.
+
+The whole-mesh part is vectorised and needs no sort of the edges: the cells
+around a vertex that touches no interface are all in one region, so each
+such vertex joins its cells (a union-find over cells and vertices, by
+hooking roots and pointer jumping); only the edges between two interface
+vertices -- a band-sized set -- are matched explicitly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InternalError, InvalidMeshError
+
+_MAX_ROUNDS = 200  # hooking rounds; each at least halves the roots in practice
+
+
+def label_regions(
+    tris: np.ndarray,
+    n_points: int,
+    cut_edges: np.ndarray,
+    previous: np.ndarray | None = None,
+    xy: np.ndarray | None = None,
+    previous_max: int | None = None,
+) -> np.ndarray:
+    """The ``Region`` id of every cell.
+
+    Parameters
+    ----------
+    tris : (m, 3) int array
+        The cells (any orientation).
+    n_points : int
+        Number of points ``tris`` indexes.
+    cut_edges : (k, 2) int array
+        Interface edges (point ids) besides those between different ``previous`` ids.
+    previous : (m,) int array, optional
+        The carried ``Region`` of every cell (an earlier run's ids).
+    xy : (n, 2) float array, optional
+        Point coordinates, needed with ``previous`` (the largest piece keeps the id).
+    previous_max : int, optional
+        The largest id in use before (default ``previous.max()``).
+
+    Returns
+    -------
+    (m,) int32
+
+    Examples
+    --------
+    Two triangles of a square, cut along their shared diagonal, then not:
+
+    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> label_regions(tris, 4, np.array([[0, 2]])).tolist()
+    [0, 1]
+    >>> label_regions(tris, 4, np.zeros((0, 2), dtype=int)).tolist()
+    [0, 0]
+    """
+    tris = np.asarray(tris, dtype=np.int64)
+    m = len(tris)
+    cut = np.asarray(cut_edges, dtype=np.int64).reshape(-1, 2)
+    dirty = np.zeros(n_points, dtype=bool)
+    dirty[cut.reshape(-1)] = True
+    if previous is not None:
+        previous = np.asarray(previous)
+        _mark_mixed_stars(tris, previous, dirty)
+    corner_cell = np.repeat(np.arange(m, dtype=np.int64), 3)
+    corner_vertex = tris.reshape(-1)
+    clean = ~dirty[corner_vertex]
+    a = [corner_cell[clean]]
+    b = [m + corner_vertex[clean]]
+    pa, pb = _dirty_edge_pairs(tris, dirty, cut, n_points, previous)
+    a.append(pa)
+    b.append(pb)
+    root = components(m + n_points, np.concatenate(a), np.concatenate(b))[:m]
+    if previous is None:
+        is_root = root == np.arange(m)
+        return (np.cumsum(is_root) - 1)[root].astype(np.int32)
+    return _renumber(root, previous, tris, xy, previous_max)
+
+
+def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Root of every node of the graph with edges ``a[i] - b[i]``: the smallest
+    node id of its connected component.
+
+    Vectorised union-find: each round hooks every root that has an edge to a
+    smaller root onto one of them, then jumps pointers until every node points
+    at its root; edges inside one component are dropped as they appear.
+
+    Examples
+    --------
+    >>> components(5, np.array([3, 1]), np.array([4, 3])).tolist()
+    [0, 1, 2, 1, 1]
+    """
+    p = np.arange(n, dtype=np.int64)
+    a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
+    for _ in range(_MAX_ROUNDS):
+        ra, rb = p[a], p[b]
+        apart = ra != rb
+        if not apart.any():
+            return p
+        a, b, ra, rb = a[apart], b[apart], ra[apart], rb[apart]
+        # Pointers only ever go down: no cycles, whichever of the hooks wins.
+        p[np.maximum(ra, rb)] = np.minimum(ra, rb)
+        while True:
+            q = p[p]
+            if np.array_equal(q, p):
+                break
+            p = q
+    raise InternalError(f"the region labelling did not settle in {_MAX_ROUNDS} rounds")
+
+
+def _mark_mixed_stars(tris: np.ndarray, previous: np.ndarray, dirty: np.ndarray) -> None:
+    """Mark the vertices whose cells carry more than one previous id."""
+    vertex = tris.reshape(-1)
+    value = np.repeat(previous, 3)
+    rep = np.empty(len(dirty), dtype=previous.dtype)
+    rep[vertex] = value  # one of the star's values (whichever write wins)
+    dirty[vertex[value != rep[vertex]]] = True
+
+
+def _dirty_edge_pairs(tris, dirty, cut, n_points: int, previous):
+    """Cell pairs across edges between two interface vertices that are not interfaces."""
+    empty = np.zeros(0, dtype=np.int64)
+    cand = np.flatnonzero(dirty[tris].sum(axis=1) >= 2)
+    if not len(cand):
+        return empty, empty
+    t = tris[cand]
+    cells, keys = [], []
+    for j in range(3):
+        u, w = t[:, j], t[:, (j + 1) % 3]
+        both = dirty[u] & dirty[w]
+        cells.append(cand[both])
+        keys.append(np.minimum(u, w)[both] * n_points + np.maximum(u, w)[both])
+    cells, keys = np.concatenate(cells), np.concatenate(keys)
+    order = np.argsort(keys, kind="stable")
+    cells, keys = cells[order], keys[order]
+    twin = np.flatnonzero(keys[1:] == keys[:-1])
+    c1, c2, k = cells[twin], cells[twin + 1], keys[twin]
+    cut_keys = np.unique(np.minimum(cut[:, 0], cut[:, 1]) * n_points + np.maximum(cut[:, 0], cut[:, 1]))
+    keep = ~np.isin(k, cut_keys)
+    if previous is not None:
+        keep &= previous[c1] == previous[c2]
+    return c1[keep], c2[keep]
+
+
+def _renumber(root, previous, tris, xy, previous_max) -> np.ndarray:
+    """Ids of the pieces when a previous ``Region`` is carried (see the module doc)."""
+    m = len(root)
+    roots = np.flatnonzero(root == np.arange(m))  # sorted: the pieces by smallest cell
+    piece = np.empty(m, dtype=np.int64)
+    piece[roots] = np.arange(len(roots))
+    piece = piece[root]
+    old = previous[roots].astype(np.int64)  # every cell of a piece carries the same id
+    ids = old.copy()
+    uniq, count = np.unique(old, return_counts=True)
+    split = uniq[count > 1]
+    if len(split):
+        if xy is None:  # pragma: no cover - the caller passes it
+            raise InternalError("label_regions needs the coordinates to number split regions")
+        in_split = np.isin(previous, split)
+        p = xy[tris[in_split]]
+        area = 0.5 * np.abs(
+            (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+            - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])
+        )
+        piece_area = np.bincount(piece[in_split], weights=area, minlength=len(roots))
+        # Per old id: the largest piece first, ties by smallest cell (= piece order).
+        order = np.lexsort((np.arange(len(roots)), -piece_area, old))
+        first = np.ones(len(order), dtype=bool)
+        first[1:] = old[order][1:] != old[order][:-1]
+        losers = np.sort(order[~first])
+        top = int(previous.max()) if previous_max is None else int(previous_max)
+        ids[losers] = top + 1 + np.arange(len(losers))
+    if ids.max(initial=0) > np.iinfo(np.int32).max or ids.min(initial=0) < np.iinfo(np.int32).min:
+        raise InvalidMeshError("the Region ids do not fit in int32")
+    return ids[piece].astype(np.int32)
+
+
+def previous_regions(values: np.ndarray) -> np.ndarray:
+    """An input ``Region`` array as int64 ids, or a clear error if it holds no ids.
+
+    Examples
+    --------
+    >>> previous_regions(np.array([0.0, 2.0])).tolist()
+    [0, 2]
+    >>> previous_regions(np.array([0.5]))
+    Traceback (most recent call last):
+    ...
+    pvcurveinsert.core.errors.InvalidMeshError: the input's cell array 'Region' must hold integer region ids (one per cell); got float64 values such as 0.5
+    """
+    values = np.asarray(values)
+    if values.ndim == 1 and values.dtype.kind in "iub":
+        return values.astype(np.int64)
+    if values.ndim == 1 and values.dtype.kind == "f":
+        ok = np.isfinite(values) & (values == np.round(values)) & (np.abs(values) < 2**31)
+        if ok.all():
+            return values.astype(np.int64)
+        bad = values[~ok][0]
+        msg = (
+            "the input's cell array 'Region' must hold integer region ids (one per cell); "
+            f"got {values.dtype} values such as {float(bad)!r}"
+        )
+        raise InvalidMeshError(msg)
+    msg = (
+        "the input's cell array 'Region' must hold integer region ids (one per cell); "
+        f"got a {values.dtype} array of shape {values.shape}"
+    )
+    raise InvalidMeshError(msg)
