@@ -160,6 +160,14 @@ _PROPERTIES = "".join(
             "Maximum number of points refinement may add.",
             advanced=True,
         ),
+        _string_list(
+            "CellDataTransfer",
+            _D.cell_data_transfer,
+            ("conservative", "parent"),
+            "Cell data of the new cells: conservative (exact overlaps: area-weighted means "
+            "for floats, the largest overlap for ids) or parent (the cell under the centroid).",
+            advanced=True,
+        ),
     ]
 )
 

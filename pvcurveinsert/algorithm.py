@@ -138,6 +138,9 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
     SetMaxRefinementPoints, GetMaxRefinementPoints = _accessors(
         "max_refinement_points", _int_value, "Cap on points added by refinement."
     )
+    SetCellDataTransfer, GetCellDataTransfer = _accessors(
+        "cell_data_transfer", str, '"conservative" (exact overlaps) or "parent".'
+    )
 
     def SetOptions(self, options: Options) -> None:
         """Set every option from an :class:`Options` (``Modified()`` if any changed)."""

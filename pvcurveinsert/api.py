@@ -127,7 +127,19 @@ def insert_curve(
     # arrays instead of copying them (deep=False), and the annotated input and
     # the curve polyline of the VTK filter's other ports are not built.
     wrapped = pv.wrap(result_to_vtk(result, mesh, deep=False))
+    _restore_bools(mesh, wrapped)
     return (wrapped, result) if return_result else wrapped
+
+
+def _restore_bools(mesh, out) -> None:
+    """PyVista keeps bool arrays in VTK as uint8 and remembers them by name on the
+    Python object: the output, a new object, is told again (values 0/1 as they were)."""
+    if not isinstance(mesh, pv.DataSet):
+        return
+    for source, target in ((mesh.point_data, out.point_data), (mesh.cell_data, out.cell_data)):
+        for name in source.keys():
+            if name in target.keys() and source[name].dtype == np.bool_:
+                target[name] = np.asarray(target[name]).astype(bool)
 
 
 def _curves(curve) -> list[np.ndarray]:

@@ -11,11 +11,12 @@ buffer): on a million cells that saves ~170 MB of copies.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Sequence
 
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkPoints, vtkStringArray
+from vtkmodules.vtkCommonCore import VTK_FLOAT, vtkPoints, vtkStringArray
 from vtkmodules.vtkCommonDataModel import (
     VTK_TRIANGLE,
     vtkCellArray,
@@ -26,7 +27,7 @@ from vtkmodules.vtkCommonDataModel import (
 )
 
 from .core import names
-from .core.errors import InvalidCurveError, InvalidMeshError
+from .core.errors import DataWarning, InvalidCurveError, InvalidMeshError
 from .core.options import Options
 from .core.pages import ordinary_pages
 from .core.pipeline import run
@@ -105,19 +106,39 @@ def points_to_numpy(dataset: vtkDataSet) -> np.ndarray:
 
 
 def _numeric_arrays(attributes, skip: Sequence[str] = ()) -> dict[str, np.ndarray]:
-    """Named numeric arrays of a vtkPointData/vtkCellData as read-only numpy views.
+    """Named arrays of a vtkPointData/vtkCellData as numpy arrays: numeric ones
+    as read-only views, string arrays (one component) as numpy ``str`` arrays.
 
-    String, bit and unnamed arrays cannot be interpolated by the engine and are
-    left out; so are names in ``skip`` (arrays the engine writes itself).
+    Names in ``skip`` (arrays the engine writes itself) are left out silently;
+    an array the engine cannot carry (unnamed, a bit array, a multi-component
+    string array, any other kind) is left out with a :class:`DataWarning`
+    naming it.
     """
     out = {}
     for i in range(attributes.GetNumberOfArrays()):
         array = attributes.GetAbstractArray(i)
         name = array.GetName()
-        if not name or name in skip or not array.IsA("vtkDataArray") or array.IsA("vtkBitArray"):
+        if name and name in skip:
             continue
-        out[name] = _readonly(vtk_to_numpy(array))
+        if name and array.IsA("vtkDataArray") and not array.IsA("vtkBitArray"):
+            out[name] = _readonly(vtk_to_numpy(array))
+        elif name and array.IsA("vtkStringArray") and array.GetNumberOfComponents() == 1:
+            # VTK keeps strings in no buffer numpy can view: one call per value.
+            values = [array.GetValue(k) for k in range(array.GetNumberOfValues())]
+            out[name] = _readonly(np.array(values, dtype=str))
+        else:
+            what = f"'{name}'" if name else f"number {i} (unnamed)"
+            msg = (
+                f"the {_association(attributes)} array {what} ({array.GetClassName()}, "
+                f"{array.GetNumberOfComponents()} component(s)) cannot be carried to the "
+                "output and is left out"
+            )
+            warnings.warn(msg, DataWarning, stacklevel=4)
     return out
+
+
+def _association(attributes) -> str:
+    return "point" if attributes.IsA("vtkPointData") else "cell"
 
 
 def _first_bad_polydata_cell(mesh: vtkPolyData) -> int | None:
@@ -369,8 +390,11 @@ def field_data_from_dict(values: dict, base: vtkFieldData | None = None) -> vtkF
 
 
 def _vtk_points(points: np.ndarray, deep: bool = True) -> vtkPoints:
+    """Points of float32 or (anything else, converted) float64."""
+    points = np.asarray(points)
+    dtype = np.float32 if points.dtype == np.float32 else np.float64
     pts = vtkPoints()
-    pts.SetData(numpy_to_vtk(np.ascontiguousarray(points, dtype=np.float64), deep=deep))
+    pts.SetData(numpy_to_vtk(np.ascontiguousarray(points, dtype=dtype), deep=deep))
     return pts
 
 
@@ -475,10 +499,44 @@ def result_to_vtk(result: InsertionResult, like: vtkDataSet, *, deep: bool = Tru
     """
     field = statistics_field_data(result, like.GetFieldData())
     build = arrays_to_polydata if like.IsA("vtkPolyData") else arrays_to_unstructured_grid
+    points = _points_like(result, like)
     with ordinary_pages():  # the cell offsets are a fresh mesh-sized array (see core.pages)
-        return build(
-            result.points, result.triangles, result.point_data, result.cell_data, field, deep=deep
-        )
+        data = result.point_data, result.cell_data
+        return build(points, result.triangles, *data, field, deep=deep)
+
+
+def _points_like(result: InsertionResult, like: vtkDataSet) -> np.ndarray:
+    """The result's points in the precision of ``like``'s points.
+
+    The engine computes in float64.  A float32 input gets float32 output
+    points: every unchanged point rounds back to its input bits exactly, and
+    the new and moved points are rounded to the nearest float32 -- unless
+    that rounding would fold or flatten a changed cell; then the points stay
+    float64, with a :class:`DataWarning`.
+    """
+    points = like.GetPoints() if like.IsA("vtkPointSet") else None
+    if points is None or points.GetData().GetDataType() != VTK_FLOAT:
+        return result.points
+    single = result.points.astype(np.float32)
+    changed = result.triangles[result.cell_data[names.CELL_STATUS] != names.CELL_UNCHANGED]
+    if not len(changed):
+        return single
+    before = _doubled_areas(result.points, changed)
+    after = _doubled_areas(single.astype(np.float64), changed)
+    if np.all(np.sign(after) == np.sign(before)) and np.all(after != 0):
+        return single
+    msg = (
+        "rounding the new points to the input's float32 precision would fold or flatten "
+        f"{int(np.count_nonzero(np.sign(after) != np.sign(before)))} cell(s); the output "
+        "points are float64"
+    )
+    warnings.warn(msg, DataWarning, stacklevel=3)
+    return result.points
+
+
+def _doubled_areas(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    a, b, c = (points[tris[:, k], :2] for k in range(3))
+    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
 
 
 def annotated_input(mesh: vtkDataSet, result: InsertionResult) -> vtkDataSet:
@@ -493,10 +551,17 @@ def annotated_input(mesh: vtkDataSet, result: InsertionResult) -> vtkDataSet:
     return out
 
 
-def curve_to_polydata(result: InsertionResult) -> vtkPolyData:
-    """The inserted curves as polylines with their point and cell arrays (output port 2)."""
+def curve_to_polydata(result: InsertionResult, like: vtkDataSet | None = None) -> vtkPolyData:
+    """The inserted curves as polylines with their point and cell arrays (output port 2).
+
+    With ``like`` (the input mesh) the points have the precision of port 0's,
+    so that they equal the mesh's curve vertices exactly.
+    """
+    points = result.curve_points
+    if like is not None and len(result.curve_point_ids) == len(points):
+        points = _points_like(result, like)[result.curve_point_ids]
     return arrays_to_polydata(
-        result.curve_points,
+        points,
         point_data=result.curve_point_data,
         cell_data=result.curve_cell_data,
         lines=result.curve_lines,
@@ -612,6 +677,6 @@ def insert_curve_vtk(
     return (
         result_to_vtk(result, mesh),
         annotated_input(mesh, result),
-        curve_to_polydata(result),
+        curve_to_polydata(result, mesh),
         result,
     )

@@ -182,7 +182,14 @@ def test_port0_is_a_triangle_grid_with_result_and_input_arrays(pipeline_outputs)
     point_names, cell_names = names(result.GetPointData()), names(result.GetCellData())
     assert {*RESULT_POINT_ARRAYS, "Temperature"} <= point_names
     assert {*RESULT_CELL_ARRAYS, "Material"} <= cell_names
-    assert "Label" not in point_names  # a string array cannot be interpolated: skipped
+    # a string array is carried: kept points keep theirs, a new point takes a source point's
+    labels = result.GetPointData().GetAbstractArray("Label")
+    assert labels.IsA("vtkStringArray") and labels.GetNumberOfValues() == result.GetNumberOfPoints()
+    opid = array(result.GetPointData(), "OriginalPointId")
+    values = [labels.GetValue(k) for k in range(labels.GetNumberOfValues())]
+    assert all(v == f"p{o}" for v, o in zip(values, opid.tolist(), strict=True) if o >= 0)
+    n_in = source.GetNumberOfPoints()
+    assert all(int(v[1:]) < n_in for v, o in zip(values, opid.tolist(), strict=True) if o < 0)
     assert array(result.GetPointData(), "LengthScale").dtype == np.float64
     assert array(result.GetPointData(), "PointStatus").dtype == np.uint8
     assert array(result.GetCellData(), "MinAngle").min() > 20.0
@@ -467,6 +474,7 @@ def test_every_option_has_a_setter_and_getter_with_modified_only_on_change():
         "Refine": 0,
         "MinAngle": 20.0,
         "MaxRefinementPoints": 10,
+        "CellDataTransfer": "parent",
     }
     assert len(new_values) == len(Options.names())
     for name, value in new_values.items():
@@ -512,8 +520,9 @@ def test_mesh_to_arrays_reads_zero_copy_and_read_only(mesh_file):
     assert points.shape == (104, 3) and triangles.shape == (174, 3)
     assert np.shares_memory(points, vtk_to_numpy(grid.GetPoints().GetData()))
     assert not points.flags.writeable and not triangles.flags.writeable
-    assert set(point_data) == {"Temperature"} and set(cell_data) == {"Material"}
+    assert set(point_data) == {"Temperature", "Label"} and set(cell_data) == {"Material"}
     assert not point_data["Temperature"].flags.writeable
+    assert point_data["Label"].dtype.kind == "U" and point_data["Label"][3] == "p3"
 
 
 def test_mesh_to_arrays_names_the_first_non_triangle_cell():

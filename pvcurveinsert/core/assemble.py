@@ -25,10 +25,10 @@ import numpy as np
 
 from . import names
 from .errors import InternalError
-from .quality import min_angles
-from .result import InsertionResult
 from .overlap import triangle_overlaps
+from .quality import min_angles
 from .regions import label_regions, previous_regions
+from .result import InsertionResult
 from .transfer import interpolate_point_array, is_density, largest_overlap, overlap_mean
 from .trimesh import CURVE, NEXT, PREV, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
 

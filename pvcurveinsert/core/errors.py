@@ -38,6 +38,10 @@ class QualityWarning(UserWarning):
     """The result is valid but misses a quality target."""
 
 
+class DataWarning(UserWarning):
+    """An input array could not be carried to the output as it was (the message names it)."""
+
+
 class CurveClippedWarning(UserWarning):
     """Part of the curve lay outside the domain and was dropped."""
 

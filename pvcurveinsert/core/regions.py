@@ -153,7 +153,8 @@ def _dirty_edge_pairs(tris, dirty, cut, n_points: int, previous):
     cells, keys = cells[order], keys[order]
     twin = np.flatnonzero(keys[1:] == keys[:-1])
     c1, c2, k = cells[twin], cells[twin + 1], keys[twin]
-    cut_keys = np.unique(np.minimum(cut[:, 0], cut[:, 1]) * n_points + np.maximum(cut[:, 0], cut[:, 1]))
+    lo, hi = np.minimum(cut[:, 0], cut[:, 1]), np.maximum(cut[:, 0], cut[:, 1])
+    cut_keys = np.unique(lo * n_points + hi)
     keep = ~np.isin(k, cut_keys)
     if previous is not None:
         keep &= previous[c1] == previous[c2]
@@ -200,10 +201,10 @@ def previous_regions(values: np.ndarray) -> np.ndarray:
     --------
     >>> previous_regions(np.array([0.0, 2.0])).tolist()
     [0, 2]
-    >>> previous_regions(np.array([0.5]))
+    >>> previous_regions(np.array([0.5]))  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    pvcurveinsert.core.errors.InvalidMeshError: the input's cell array 'Region' must hold integer region ids (one per cell); got float64 values such as 0.5
+    pvcurveinsert.core.errors.InvalidMeshError: ... got float64 values such as 0.5
     """
     values = np.asarray(values)
     if values.ndim == 1 and values.dtype.kind in "iub":
