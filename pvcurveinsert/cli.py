@@ -35,8 +35,6 @@ EXIT_ERROR = 2
 PROGRESS_MIN_CELLS = 20_000
 # Curve files with these extensions are read by PyVista; anything else is text.
 VTK_CURVE_SUFFIXES = {".vtp", ".vtk", ".vtu"}
-# meshio would write .msh as ANSYS (its first match); gmsh is what users mean.
-MESHIO_FORMATS = {".msh": "gmsh"}
 _SEPARATOR = re.compile(r"[,;\s]+")
 
 # Table 1 columns: (header, field-data name, format).
@@ -259,6 +257,7 @@ def _run_demo(args: argparse.Namespace) -> int:
     from . import datasets
 
     name = f"example1-{args.size}"
+    _check_output(args.output)
     try:
         mesh = datasets.example_mesh(name)
     except ImportError as exc:
@@ -279,7 +278,19 @@ def _run_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_output(path: Path | None) -> None:
+    """Fail on an output format no writer handles before the insertion runs."""
+    from . import io as export
+
+    if path is not None:
+        try:
+            export.check_format(path)
+        except CurveInsertError as exc:
+            raise CommandLineError(str(exc)) from exc
+
+
 def _run_insert(args: argparse.Namespace) -> int:
+    _check_output(args.output)
     mesh = read_mesh(args.mesh, quiet=args.quiet)
     curve = read_curve(args.curve)
     out, line = _insert(mesh, curve, args)
@@ -425,10 +436,18 @@ def save_mesh(mesh, path: Path) -> None:
     try:
         if suffix in type(mesh)._WRITERS:
             mesh.save(path)
-        else:
-            with _silenced():
-                fmt = MESHIO_FORMATS.get(suffix)
-                pv.save_meshio(path, _meshio_ready(mesh), file_format=fmt)
+        else:  # interfaces as line elements, regions as cell sets: see pvcurveinsert.io
+            from . import io as export
+
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                with _silenced():
+                    export.write(path, mesh)
+            for warning in caught:
+                if issubclass(warning.category, UserWarning):
+                    print(f"{PROG}: warning: {_one_line(warning.message)}", file=sys.stderr)
+    except CurveInsertError as exc:
+        raise CommandLineError(str(exc)) from exc
     except Exception as exc:  # writers raise anything from OSError to KeyError
         msg = f"cannot write '{path}': {_one_line(exc)}"
         raise CommandLineError(msg) from exc
@@ -638,18 +657,6 @@ def _to_polydata(grid):
     for name in grid.field_data:
         poly.field_data[name] = grid.field_data[name]
     return poly
-
-
-def _meshio_ready(mesh):
-    """A shallow copy that meshio's writers accept."""
-    copy = mesh.copy(deep=False)
-    # meshio formats hold no string field data (our option names and values).
-    copy.field_data.clear()
-    # gmsh's node entity tags come back from PyVista as floats, and on new points
-    # they are interpolated nonsense; meshio's gmsh writer wants ints or nothing.
-    if "gmsh:dim_tags" in copy.point_data:
-        del copy.point_data["gmsh:dim_tags"]
-    return copy
 
 
 def _is_number(text: str) -> bool:

@@ -18,10 +18,10 @@ Numbering (deterministic, see docs/data.md):
   treated the same way, so every output id is one connected region.
 
 The whole-mesh part is vectorised and needs no sort of the edges: the cells
-around a vertex that touches no interface are all in one region, so each
-such vertex joins its cells (a union-find over cells and vertices, by
-hooking roots and pointer jumping); only the edges between two interface
-vertices -- a band-sized set -- are matched explicitly.
+around a vertex that touches no interface are all in one region, so the
+union-find runs over those vertices (each cell joins its clean corners),
+by hooking roots and pointer jumping; only the edges between two interface
+vertices -- a set the size of the interfaces -- are matched explicitly.
 """
 
 from __future__ import annotations
@@ -80,19 +80,53 @@ def label_regions(
     if previous is not None:
         previous = np.asarray(previous)
         _mark_mixed_stars(tris, previous, dirty)
-    corner_cell = np.repeat(np.arange(m, dtype=np.int64), 3)
-    corner_vertex = tris.reshape(-1)
-    clean = ~dirty[corner_vertex]
-    a = [corner_cell[clean]]
-    b = [m + corner_vertex[clean]]
+    node, n_nodes, a, b = _cell_nodes(tris, dirty, n_points)
     pa, pb = _dirty_edge_pairs(tris, dirty, cut, n_points, previous)
-    a.append(pa)
-    b.append(pb)
-    root = components(m + n_points, np.concatenate(a), np.concatenate(b))[:m]
+    root = components(n_nodes, np.concatenate([a, node[pa]]), np.concatenate([b, node[pb]]))
+    comp = root[node]
+    first = np.full(n_nodes, m, dtype=np.int64)
+    scatter_min(first, comp, np.arange(m, dtype=np.int64))
+    first = first[comp]  # the smallest cell of each cell's region
     if previous is None:
-        is_root = root == np.arange(m)
-        return (np.cumsum(is_root) - 1)[root].astype(np.int32)
-    return _renumber(root, previous, tris, xy, previous_max)
+        is_first = first == np.arange(m)
+        return (np.cumsum(is_first) - 1)[first].astype(np.int32)
+    return _renumber(first, previous, tris, xy, previous_max)
+
+
+def _cell_nodes(tris: np.ndarray, dirty: np.ndarray, n_points: int):
+    """The union-find nodes: the clean vertices, and one extra node per cell
+    whose corners are all dirty.  Returns each cell's node, the node count and
+    the edges joining the clean corners of each cell (two per cell at most)."""
+    clean = ~dirty[tris]
+    c0, c1, c2 = clean[:, 0], clean[:, 1], clean[:, 2]
+    t0, t1, t2 = tris[:, 0], tris[:, 1], tris[:, 2]
+    node = np.where(c0, t0, np.where(c1, t1, t2))
+    alone = np.flatnonzero(~(c0 | c1 | c2))
+    node[alone] = n_points + np.arange(len(alone))
+    j01, j02, j12 = c0 & c1, c0 & c2, c1 & c2 & ~c0
+    a = np.concatenate([t0[j01], t0[j02], t1[j12]])
+    b = np.concatenate([t1[j01], t2[j02], t2[j12]])
+    return node, n_points + len(alone), a, b
+
+
+def scatter_min(target: np.ndarray, index: np.ndarray, values: np.ndarray) -> None:
+    """``target[index] = min(target[index], values)`` with repeated indices, in place
+    (``np.minimum.at`` without its cost on numpy 1.24: a plain assignment, then
+    the entries some smaller value missed are written again until none is).
+
+    Examples
+    --------
+    >>> t = np.array([9, 9, 9])
+    >>> scatter_min(t, np.array([0, 0, 2, 0]), np.array([5, 3, 7, 4]))
+    >>> t.tolist()
+    [3, 9, 7]
+    """
+    keep = values < target[index]
+    index, values = index[keep], values[keep]
+    while len(index):
+        target[index[::-1]] = values[::-1]  # usually the smallest wins at once
+        keep = values < target[index]
+        index, values = index[keep], values[keep]
 
 
 def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -100,8 +134,10 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     node id of its connected component.
 
     Vectorised union-find: each round hooks every root that has an edge to a
-    smaller root onto one of them, then jumps pointers until every node points
-    at its root; edges inside one component are dropped as they appear.
+    smaller root onto the smallest such root, then jumps pointers until every
+    node points at its root; edges inside one component are dropped as they
+    appear.  A root that is not the smallest of its neighbourhood is hooked in
+    every round, so the roots thin out geometrically.
 
     Examples
     --------
@@ -116,8 +152,8 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         if not apart.any():
             return p
         a, b, ra, rb = a[apart], b[apart], ra[apart], rb[apart]
-        # Pointers only ever go down: no cycles, whichever of the hooks wins.
-        p[np.maximum(ra, rb)] = np.minimum(ra, rb)
+        # Pointers only ever go down: no cycles.
+        scatter_min(p, np.maximum(ra, rb), np.minimum(ra, rb))
         while True:
             q = p[p]
             if np.array_equal(q, p):
@@ -162,7 +198,8 @@ def _dirty_edge_pairs(tris, dirty, cut, n_points: int, previous):
 
 
 def _renumber(root, previous, tris, xy, previous_max) -> np.ndarray:
-    """Ids of the pieces when a previous ``Region`` is carried (see the module doc)."""
+    """Ids of the pieces when a previous ``Region`` is carried (see the module doc);
+    ``root`` is the smallest cell of each cell's piece."""
     m = len(root)
     roots = np.flatnonzero(root == np.arange(m))  # sorted: the pieces by smallest cell
     piece = np.empty(m, dtype=np.int64)
