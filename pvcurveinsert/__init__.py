@@ -18,6 +18,7 @@ from __future__ import annotations
 from .core.errors import (
     CurveClippedWarning,
     CurveInsertError,
+    DataWarning,
     InternalError,
     InvalidCurveError,
     InvalidMeshError,
@@ -32,6 +33,7 @@ __all__ = [
     "CurveClippedWarning",
     "CurveInsertError",
     "CurveInsertFilter",
+    "DataWarning",
     "InternalError",
     "InvalidCurveError",
     "InvalidMeshError",
@@ -50,7 +52,7 @@ _LAZY = {
 if "pyvista" in __import__("sys").modules:  # PyVista already loaded: offer mesh.curveinsert
     from . import api as _api  # noqa: F401
 
-_SUBMODULES = ("datasets", "plotting", "cli", "api", "algorithm", "vtkio")
+_SUBMODULES = ("datasets", "plotting", "cli", "api", "algorithm", "vtkio", "io")
 
 
 def __getattr__(name: str):
