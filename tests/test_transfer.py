@@ -36,7 +36,7 @@ def test_clip_areas_of_known_configurations():
     small = ccw([[0.5, 0.5], [1, 0.5], [0.5, 1]])
     far = ccw([[10, 10], [11, 10], [10, 11]])
     neighbour = ccw([[4, 0], [4, 4], [0, 4]])  # shares the hypotenuse
-    flipped = ccw([[0, 2], [2, 0], [2, 2]])  # the corner of big cut off: area 2 - ...
+    flipped = ccw([[0, 2], [2, 0], [2, 2]])  # inside big, on its hypotenuse: area 2
     got = clip_areas(
         np.array([big, small, big, big, big]), np.array([small, big, far, neighbour, flipped])
     )
