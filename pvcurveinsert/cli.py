@@ -439,10 +439,9 @@ def save_mesh(mesh, path: Path) -> None:
         else:  # interfaces as line elements, regions as cell sets: see pvcurveinsert.io
             from . import io as export
 
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                with _silenced():
-                    export.write(path, mesh)
+            with _silenced(), warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")  # (inside: _silenced ignores warnings)
+                export.write(path, mesh)
             for warning in caught:
                 if issubclass(warning.category, UserWarning):
                     print(f"{PROG}: warning: {_one_line(warning.message)}", file=sys.stderr)

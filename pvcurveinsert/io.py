@@ -208,13 +208,11 @@ def write_gmsh(path: Path, t: TaggedMesh) -> None:
         first_tri = len(t.lines) + 1
         for name, values in t.point_data.items():
             _gmsh_data(fh, "NodeData", name, values, np.arange(1, len(t.points) + 1))
-        # Element data covers every element (readers such as meshio expect it
-        # so): the lines hold NaN for float arrays, -1 for the others.
-        tags = np.empty(len(tri_order), dtype=np.int64)
-        tags[tri_order] = first_tri + np.arange(len(tri_order))
-        tags = np.concatenate([np.arange(1, first_tri), tags])
+        # Element data covers every element, in element order (readers such as
+        # meshio expect it so): the lines hold NaN for float arrays, -1 for others.
+        tags = np.arange(1, first_tri + len(tri_order))
         for name, values in t.cell_data.items():
-            values = np.asarray(values)
+            values = np.asarray(values)[tri_order]
             _gmsh_data(fh, "ElementData", name, _pad_lines(values, len(t.lines)), tags)
 
 
@@ -251,8 +249,8 @@ def _gmsh_nodes(fh, points: np.ndarray, entity: int) -> None:
     n = len(points)
     fh.write(f"$Nodes\n1 {n} 1 {n}\n2 {entity} 0 {n}\n")
     np.savetxt(fh, np.arange(1, n + 1)[:, None], fmt="%d")
-    fmt = "%.9g" if np.asarray(points).dtype == np.float32 else "%.17g"
-    np.savetxt(fh, _xyz(points).astype(np.float64), fmt=fmt)
+    # 17 digits: every float64 (and float32) reads back as the same number
+    np.savetxt(fh, _xyz(points).astype(np.float64), fmt="%.17g")
     fh.write("$EndNodes\n")
 
 
