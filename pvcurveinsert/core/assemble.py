@@ -347,20 +347,39 @@ class _ChangedCells:
         self.ctx = ctx
 
     def overlaps(self):
-        """(output row index into ``rows``, input cell, area) of every overlap."""
+        """(index into ``rows``, input cell, area) of every overlap, sorted by the first.
+
+        The overlaps of a cell add up to its area, up to the rounding of the
+        clipping (relative to the band's cells, not to the cell: a sliver of
+        area 1e-31 is clipped as accurately as its coordinates allow).  A cell
+        with no measurable overlap takes the input cell under its centroid
+        with all the weight (its area is then rounding anyway).
+        """
         ctx = self.ctx
         old_tris = ctx.xy[ctx.tris[self.old]]
         i, j, w = triangle_overlaps(self.tris, old_tris)
+        j = self.old[j]
         total = np.bincount(i, weights=w, minlength=len(self.rows))
         area = _areas(self.tris)
-        if not np.all(np.abs(total - area) <= 1e-3 * area):
-            bad = int(np.argmax(np.abs(total - area) / area))
+        slack = 1e-3 * area + 1e-9 * float(np.mean(area))
+        if not np.all(np.abs(total - area) <= slack):
+            bad = int(np.argmax(np.abs(total - area) - slack))
             msg = (
                 f"the input cells covered by new cell {int(self.rows[bad])} add up to "
                 f"{total[bad]:.6g} of its area {area[bad]:.6g}"
             )
             raise InternalError(msg)
-        return i, self.old[j], w
+        empty = np.flatnonzero(total <= 0.0)
+        if len(empty):
+            centre = self.tris[empty].mean(axis=1)
+            cell, bary = ctx.field.locate(centre)
+            cell = _nearest_cell_fallback(ctx, centre, cell, bary)
+            i = np.concatenate([i, empty])
+            j = np.concatenate([j, ctx.band.cells[cell]])
+            w = np.concatenate([w, np.maximum(area[empty], np.finfo(float).tiny)])
+            order = np.argsort(i, kind="stable")
+            i, j, w = i[order], j[order], w[order]
+        return i, j, w
 
 
 def _areas(tris: np.ndarray) -> np.ndarray:
