@@ -210,8 +210,11 @@ def test_polyline_source_into_triangulated_plane_stays_polydata(fetched):
     assert annotated.GetNumberOfCells() == 200
     assert curve_edges_missing(mesh, curve) == []
     curve_xy = vtk_to_numpy(curve.GetPoints().GetData())[:, :2]
-    # polyline kind keeps the corner of the Poly Line Source as a vertex
-    assert np.min(np.linalg.norm(curve_xy - [0.5, 0.62], axis=1)) < 1e-12
+    # polyline kind keeps the corner of the Poly Line Source as a vertex (in the
+    # plane's float32, like the mesh: the nearest float32 to the corner)
+    assert curve_xy.dtype == np.float32
+    corner = np.array([0.5, 0.62], dtype=np.float32)
+    assert np.min(np.linalg.norm(curve_xy - corner, axis=1)) == 0.0
 
 
 def test_documented_install_pth_file_and_pv_plugin_path(pvpython, package_path, tmp_path):

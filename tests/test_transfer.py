@@ -95,7 +95,8 @@ def test_the_option_is_validated():
 
 def _run(pts, tris, curves, cell_data, point_data=None, **options):
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+        warnings.simplefilter("ignore", UserWarning)  # quality and clipping notes
+        warnings.simplefilter("error", RuntimeWarning)  # numpy's: an empty mean, a 0/0
         return pipeline.run(
             pts, tris, curves, Options(**options), cell_data=cell_data, point_data=point_data
         )
@@ -251,3 +252,28 @@ def test_random_insertions_conserve_and_take_overlapped_values(seed, x0, y0, slo
     i, j, w = triangle_overlaps(res.points[res.triangles[new], :2], pts[tris, :2])
     overlapped = set(zip(i.tolist(), label[j].tolist(), strict=True))
     assert all((k, int(v)) in overlapped for k, v in enumerate(res.cell_data["label"][new]))
+
+
+def test_a_curve_along_an_existing_edge_changes_no_cell_and_no_value():
+    k = 10
+    g = np.linspace(0.0, 1.0, k + 1)
+    X, Y = np.meshgrid(g, g)
+    pts = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    i, j = np.meshgrid(np.arange(k), np.arange(k))
+    v = (j * (k + 1) + i).ravel()
+    tris = np.concatenate([np.c_[v, v + 1, v + k + 2], np.c_[v, v + k + 2, v + k + 1]])
+    rho = np.random.default_rng(1).random(len(tris))
+    res = _run(
+        pts,
+        tris,
+        [np.array([[0.5, 0.5], [0.6, 0.5]])],
+        {"rho": rho},
+        kind="polyline",
+        length_scale_factor=2.0,
+        removal_factor=0.0,
+        smooth=False,
+        refine=False,
+    )
+    assert (res.cell_data["CellStatus"] == 0).all()
+    assert res.cell_data["rho"].tobytes() == rho.tobytes()
+    assert len(res.field_data["CurveEdges"]) == 1

@@ -356,6 +356,9 @@ class _ChangedCells:
         with all the weight (its area is then rounding anyway).
         """
         ctx = self.ctx
+        if not len(self.rows):  # the curve ran along existing edges: nothing changed
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty, np.zeros(0)
         old_tris = ctx.xy[ctx.tris[self.old]]
         i, j, w = triangle_overlaps(self.tris, old_tris)
         j = self.old[j]
