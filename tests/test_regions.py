@@ -15,7 +15,14 @@ from shapes import EXAMPLE1_CUBIC, circle, square_mesh
 from pvcurveinsert.core import pipeline
 from pvcurveinsert.core.errors import InvalidMeshError
 from pvcurveinsert.core.options import Options
-from pvcurveinsert.core.regions import components, label_regions, previous_regions, scatter_min
+from pvcurveinsert.core.regions import (
+    closes_no_loop,
+    components,
+    label_regions,
+    mesh_components,
+    previous_regions,
+    scatter_min,
+)
 
 
 def reference_regions(tris, n_points, cut, previous=None):
@@ -270,3 +277,69 @@ def _areas(points, tris):
     p = points[tris, :2]
     d1, d2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
     return 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+
+
+# ------------------------------------------------------------------ the band-sized shortcut
+
+
+def test_mesh_components_by_euler():
+    import triangle
+
+    # a square with a square hole: one component
+    box = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
+    hole = 0.4 + 0.2 * box
+    geo = {
+        "vertices": np.vstack([box, hole]),
+        "segments": np.array([[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4]]),
+        "holes": np.array([[0.5, 0.5]]),
+    }
+    t = triangle.triangulate(geo, "pqa0.01")
+    tris = t["triangles"]
+    nb = len(set(map(tuple, np.sort(edges_with_one_cell(tris), axis=1).tolist())))
+    assert mesh_components(len(t["vertices"]), len(tris), 2, nb) == 1
+    # two copies side by side, apart: two components
+    two = np.vstack([tris, tris + len(t["vertices"])])
+    assert mesh_components(2 * len(t["vertices"]), len(two), 4, 2 * nb) == 2
+    assert mesh_components(4, 2, 1, 3) is None  # inconsistent counts
+
+
+def edges_with_one_cell(tris):
+    e = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+    uniq, count = np.unique(e, axis=0, return_counts=True)
+    return uniq[count == 1]
+
+
+def test_closes_no_loop():
+    on = np.zeros(10, dtype=bool)
+    on[[0, 9]] = True
+    assert closes_no_loop(np.array([[1, 2], [2, 3]]), on)
+    assert not closes_no_loop(np.array([[1, 2], [2, 3], [3, 1]]), on)  # closed
+    assert not closes_no_loop(np.array([[0, 1], [1, 9]]), on)  # boundary to boundary
+    assert not closes_no_loop(np.array([[0, 9]]), on)  # one edge across a corner
+    assert closes_no_loop(np.array([[0, 1], [1, 2]]), on)  # from the boundary inwards
+    assert closes_no_loop(np.zeros((0, 2), dtype=int), on)
+
+
+def test_the_shortcut_is_taken_only_when_nothing_can_be_split(coarse_square, monkeypatch):
+    from pvcurveinsert.core import assemble
+
+    pts, tris = coarse_square
+    calls = []
+    real = assemble.label_regions
+    monkeypatch.setattr(assemble, "label_regions", lambda *a, **k: calls.append(1) or real(*a, **k))
+    res = _run(pts, tris, [EXAMPLE1_CUBIC * [0.5, 1] + [0.25, 0]])  # inside, open
+    assert calls == [] and np.unique(res.cell_data["Region"]).tolist() == [0]
+    _check_region_definition(res)
+    res = _run(pts, tris, [np.array([[0.0, 0.5], [0.5, 0.55]])], kind="polyline")  # from the edge
+    assert calls == [] and np.unique(res.cell_data["Region"]).tolist() == [0]
+    res = _run(pts, tris, [circle(radius=0.2)])
+    assert calls == [1] and len(np.unique(res.cell_data["Region"])) == 2
+    # a mesh of two apart squares: never one region, whatever the curve
+    two_pts = np.vstack([pts, pts + [2.0, 0.0, 0.0]])
+    two_tris = np.vstack([tris, tris + len(pts)])
+    res = _run(two_pts, two_tris, [EXAMPLE1_CUBIC * [0.5, 1] + [0.25, 0]])
+    assert calls == [1, 1]
+    region = res.cell_data["Region"]
+    assert np.unique(region).tolist() == [0, 1]
+    cent = res.points[res.triangles, 0].mean(axis=1)
+    assert (region[cent < 1.5] == 0).all() and (region[cent > 1.5] == 1).all()

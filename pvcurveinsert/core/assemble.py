@@ -25,12 +25,14 @@ import numpy as np
 
 from . import names
 from .errors import InternalError
+from .meshcheck import _loops
 from .overlap import triangle_overlaps
+from .prepare import cached_boundary
 from .quality import min_angles
-from .regions import label_regions, previous_regions
+from .regions import closes_no_loop, label_regions, mesh_components, previous_regions
 from .result import InsertionResult
 from .transfer import interpolate_point_array, is_density, largest_overlap, overlap_mean
-from .trimesh import CURVE, NEXT, PREV, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
+from .trimesh import CURVE, NEXT, PREV, V_BOUNDARY, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
 
 
 class Slots:
@@ -244,14 +246,17 @@ def assemble(
     cd[names.CELL_STATUS] = cell_status
     cd[names.ORIGINAL_CELL_ID] = ocid
     curve_edges = _curve_edge_table(ctx, local_to_out)
-    cd[names.REGION] = label_regions(
-        out_tris,
-        len(out_points),
-        curve_edges[:, :2],
-        previous=cd.get(names.REGION) if previous is not None else None,
-        xy=out_points[:, :2],
-        previous_max=int(previous.max()) if previous is not None and len(previous) else None,
-    )
+    if previous is None and _one_region(ctx, flags):
+        cd[names.REGION] = np.zeros(len(out_tris), dtype=np.int32)
+    else:
+        cd[names.REGION] = label_regions(
+            out_tris,
+            len(out_points),
+            curve_edges[:, :2],
+            previous=cd.get(names.REGION) if previous is not None else None,
+            xy=out_points[:, :2],
+            previous_max=int(previous.max()) if previous is not None and len(previous) else None,
+        )
 
     removed_flag = np.zeros(n, dtype=np.uint8)
     removed_flag[removed_global] = 1
@@ -416,6 +421,24 @@ def _cell_data(ctx, arrays: dict, crow: Slots, changed: _ChangedCells, lpts, new
         out[crow.new] = arr[source_cells] if new_values[key] is None else new_values[key]
         cd[key] = out
     return cd
+
+
+def _one_region(ctx, flags: np.ndarray) -> bool:
+    """Whether the output is certainly one region, without a whole-mesh pass: the
+    input is connected (Euler's formula on its cached boundary) and this call's
+    curves close no loop (:func:`.regions.closes_no_loop`, band-sized)."""
+    chains = [np.asarray(r.chain, dtype=np.int64) for r in ctx.curves]
+    edges = np.concatenate([np.column_stack([c[:-1], c[1:]]) for c in chains if len(c) > 1])
+    if not closes_no_loop(edges, (flags & V_BOUNDARY) != 0):
+        return False
+    boundary = cached_boundary(ctx.tris)
+    if boundary is None:  # pragma: no cover - prepare_run always leaves it
+        return False
+    used = np.zeros(len(ctx.xy), dtype=bool)
+    used[ctx.tris.reshape(-1)] = True
+    loops = len(_loops(boundary)[0]) if len(boundary) else 0
+    c = mesh_components(int(np.count_nonzero(used)), len(ctx.tris), loops, len(boundary))
+    return c == 1
 
 
 def _curve_edge_table(ctx, local_to_out: np.ndarray) -> np.ndarray:

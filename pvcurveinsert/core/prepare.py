@@ -280,6 +280,13 @@ def boundary_edges(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return check_conforming(xy, tris)
 
 
+def cached_boundary(tris: np.ndarray) -> np.ndarray | None:
+    """The boundary edges :func:`boundary_edges` remembered for ``tris``, or None
+    (never computed here: for callers that only want it when it is free)."""
+    ref, edges = _last_boundary
+    return edges if ref() is tris else None
+
+
 def domain(xy: np.ndarray, tris: np.ndarray) -> Domain:
     """The inside/outside tests of the domain of ``tris`` (built once per mesh).
 

@@ -31,6 +31,8 @@ import numpy as np
 from .errors import InternalError, InvalidMeshError
 
 _MAX_ROUNDS = 200  # hooking rounds; each at least halves the roots in practice
+# numpy 1.25 made ufunc.at fast (it was a Python-speed loop per element before).
+_FAST_UFUNC_AT = tuple(int(x) for x in np.__version__.split(".")[:2]) >= (1, 25)
 
 
 def label_regions(
@@ -93,6 +95,64 @@ def label_regions(
     return _renumber(first, previous, tris, xy, previous_max)
 
 
+def closes_no_loop(edges: np.ndarray, on_boundary: np.ndarray) -> bool:
+    """Whether curve ``edges`` close no loop, even with the whole boundary counted as
+    one vertex: then they split no region of a connected mesh.
+
+    A face of the planar graph of the boundary and the curves is split only by
+    a new cycle; merging every boundary vertex into one node can only add
+    cycles, so ``True`` is never wrong (``False`` may be: a curve from the
+    outer boundary to a hole splits nothing).  Band-sized: ``edges`` are the
+    curve edges, ``on_boundary`` flags their vertices (same ids).
+
+    Examples
+    --------
+    >>> flags = np.array([True, False, False, True])
+    >>> closes_no_loop(np.array([[1, 2]]), flags)  # inside, open
+    True
+    >>> closes_no_loop(np.array([[0, 1], [1, 2], [2, 3]]), flags)  # boundary to boundary
+    False
+    """
+    edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    if not len(edges):
+        return True
+    ids, inv = np.unique(edges.reshape(-1), return_inverse=True)
+    node = inv.reshape(-1, 2) + 1
+    node[np.asarray(on_boundary, dtype=bool)[edges]] = 0  # the boundary, one node
+    node = np.sort(node, axis=1)
+    node = node[node[:, 0] != node[:, 1]] if len(node) else node
+    if len(node) != len(edges):
+        return False  # an edge from the boundary to the boundary: a loop through it
+    pairs = np.unique(node, axis=0)
+    if len(pairs) != len(node):  # pragma: no cover - a curve edge listed twice
+        return False
+    n = len(ids) + 1
+    root = components(n, pairs[:, 0], pairs[:, 1])
+    used = np.zeros(n, dtype=bool)
+    used[pairs.reshape(-1)] = True
+    k = int(np.count_nonzero(root[used] == np.flatnonzero(used)))
+    return len(pairs) == int(used.sum()) - k  # a forest: no cycle
+
+
+def mesh_components(n_used: int, m: int, boundary_loops: int, n_boundary: int) -> int | None:
+    """Connected components of a triangulated planar domain, by Euler's formula.
+
+    ``V - E + F = C - H`` and ``L = C + H`` (every component has one outer
+    boundary loop, every hole one loop), so ``C = (V - E + F + L) / 2`` with
+    ``E = (3 F + boundary edges) / 2``.  None if the counts are inconsistent.
+
+    Examples
+    --------
+    >>> mesh_components(4, 2, 1, 4)  # a square of two triangles
+    1
+    """
+    twice_e = 3 * m + n_boundary
+    if twice_e % 2:
+        return None
+    c2 = n_used - twice_e // 2 + m + boundary_loops
+    return c2 // 2 if c2 % 2 == 0 and c2 > 0 else None
+
+
 def _cell_nodes(tris: np.ndarray, dirty: np.ndarray, n_points: int):
     """The union-find nodes: the clean vertices, and one extra node per cell
     whose corners are all dirty.  Returns each cell's node, the node count and
@@ -110,9 +170,11 @@ def _cell_nodes(tris: np.ndarray, dirty: np.ndarray, n_points: int):
 
 
 def scatter_min(target: np.ndarray, index: np.ndarray, values: np.ndarray) -> None:
-    """``target[index] = min(target[index], values)`` with repeated indices, in place
-    (``np.minimum.at`` without its cost on numpy 1.24: a plain assignment, then
-    the entries some smaller value missed are written again until none is).
+    """``target[index] = min(target[index], values)`` with repeated indices, in place.
+
+    ``np.minimum.at`` where it is fast (numpy >= 1.25); on older numpy, whose
+    ``ufunc.at`` is an order of magnitude slower, a plain assignment, then the
+    entries some smaller value missed are written again until none is.
 
     Examples
     --------
@@ -121,6 +183,9 @@ def scatter_min(target: np.ndarray, index: np.ndarray, values: np.ndarray) -> No
     >>> t.tolist()
     [3, 9, 7]
     """
+    if _FAST_UFUNC_AT:
+        np.minimum.at(target, index, values)
+        return
     keep = values < target[index]
     index, values = index[keep], values[keep]
     while len(index):
@@ -146,7 +211,14 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """
     p = np.arange(n, dtype=np.int64)
     a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
+    # Round 0: every node is its own root, so the edges' ends are the roots.
+    scatter_min(p, np.maximum(a, b), np.minimum(a, b))
     for _ in range(_MAX_ROUNDS):
+        while True:  # pointer jumping until every node points at its root
+            q = p[p]
+            if np.array_equal(q, p):
+                break
+            p = q
         ra, rb = p[a], p[b]
         apart = ra != rb
         if not apart.any():
@@ -154,11 +226,6 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         a, b, ra, rb = a[apart], b[apart], ra[apart], rb[apart]
         # Pointers only ever go down: no cycles.
         scatter_min(p, np.maximum(ra, rb), np.minimum(ra, rb))
-        while True:
-            q = p[p]
-            if np.array_equal(q, p):
-                break
-            p = q
     raise InternalError(f"the region labelling did not settle in {_MAX_ROUNDS} rounds")
 
 
