@@ -209,24 +209,33 @@ def components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     >>> components(5, np.array([3, 1]), np.array([4, 3])).tolist()
     [0, 1, 2, 1, 1]
     """
-    p = np.arange(n, dtype=np.int64)
-    a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
+    # int32 where it fits: half the memory traffic of the gathers, which are the cost.
+    dtype = np.int32 if n < 2**31 - 1 else np.int64
+    p = np.arange(n, dtype=dtype)
+    a, b = np.asarray(a, dtype=dtype), np.asarray(b, dtype=dtype)
     # Round 0: every node is its own root, so the edges' ends are the roots.
     scatter_min(p, np.maximum(a, b), np.minimum(a, b))
     for _ in range(_MAX_ROUNDS):
-        while True:  # pointer jumping until every node points at its root
-            q = p[p]
-            if np.array_equal(q, p):
-                break
-            p = q
+        _jump(p)
         ra, rb = p[a], p[b]
         apart = ra != rb
         if not apart.any():
-            return p
-        a, b, ra, rb = a[apart], b[apart], ra[apart], rb[apart]
-        # Pointers only ever go down: no cycles.
+            return p.astype(np.int64)
+        # Pointers only ever go down: no cycles.  (An edge inside one tree hooks
+        # its root onto itself, a no-op: no need to leave those out first.)
         scatter_min(p, np.maximum(ra, rb), np.minimum(ra, rb))
+        a, b = a[apart], b[apart]
     raise InternalError(f"the region labelling did not settle in {_MAX_ROUNDS} rounds")
+
+
+def _jump(p: np.ndarray) -> None:
+    """Pointer jumping in place until every node points at its root, on the
+    nodes that do not yet (fewer at each step)."""
+    idx = np.flatnonzero(p[p] != p)
+    while len(idx):
+        p[idx] = p[p[idx]]
+        parent = p[idx]
+        idx = idx[p[parent] != parent]
 
 
 def _mark_mixed_stars(tris: np.ndarray, previous: np.ndarray, dirty: np.ndarray) -> None:
