@@ -428,7 +428,8 @@ def _one_region(ctx, flags: np.ndarray) -> bool:
     input is connected (Euler's formula on its cached boundary) and this call's
     curves close no loop (:func:`.regions.closes_no_loop`, band-sized)."""
     chains = [np.asarray(r.chain, dtype=np.int64) for r in ctx.curves]
-    edges = np.concatenate([np.column_stack([c[:-1], c[1:]]) for c in chains if len(c) > 1])
+    parts = [np.column_stack([c[:-1], c[1:]]) for c in chains if len(c) > 1]
+    edges = np.concatenate(parts) if parts else np.zeros((0, 2), dtype=np.int64)
     if not closes_no_loop(edges, (flags & V_BOUNDARY) != 0):
         return False
     boundary = cached_boundary(ctx.tris)
