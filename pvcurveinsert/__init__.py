@@ -19,6 +19,7 @@ from .core.errors import (
     CurveClippedWarning,
     CurveInsertError,
     CurveOffPlaneWarning,
+    DataWarning,
     InternalError,
     InvalidCurveError,
     InvalidMeshError,
@@ -34,6 +35,7 @@ __all__ = [
     "CurveInsertError",
     "CurveInsertFilter",
     "CurveOffPlaneWarning",
+    "DataWarning",
     "InternalError",
     "InvalidCurveError",
     "InvalidMeshError",
@@ -58,7 +60,7 @@ _LAZY = {
 if "pyvista" in __import__("sys").modules:
     from . import api as _api  # noqa: F401
 
-_SUBMODULES = ("datasets", "plotting", "cli", "api", "algorithm", "vtkio", "live")
+_SUBMODULES = ("datasets", "plotting", "cli", "api", "algorithm", "vtkio", "live", "io")
 
 
 def __getattr__(name: str):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import inspect
 from collections.abc import Sequence
 
+import numpy as np
 import pyvista as pv
 
 from .core.options import OPTIONS, Options, numpydoc_parameters
@@ -32,6 +33,7 @@ def insert_curve(
     refine: bool = True,
     min_angle: float = 25.65,
     max_refinement_points: int = 100_000,
+    cell_data_transfer: str = "conservative",
     progress_bar: bool = False,
     return_result: bool = False,
 ):
@@ -60,7 +62,8 @@ def insert_curve(
     pyvista.UnstructuredGrid or pyvista.PolyData
         Same type as the input.  Point arrays ``LengthScale``, ``PointStatus``,
         ``OriginalPointId``; cell arrays ``MinAngle``, ``CellStatus``,
-        ``OriginalCellId``; the input's own arrays; statistics in field data.
+        ``OriginalCellId``, ``Region``; the input's own arrays; statistics
+        and the curve edges (``CurveEdges``) in field data.
 
     Raises
     ------
@@ -102,11 +105,23 @@ def insert_curve(
     # arrays instead of copying them (deep=False), and the annotated input and
     # the curve polyline of the VTK filter's other ports are not built.
     wrapped = pv.wrap(result_to_vtk(result, mesh, deep=False))
+    _restore_bools(mesh, wrapped)
     return (wrapped, result) if return_result else wrapped
 
 
 if insert_curve.__doc__:  # None under python -OO
     insert_curve.__doc__ = insert_curve.__doc__.replace(_OPTIONS_MARK, numpydoc_parameters() + "\n")
+
+
+def _restore_bools(mesh, out) -> None:
+    """PyVista keeps bool arrays in VTK as uint8 and remembers them by name on the
+    Python object: the output, a new object, is told again (values 0/1 as they were)."""
+    if not isinstance(mesh, pv.DataSet):
+        return
+    for source, target in ((mesh.point_data, out.point_data), (mesh.cell_data, out.cell_data)):
+        for name in source.keys():
+            if name in target.keys() and source[name].dtype == np.bool_:
+                target[name] = np.asarray(target[name]).astype(bool)
 
 
 def annotated_input(mesh: pv.DataSet, result: InsertionResult) -> pv.DataSet:

@@ -214,6 +214,8 @@ def test_every_insertion_flag_reaches_insert_curve(files, tmp_path, monkeypatch,
             "20",
             "--max-refinement-points",
             "7",
+            "--cell-data-transfer",
+            "parent",
             "--no-progress",
         ]
     )
@@ -230,6 +232,7 @@ def test_every_insertion_flag_reaches_insert_curve(files, tmp_path, monkeypatch,
         "refine": False,
         "min_angle": 20.0,
         "max_refinement_points": 7,
+        "cell_data_transfer": "parent",
         "progress_bar": False,
     }
     assert {k: seen[k] for k in expected} == expected

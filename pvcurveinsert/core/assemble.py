@@ -24,10 +24,15 @@ from __future__ import annotations
 import numpy as np
 
 from . import names
+from .errors import InternalError
+from .meshcheck import _loops
+from .overlap import triangle_overlaps
+from .prepare import cached_boundary
 from .quality import min_angles
+from .regions import closes_no_loop, label_regions, mesh_components, previous_regions
 from .result import InsertionResult
-from .transfer import interpolate_point_array
-from .trimesh import CURVE, NEXT, PREV, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
+from .transfer import interpolate_point_array, is_density, largest_overlap, overlap_mean
+from .trimesh import CURVE, NEXT, PREV, V_BOUNDARY, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
 
 
 class Slots:
@@ -221,21 +226,37 @@ def assemble(
         if len(moved_out):
             out[moved_out] = vals[nq:]
         pd[key] = out
-    cd = {}
     arrays = {key: np.asarray(arr) for key, arr in cell_data.items()}
-    new_values = {key: _band_constant(arr, band.cells) for key, arr in arrays.items()}
-    if any(v is None for v in new_values.values()):
-        source_cells = _source_cells(ctx, lpts, new_local_tris)
-    for key, arr in arrays.items():
-        out = crow.take(arr)
-        out[crow.new] = arr[source_cells] if new_values[key] is None else new_values[key]
-        cd[key] = out
+    previous = None
+    if names.REGION in arrays:  # an earlier run's regions: carried like a material id
+        previous = arrays[names.REGION] = previous_regions(arrays[names.REGION])
+    changed_cells = _ChangedCells(
+        ctx,
+        crow,
+        gone=band.cells[gone],
+        new_tris=lpts[new_local_tris],
+        touched=touched,
+        touched_tris=lpts[kept_local[hit]] if len(touched) else np.zeros((0, 3, 2)),
+    )
+    cd = _cell_data(ctx, arrays, crow, changed_cells, lpts, new_local_tris)
     pd[names.LENGTH_SCALE] = ls_out
     pd[names.POINT_STATUS] = status
     pd[names.ORIGINAL_POINT_ID] = opid
     cd[names.MIN_ANGLE] = min_ang
     cd[names.CELL_STATUS] = cell_status
     cd[names.ORIGINAL_CELL_ID] = ocid
+    curve_edges = _curve_edge_table(ctx, local_to_out)
+    if previous is None and _one_region(ctx, flags):
+        cd[names.REGION] = np.zeros(len(out_tris), dtype=np.int32)
+    else:
+        cd[names.REGION] = label_regions(
+            out_tris,
+            len(out_points),
+            curve_edges[:, :2],
+            previous=cd.get(names.REGION) if previous is not None else None,
+            xy=out_points[:, :2],
+            previous_max=int(previous.max()) if previous is not None and len(previous) else None,
+        )
 
     removed_flag = np.zeros(n, dtype=np.uint8)
     removed_flag[removed_global] = 1
@@ -260,6 +281,7 @@ def assemble(
         "ReusedMeshChecks": int(reused),
     }
     field_data = {k: np.array([v]) for k, v in stats.items()}
+    field_data[names.CURVE_EDGES] = curve_edges
     for k, v in ctx.options.as_dict().items():
         field_data[f"Option_{k}"] = np.array([str(v) if not isinstance(v, (int, float)) else v])
 
@@ -314,6 +336,122 @@ def _nearest_cell_fallback(ctx, qxy, cell, bary):
         cell[k] = j
         bary[k] = (1 / 3, 1 / 3, 1 / 3)
     return cell
+
+
+class _ChangedCells:
+    """The band cells whose geometry changed, before and after, for the
+    conservative transfer: the input cells dropped or touched (a kept cell
+    with a smoothed vertex), and the output's new and touched cells -- the two
+    sets tile the same polygon, since no vertex on its rim moved."""
+
+    def __init__(self, ctx, crow: Slots, *, gone, new_tris, touched, touched_tris) -> None:
+        self.old = np.concatenate([gone, touched]).astype(np.int64)
+        self.rows = np.concatenate([crow.new, crow.position(touched)]).astype(np.int64)
+        self.n_new = len(new_tris)  # the first n_new rows are the new cells
+        self.tris = np.concatenate([new_tris, touched_tris]).reshape(-1, 3, 2)
+        self.ctx = ctx
+
+    def overlaps(self):
+        """(index into ``rows``, input cell, area) of every overlap, sorted by the first.
+
+        The overlaps of a cell add up to its area, up to the rounding of the
+        clipping (relative to the band's cells, not to the cell: a sliver of
+        area 1e-31 is clipped as accurately as its coordinates allow).  A cell
+        with no measurable overlap takes the input cell under its centroid
+        with all the weight (its area is then rounding anyway).
+        """
+        ctx = self.ctx
+        if not len(self.rows):  # the curve ran along existing edges: nothing changed
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty, np.zeros(0)
+        old_tris = ctx.xy[ctx.tris[self.old]]
+        i, j, w = triangle_overlaps(self.tris, old_tris)
+        j = self.old[j]
+        total = np.bincount(i, weights=w, minlength=len(self.rows))
+        area = _areas(self.tris)
+        slack = 1e-3 * area + 1e-9 * float(np.mean(area))
+        if not np.all(np.abs(total - area) <= slack):
+            bad = int(np.argmax(np.abs(total - area) - slack))
+            msg = (
+                f"the input cells covered by new cell {int(self.rows[bad])} add up to "
+                f"{total[bad]:.6g} of its area {area[bad]:.6g}"
+            )
+            raise InternalError(msg)
+        empty = np.flatnonzero(total <= 0.0)
+        if len(empty):
+            centre = self.tris[empty].mean(axis=1)
+            cell, bary = ctx.field.locate(centre)
+            cell = _nearest_cell_fallback(ctx, centre, cell, bary)
+            i = np.concatenate([i, empty])
+            j = np.concatenate([j, ctx.band.cells[cell]])
+            w = np.concatenate([w, np.maximum(area[empty], np.finfo(float).tiny)])
+            order = np.argsort(i, kind="stable")
+            i, j, w = i[order], j[order], w[order]
+        return i, j, w
+
+
+def _areas(tris: np.ndarray) -> np.ndarray:
+    d1, d2 = tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]
+    return 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+
+
+def _cell_data(ctx, arrays: dict, crow: Slots, changed: _ChangedCells, lpts, new_local_tris):
+    """The input's cell arrays on the output (see :mod:`.transfer` for the rules)."""
+    cd = {}
+    if not arrays:
+        return cd
+    if ctx.options.cell_data_transfer == "conservative":
+        new, old, w = changed.overlaps()
+        winner = None
+        for key, arr in arrays.items():
+            out = crow.take(arr)
+            if is_density(arr):  # new and touched cells: the overlap-weighted mean
+                out[changed.rows] = overlap_mean(arr, new, old, w, len(changed.rows))
+            else:  # new cells: the largest overlap; touched cells keep their own
+                if winner is None:
+                    winner = largest_overlap(new, old, w, len(changed.rows))[: changed.n_new]
+                out[crow.new] = arr[winner]
+            cd[key] = out
+        return cd
+    new_values = {key: _band_constant(arr, ctx.band.cells) for key, arr in arrays.items()}
+    if any(v is None for v in new_values.values()):
+        source_cells = _source_cells(ctx, lpts, new_local_tris)
+    for key, arr in arrays.items():
+        out = crow.take(arr)
+        out[crow.new] = arr[source_cells] if new_values[key] is None else new_values[key]
+        cd[key] = out
+    return cd
+
+
+def _one_region(ctx, flags: np.ndarray) -> bool:
+    """Whether the output is certainly one region, without a whole-mesh pass: the
+    input is connected (Euler's formula on its cached boundary) and this call's
+    curves close no loop (:func:`.regions.closes_no_loop`, band-sized)."""
+    chains = [np.asarray(r.chain, dtype=np.int64) for r in ctx.curves]
+    parts = [np.column_stack([c[:-1], c[1:]]) for c in chains if len(c) > 1]
+    edges = np.concatenate(parts) if parts else np.zeros((0, 2), dtype=np.int64)
+    if not closes_no_loop(edges, (flags & V_BOUNDARY) != 0):
+        return False
+    boundary = cached_boundary(ctx.tris)
+    if boundary is None:  # pragma: no cover - prepare_run always leaves it
+        return False
+    used = np.zeros(len(ctx.xy), dtype=bool)
+    used[ctx.tris.reshape(-1)] = True
+    loops = len(_loops(boundary)[0]) if len(boundary) else 0
+    c = mesh_components(int(np.count_nonzero(used)), len(ctx.tris), loops, len(boundary))
+    return c == 1
+
+
+def _curve_edge_table(ctx, local_to_out: np.ndarray) -> np.ndarray:
+    """Every curve edge of this call as (point, point, curve id) output ids, int64,
+    in curve order (the field-data array ``CurveEdges``)."""
+    parts = []
+    for k, run_ in enumerate(ctx.curves):
+        chain = local_to_out[np.asarray(run_.chain, dtype=np.int64)]
+        part = np.empty((max(len(chain) - 1, 0), 3), dtype=np.int64)
+        part[:, 0], part[:, 1], part[:, 2] = chain[:-1], chain[1:], k
+        parts.append(part)
+    return np.concatenate(parts) if parts else np.zeros((0, 3), dtype=np.int64)
 
 
 def _source_cells(ctx, lpts: np.ndarray, new_local_tris: np.ndarray) -> np.ndarray:

@@ -43,6 +43,7 @@ from .errors import InvalidOptionError
 
 KINDS = ("spline", "polyline")
 METHODS = ("gauss-seidel", "exact")
+TRANSFERS = ("conservative", "parent")
 
 
 @dataclass(frozen=True)
@@ -253,6 +254,20 @@ OPTIONS: tuple[OptionSpec, ...] = (
         low=0,
         advanced=True,
         metavar="N",
+    ),
+    OptionSpec(
+        "cell_data_transfer",
+        str,
+        "conservative",
+        "Cell data of new cells: conservative intersects them exactly with the input cells "
+        "(float arrays get the area-weighted mean, so the sum of value times area is kept; "
+        "other arrays the value of the largest overlap, on the cell's own side of the "
+        "curve); parent copies the input cell under the centroid.",
+        cli=("--cell-data-transfer",),
+        vtk="CellDataTransfer",
+        label="Cell Data Transfer",
+        choices=TRANSFERS,
+        advanced=True,
     ),
 )
 
