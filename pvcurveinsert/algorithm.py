@@ -27,7 +27,7 @@ from vtkmodules.vtkCommonDataModel import (
 )
 from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
 
-from .core.errors import CurveInsertError
+from .core.errors import CurveInsertError, InternalError
 from .core.options import Options
 from .vtkio import insert_curve_vtk, mesh_state
 
@@ -193,12 +193,16 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
         except _Aborted:
             self._report(vtkCommand.WarningEvent, "aborted; the outputs are empty")
             return 0
-        except CurveInsertError as exc:
+        except (CurveInsertError, ValueError) as exc:  # the caller's to fix: the message says how
             self._report(vtkCommand.ErrorEvent, str(exc))
+            return 0
+        except InternalError as exc:  # an engine invariant failed: a bug of ours
+            detail = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+            self._report(vtkCommand.ErrorEvent, f"internal error {exc!r}; please report:\n{detail}")
             return 0
         except Exception as exc:  # VTK would swallow it: report it ourselves
             detail = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
-            self._report(vtkCommand.ErrorEvent, f"internal error {exc!r}; please report:\n{detail}")
+            self._report(vtkCommand.ErrorEvent, f"{type(exc).__name__}: {exc}\n{detail}")
             return 0
         self._forward(caught)
         for output, data in zip(outputs, produced, strict=True):

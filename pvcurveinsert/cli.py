@@ -28,6 +28,7 @@ import numpy as np
 
 from . import __version__
 from .core.errors import CurveInsertError
+from .core.pages import batch_process
 
 PROG = "pvcurveinsert"
 EXIT_ERROR = 2
@@ -69,7 +70,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.run(args)
+        with batch_process():  # a command owns its process: see core.pages
+            return args.run(args)
     except (CommandLineError, CurveInsertError) as exc:
         print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_ERROR

@@ -28,7 +28,6 @@ from vtkmodules.vtkCommonDataModel import (
 from .core import names
 from .core.errors import InvalidCurveError, InvalidMeshError
 from .core.options import Options
-from .core.pages import ordinary_pages
 from .core.pipeline import run
 from .core.result import InsertionResult
 
@@ -474,10 +473,9 @@ def result_to_vtk(result: InsertionResult, like: vtkDataSet, *, deep: bool = Tru
     """
     field = statistics_field_data(result, like.GetFieldData())
     build = arrays_to_polydata if like.IsA("vtkPolyData") else arrays_to_unstructured_grid
-    with ordinary_pages():  # the cell offsets are a fresh mesh-sized array (see core.pages)
-        return build(
-            result.points, result.triangles, result.point_data, result.cell_data, field, deep=deep
-        )
+    return build(
+        result.points, result.triangles, result.point_data, result.cell_data, field, deep=deep
+    )
 
 
 def annotated_input(mesh: vtkDataSet, result: InsertionResult) -> vtkDataSet:

@@ -21,13 +21,22 @@ searched only if some cell array varies over the band.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from . import names
+from .errors import InternalError
 from .quality import min_angles
 from .result import InsertionResult
 from .transfer import interpolate_point_array
 from .trimesh import CURVE, NEXT, PREV, V_CURVE, V_MOVED, V_REFINED, V_REMOVED
+
+if TYPE_CHECKING:
+    from .band import Band
+    from .lengthscale import LengthScaleField
+    from .options import Options
 
 
 class Slots:
@@ -57,7 +66,7 @@ class Slots:
         self.movers = tail[~_in_sorted(drop, tail)]  # sorted
         self.targets = free[extra:]  # where the movers go
         if len(self.movers) != len(self.targets):  # pragma: no cover - counting guarantees it
-            raise RuntimeError("the rows to move do not fill the free slots")
+            raise InternalError("the rows to move do not fill the free slots")
 
     def take(self, values: np.ndarray) -> np.ndarray:
         """``values`` (n, ...) laid out for the output; the ``new`` rows are left unset."""
@@ -120,10 +129,42 @@ def _in_sorted(sorted_ids: np.ndarray, ids: np.ndarray) -> np.ndarray:
     return sorted_ids[pos] == ids
 
 
+@dataclass(frozen=True)
+class StitchInput:
+    """What :func:`assemble` reads: the checked input mesh, the band and the stages' record.
+
+    ``xy``, ``tris`` (counter-clockwise), ``ls`` (eq. 1, unscaled) and
+    ``input_min`` (every input cell's smallest angle) are the whole input;
+    ``band`` holds the finished band mesh, ``field`` its frozen length-scale
+    field, ``curves`` the :class:`~.pipeline.CurveRun` of each curve (chain,
+    placement), ``sweeps`` the placement's Gauss-Seidel sweeps.
+    """
+
+    xy: np.ndarray
+    tris: np.ndarray
+    ls: np.ndarray
+    input_min: np.ndarray
+    band: Band
+    field: LengthScaleField
+    curves: list
+    options: Options
+    sweeps: int
+
+    @property
+    def mesh(self):
+        """The band's :class:`~.trimesh.TriMesh`, as the stages left it."""
+        return self.band.mesh
+
+    @property
+    def band_local_tris(self) -> np.ndarray:
+        """The band's input cells in band-local vertex ids."""
+        return self.band.local
+
+
 def assemble(
-    ctx, *, points, z0, orientation, point_data, cell_data, reused: bool = False
+    ctx: StitchInput, *, points, z0, orientation, point_data, cell_data, reused: bool = False
 ) -> InsertionResult:
-    """Build the :class:`InsertionResult` of a finished run."""
+    """Build the :class:`InsertionResult` of a finished run (``ctx``: see :class:`StitchInput`)."""
     input_min = ctx.input_min
     band, tris = ctx.band, ctx.tris
     n, m, nbv = len(ctx.xy), len(tris), len(band.vertices)
@@ -158,7 +199,7 @@ def assemble(
     crow = Slots(m, band.cells[gone], len(new_local_tris))  # band.cells is sorted
     new_tris = local_to_out[new_local_tris]
     if (new_tris < 0).any():  # pragma: no cover - would be an engine bug
-        raise RuntimeError("a new triangle uses a removed vertex")
+        raise InternalError("a new triangle uses a removed vertex")
     if orientation < 0:
         new_tris = new_tris[:, ::-1]
     input_tris = tris if orientation > 0 else tris[:, ::-1]

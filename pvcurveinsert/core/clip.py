@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .curve import Curve
+from .errors import InvalidCurveError
 from .meshcheck import box_pairs
 from .predicates import orient2d_array
 
@@ -67,7 +68,7 @@ class SubCurve:
         else:
             if not 0.0 <= s0 < s1 <= total:
                 msg = f"need 0 <= s_start < s_end <= {total:.6g}, got {s0:.6g}, {s1:.6g}"
-                raise ValueError(msg)
+                raise InvalidCurveError(msg)
             length = s1 - s0
         self._parent = parent
         self._s0, self._s1, self._len = s0, s1, float(length)
@@ -137,7 +138,7 @@ class SubCurve:
         """Dense sampling with the corners included, as :meth:`Curve.polyline`."""
         if not (np.isfinite(max_spacing) and max_spacing > 0):
             msg = f"max_spacing must be a positive number, got {max_spacing!r}"
-            raise ValueError(msg)
+            raise InvalidCurveError(msg)
         a, b = self._corners[:-1], self._corners[1:]
         n = np.maximum(1, np.ceil((b - a) / max_spacing)).astype(np.int64)
         first = np.cumsum(n) - n
@@ -431,7 +432,8 @@ def keep_chords_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 
     chord stays inside (or ``rounds`` halvings are done; what is left the
     recovery reports).  ``s_initial`` follows ``s_final`` by interpolation.
 
-    Returns ``(s_initial, s_final)``, unchanged when every chord is inside.
+    Returns ``(s_initial, s_final)``, unchanged when every chord is inside
+    (:func:`points_inside` also returns the points).
 
     Examples
     --------
@@ -442,35 +444,57 @@ def keep_chords_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 
     >>> len(s1) > 2
     True
     """
+    s0, s1, _ = points_inside(curve, s_initial, s_final, domain, rounds)
+    return s0, s1
+
+
+def points_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 24):
+    """:func:`keep_chords_inside`, and the curve's points at the final arc lengths.
+
+    The points are those whose chords were tested (each evaluated once), so
+    the chords inserted are the ones tested: ``(s_initial, s_final, points)``.
+
+    Examples
+    --------
+    >>> d = Domain(np.array([[0.0, 0], [1, 0], [0, 1]]), np.array([[0, 1], [1, 2], [2, 0]]))
+    >>> c = Curve([[0.1, 0.1], [0.5, 0.2]], kind="polyline")
+    >>> _, s, p = points_inside(c, np.array([0.0, c.length]), np.array([0.0, c.length]), d)
+    >>> p.round(9).tolist()
+    [[0.1, 0.1], [0.5, 0.2]]
+    """
     s_final = np.asarray(s_final, dtype=np.float64)
     s_initial = np.asarray(s_initial, dtype=np.float64)
     s = s_final
     total = curve.length
     cap = 4 * len(s) + 64  # a curve that is itself outside would split forever
+    p = None
     for _ in range(rounds):
         ends = np.append(s, total) if curve.closed else s
         a, b = ends[:-1], ends[1:]
-        out = _chords_outside(curve, s, domain)
+        p = curve.xy(s)
+        out = _chords_outside(curve, s, domain, p)
         out &= (b - a) > _REL_TOL * total
         if not out.any() or len(s) + np.count_nonzero(out) > cap:
             break
         s = np.sort(np.concatenate([s, 0.5 * (a[out] + b[out])]))
+        p = None
+    if p is None:  # the rounds ran out after adding points (or there were none)
+        p = curve.xy(s)
     if len(s) == len(s_final):
-        return s_initial, s_final
-    return np.interp(s, s_final, s_initial), s
+        return s_initial, s_final, p
+    return np.interp(s, s_final, s_initial), s, p
 
 
-def _chords_outside(curve, s: np.ndarray, domain: Domain) -> np.ndarray:
+def _chords_outside(curve, s: np.ndarray, domain: Domain, points=None) -> np.ndarray:
     """Whether the chord from each point ``s[i]`` to the next (on a closed curve
     the last one back to the first) crosses the boundary or has its midpoint outside.
 
-    The points are evaluated once, in the call the insertion makes too (so
-    the chords tested are the ones inserted).  Only the chords whose box
+    ``points``: ``curve.xy(s)`` if the caller has them.  Only the chords whose box
     comes near the box of a boundary edge are tested against edges, and only
     against those edges; the others meet no boundary edge, so each run of
     them lies on one side of the boundary: the side of its first midpoint.
     """
-    p = curve.xy(s)
+    p = curve.xy(s) if points is None else points
     q = np.concatenate([p[1:], p[:1]]) if curve.closed else p[1:]
     if not curve.closed:
         p = p[:-1]

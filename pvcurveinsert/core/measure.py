@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InvalidMeshError
+from .errors import InternalError, InvalidMeshError
 from .predicates import CCW_BOUND, orient2d_exact
 
 CHUNK = 16384  # cells per chunk: a chunk's temporaries stay in the CPU caches
@@ -247,7 +247,7 @@ def _orientation(xy, t, n_pos: int, n_neg: int, unsure: list) -> int:
     if not zero and n_pos == 0:
         return -1
     _raise_bad_cells(xy, t, zero, n_pos, n_neg)
-    raise AssertionError("unreachable")  # pragma: no cover
+    raise InternalError("unreachable: cells both valid and invalid")  # pragma: no cover
 
 
 def _raise_bad_index(t: np.ndarray, n: int) -> None:

@@ -1,4 +1,11 @@
-"""Fresh memory in ordinary pages for the length of a call.
+"""Opt-in tuning of the whole process for batch runs: ordinary pages, no cyclic collector.
+
+Nothing in the library enters these blocks: a library call (``insert_curve``,
+``pipeline.run``, the VTK filter in ParaView) changes no state of the
+process, so it is safe beside other threads.  A program that owns its
+process -- the ``pvcurveinsert`` command line and the scripts in
+``benchmarks/`` -- opts in with :func:`batch_process` around its work; both
+settings are process-wide while the block runs.
 
 numpy asks Linux to back every large array with 2 MiB transparent huge pages
 (``madvise(MADV_HUGEPAGE)``).  Where the kernel's THP ``defrag`` setting is
@@ -13,14 +20,23 @@ process took 0.59-0.95 s with the advice and 0.47-0.57 s without
 round").  In a loop that keeps reusing the same memory huge pages win a
 little, by fewer TLB misses; a call in ParaView or a script is the other case.
 
-So the advice is switched off while a call runs and restored afterwards, unless
-the user chose it explicitly with numpy's ``NUMPY_MADVISE_HUGEPAGE`` variable.
-Arrays allocated during the call, the results included, live in 4 KiB pages;
-nothing else changes (numpy's flag only decides whether it calls ``madvise``).
+So :func:`ordinary_pages` switches the advice off while a block runs and
+restores it afterwards, unless the user chose it explicitly with numpy's
+``NUMPY_MADVISE_HUGEPAGE`` variable.  Arrays allocated during the block, the
+results included, live in 4 KiB pages; nothing else changes (numpy's flag only
+decides whether it calls ``madvise``).  The switch is numpy's private
+``_set_madvise_hugepage``; where numpy has none, the block does nothing.
+
+The band surgery allocates many small lists and tuples; none of them form
+reference cycles, but each allocation burst triggers a collection that walks
+every tracked object of the process (about a tenth of a run at 1 M
+vertices).  :func:`collector_paused` pauses Python's cyclic collector for a
+block (reference counting still frees everything at once).
 """
 
 from __future__ import annotations
 
+import gc
 import os
 import threading
 from collections.abc import Iterator
@@ -87,3 +103,45 @@ def ordinary_pages() -> Iterator[None]:
                 _depth -= 1
                 if _depth == 0:
                     _SET_ADVICE(_saved)
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector inside the block (process-wide).
+
+    The collector resumes, as it was, when the block ends or raises.  Not for
+    library code: another thread's cycles wait as long as the block runs.
+
+    Examples
+    --------
+    >>> import gc
+    >>> was = gc.isenabled()
+    >>> with collector_paused():
+    ...     gc.isenabled()
+    False
+    >>> gc.isenabled() == was
+    True
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+@contextmanager
+def batch_process() -> Iterator[None]:
+    """:func:`collector_paused` and :func:`ordinary_pages`: the opt-in of a program that
+    owns its process (the command line, the benchmarks), never of the library.
+
+    Examples
+    --------
+    >>> import gc
+    >>> with batch_process():
+    ...     gc.isenabled(), huge_page_advice() in (False, None)
+    (False, True)
+    """
+    with collector_paused(), ordinary_pages():
+        yield

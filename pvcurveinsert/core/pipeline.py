@@ -5,33 +5,38 @@ band, runs the stages of §3 on the band's :class:`TriMesh` and stitches the
 band back into the untouched rest of the mesh.  If a stage needs room beyond
 the band it raises :class:`BandTooSmallError` and the whole insertion is
 retried on a wider band (the input is never modified, so a retry is clean).
+
+:data:`STAGES` is the whole run in the paper's order, one :class:`Stage` per
+step; it is also the progress table (each stage's share of the bar is its
+measured share of the time).  The stages on the band run on a
+:class:`BandState`, which holds the band and what the stages hand on to each
+other -- nothing of the whole mesh.  ``run`` changes no state of the process
+(see :mod:`.pages` for the opt-in the command line and the benchmarks use).
 """
 
 from __future__ import annotations
 
-import gc
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .assemble import assemble
-from .band import Band, build_band, curve_cells, curve_tube, points_near
-from .curve import Curve  # noqa: F401  (type of CurveRun.curve)
+from .assemble import StitchInput, assemble
+from .band import Band, build_band, curve_cells, curve_tube
+from .clip import Domain
+from .curve import Curve
 from .equidistribute import place_curve_points
 from .errors import BandTooSmallError, CurveInsertError, QualityWarning
 from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
-from .pages import ordinary_pages
-from .prepare import CheckedMesh, chords_inside, prepare_run
+from .prepare import CheckedMesh, PreparedRun, chords_inside, prepare_run
 from .quality import tri_min_angle
 from .recover import recover_chain
 from .refine import refine
-from .remove import remove_near_curve
+from .remove import remove_near_curves
 from .result import InsertionResult
 from .smooth import smooth_vertices
 from .swap import delaunay_swap, modified_triangles
@@ -41,58 +46,208 @@ Progress = Callable[[float, str], None]
 
 RING_SCHEDULE = (3, 5, 8, 12)
 
-STAGES = (
-    ("length scale", 0.03),
-    ("band", 0.10),
-    ("placement", 0.20),
-    ("removal", 0.35),
-    ("insertion", 0.45),
-    ("recovery", 0.55),
-    ("swapping", 0.65),
-    ("smoothing", 0.75),
-    ("refinement", 0.85),
-    ("stitching", 0.95),
-)
-_FRACTION = dict(STAGES)
-
 
 @dataclass
 class CurveRun:
-    """What the stages record about one curve."""
+    """What the stages record about one curve.
+
+    ``points`` are the curve's points at ``s_final``, computed once by the
+    placement: the insertion puts exactly these points in.
+    """
 
     curve: Curve
     s_initial: np.ndarray
     s_final: np.ndarray
     sweeps: int
+    points: np.ndarray
     chain: list = field(default_factory=list)
 
 
 @dataclass
-class Context:
-    """Everything the stages share for one attempt on one band."""
+class BandState:
+    """What the stages on one band read and write.
 
-    xy: np.ndarray
-    tris: np.ndarray
-    ls: np.ndarray  # eq. (1) at every input point, unscaled
-    input_min: np.ndarray  # every input cell's smallest angle
-    options: Options
-    band: Band
+    Nothing of the whole mesh: the band's mesh, its frozen length-scale
+    field (eq. 1 on the band's input vertices, the first ``n_input`` of the
+    mesh) and the band's smallest input angle; then what each stage hands on.
+    """
+
+    mesh: TriMesh
     field: LengthScaleField
-    curves: list  # CurveRun per curve, filled by the placement
-    inputs: list = field(default_factory=list)  # the Curve (or SubCurve) objects to insert
-    removed: list = field(default_factory=list)
-    moved: list = field(default_factory=list)
-    refined: list = field(default_factory=list)
-    unresolved: list = field(default_factory=list)
-    sweeps: int = 0
-    timings: dict = field(default_factory=dict)
-    snapshots: dict = field(default_factory=dict)
-    band_local_tris: np.ndarray | None = None
-    band_min_angle: float | None = None
+    options: Options
+    inputs: list  # the Curve (or SubCurve) objects to insert
+    n_input: int  # the band's input vertices: mesh vertices 0 .. n_input - 1
+    input_min_angle: float  # smallest angle of the band's input cells
+    domain: Domain  # inside/outside tests of the mesh's domain (for the placement's chords)
+    curves: list[CurveRun] = field(default_factory=list)  # filled by the placement
+    sweeps: int = 0  # Gauss-Seidel sweeps of the placement, over all curves
+    removed: list[int] = field(default_factory=list)  # band vertices, in removal order
+    moved: list[int] = field(default_factory=list)  # vertices the smoothing moved
+    refined: list[int] = field(default_factory=list)  # vertices the refinement added
+    unresolved: list[int] = field(default_factory=list)  # live cells still below min_angle
+    left_over: list[int] = field(default_factory=list)  # the refinement's unresolved cells
+    retry: set[int] | None = None  # cells for the second refinement (None: no second round)
 
-    @property
-    def mesh(self) -> TriMesh:
-        return self.band.mesh
+
+def place(state: BandState) -> None:
+    """Initial placement and equidistribution of each curve's points (eq. 4)."""
+    opt = state.options
+    for c in state.inputs:
+        placed = place_curve_points(
+            c,
+            state.field,
+            method=opt.equidistribution,
+            tol=opt.equidistribution_tolerance,
+            max_sweeps=opt.max_sweeps,
+        )
+        # Extra points where a chord would cut through a hole or a concave corner.
+        s0, s1, points = chords_inside(c, placed.s_initial, placed.s_final, state.domain)
+        state.curves.append(CurveRun(c, s0, s1, placed.sweeps, points))
+        state.sweeps += int(placed.sweeps)
+
+
+def remove(state: BandState) -> None:
+    """Removal of the band's vertices too near a curve (see :func:`.remove.remove_near_curves`)."""
+    opt = state.options
+    curves = [run_.curve for run_ in state.curves]
+    state.removed = remove_near_curves(
+        state.mesh,
+        state.n_input,
+        curves,
+        state.field,
+        opt.removal_factor,
+        opt.length_scale_factor,
+    )
+
+
+def insert(state: BandState) -> None:
+    """Each placed point becomes a vertex (split a cell or an edge, or reuse a vertex)."""
+    for k, run_ in enumerate(state.curves):
+        pts = run_.points
+        ls = state.field(pts)
+        run_.chain = insert_curve_points(state.mesh, pts, ls, closed=run_.curve.closed)
+        check_chain(run_.chain, pts, ls, closed=run_.curve.closed, curve=k)  # not all on 1 vertex
+
+
+def recover(state: BandState) -> None:
+    """Flips until each pair of consecutive curve vertices is joined by an edge."""
+    for k, run_ in enumerate(state.curves):
+        run_.chain = recover_chain(state.mesh, run_.chain, curve_id=k)
+
+
+def swap(state: BandState) -> None:
+    """Local Delaunay swaps among the cells the stages so far made."""
+    delaunay_swap(state.mesh, modified_triangles(state.mesh))
+
+
+def smooth(state: BandState) -> None:
+    """Optimisation-based smoothing of the free vertices next to the curves."""
+    if not state.options.smooth:
+        return
+    mesh = state.mesh
+    todo: list[int] = []
+    seen: set[int] = set()
+    for run_ in state.curves:
+        for v in run_.chain:
+            _add_free_neighbours(mesh, v, todo, seen)
+    state.moved = list(smooth_vertices(mesh, todo, threshold=_smoothing_threshold(state)))
+
+
+def refinement(state: BandState) -> None:
+    """Circumcentre refinement of the cells below ``min_angle``, seeded by the changed cells."""
+    if not state.options.refine:
+        return  # refinement off: no quality promise, no warning
+    seeds = set(modified_triangles(state.mesh).tolist())
+    for v in state.moved:
+        seeds.update(state.mesh.star(v))
+    state.left_over = list(_refine_once(state, seeds).unresolved_triangles)
+
+
+def smooth_left_over(state: BandState) -> None:
+    """Smoothing round what the refinement could not fix (only if it left cells).
+
+    It often frees them: the fixed curve vertices are not the only culprits.
+    The cells it touches are refined once more by :func:`refine_again`.
+    """
+    if not (state.left_over and state.options.refine and state.options.smooth):
+        return
+    mesh = state.mesh
+    todo: list[int] = []
+    seen: set[int] = set()
+    for t in state.left_over:
+        if mesh.alive[t]:
+            for v in mesh.tri(t):
+                _add_free_neighbours(mesh, v, todo, seen)
+                if not mesh.vflag[v] & (V_FROZEN | V_CURVE | V_REMOVED):
+                    if v not in seen:
+                        seen.add(v)
+                        todo.append(v)
+    moved = smooth_vertices(mesh, todo, threshold=state.options.min_angle)
+    state.moved = sorted(set(state.moved) | set(moved))
+    again = {t for t in state.left_over if mesh.alive[t]}
+    for v in moved:
+        again.update(mesh.star(v))
+    state.retry = again
+
+
+def refine_again(state: BandState) -> None:
+    """The second refinement, of the cells the second smoothing round touched."""
+    if state.retry is None:
+        return
+    _refine_once(state, state.retry)
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One step of a run: its name, its share of the progress bar and its work.
+
+    ``run`` works on a :class:`BandState`; the whole-mesh steps before and
+    after the band (checks and eq. 1, cutting the band out, stitching it back)
+    have none: :func:`run` does them, around the band stages.
+    """
+
+    name: str
+    weight: float  # share of a run's time: the progress bar advances by it
+    run: Callable[[BandState], None] | None = None
+
+
+# Each weight is the stage's median share of the engine's time, in percent,
+# measured with ``python benchmarks/stages.py --sizes 40000 250000 1000000``
+# (both curves; the mean of the six shares) -- see docs/benchmarks.md.
+STAGES: tuple[Stage, ...] = (
+    Stage("length scale", 22.0),  # whole mesh: checks, eq. (1), min angles
+    Stage("band", 4.0),  # whole mesh: the cells near the curves
+    Stage("placement", 6.0, place),  # §3.1: initial placement, equidistribution
+    Stage("removal", 4.0, remove),  # §3.3: vertices too near the curve
+    Stage("insertion", 3.0, insert),  # §3.3: the curve points as vertices
+    Stage("recovery", 2.0, recover),  # §3.3: the curve edges, by flips
+    Stage("swapping", 2.0, swap),  # §3.4: local Delaunay swaps
+    Stage("smoothing", 20.0, smooth),  # §3.4: optimisation-based smoothing
+    Stage("refinement", 8.0, refinement),  # §3.4: circumcentre refinement
+    Stage("smoothing again", 0.5, smooth_left_over),  # only round cells still too poor
+    Stage("refinement again", 0.5, refine_again),
+    Stage("stitching", 28.0),  # whole mesh: the band back into the rest
+)
+BAND_STAGES: tuple[Stage, ...] = tuple(s for s in STAGES if s.run is not None)
+
+
+def progress_table(stages: Sequence[Stage] = STAGES) -> dict[str, float]:
+    """The fraction of the run done when each stage starts (the weights, normalised).
+
+    Examples
+    --------
+    >>> progress_table([Stage("a", 1.0), Stage("b", 3.0)])
+    {'a': 0.0, 'b': 0.25}
+    """
+    total = float(sum(s.weight for s in stages))
+    out, done = {}, 0.0
+    for s in stages:
+        out[s.name] = done / total
+        done += s.weight
+    return out
+
+
+_FRACTION = progress_table()
 
 
 def run(
@@ -122,7 +277,8 @@ def run(
     point_data, cell_data : dict of str to array, optional
         Arrays to carry over to the output.
     progress : callable, optional
-        ``progress(fraction, stage)`` between stages; may raise to abort.
+        ``progress(fraction, stage)`` as each stage of :data:`STAGES` starts,
+        and ``progress(1.0, "done")`` at the end; may raise to abort.
     keep_stages : bool, default: False
         Record the whole mesh after each stage in ``stage_snapshots``.
     checked : CheckedMesh, optional
@@ -154,32 +310,6 @@ def run(
     >>> res.statistics["Inserted"] >= 2
     True
     """
-    with _cyclic_gc_paused(), ordinary_pages():  # see .pages: huge pages stall here
-        data = (point_data, cell_data)
-        return _run(points, triangles, curves, options, data, progress, keep_stages, checked)
-
-
-@contextmanager
-def _cyclic_gc_paused():
-    """Pause Python's cyclic garbage collector for the call.
-
-    The band surgery allocates many small lists and tuples; none of them form
-    reference cycles, but each allocation burst triggers a collection that
-    walks every tracked object of the process (about a tenth of the run at
-    1 M vertices).  Reference counting still frees everything at once; the
-    collector resumes, as it was, when the call returns or raises.
-    """
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was_enabled:
-            gc.enable()
-
-
-def _run(points, triangles, curves, options, data, progress, keep_stages, checked):
-    point_data, cell_data = data
     options = options or Options()
     t0 = time.perf_counter()
     _report(progress, "length scale")
@@ -189,15 +319,17 @@ def _run(points, triangles, curves, options, data, progress, keep_stages, checke
     last_error: Exception | None = None
     for rings in RING_SCHEDULE:
         try:
-            ctx = _run_stages(prepared, options, rings, progress, keep_stages)
+            state, band, timings, snapshots = _run_stages(
+                prepared, options, rings, progress, keep_stages
+            )
         except BandTooSmallError as exc:
             last_error = exc
             continue
-        ctx.timings["validation and length scale"] = prep
+        timings["validation and length scale"] = prep
         _report(progress, "stitching")
         t = time.perf_counter()
         result = assemble(
-            ctx,
+            _stitch_input(prepared, band, state),
             points=np.asarray(points, dtype=np.float64),
             z0=prepared.z0,
             orientation=prepared.measures.orientation,
@@ -206,20 +338,20 @@ def _run(points, triangles, curves, options, data, progress, keep_stages, checke
             reused=prepared.reused,
         )
         result.checked_mesh = prepared.mesh
-        ctx.timings["stitching"] = time.perf_counter() - t
-        result.timings = dict(ctx.timings)
+        timings["stitching"] = time.perf_counter() - t
+        result.timings = dict(timings)
         result.timings["total"] = time.perf_counter() - t0
-        result.stage_snapshots = ctx.snapshots
-        if ctx.unresolved:
-            worst = min(tri_min_angle(ctx.mesh, t) for t in ctx.unresolved)
+        result.stage_snapshots = snapshots
+        if progress is not None:
+            progress(1.0, "done")
+        if state.unresolved:  # after the last progress call: a bar is closed by then
+            worst = min(tri_min_angle(state.mesh, t) for t in state.unresolved)
             msg = (
-                f"{len(ctx.unresolved)} cell(s) near the curve stay below min_angle="
+                f"{len(state.unresolved)} cell(s) near the curve stay below min_angle="
                 f"{options.min_angle:g} degrees (smallest angle now {worst:.2f}); the curve's own "
                 "geometry (sharp corners, features smaller than the mesh) prevents better"
             )
-            warnings.warn(msg, QualityWarning, stacklevel=3)
-        if progress is not None:
-            progress(1.0, "done")
+            warnings.warn(msg, QualityWarning, stacklevel=2)
         return result
     msg = (
         f"the curve could not be inserted even in a band of {RING_SCHEDULE[-1]} rings: {last_error}"
@@ -229,14 +361,17 @@ def _run(points, triangles, curves, options, data, progress, keep_stages, checke
 
 def _report(progress: Progress | None, stage: str) -> None:
     if progress is not None:
-        progress(_FRACTION.get(stage, 0.0), stage)
+        progress(_FRACTION[stage], stage)
 
 
-def _run_stages(prepared, options, rings, progress, keep_stages) -> Context:
-    """One attempt on a band of ``rings`` rings around the prepared curves."""
+def _run_stages(prepared: PreparedRun, options: Options, rings: int, progress, keep_stages):
+    """One attempt on a band of ``rings`` rings around the prepared curves.
+
+    Returns ``(state, band, timings, snapshots)``.
+    """
     xy, tris, curves = prepared.xy, prepared.tris, prepared.curves
-    ls, input_min = prepared.measures.length_scale, prepared.measures.min_angle
     timings: dict = {}
+    snapshots: dict = {}
     t = time.perf_counter()
     _report(progress, "band")
     tube = prepared.tube
@@ -244,145 +379,78 @@ def _run_stages(prepared, options, rings, progress, keep_stages) -> Context:
         tube = curve_tube(xy, tris, curves, rings)  # the only whole-mesh passes of the band
     crossed = np.unique(np.concatenate([curve_cells(xy, tris, c, tube) for c in curves]))
     band = build_band(xy, tris, crossed, rings, tube)
-    local = band.local
-    fld = LengthScaleField(
-        xy[band.vertices], local, ls[band.vertices], factor=options.length_scale_factor
-    )
+    state = _band_state(prepared, band, options)
     timings["band"] = time.perf_counter() - t
-    ctx = Context(
-        xy=xy,
-        tris=tris,
-        ls=ls,
-        input_min=input_min,
-        options=options,
-        band=band,
-        field=fld,
-        curves=[],
-        inputs=list(curves),
-        timings=timings,
-        band_local_tris=local,
-    )
-    stages = (
-        ("placement", _place),
-        ("removal", _remove),
-        ("insertion", _insert),
-        ("recovery", _recover),
-        ("swapping", _swap),
-        ("smoothing", _smooth),
-        ("refinement", _refine),
-    )
     if keep_stages:
-        ctx.snapshots["initial"] = _snapshot(ctx)
-    for name, stage in stages:
-        _report(progress, name)
+        snapshots["initial"] = _snapshot(prepared, band, state)
+    for stage in BAND_STAGES:
+        _report(progress, stage.name)
         t = time.perf_counter()
-        stage(ctx)
-        timings[name] = time.perf_counter() - t
+        stage.run(state)
+        timings[stage.name] = time.perf_counter() - t
         if keep_stages:
-            ctx.snapshots[name] = _snapshot(ctx)
-    return ctx
+            snapshots[stage.name] = _snapshot(prepared, band, state)
+    return state, band, timings, snapshots
 
 
-def _snapshot(ctx: Context) -> dict:
+def _band_state(prepared: PreparedRun, band: Band, options: Options) -> BandState:
+    """The state the band stages start from: the band's mesh, field and input angles."""
+    ls, input_min = prepared.measures.length_scale, prepared.measures.min_angle
+    fld = LengthScaleField(
+        prepared.xy[band.vertices],
+        band.local,
+        ls[band.vertices],
+        factor=options.length_scale_factor,
+    )
+    state = BandState(
+        mesh=band.mesh,
+        field=fld,
+        options=options,
+        inputs=list(prepared.curves),
+        n_input=len(band.vertices),
+        input_min_angle=float(input_min[band.cells].min()),
+        domain=prepared.domain,
+    )
+    return state
+
+
+def _stitch_input(prepared: PreparedRun, band: Band, state: BandState) -> StitchInput:
+    """What :func:`.assemble.assemble` reads of the input, the band and the stages."""
+    return StitchInput(
+        xy=prepared.xy,
+        tris=prepared.tris,
+        ls=prepared.measures.length_scale,
+        input_min=prepared.measures.min_angle,
+        band=band,
+        field=state.field,
+        curves=state.curves,
+        options=state.options,
+        sweeps=state.sweeps,
+    )
+
+
+def _snapshot(prepared: PreparedRun, band: Band, state: BandState) -> dict:
     """The whole mesh as it stands after a stage, for pictures (Fig. 3).
 
     ``points``/``triangles`` is the untouched rest of the mesh plus the band's
     current state (removed points stay in ``points``, unused).
     """
-    mesh = ctx.mesh
+    xy, tris, mesh = prepared.xy, prepared.tris, state.mesh
     pts, tri, _ = mesh.arrays()
-    outside = np.ones(len(ctx.tris), dtype=bool)
-    outside[ctx.band.cells] = False
-    n = len(ctx.xy)
+    outside = np.ones(len(tris), dtype=bool)
+    outside[band.cells] = False
+    n = len(xy)
     flags = np.asarray(mesh.vflag)
     on_curve = np.flatnonzero(flags & V_CURVE)
     return {
-        "points": np.vstack([ctx.xy, pts]),
-        "triangles": np.vstack([ctx.tris[outside], tri + n]),
+        "points": np.vstack([xy, pts]),
+        "triangles": np.vstack([tris[outside], tri + n]),
         "curve_edges": np.asarray(mesh.constrained_edges(), dtype=np.int64).reshape(-1, 2) + n,
-        "removed_points": ctx.xy[ctx.band.vertices[ctx.removed]]
-        if ctx.removed
-        else np.zeros((0, 2)),
+        "removed_points": xy[band.vertices[state.removed]] if state.removed else np.zeros((0, 2)),
         "curve_vertices": pts[on_curve],
-        "initial_points": [c.curve.xy(c.s_initial) for c in ctx.curves],
-        "final_points": [c.curve.xy(c.s_final) for c in ctx.curves],
+        "initial_points": [c.curve.xy(c.s_initial) for c in state.curves],
+        "final_points": [c.points.copy() for c in state.curves],
     }
-
-
-def _place(ctx: Context) -> None:
-    opt = ctx.options
-    for c in ctx.inputs:
-        placed = place_curve_points(
-            c,
-            ctx.field,
-            method=opt.equidistribution,
-            tol=opt.equidistribution_tolerance,
-            max_sweeps=opt.max_sweeps,
-        )
-        # Extra points where a chord would cut through a hole or a concave corner.
-        s0, s1 = chords_inside(c, placed.s_initial, placed.s_final, ctx.xy, ctx.tris)
-        ctx.curves.append(CurveRun(c, s0, s1, placed.sweeps))
-        ctx.sweeps += int(placed.sweeps)
-
-
-def _remove(ctx: Context) -> None:
-    mesh = ctx.mesh
-    nbv = len(ctx.band.vertices)
-    cand = np.flatnonzero((np.asarray(mesh.vflag[:nbv]) & V_FROZEN) == 0)
-    if not len(cand) or ctx.options.removal_factor == 0:
-        return
-    pts = np.column_stack([np.asarray(mesh.px[:nbv])[cand], np.asarray(mesh.py[:nbv])[cand]])
-    # No limit exceeds removal_factor * the band's largest length scale (the
-    # field interpolates its vertex values): farther candidates stay whatever
-    # their limit, so the field is evaluated only for the near ones.
-    reach = ctx.options.removal_factor * ctx.options.length_scale_factor
-    reach *= float(np.nanmax(ctx.ls[ctx.band.vertices])) * (1.0 + 1e-9)
-    dist = np.full(len(cand), np.inf)
-    limit = np.zeros(len(cand))
-    for run_ in ctx.curves:
-        # Samples h apart along the curve are within h / 2 of each of its
-        # points: a candidate within reach of the curve is within reach + h / 2
-        # of a sample, and only those need their exact distance (the others
-        # stay farther than any limit, with or without it).
-        h = max(reach, run_.curve.length / 65536.0)
-        _, samples = run_.curve.polyline(h)
-        maybe = np.flatnonzero(points_near(pts, samples, 1.01 * (reach + 0.5 * h)))
-        s, d = run_.curve.closest(pts[maybe])
-        closer = d < dist[maybe]
-        dist[maybe[closer]] = d[closer]
-        limit[maybe[closer]] = 0.0
-        near = closer & (d < reach)
-        limit[maybe[near]] = ctx.options.removal_factor * ctx.field(run_.curve.xy(s[near]))
-    ctx.removed = list(remove_near_curve(mesh, cand.tolist(), dist, limit))
-
-
-def _insert(ctx: Context) -> None:
-    for k, run_ in enumerate(ctx.curves):
-        pts = run_.curve.xy(run_.s_final)
-        ls = ctx.field(pts)
-        run_.chain = insert_curve_points(ctx.mesh, pts, ls, closed=run_.curve.closed)
-        check_chain(run_.chain, pts, ls, closed=run_.curve.closed, curve=k)  # not all on 1 vertex
-
-
-def _recover(ctx: Context) -> None:
-    for k, run_ in enumerate(ctx.curves):
-        run_.chain = recover_chain(ctx.mesh, run_.chain, curve_id=k)
-
-
-def _swap(ctx: Context) -> None:
-    delaunay_swap(ctx.mesh, modified_triangles(ctx.mesh))
-
-
-def _smooth(ctx: Context) -> None:
-    if not ctx.options.smooth:
-        return
-    mesh = ctx.mesh
-    todo: list[int] = []
-    seen: set[int] = set()
-    for run_ in ctx.curves:
-        for v in run_.chain:
-            _add_free_neighbours(mesh, v, todo, seen)
-    ctx.moved = list(smooth_vertices(mesh, todo, threshold=_smoothing_threshold(ctx)))
 
 
 def _add_free_neighbours(mesh: TriMesh, v: int, todo: list, seen: set) -> None:
@@ -393,52 +461,21 @@ def _add_free_neighbours(mesh: TriMesh, v: int, todo: list, seen: set) -> None:
         todo.append(w)
 
 
-def _smoothing_threshold(ctx: Context) -> float:
+def _smoothing_threshold(state: BandState) -> float:
     """Smooth only stars worse than both the quality target and the band's
     original quality: vertices whose cells are already as good as the input
     keep their exact position (the paper's small "Smooth" counts), while on a
     poor input mesh everything below the target is still improved."""
-    if ctx.band_min_angle is None:  # from the whole-mesh pass: no new pass over the band
-        ctx.band_min_angle = float(ctx.input_min[ctx.band.cells].min())
-    return max(ctx.options.min_angle, ctx.band_min_angle)
+    return max(state.options.min_angle, state.input_min_angle)
 
 
-def _refine(ctx: Context) -> None:
-    mesh = ctx.mesh
-    if not ctx.options.refine:
-        return  # refinement off: no quality promise, no warning
-    seeds = set(modified_triangles(mesh).tolist())
-    for v in ctx.moved:
-        seeds.update(mesh.star(v))
-    res = _refine_once(ctx, seeds)
-    if res.unresolved_triangles and ctx.options.smooth:
-        # One more round: smoothing around what refinement could not fix
-        # often frees it (the fixed curve vertices are not the only culprits).
-        todo: list[int] = []
-        seen: set[int] = set()
-        for t in res.unresolved_triangles:
-            if mesh.alive[t]:
-                for v in mesh.tri(t):
-                    _add_free_neighbours(mesh, v, todo, seen)
-                    if not mesh.vflag[v] & (V_FROZEN | V_CURVE | V_REMOVED):
-                        if v not in seen:
-                            seen.add(v)
-                            todo.append(v)
-        moved = smooth_vertices(mesh, todo, threshold=ctx.options.min_angle)
-        ctx.moved = sorted(set(ctx.moved) | set(moved))
-        again = {t for t in res.unresolved_triangles if mesh.alive[t]}
-        for v in moved:
-            again.update(mesh.star(v))
-        res = _refine_once(ctx, again)
-
-
-def _refine_once(ctx: Context, seeds):
+def _refine_once(state: BandState, seeds):
     res = refine(
-        ctx.mesh,
+        state.mesh,
         sorted(seeds),
-        min_angle=ctx.options.min_angle,
-        max_points=max(0, ctx.options.max_refinement_points - len(ctx.refined)),
+        min_angle=state.options.min_angle,
+        max_points=max(0, state.options.max_refinement_points - len(state.refined)),
     )
-    ctx.refined.extend(res.new_vertices)
-    ctx.unresolved = [t for t in res.unresolved_triangles if ctx.mesh.alive[t]]
+    state.refined.extend(res.new_vertices)
+    state.unresolved = [t for t in res.unresolved_triangles if state.mesh.alive[t]]
     return res

@@ -13,7 +13,6 @@ inside becomes a curve of its own.
 from __future__ import annotations
 
 import warnings
-import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -21,9 +20,15 @@ import numpy as np
 
 from .background import INLINE_BELOW, Job
 from .band import Tube, curve_tube
-from .clip import ClipResult, Domain, clip_curve, keep_chords_inside
+from .clip import ClipResult, Domain, clip_curve, points_inside
 from .curve import Curve
-from .errors import CurveClippedWarning, CurveInsertError, InvalidCurveError, InvalidMeshError
+from .errors import (
+    CurveClippedWarning,
+    CurveInsertError,
+    InternalError,
+    InvalidCurveError,
+    InvalidMeshError,
+)
 from .lengthscale import vertex_length_scale
 from .measure import MeshMeasures, conforming_length_scale, measure_mesh
 from .meshcheck import boundary_from_keys, check_conforming, edge_keys, planar_coordinates
@@ -35,11 +40,6 @@ MIN_PIECE = 0.25
 
 # Cells per block of the edge keys made on the second core (see _topology).
 _KEY_BLOCK = 1 << 18
-
-# The boundary found by the last prepare_mesh, for the prepare_curves that
-# follows it on the same triangle array (one sort of the edges, not two).
-_last_boundary: tuple = (lambda: None, None)
-_last_domain: tuple = (lambda: None, None)
 
 
 def prepare_mesh(points, triangles) -> tuple[np.ndarray, float, np.ndarray, int]:
@@ -91,6 +91,7 @@ class CheckedMesh:
     measures: MeshMeasures  # orientation, every cell's min angle, eq. (1)
     boundary: np.ndarray  # the directed boundary edges of ``tris``
     shape: tuple[int, int]  # (points, cells) of the input it was made from
+    domain: Domain  # inside/outside tests against ``boundary`` (for clipping, chords)
 
     def matches(self, points, triangles) -> bool:
         """The sizes agree with these inputs (a sanity check, not a proof of sameness)."""
@@ -110,6 +111,11 @@ class PreparedRun:
     tube_rings: int  # the ring count the tube was made for
     mesh: CheckedMesh  # what a later run on the same arrays may reuse
     reused: bool = False  # the checks came from an earlier run's CheckedMesh
+
+    @property
+    def domain(self) -> Domain:
+        """The domain of ``tris`` (its boundary's inside/outside tests)."""
+        return self.mesh.domain
 
 
 def prepare_run(
@@ -179,7 +185,7 @@ def prepare_run(
         raise curve_error
     if tube is not None and measures.orientation < 0:
         tube.local = np.ascontiguousarray(tube.local[:, ::-1])  # as cells of ``work``
-    curves_in = clip_curves(objs, options, xy, work)
+    curves_in = clip_curves(objs, options, xy, work, mesh.domain)
     return PreparedRun(xy, z0, work, measures, curves_in, tube, rings, mesh)
 
 
@@ -191,7 +197,8 @@ def _checked_mesh(xy, z0, work, measures, boundary, inputs) -> CheckedMesh:
     mine += [a for a, given in ((xy, points), (work, triangles)) if not _shares(a, given)]
     for a in mine:
         a.flags.writeable = False
-    return CheckedMesh(xy, z0, work, measures, boundary, (len(xy), len(work)))
+    dom = Domain(xy, boundary)
+    return CheckedMesh(xy, z0, work, measures, boundary, (len(xy), len(work)), dom)
 
 
 def _shares(a: np.ndarray, given) -> bool:
@@ -205,12 +212,11 @@ def _prepare_curves_only(checked: CheckedMesh, points, triangles, curves, option
             f"the checked mesh has {checked.shape[0]} points and {checked.shape[1]} cells, the "
             f"input {len(points)} and {len(triangles)}: it was made from another mesh"
         )
-        raise ValueError(msg)
+        raise InvalidMeshError(msg)
     objs = make_curves(curves, options)
-    _remember_boundary(checked.tris, checked.boundary)
     xy, tris = checked.xy, checked.tris
     tube = curve_tube(xy, tris, objs, rings)
-    curves_in = clip_curves(objs, options, xy, tris)
+    curves_in = clip_curves(objs, options, xy, tris, checked.domain)
     return PreparedRun(
         xy, checked.z0, tris, checked.measures, curves_in, tube, rings, checked, reused=True
     )
@@ -247,26 +253,20 @@ def _mesh_arrays(points, triangles) -> tuple[np.ndarray, float, np.ndarray]:
 
 
 def _counter_clockwise(tris: np.ndarray, boundary: np.ndarray, orientation: int):
-    """The CCW triangles and their boundary, remembered for :func:`boundary_edges`."""
+    """The CCW triangles and their boundary."""
     work = tris
     if orientation < 0:  # clockwise: work on the reversed cells
         work = np.ascontiguousarray(tris[:, ::-1])
         boundary = boundary[:, ::-1]
         boundary = boundary[np.lexsort((boundary[:, 1], boundary[:, 0]))]
-    _remember_boundary(work, boundary)
     return work, boundary
-
-
-def _remember_boundary(work: np.ndarray, boundary: np.ndarray) -> None:
-    global _last_boundary, _last_domain
-    _last_boundary = (weakref.ref(work), boundary)
-    _last_domain = (lambda: None, None)  # ``work`` may be the caller's array, changed since
 
 
 def boundary_edges(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """Directed boundary edges of the CCW triangles (checked by :func:`check_conforming`).
 
-    Reuses the result of the :func:`prepare_mesh` call that returned ``tris``.
+    A run keeps the boundary it found (``CheckedMesh.boundary``); this
+    function finds it anew.
 
     Examples
     --------
@@ -274,14 +274,11 @@ def boundary_edges(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
     >>> boundary_edges(xy, np.array([[0, 1, 2]])).tolist()
     [[0, 1], [1, 2], [2, 0]]
     """
-    ref, edges = _last_boundary
-    if ref() is tris:
-        return edges
     return check_conforming(xy, tris)
 
 
 def domain(xy: np.ndarray, tris: np.ndarray) -> Domain:
-    """The inside/outside tests of the domain of ``tris`` (built once per mesh).
+    """The inside/outside tests of the domain of ``tris`` (a run keeps its own mesh's).
 
     Examples
     --------
@@ -289,30 +286,25 @@ def domain(xy: np.ndarray, tris: np.ndarray) -> Domain:
     >>> domain(xy, np.array([[0, 1, 2]])).contains(np.array([[0.2, 0.2], [1.0, 1.0]])).tolist()
     [True, False]
     """
-    global _last_domain
-    ref, dom = _last_domain
-    if ref() is tris:
-        return dom
-    dom = Domain(xy, boundary_edges(xy, tris))
-    _last_domain = (weakref.ref(tris), dom)
-    return dom
+    return Domain(xy, boundary_edges(xy, tris))
 
 
-def chords_inside(curve, s_initial, s_final, xy: np.ndarray, tris: np.ndarray):
-    """The placed points of ``curve`` plus those that keep its chords inside the domain.
+def chords_inside(curve, s_initial, s_final, dom: Domain):
+    """The placed points of ``curve`` plus those that keep its chords inside ``dom``.
 
-    See :func:`.clip.keep_chords_inside`; returns ``(s_initial, s_final)``.
+    See :func:`.clip.keep_chords_inside`; returns ``(s_initial, s_final,
+    points)``, the points at ``s_final`` (the ones whose chords were tested).
 
     Examples
     --------
     >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
-    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> dom = domain(xy, np.array([[0, 1, 2], [0, 2, 3]]))
     >>> c = Curve([[0.2, 0.2], [0.8, 0.7]])
-    >>> s0, s1 = chords_inside(c, [0.0, c.length], [0.0, c.length], xy, tris)
-    >>> len(s1)
-    2
+    >>> s0, s1, p = chords_inside(c, [0.0, c.length], [0.0, c.length], dom)
+    >>> len(s1), p.shape
+    (2, (2, 2))
     """
-    return keep_chords_inside(curve, s_initial, s_final, domain(xy, tris))
+    return points_inside(curve, s_initial, s_final, dom)
 
 
 def prepare_curves(
@@ -379,8 +371,12 @@ def make_curves(curves: Sequence, options: Options) -> list:
     return objs
 
 
-def clip_curves(objs: list, options: Options, xy: np.ndarray, tris: np.ndarray) -> list:
+def clip_curves(
+    objs: list, options: Options, xy: np.ndarray, tris: np.ndarray, dom: Domain | None = None
+) -> list:
     """The pieces of the curves inside the domain of the CCW ``tris`` (see :func:`prepare_curves`).
+
+    ``dom``: that domain, if the caller has it.
 
     Examples
     --------
@@ -389,7 +385,7 @@ def clip_curves(objs: list, options: Options, xy: np.ndarray, tris: np.ndarray) 
     >>> len(clip_curves(make_curves([[[0.2, 0.2], [0.8, 0.7]]], Options()), Options(), xy, tris))
     1
     """
-    dom = domain(xy, tris)
+    dom = domain(xy, tris) if dom is None else dom
     out: list = []
     for k, c in enumerate(objs):
         clipped = clip_curve(c, dom)
@@ -476,5 +472,5 @@ def _end_length_scale(ends: np.ndarray, dom: Domain, xy, tris) -> np.ndarray:
         ls = vertex_length_scale(xy, tris, np.concatenate([a, b]))
         out[real] = (1.0 - w) * ls[: len(a)] + w * ls[len(a) :]
     if not np.all(np.isfinite(out)):  # pragma: no cover - boundary vertices have cells
-        raise CurveInsertError("the length scale at a boundary point is not finite")
+        raise InternalError("the length scale at a boundary point is not finite")
     return out.reshape(-1, 2).max(axis=1)

@@ -580,3 +580,88 @@ def _closest_first(candidates: Iterable[int], distance, limit) -> list[tuple[flo
         raise InvalidOptionError(msg)
     keep = np.flatnonzero(d < lim)
     return sorted(zip(d[keep].tolist(), [int(ids[k]) for k in keep.tolist()], strict=True))
+
+
+# ------------------------------------------------ the removal stage: which vertices, how near
+def removal_limits(
+    mesh: TriMesh, n_input: int, curves: list, field, removal_factor: float, reach: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The candidates of the removal stage, their distance to the curves and their limits.
+
+    The candidates are the band's input vertices (the first ``n_input``) that
+    are not frozen.  A candidate's distance is to the nearest of ``curves``,
+    and its limit ``removal_factor * field(a')`` at its closest curve point
+    ``a'`` -- computed only where the distance is below ``reach``, an upper
+    bound of every limit (elsewhere the limit is 0: the vertex stays).
+
+    Returns ``(candidates, distance, limit)``, three (k,) arrays.
+
+    Examples
+    --------
+    >>> from pvcurveinsert.core.curve import Curve
+    >>> m = TriMesh([[0, 0], [1, 0], [0.5, 0.05], [0.5, 1]], [[0, 1, 2], [2, 1, 3], [0, 2, 3]])
+    >>> line = Curve([[0, 0.1], [1, 0.1]], kind="polyline")
+    >>> cand, dist, limit = removal_limits(m, 4, [line], lambda p: np.ones(len(p)), 0.5, 1.0)
+    >>> cand.tolist(), dist.round(6).tolist()[2], limit.tolist()[2]
+    ([0, 1, 2, 3], 0.05, 0.5)
+    """
+    from .band import points_near  # (band imports this module's neighbours, not this one)
+
+    cand = np.flatnonzero((np.asarray(mesh.vflag[:n_input]) & V_FROZEN) == 0)
+    pts = np.column_stack(
+        [np.asarray(mesh.px[:n_input])[cand], np.asarray(mesh.py[:n_input])[cand]]
+    )
+    dist = np.full(len(cand), np.inf)
+    limit = np.zeros(len(cand))
+    for curve in curves:
+        # Samples h apart along the curve are within h / 2 of each of its
+        # points: a candidate within reach of the curve is within reach + h / 2
+        # of a sample, and only those need their exact distance (the others
+        # stay farther than any limit, with or without it).
+        h = max(reach, curve.length / 65536.0)
+        _, samples = curve.polyline(h)
+        maybe = np.flatnonzero(points_near(pts, samples, 1.01 * (reach + 0.5 * h)))
+        s, d = curve.closest(pts[maybe])
+        closer = d < dist[maybe]
+        dist[maybe[closer]] = d[closer]
+        limit[maybe[closer]] = 0.0
+        near = closer & (d < reach)
+        limit[maybe[near]] = removal_factor * field(curve.xy(s[near]))
+    return cand, dist, limit
+
+
+def remove_near_curves(
+    mesh: TriMesh,
+    n_input: int,
+    curves: list,
+    field,
+    removal_factor: float,
+    length_scale_factor: float = 1.0,
+) -> list[int]:
+    """The removal stage: remove the band's vertices nearer to a curve than their limit.
+
+    ``field`` is the frozen length-scale field of the band (a
+    :class:`~.lengthscale.LengthScaleField` on its ``n_input`` input
+    vertices).  No limit exceeds ``removal_factor`` times the band's largest
+    length scale (the field interpolates its vertex values), so the field is
+    evaluated only for the candidates within that reach (see
+    :func:`removal_limits`).  Returns the removed vertices in removal order.
+
+    Examples
+    --------
+    >>> from pvcurveinsert.core.curve import Curve
+    >>> from pvcurveinsert.core.lengthscale import LengthScaleField
+    >>> xy = [[0, 0], [1, 0], [0.5, 0.05], [0.5, 1]]
+    >>> tris = [[0, 1, 2], [2, 1, 3], [0, 2, 3]]
+    >>> m = TriMesh(xy, tris)
+    >>> fld = LengthScaleField(xy, tris, [1.0, 1.0, 1.0, 1.0])
+    >>> line = Curve([[0, 0.1], [1, 0.1]], kind="polyline")
+    >>> remove_near_curves(m, 4, [line], fld, 0.5)
+    [2]
+    """
+    if removal_factor == 0 or not np.any((np.asarray(mesh.vflag[:n_input]) & V_FROZEN) == 0):
+        return []
+    reach = removal_factor * length_scale_factor
+    reach *= float(np.nanmax(field.vertex_ls[:n_input])) * (1.0 + 1e-9)
+    cand, dist, limit = removal_limits(mesh, n_input, curves, field, removal_factor, reach)
+    return list(remove_near_curve(mesh, cand.tolist(), dist, limit))
