@@ -1,12 +1,23 @@
-"""A progress bar for long insertions: tqdm when installed, else a plain stderr bar."""
+"""A progress bar for long insertions: tqdm when installed, else a plain stderr bar.
+
+The bar moves by the stages' measured shares of the time (the weights of
+``core.pipeline.STAGES``), so it advances evenly.  Warnings raised while it
+is drawn are held back and shown after it, so that none lands in the middle
+of its line.
+"""
 
 from __future__ import annotations
 
 import sys
+import warnings
 
 
 class ProgressBar:
     """Callable ``(fraction, stage)`` that draws a bar; a no-op when disabled.
+
+    While an enabled bar's block runs, warnings are recorded (through
+    :class:`warnings.catch_warnings`, so the filters in force still apply)
+    and shown once the bar is closed, in the order they came.
 
     Examples
     --------
@@ -19,9 +30,13 @@ class ProgressBar:
         self.stream = stream or sys.stderr
         self._tqdm = None
         self._last = 0.0
+        self._held = None  # the warnings.catch_warnings of an enabled bar
+        self._caught: list = []
 
     def __enter__(self) -> ProgressBar:
         if self.enabled:
+            self._held = warnings.catch_warnings(record=True)
+            self._caught = self._held.__enter__()
             try:
                 from tqdm import tqdm
 
@@ -58,3 +73,10 @@ class ProgressBar:
             self._tqdm.close()
         else:
             self.stream.write("\n")
+            self.stream.flush()
+        held, self._held = self._held, None
+        if held is not None:
+            held.__exit__(*exc)
+            for w in self._caught:  # now below the bar, through the restored handlers
+                warnings.showwarning(w.message, w.category, w.filename, w.lineno, w.file, w.line)
+            self._caught = []

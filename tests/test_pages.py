@@ -1,4 +1,5 @@
-"""numpy's huge-page advice is off while the engine runs, and only then."""
+"""The opt-in process tuning: huge-page advice off and the collector paused inside the
+block only, and never by the library itself."""
 
 from __future__ import annotations
 
@@ -76,12 +77,53 @@ def test_the_users_explicit_choice_is_kept(monkeypatch):
         pages._SET_ADVICE(old)
 
 
-def test_the_engine_runs_without_the_advice():
+@pytest.mark.parametrize("before", [True, False])
+def test_the_engine_leaves_the_advice_alone(before):
+    """A library call changes no process state (ParaView's other threads share it)."""
     seen = []
     points, tris = square_mesh("pq30a0.01")
-    before = pages.huge_page_advice()
-    pipeline.run(
-        points, tris, [EXAMPLE1_CUBIC], progress=lambda f, s: seen.append(pages.huge_page_advice())
-    )
-    assert seen and not any(seen)
-    assert pages.huge_page_advice() is before
+    old = pages._SET_ADVICE(before)
+    try:
+        pipeline.run(
+            points,
+            tris,
+            [EXAMPLE1_CUBIC],
+            progress=lambda f, s: seen.append(pages.huge_page_advice()),
+        )
+        assert seen and all(a is before for a in seen)
+        assert pages.huge_page_advice() is before
+    finally:
+        pages._SET_ADVICE(old)
+
+
+def test_the_batch_opt_in_switches_both_off_and_back():
+    import gc
+
+    seen = []
+    points, tris = square_mesh("pq30a0.01")
+    before, collecting = pages.huge_page_advice(), gc.isenabled()
+
+    def spy(f, s):
+        seen.append((pages.huge_page_advice(), gc.isenabled()))
+
+    with pages.batch_process():
+        pipeline.run(points, tris, [EXAMPLE1_CUBIC], progress=spy)
+    assert seen and all(s == (False, False) for s in seen)
+    assert pages.huge_page_advice() is before and gc.isenabled() == collecting
+
+
+def test_the_command_line_opts_in(monkeypatch):
+    from pvcurveinsert import cli
+
+    entered = []
+
+    class Spy:
+        def __enter__(self):
+            entered.append("in")
+
+        def __exit__(self, *exc):
+            entered.append("out")
+
+    monkeypatch.setattr(cli, "batch_process", Spy)
+    assert cli.main(["insert", "no-such-mesh.vtu", "curve.csv", "-o", "out.vtu"]) == 2
+    assert entered == ["in", "out"]

@@ -200,12 +200,12 @@ def test_kept_points_and_cells_keep_their_ids(medium_square, factor, flip):
 def test_removal_measures_only_candidates_within_reach(monkeypatch, control, factor):
     """The removal stage's grid prefilter drops only candidates that could not be
     removed: with every candidate measured exactly, the result is the same."""
-    from pvcurveinsert.core import pipeline
+    from pvcurveinsert.core import remove
 
     points, tris = square_mesh("pq30a0.002")
     opt = Options(length_scale_factor=factor)
     fast = run(points, tris, [control], opt)
-    monkeypatch.setattr(pipeline, "points_near", lambda xy, c, r: np.ones(len(xy), dtype=bool))
+    monkeypatch.setattr(remove, "points_near", lambda xy, c, r: np.ones(len(xy), dtype=bool))
     plain = run(points, tris, [control], opt)
     assert fast.statistics["Removed"] == plain.statistics["Removed"] > 0
     assert np.array_equal(fast.points, plain.points)

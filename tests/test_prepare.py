@@ -134,8 +134,11 @@ def test_wider_bands_find_their_own_tube(square, monkeypatch):
 
 
 @pytest.mark.parametrize("enabled", [True, False])
-def test_the_cyclic_collector_is_paused_only_during_the_call(square, enabled):
+def test_a_run_leaves_the_cyclic_collector_alone(square, enabled):
+    """The library changes no process state; the opt-in of a program pauses the collector."""
     import gc
+
+    from pvcurveinsert.core.pages import batch_process
 
     xy, tris = square
     seen = []
@@ -152,14 +155,30 @@ def test_the_cyclic_collector_is_paused_only_during_the_call(square, enabled):
         try:
             pipeline.run(xy, tris, [EXAMPLE1_CUBIC])
             assert gc.isenabled() == enabled
-            with pytest.raises(InvalidCurveError):
+            with batch_process():
+                pipeline.run(xy, tris, [EXAMPLE1_CUBIC])
+            assert gc.isenabled() == enabled
+            with pytest.raises(InvalidCurveError), batch_process():
                 pipeline.run(xy, tris, [SELF_CROSSING])
             assert gc.isenabled() == enabled  # restored after an error too
         finally:
             pipeline.prepare_run = saved
     finally:
         (gc.enable if was else gc.disable)()
-    assert seen == [False, False]
+    assert seen == [enabled, False, False]
+
+
+def test_the_domain_is_a_field_of_the_checked_mesh(square):
+    """No module-level cache: each checked mesh owns its boundary's domain, and a run
+    on another mesh in between changes nothing a later reuse relies on."""
+    xy, tris = square
+    first = prepare.prepare_run(xy, tris, [EXAMPLE1_CUBIC], Options(), 3)
+    assert first.domain is first.mesh.domain
+    assert np.array_equal(first.domain.edges, first.mesh.boundary)
+    other = prepare.prepare_run(xy[:3], [[0, 1, 2]], [[[0.2, 0.1], [0.8, 0.1]]], Options(), 3)
+    assert other.domain is not first.domain and len(other.domain.edges) == 3
+    again = prepare.prepare_run(xy, tris, [EXAMPLE1_CUBIC], Options(), 3, checked=first.mesh)
+    assert again.domain is first.domain
 
 
 def test_split_conformity_check_is_the_plain_one(square):

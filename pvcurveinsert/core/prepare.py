@@ -453,7 +453,7 @@ def _keep_pieces(k, curve, clipped: ClipResult, dom, xy, tris, options, first_id
         msg += f"; the {len(keep)} pieces inside are inserted as curves {ids}"
     else:
         msg += f"; the piece inside is inserted as curve {ids[0]}"
-    warnings.warn(msg, CurveClippedWarning, stacklevel=6)
+    warnings.warn(msg, CurveClippedWarning, stacklevel=5)  # at the caller of pipeline.run
     return keep
 
 

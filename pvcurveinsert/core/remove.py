@@ -30,6 +30,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from .band import points_near
 from .errors import CurveInsertError, InvalidOptionError
 from .predicates import CCW_BOUND, orient2d
 from .trimesh import (
@@ -605,8 +606,6 @@ def removal_limits(
     >>> cand.tolist(), dist.round(6).tolist()[2], limit.tolist()[2]
     ([0, 1, 2, 3], 0.05, 0.5)
     """
-    from .band import points_near  # (band imports this module's neighbours, not this one)
-
     cand = np.flatnonzero((np.asarray(mesh.vflag[:n_input]) & V_FROZEN) == 0)
     pts = np.column_stack(
         [np.asarray(mesh.px[:n_input])[cand], np.asarray(mesh.py[:n_input])[cand]]
