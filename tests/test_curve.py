@@ -301,7 +301,7 @@ def test_cusp_is_cheap_accurate_and_refused():
     # Collinear points that turn back: the spline stops and reverses (speed 0).
     p = np.array([[0.75, 0.5], [0.75, 0.75], [0.75, 0.25]])
     c = Curve(p)
-    assert len(c._p_piece) < 200  # the quadrature panels do not explode at the cusp
+    assert len(c._arc.p_piece) < 200  # the quadrature panels do not explode at the cusp
     t = chord_params(p)
     ref = scipy_length(CubicSpline(t, p, bc_type="not-a-knot"), t)
     assert c.length == pytest.approx(ref, rel=1e-9)
@@ -324,11 +324,11 @@ def test_closest_after_a_sharp_turn():
 # ------------------------------------------- fast paths give the plain answers
 def plain_speed_integral(c: Curve, j, u0, u1):
     """The quadrature written as one expression over all rows (the reference)."""
-    from pvcurveinsert.core.curve import _GL_W, _GL_X
+    from pvcurveinsert.core.arclength import _GL_W, _GL_X
 
     half = 0.5 * (u1 - u0)
     u = (0.5 * (u0 + u1))[:, None] + half[:, None] * _GL_X[None, :]
-    _, b, cc, d = c._coef
+    _, b, cc, d = c._pieces.coef
     dx = b[j, 0][:, None] + u * (2.0 * cc[j, 0][:, None] + 3.0 * u * d[j, 0][:, None])
     dy = b[j, 1][:, None] + u * (2.0 * cc[j, 1][:, None] + 3.0 * u * d[j, 1][:, None])
     speed = np.sqrt(dx * dx + dy * dy)
@@ -345,15 +345,15 @@ def test_blocked_quadrature_rounds_as_the_plain_expression(order):
     c = Curve(circle(7), closed=True)
     rng = np.random.default_rng(6)
     n = 5000
-    j = np.sort(rng.integers(0, len(c._h), n))
+    j = np.sort(rng.integers(0, len(c._pieces.h), n))
     if order == "shuffled":
         j = rng.permutation(j)
-    u1 = rng.uniform(0.0, 1.0, n) * c._h[j]
+    u1 = rng.uniform(0.0, 1.0, n) * c._pieces.h[j]
     u0 = u1 * rng.uniform(0.0, 1.0, n)
-    got, speed = c._speed_integral(j, u0, u1, end_speed=True)
+    got, speed = c._arc.speed_integral(j, u0, u1, end_speed=True)
     np.testing.assert_array_equal(got, plain_speed_integral(c, j, u0, u1))
-    np.testing.assert_array_equal(speed, np.sqrt(np.sum(c._deriv(j, u1) ** 2, axis=1)))
-    np.testing.assert_array_equal(c._speed_integral(j, u0, u1), got)
+    np.testing.assert_array_equal(speed, np.sqrt(np.sum(c._pieces.deriv(j, u1) ** 2, axis=1)))
+    np.testing.assert_array_equal(c._arc.speed_integral(j, u0, u1), got)
 
 
 def test_quadrature_of_a_row_does_not_depend_on_its_batch():
@@ -362,13 +362,13 @@ def test_quadrature_of_a_row_does_not_depend_on_its_batch():
     c = Curve(EXAMPLE1)
     rng = np.random.default_rng(8)
     n = 999
-    j = rng.integers(0, len(c._h), n)
-    u1 = rng.uniform(0.0, 1.0, n) * c._h[j]
+    j = rng.integers(0, len(c._pieces.h), n)
+    u1 = rng.uniform(0.0, 1.0, n) * c._pieces.h[j]
     u0 = u1 * rng.uniform(0.0, 1.0, n)
-    whole = c._speed_integral(j, u0, u1)
+    whole = c._arc.speed_integral(j, u0, u1)
     for rows in (np.arange(n)[::-1], np.arange(0, n, 7), np.arange(3), [500]):
         rows = np.asarray(rows)
-        assert np.array_equal(c._speed_integral(j[rows], u0[rows], u1[rows]), whole[rows])
+        assert np.array_equal(c._arc.speed_integral(j[rows], u0[rows], u1[rows]), whole[rows])
 
 
 def test_polyline_samples_are_the_points_xy_gives():
@@ -378,10 +378,10 @@ def test_polyline_samples_are_the_points_xy_gives():
 
 
 def test_few_segments_search_matches_the_block_search(monkeypatch):
-    import pvcurveinsert.core.curve as curve_module
+    import pvcurveinsert.core.curvequery as curve_module
 
     c = Curve(circle(16), closed=True)
-    _, p = c._dense()
+    _, p = c._queries.dense()
     assert len(p) - 1 <= curve_module._FEW_SEGMENTS
     rng = np.random.default_rng(7)
     # Random points, the sample points themselves and points equidistant from
@@ -396,12 +396,12 @@ def test_few_segments_search_matches_the_block_search(monkeypatch):
 
 def test_sagitta_bounds_the_curve_off_its_chords():
     for c in (Curve(circle(5), closed=True), Curve([[0, 0], [1, 2], [2, -1], [3, 3]])):
-        t, p = c._dense()
-        sag = c._sagitta(t)
+        t, p = c._queries.dense()
+        sag = c._queries.sagitta(t)
         w = np.linspace(0.0, 1.0, 41)
         for i in range(len(t) - 1):
             tt = t[i] + w * (t[i + 1] - t[i])
-            on_curve = c._eval(*c._t_to_piece(tt))
+            on_curve = c._pieces.eval(*c._pieces.t_to_piece(tt))
             chord = p[i] + w[:, None] * (p[i + 1] - p[i])
             off = np.hypot(*(on_curve - chord).T).max()
             assert off <= sag[i]
@@ -409,7 +409,7 @@ def test_sagitta_bounds_the_curve_off_its_chords():
 
 
 def test_skipping_far_neighbours_changes_no_closest_point(monkeypatch):
-    import pvcurveinsert.core.curve as curve_module
+    import pvcurveinsert.core.curvequery as curve_module
 
     rng = np.random.default_rng(8)
     curves = [
@@ -438,15 +438,16 @@ def test_skipping_far_neighbours_changes_no_closest_point(monkeypatch):
 
 def plain_guess_u(c: Curve, p: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Newton's first guess for s -> u written out plainly: cubic Hermite in the guess table."""
-    from pvcurveinsert.core.curve import _GUESS_NODES
+    from pvcurveinsert.core.arclength import _GUESS_NODES
 
-    k = np.searchsorted(c._g_s, s, side="right") - 1
+    arc = c._arc
+    k = np.searchsorted(arc.g_s, s, side="right") - 1
     k = np.clip(k, p * (_GUESS_NODES + 1), p * (_GUESS_NODES + 1) + _GUESS_NODES - 1)
-    s0, s1, u0, u1 = c._g_s[k], c._g_s[k + 1], c._g_u[k], c._g_u[k + 1]
+    s0, s1, u0, u1 = arc.g_s[k], arc.g_s[k + 1], arc.g_u[k], arc.g_u[k + 1]
     ds = s1 - s0
     x = np.clip((s - s0) / np.where(ds > 0, ds, 1.0), 0.0, 1.0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        m0, m1 = ds / c._g_sp[k], ds / c._g_sp[k + 1]
+        m0, m1 = ds / arc.g_sp[k], ds / arc.g_sp[k + 1]
     h00, h10 = (1 + 2 * x) * (1 - x) ** 2, x * (1 - x) ** 2
     h01, h11 = x * x * (3 - 2 * x), x * x * (x - 1)
     u = h00 * u0 + h10 * m0 + h01 * u1 + h11 * m1
@@ -458,32 +459,31 @@ def test_first_guess_is_the_plain_hermite_formula_bit_for_bit():
     rng = np.random.default_rng(10)
     for c in (Curve(EXAMPLE1), Curve(circle(16), closed=True), Curve(circle(5) * [1, 0.2])):
         # More queries than one block; panel ends and table nodes included.
-        s = np.sort(np.concatenate([rng.uniform(0, c.length, 20_000), c._S, c._g_s]))
+        arc = c._arc
+        s = np.sort(np.concatenate([rng.uniform(0, c.length, 20_000), arc.S, arc.g_s]))
         s = s[s <= c.length]
-        p = np.clip(np.searchsorted(c._S, s, side="right") - 1, 0, len(c._p_piece) - 1)
-        np.testing.assert_array_equal(c._guess_u(p, s), plain_guess_u(c, p, s))
+        p = np.clip(np.searchsorted(arc.S, s, side="right") - 1, 0, len(arc.p_piece) - 1)
+        np.testing.assert_array_equal(arc.guess_u(p, s), plain_guess_u(c, p, s))
 
 
-def test_xy_remembers_recent_results_bit_for_bit():
+def test_xy_remembers_nothing_and_hands_out_fresh_arrays():
+    """No memo of last results: each query is computed, the same bits every time,
+    and what a caller does to its answer changes no later answer."""
     rng = np.random.default_rng(11)
     c = Curve(circle(9), closed=True)
     s = rng.uniform(-1.0, 2 * c.length, 3001)
-    fresh = Curve(circle(9), closed=True)  # nothing remembered
+    fresh = Curve(circle(9), closed=True)
+    state = dict(vars(c))
     first = c.xy(s)
-    first[:] = 0.0  # the caller's copy: changing it changes nothing remembered
+    first[:] = 0.0  # the caller's array: changing it changes nothing the curve holds
     again = c.xy(s.copy())
     np.testing.assert_array_equal(again, fresh.xy(s))
     assert again is not c.xy(s)
-    # Two other queries in between push it out; it is computed again, the same.
-    c.xy(s[:10])
-    c.xy(s[10:20])
-    np.testing.assert_array_equal(c.xy(s), fresh.xy(s))
-    # Queries equal as numbers but not bit for bit are different queries.
+    assert vars(c) == state  # the queries left nothing behind
+    # Queries equal as numbers but not bit for bit give the same points.
     z = np.array([0.0, 0.25])
     open_c = Curve(EXAMPLE1)
-    np.testing.assert_array_equal(open_c.xy(-z), Curve(EXAMPLE1).xy(-z))
-    assert np.signbit(open_c._recent[0][0][0])
+    np.testing.assert_array_equal(open_c.xy(-z), Curve(EXAMPLE1).xy(z * 0.0))
     np.testing.assert_array_equal(open_c.xy(z), Curve(EXAMPLE1).xy(z))
-    # Invalid queries still raise, remembered or not.
     with pytest.raises(InvalidCurveError):
         c.xy(np.array([0.0, np.nan]))
