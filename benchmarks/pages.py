@@ -1,11 +1,12 @@
 """Huge pages or ordinary pages: what numpy's huge-page advice costs an insertion.
 
 numpy asks the kernel for 2 MiB transparent huge pages for large arrays; the
-engine switches that advice off while it runs (see ``pvcurveinsert.core.pages``).
+command line and the benchmarks switch that advice off while they run (the
+opt-in ``pvcurveinsert.core.pages.batch_process``; the library alone leaves it).
 This script shows why, on the scaling benchmark's mesh and curve.  Each mode
 runs in fresh processes (alternating, so that both see the same machine):
 
-* ``ordinary``: the library as shipped (4 KiB pages during the call);
+* ``ordinary``: as the command line runs it (4 KiB pages during the call);
 * ``huge``: numpy's advice kept, by setting ``NUMPY_MADVISE_HUGEPAGE=1``,
   which the library respects as the user's explicit choice.
 
@@ -65,7 +66,7 @@ def child(n: int, curve: str, reps: int) -> dict:
         run_copy(mesh)
         out, res, t = run_insert(mesh, control)
         loop.append(t)
-    with pages.ordinary_pages():  # what the library's calls see in this process
+    with pages.ordinary_pages():  # what the opted-in calls see in this process
         advice = pages.huge_page_advice()
     return {
         "advice_in_call": advice,

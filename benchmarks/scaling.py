@@ -42,23 +42,17 @@ import triangle
 import vtk
 
 import pvcurveinsert
-from pvcurveinsert.core import names
+from pvcurveinsert.core import names, pipeline
+from pvcurveinsert.core.pages import batch_process
 from pvcurveinsert.core.quality import min_angles
 
 HERE = Path(__file__).resolve().parent
 CACHE = HERE / ".cache"
 SIZES = (10_000, 40_000, 250_000, 1_000_000)
 REPS = {10_000: 7, 40_000: 7, 250_000: 7, 1_000_000: 5}
-BAND_STAGES = (
-    "placement",
-    "removal",
-    "insertion",
-    "recovery",
-    "swapping",
-    "smoothing",
-    "refinement",
-)
-STAGES = ("validation and length scale", "band", *BAND_STAGES, "stitching")
+# The engine's stages (their names are the keys of ``InsertionResult.timings``).
+BAND_STAGES = tuple(s.name for s in pipeline.STAGES if s.run is not None)
+STAGES = tuple(s.name for s in pipeline.STAGES)
 METHODS = ("insert", "triangle", "copy")
 
 
@@ -139,10 +133,15 @@ def input_nbytes(mesh: pv.UnstructuredGrid) -> int:
 
 
 def run_insert(mesh: pv.UnstructuredGrid, control: np.ndarray):
-    """``insert_curve`` end to end; (output, result, seconds)."""
-    t = time.perf_counter()
-    out, result = pvcurveinsert.insert_curve(mesh, control, return_result=True)
-    return out, result, time.perf_counter() - t
+    """``insert_curve`` end to end; (output, result, seconds).
+
+    Inside :func:`~pvcurveinsert.core.pages.batch_process`, as the command
+    line runs it (a script owns its process; the library alone changes none).
+    """
+    with batch_process():
+        t = time.perf_counter()
+        out, result = pvcurveinsert.insert_curve(mesh, control, return_result=True)
+        return out, result, time.perf_counter() - t
 
 
 def triangle_input(curve_xy: np.ndarray, closed: bool) -> dict:
@@ -229,7 +228,8 @@ def child(method: str, n: int, curve: str) -> dict:
     base = _status_kib("VmRSS")
     t = time.perf_counter()
     if method == "insert":
-        out = pvcurveinsert.insert_curve(mesh, CURVES[curve]())
+        with batch_process():
+            out = pvcurveinsert.insert_curve(mesh, CURVES[curve]())
     elif method == "triangle":
         out = run_triangle(geometry, n)[0]
     else:

@@ -42,7 +42,7 @@ from vtkmodules.vtkIOXML import (
 
 from pvcurveinsert import algorithm, vtkio
 from pvcurveinsert.algorithm import CurveInsertFilter
-from pvcurveinsert.core.errors import InvalidCurveError, InvalidMeshError
+from pvcurveinsert.core.errors import InternalError, InvalidCurveError, InvalidMeshError
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.vtkio import cell_types, curves_from_polydata, insert_curve_vtk, mesh_to_arrays
 
@@ -598,3 +598,27 @@ def test_mesh_state_changes_with_every_array_the_checks_read(mesh_file):
         assert vtkio.mesh_state(grid) != state
         state = vtkio.mesh_state(grid)
     assert vtkio.mesh_state(read_vtu(mesh_file)) != state  # another object, same contents
+
+
+@pytest.mark.parametrize(
+    ("raised", "internal"),
+    [
+        (InvalidMeshError("the caller's mesh"), False),
+        (ValueError("a caller's value"), False),
+        (InternalError("an engine invariant"), True),
+    ],
+    ids=["curve-insert-error", "value-error", "internal-error"],
+)
+def test_only_an_internal_error_is_labelled_as_one(monkeypatch, raised, internal):
+    """A caller's mistake is reported as itself; 'please report' is for engine bugs only."""
+
+    def fail(*args, **kwargs):
+        raise raised
+
+    monkeypatch.setattr(algorithm, "insert_curve_vtk", fail)
+    f = make_filter(quad_plane(), short_curve())
+    errors: list[str] = []
+    f.AddObserver(vtkCommand.ErrorEvent, string_observer(errors))
+    assert f.GetExecutive().Update() == 0
+    assert len(errors) == 1 and str(raised) in errors[0]
+    assert ("internal error" in errors[0] and "please report" in errors[0]) == internal

@@ -206,27 +206,30 @@ class Stage:
     have none: :func:`run` does them, around the band stages.
     """
 
-    name: str
+    name: str  # also its key in ``InsertionResult.timings``
     weight: float  # share of a run's time: the progress bar advances by it
     run: Callable[[BandState], None] | None = None
 
 
-# Each weight is the stage's median share of the engine's time, in percent,
-# measured with ``python benchmarks/stages.py --sizes 40000 250000 1000000``
-# (both curves; the mean of the six shares) -- see docs/benchmarks.md.
+# Each weight is the stage's share of the engine's time in percent: the mean of
+# the six shares (40 k, 250 k and 1 M vertices, cubic and circle) printed by
+#     python benchmarks/stages.py --sizes 40000 250000 1000000 --reps 5
+# (see docs/benchmarks.md, "Architecture round").  The second smoothing and
+# refinement round run only where the first refinement left cells too poor,
+# which none of those runs did: a token weight.
 STAGES: tuple[Stage, ...] = (
-    Stage("length scale", 22.0),  # whole mesh: checks, eq. (1), min angles
-    Stage("band", 4.0),  # whole mesh: the cells near the curves
-    Stage("placement", 6.0, place),  # §3.1: initial placement, equidistribution
-    Stage("removal", 4.0, remove),  # §3.3: vertices too near the curve
-    Stage("insertion", 3.0, insert),  # §3.3: the curve points as vertices
-    Stage("recovery", 2.0, recover),  # §3.3: the curve edges, by flips
-    Stage("swapping", 2.0, swap),  # §3.4: local Delaunay swaps
-    Stage("smoothing", 20.0, smooth),  # §3.4: optimisation-based smoothing
-    Stage("refinement", 8.0, refinement),  # §3.4: circumcentre refinement
-    Stage("smoothing again", 0.5, smooth_left_over),  # only round cells still too poor
-    Stage("refinement again", 0.5, refine_again),
-    Stage("stitching", 28.0),  # whole mesh: the band back into the rest
+    Stage("validation and length scale", 32.4),  # whole mesh: checks, eq. (1), min angles
+    Stage("band", 9.4),  # whole mesh: the cells near the curves
+    Stage("placement", 9.0, place),  # §3.1: initial placement, equidistribution
+    Stage("removal", 10.5, remove),  # §3.3: vertices too near the curve
+    Stage("insertion", 3.8, insert),  # §3.3: the curve points as vertices
+    Stage("recovery", 4.3, recover),  # §3.3: the curve edges, by flips
+    Stage("swapping", 4.0, swap),  # §3.4: local Delaunay swaps
+    Stage("smoothing", 13.7, smooth),  # §3.4: optimisation-based smoothing
+    Stage("refinement", 2.3, refinement),  # §3.4: circumcentre refinement
+    Stage("smoothing again", 0.1, smooth_left_over),  # round what refinement left too poor
+    Stage("refinement again", 0.1, refine_again),
+    Stage("stitching", 10.6),  # whole mesh: the band back into the rest
 )
 BAND_STAGES: tuple[Stage, ...] = tuple(s for s in STAGES if s.run is not None)
 
@@ -312,7 +315,7 @@ def run(
     """
     options = options or Options()
     t0 = time.perf_counter()
-    _report(progress, "length scale")
+    _report(progress, "validation and length scale")
     # Validation, eq. (1), every cell's min angle, the curves: see prepare_run.
     prepared = prepare_run(points, triangles, curves, options, RING_SCHEDULE[0], checked)
     prep = time.perf_counter() - t0
@@ -325,7 +328,7 @@ def run(
         except BandTooSmallError as exc:
             last_error = exc
             continue
-        timings["validation and length scale"] = prep
+        timings[STAGES[0].name] = prep
         _report(progress, "stitching")
         t = time.perf_counter()
         result = assemble(
