@@ -12,6 +12,11 @@ medians and the new/old ratio per size, flagging any ratio above 1.05::
     python benchmarks/compare_revisions.py                      # e6bd9ff against the working tree
     python benchmarks/compare_revisions.py --old HEAD~3 --new HEAD --sizes 10000 40000
     python benchmarks/compare_revisions.py --rounds 7 --reps 3 --sizes 1000000
+    python benchmarks/compare_revisions.py --no-opt-in   # a library call, as in ParaView
+
+A revision whose ``run_insert`` opts in to ``pvcurveinsert.core.pages.batch_process``
+(the process tuning the command line uses) is timed with it; ``--no-opt-in``
+times it without, as a library call in someone else's process runs.
 
 The meshes come from this tree's cache (``benchmarks/.cache``), made on first
 use, and are shared by both revisions.
@@ -42,9 +47,9 @@ FLAG = 1.05
 # What a child process runs, in the tree on its PYTHONPATH: the tree's own
 # scaling.py, with the mesh cache pointed at the shared one.
 _CHILD = """
-import json, sys, warnings
+import contextlib, json, sys, warnings
 from pathlib import Path
-tree, cache, n, curve, reps = sys.argv[1:6]
+tree, cache, n, curve, reps, opt_in = sys.argv[1:7]
 n, reps = int(n), int(reps)
 sys.path.insert(0, str(Path(tree) / "benchmarks"))
 import pvcurveinsert
@@ -53,6 +58,8 @@ here = Path(pvcurveinsert.__file__).resolve()
 if Path(tree).resolve() not in here.parents:
     raise SystemExit(f"pvcurveinsert came from {here}, not from {tree}")
 scaling.CACHE = Path(cache)
+if opt_in == "no" and hasattr(scaling, "batch_process"):
+    scaling.batch_process = contextlib.nullcontext
 warnings.simplefilter("ignore")
 mesh = scaling.pyvista_mesh(*scaling.square_mesh(n))
 control = scaling.CURVES[curve]()
@@ -66,10 +73,11 @@ print(json.dumps({"wall": wall, "engine": engine}))
 """
 
 
-def run_child(tree: Path, n: int, curve: str, reps: int) -> dict:
+def run_child(tree: Path, n: int, curve: str, reps: int, opt_in: bool = True) -> dict:
     """Time ``reps`` insertions (after a warm-up) in a fresh process on ``tree``'s code."""
     env = dict(os.environ, PYTHONPATH=str(tree))
     cmd = [sys.executable, "-c", _CHILD, str(tree), str(CACHE), str(n), curve, str(reps)]
+    cmd.append("yes" if opt_in else "no")
     done = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tree)
     if done.returncode != 0:
         raise RuntimeError(f"the child on {tree} failed:\n{done.stderr[-3000:]}")
@@ -104,7 +112,7 @@ def ensure_meshes(sizes) -> None:
         scaling.square_mesh(n)
 
 
-def compare(trees: dict[str, Path], sizes, curves, rounds: int, reps: int) -> list[dict]:
+def compare(trees: dict[str, Path], sizes, curves, rounds, reps, opt_in=True) -> list[dict]:
     """Rows of medians: old and new alternately, the order swapped every other round."""
     rows = []
     for n in sizes:
@@ -113,7 +121,7 @@ def compare(trees: dict[str, Path], sizes, curves, rounds: int, reps: int) -> li
             for r in range(rounds):
                 order = ("old", "new") if r % 2 == 0 else ("new", "old")
                 for key in order:
-                    got = run_child(trees[key], n, curve, reps)
+                    got = run_child(trees[key], n, curve, reps, opt_in)
                     runs[key]["wall"] += got["wall"]
                     runs[key]["engine"] += got["engine"]
             row = {"size": n, "curve": curve, "runs": runs}
@@ -164,12 +172,15 @@ def main(argv: list[str] | None = None) -> list[dict]:
     p.add_argument("--rounds", type=int, default=5, help="processes per revision, alternating")
     p.add_argument("--reps", type=int, default=3, help="timed insertions per process")
     p.add_argument("--json", type=Path, default=None, help="also write the raw runs here")
+    p.add_argument(
+        "--no-opt-in", action="store_true", help="time without batch_process (a library call)"
+    )
     args = p.parse_args(argv)
     ensure_meshes(args.sizes)
     with ExitStack() as stack:
         parent = Path(stack.enter_context(tempfile.TemporaryDirectory(prefix="pvci-revs-")))
         trees = {"old": checkout(stack, args.old, parent), "new": checkout(stack, args.new, parent)}
-        rows = compare(trees, args.sizes, args.curves, args.rounds, args.reps)
+        rows = compare(trees, args.sizes, args.curves, args.rounds, args.reps, not args.no_opt_in)
     print(table(rows, args.old, args.new))
     if args.json:
         args.json.write_text(json.dumps({"old": args.old, "new": args.new, "rows": rows}, indent=1))

@@ -129,3 +129,37 @@ def test_reexecute_script_reuses_the_checks_only_while_the_mesh_is_unchanged(mon
     res = load_script("reexecute").measure(10_000, "cubic", reps=2)
     assert res["flags"] == {"reused": [1, 1], "checked": [0, 0]}
     assert res["reused"] > 0.0 and res["checked"] > 0.0
+
+
+def test_revisions_are_timed_alternately_in_their_own_trees(monkeypatch):
+    import subprocess
+
+    module = load_script("compare_revisions")
+    calls = []
+
+    def fake_child(tree, n, curve, reps, opt_in=True):
+        calls.append((tree, n, curve))
+        assert (Path(tree) / "pvcurveinsert" / "core" / "pipeline.py").exists()
+        return {"wall": [2.0 if tree == module.ROOT else 1.0] * reps, "engine": [1.0] * reps}
+
+    monkeypatch.setattr(module, "run_child", fake_child)
+    monkeypatch.setattr(module, "ensure_meshes", lambda sizes: None)
+    rows = module.main(["--old", "HEAD", "--sizes", "10", "--curves", "cubic", "--rounds", "3"])
+    old_tree = calls[0][0]
+    assert old_tree != module.ROOT
+    assert [c[0] for c in calls] == [old_tree, module.ROOT, module.ROOT, old_tree] + [
+        old_tree,
+        module.ROOT,
+    ]
+    assert rows[0]["ratio_wall"] == 2.0 and rows[0]["ratio_engine"] == 1.0
+    assert "**2.000** (> 1.05)" in module.table(rows, "HEAD", "WORKTREE")
+    listed = subprocess.run(
+        ["git", "-C", str(ROOT), "worktree", "list"], capture_output=True, text=True, check=True
+    ).stdout
+    assert str(old_tree) not in listed  # the temporary worktree is gone
+
+
+def test_revision_children_use_the_code_of_their_tree():
+    module = load_script("compare_revisions")
+    got = module.run_child(module.ROOT, 10_000, "cubic", 1)
+    assert len(got["wall"]) == 1 and got["wall"][0] > 0.0 and got["engine"][0] > 0.0
