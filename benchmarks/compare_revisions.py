@@ -7,7 +7,11 @@ revision's own ``benchmarks/scaling.py`` (its ``square_mesh``,
 ``pyvista_mesh``, ``CURVES`` and ``run_insert``; ``PYTHONPATH`` set to that
 tree), old and new alternately and in a swapped order every other round, so
 that both see the same machine noise.  It prints a markdown table of the
-medians and the new/old ratio per size, flagging any ratio above 1.05::
+medians -- the wall time of ``insert_curve``, the engine's own total
+(``timings["total"]``) and the CPU time of the call (both cores' threads
+summed: on a machine shared with other jobs the wall time waits for the
+cores, the CPU time does not) -- and the new/old ratio per size, flagging
+any ratio above 1.05::
 
     python benchmarks/compare_revisions.py                      # e6bd9ff against the working tree
     python benchmarks/compare_revisions.py --old HEAD~3 --new HEAD --sizes 10000 40000
@@ -43,11 +47,12 @@ WORKTREE = "WORKTREE"
 SIZES = (10_000, 40_000, 250_000, 1_000_000)
 CURVES = ("cubic", "circle")
 FLAG = 1.05
+KINDS = ("wall", "engine", "cpu")  # insert_curve's wall time, the engine's total, CPU time
 
 # What a child process runs, in the tree on its PYTHONPATH: the tree's own
 # scaling.py, with the mesh cache pointed at the shared one.
 _CHILD = """
-import contextlib, json, sys, warnings
+import contextlib, json, sys, time, warnings
 from pathlib import Path
 tree, cache, n, curve, reps, opt_in = sys.argv[1:7]
 n, reps = int(n), int(reps)
@@ -64,12 +69,14 @@ warnings.simplefilter("ignore")
 mesh = scaling.pyvista_mesh(*scaling.square_mesh(n))
 control = scaling.CURVES[curve]()
 scaling.run_insert(mesh, control)  # warm-up: lazy imports, allocator
-wall, engine = [], []
+wall, engine, cpu = [], [], []
 for _ in range(reps):
+    c0 = time.process_time()
     _, res, t = scaling.run_insert(mesh, control)
+    cpu.append(time.process_time() - c0)
     wall.append(t)
     engine.append(res.timings["total"])
-print(json.dumps({"wall": wall, "engine": engine}))
+print(json.dumps({"wall": wall, "engine": engine, "cpu": cpu}))
 """
 
 
@@ -117,19 +124,18 @@ def compare(trees: dict[str, Path], sizes, curves, rounds, reps, opt_in=True) ->
     rows = []
     for n in sizes:
         for curve in curves:
-            runs = {k: {"wall": [], "engine": []} for k in trees}
+            runs = {k: {"wall": [], "engine": [], "cpu": []} for k in trees}
             for r in range(rounds):
                 order = ("old", "new") if r % 2 == 0 else ("new", "old")
                 for key in order:
                     got = run_child(trees[key], n, curve, reps, opt_in)
-                    runs[key]["wall"] += got["wall"]
-                    runs[key]["engine"] += got["engine"]
+                    for kind in KINDS:
+                        runs[key][kind] += got[kind]
             row = {"size": n, "curve": curve, "runs": runs}
-            for key in trees:
-                row[f"{key}_wall"] = float(np.median(runs[key]["wall"]))
-                row[f"{key}_engine"] = float(np.median(runs[key]["engine"]))
-            row["ratio_wall"] = row["new_wall"] / row["old_wall"]
-            row["ratio_engine"] = row["new_engine"] / row["old_engine"]
+            for kind in KINDS:
+                for key in trees:
+                    row[f"{key}_{kind}"] = float(np.median(runs[key][kind]))
+                row[f"ratio_{kind}"] = row[f"new_{kind}"] / row[f"old_{kind}"]
             rows.append(row)
             done = f"done: {n} {curve}: new/old {row['ratio_wall']:.3f}"
             print(done, file=sys.stderr, flush=True)
@@ -143,18 +149,20 @@ def table(rows: list[dict], old: str, new: str) -> str:
     --------
     >>> row = {"size": 10, "curve": "cubic", "runs": {"old": {"wall": [1, 2]}},
     ...        "old_wall": 0.1, "new_wall": 0.12, "old_engine": 0.05, "new_engine": 0.05,
-    ...        "ratio_wall": 1.2, "ratio_engine": 1.0}
-    >>> print(table([row], "a", "b").splitlines()[-1])
-    | 10 | cubic | 100.0 | 120.0 | **1.200** (> 1.05) | 50.0 | 50.0 | 1.000 | 2 |
+    ...        "old_cpu": 0.1, "new_cpu": 0.1, "ratio_wall": 1.2, "ratio_engine": 1.0,
+    ...        "ratio_cpu": 1.0}
+    >>> table([row], "a", "b").splitlines()[-1].split(" | ")[2:5]
+    ['100.0', '120.0', '**1.200** (> 1.05)']
     """
     head = (
         f"| size | curve | `insert_curve` {old} (ms) | `insert_curve` {new} (ms) | new/old "
-        f"| engine {old} (ms) | engine {new} (ms) | new/old | runs each |"
+        f"| engine {old} (ms) | engine {new} (ms) | new/old "
+        f"| CPU {old} (ms) | CPU {new} (ms) | new/old | runs each |"
     )
-    lines = [head, "|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [head, "|---:|---|" + "---:|" * 10]
     for r in rows:
         cells = []
-        for kind in ("wall", "engine"):
+        for kind in KINDS:
             ratio = r[f"ratio_{kind}"]
             mark = f"**{ratio:.3f}** (> {FLAG:g})" if ratio > FLAG else f"{ratio:.3f}"
             cells += [f"{1e3 * r[f'old_{kind}']:.1f}", f"{1e3 * r[f'new_{kind}']:.1f}", mark]

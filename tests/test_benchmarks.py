@@ -140,7 +140,8 @@ def test_revisions_are_timed_alternately_in_their_own_trees(monkeypatch):
     def fake_child(tree, n, curve, reps, opt_in=True):
         calls.append((tree, n, curve))
         assert (Path(tree) / "pvcurveinsert" / "core" / "pipeline.py").exists()
-        return {"wall": [2.0 if tree == module.ROOT else 1.0] * reps, "engine": [1.0] * reps}
+        wall = [2.0 if tree == module.ROOT else 1.0] * reps
+        return {"wall": wall, "engine": [1.0] * reps, "cpu": [1.0] * reps}
 
     monkeypatch.setattr(module, "run_child", fake_child)
     monkeypatch.setattr(module, "ensure_meshes", lambda sizes: None)
