@@ -67,9 +67,10 @@ class CurveRun:
 class BandState:
     """What the stages on one band read and write.
 
-    Nothing of the whole mesh: the band's mesh, its frozen length-scale
-    field (eq. 1 on the band's input vertices, the first ``n_input`` of the
-    mesh) and the band's smallest input angle; then what each stage hands on.
+    No whole-mesh array: the band's mesh, its frozen length-scale field
+    (eq. 1 on the band's input vertices, the first ``n_input`` of the mesh),
+    the band's smallest input angle and the domain's inside/outside tests;
+    then what each stage hands on to the next.
     """
 
     mesh: TriMesh
