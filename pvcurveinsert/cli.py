@@ -32,6 +32,7 @@ import numpy as np
 from . import __version__
 from .core.errors import CurveInsertError
 from .core.options import OPTIONS, OptionSpec
+from .core.pages import batch_process
 from .paraview_setup import ParaViewSetupError
 
 PROG = "pvcurveinsert"
@@ -72,7 +73,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.run(args)
+        with batch_process():  # a command owns its process: see core.pages
+            return args.run(args)
     except (CommandLineError, CurveInsertError, ParaViewSetupError) as exc:
         print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_ERROR

@@ -30,7 +30,6 @@ from .core import names
 from .core.curveinput import as_curve_list
 from .core.errors import DataWarning, InvalidCurveError, InvalidMeshError
 from .core.options import Options
-from .core.pages import ordinary_pages
 from .core.pipeline import run
 from .core.result import InsertionResult
 
@@ -528,9 +527,7 @@ def result_to_vtk(result: InsertionResult, like: vtkDataSet, *, deep: bool = Tru
     field = statistics_field_data(result, like.GetFieldData())
     build = arrays_to_polydata if like.IsA("vtkPolyData") else arrays_to_unstructured_grid
     points = _points_like(result, like)
-    with ordinary_pages():  # the cell offsets are a fresh mesh-sized array (see core.pages)
-        data = result.point_data, result.cell_data
-        return build(points, result.triangles, *data, field, deep=deep)
+    return build(points, result.triangles, result.point_data, result.cell_data, field, deep=deep)
 
 
 def _points_like(result: InsertionResult, like: vtkDataSet) -> np.ndarray:
