@@ -610,22 +610,28 @@ def _newton(geoms, fr, tol: float, strict: bool) -> tuple[list, list]:
     la, lb = fr.sa1 - fr.sa0, fr.sb1 - fr.sb0
     lo_s, hi_s = _bounds(geoms, fr.ca, fr.sa0 - la, fr.sa1 + la)
     lo_t, hi_t = _bounds(geoms, fr.cb, fr.sb0 - lb, fr.sb1 + lb)
+    length = np.array([g.length for g in geoms])
+    act = np.arange(len(s))
     for _ in range(_NEWTON_STEPS):
-        pa = _per_curve(geoms, fr.ca, lambda g, x: g.xy(x), s)
-        pb = _per_curve(geoms, fr.cb, lambda g, x: g.xy(x), t)
-        ta = _per_curve(geoms, fr.ca, lambda g, x: g.tangent(x), s)
-        tb = _per_curve(geoms, fr.cb, lambda g, x: g.tangent(x), t)
+        ca, cb, sa, tb_ = fr.ca[act], fr.cb[act], s[act], t[act]
+        pa = _per_curve(geoms, ca, lambda g, x: g.xy(x), sa)
+        pb = _per_curve(geoms, cb, lambda g, x: g.xy(x), tb_)
+        ta = _per_curve(geoms, ca, lambda g, x: g.tangent(x), sa)
+        tb = _per_curve(geoms, cb, lambda g, x: g.tangent(x), tb_)
         f = pa - pb
-        det = ta[:, 1] * tb[:, 0] - ta[:, 0] * tb[:, 1]  # of [ta, -tb]
-        safe = np.where(np.abs(det) > 1e-300, det, 1.0)
-        ds = (-f[:, 0] * (-tb[:, 1]) + f[:, 1] * (-tb[:, 0])) / safe
-        dt = (-ta[:, 0] * f[:, 1] + ta[:, 1] * f[:, 0]) / safe
-        ds = np.where(np.abs(det) > 1e-300, ds, 0.0)
-        dt = np.where(np.abs(det) > 1e-300, dt, 0.0)
-        s_new, t_new = np.clip(s + ds, lo_s, hi_s), np.clip(t + dt, lo_t, hi_t)
-        if np.array_equal(s_new, s) and np.array_equal(t_new, t):
+        det = ta[:, 1] * tb[:, 0] - ta[:, 0] * tb[:, 1]  # of the Jacobian [ta, -tb]
+        ok = np.abs(det) > 1e-300
+        safe = np.where(ok, det, 1.0)
+        ds = np.where(ok, (f[:, 0] * tb[:, 1] - f[:, 1] * tb[:, 0]) / safe, 0.0)
+        dt = np.where(ok, (ta[:, 1] * f[:, 0] - ta[:, 0] * f[:, 1]) / safe, 0.0)
+        s[act] = np.clip(sa + ds, lo_s[act], hi_s[act])
+        t[act] = np.clip(tb_ + dt, lo_t[act], hi_t[act])
+        # Converged to rounding (or stuck at an end of the search interval).
+        small = 8.0 * _EPS * (length[ca] + length[cb])
+        moving = ok & ((np.abs(s[act] - sa) > small) | (np.abs(t[act] - tb_) > small))
+        act = act[moving]
+        if len(act) == 0:
             break
-        s, t = s_new, t_new
     pa = _per_curve(geoms, fr.ca, lambda g, x: g.xy(x), s)
     pb = _per_curve(geoms, fr.cb, lambda g, x: g.xy(x), t)
     ta = _per_curve(geoms, fr.ca, lambda g, x: g.tangent(x), s)
@@ -696,7 +702,7 @@ def _raise_crowded(fr, geoms, tol) -> None:
     covered = float(
         np.sum(np.maximum(0.0, s1 - np.maximum(s0, np.concatenate([[s0[0]], s1[:-1]]))))
     )
-    mid = 0.5 * (fr.pa0[rows] + fr.pa1[rows])
+    mid = geoms[i].xy(0.5 * (fr.sa0[rows] + fr.sa1[rows]))
     _, d = geoms[j].closest(mid)
     where = mid[len(mid) // 2]
     if float(np.median(d)) <= tol:
@@ -778,7 +784,7 @@ def _snap(g, s: float, tol: float) -> float:
     return 0.0 if g.closed and s >= g.length else s
 
 
-def _directions(g, s: float) -> np.ndarray:
+def _directions(g, s: float, tangent=None) -> np.ndarray:
     """Unit directions in which the curve leaves the point at ``s`` (one at an end, else two)."""
     if g.kind == "polyline":
         dirs = []
@@ -798,7 +804,7 @@ def _directions(g, s: float) -> np.ndarray:
             dirs.append(pts[k] - here)
         d = np.array(dirs)
         return d / np.hypot(*d.T)[:, None]
-    t = g.tangent([s])[0]
+    t = g.tangent([s])[0] if tangent is None else tangent
     if _is_end(g, s):
         return np.array([t if s == 0.0 else -t])
     return np.array([t, -t])
@@ -806,9 +812,12 @@ def _directions(g, s: float) -> np.ndarray:
 
 def _check_angles(junctions, geoms) -> None:
     """Two curves leaving a junction in (nearly) the same direction touch tangentially."""
+    tangents = _junction_tangents(junctions, geoms)
     for j in junctions:
         dirs = [
-            (c, d) for c, s in zip(j.curves, j.s, strict=True) for d in _directions(geoms[c], s)
+            (c, d)
+            for c, s in zip(j.curves, j.s, strict=True)
+            for d in _directions(geoms[c], s, tangents.get((c, s)))
         ]
         for x in range(len(dirs)):
             for y in range(x + 1, len(dirs)):
@@ -823,6 +832,20 @@ def _check_angles(junctions, geoms) -> None:
                         f"below {MIN_ANGLE:g}); curves must cross or meet at an angle"
                     )
                     raise InvalidCurveError(msg)
+
+
+def _junction_tangents(junctions, geoms) -> dict:
+    """Unit tangents of the splines at their junctions, one :meth:`tangent` call per curve."""
+    per: dict[int, list[float]] = {}
+    for j in junctions:
+        for c, s in zip(j.curves, j.s, strict=True):
+            if geoms[c].kind == "spline":
+                per.setdefault(c, []).append(s)
+    out = {}
+    for c, ss in per.items():
+        for s, tv in zip(ss, geoms[c].tangent(np.array(ss)), strict=True):
+            out[(c, s)] = tv
+    return out
 
 
 def _check_contacts(contacts, junctions, geoms, tol) -> None:
