@@ -780,7 +780,7 @@ def _snap(g, s: float, tol: float) -> float:
     """An arc length within ``tol`` of a corner (or an end) is that corner."""
     cands = np.append(g.corner_s, g.length)
     k = int(np.argmin(np.abs(cands - s)))
-    s = float(cands[k]) if abs(cands[k] - s) <= 8.0 * tol else float(s)
+    s = float(cands[k]) if abs(cands[k] - s) <= tol else float(s)
     return 0.0 if g.closed and s >= g.length else s
 
 
