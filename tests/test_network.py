@@ -389,10 +389,12 @@ def test_random_float_segments_crossings_round_the_exact_point(segs):
     # Every junction is within the tolerance of an exactly rounded meeting
     # point and vice versa (points closer than it are one junction); a
     # junction far from all others is that rounded point itself.
-    dist = np.hypot(*(got[:, None] - exact[None]).transpose(2, 0, 1))
-    assert np.all(dist.min(axis=1, initial=np.inf) <= 2 * net.tol)
-    assert np.all(dist.min(axis=0, initial=np.inf) <= 2 * net.tol)
+    # (An end point within the tolerance of another segment is a junction too.)
     ends = np.array(segs, dtype=np.float64).reshape(-1, 2)
+    dist = np.hypot(*(got[:, None] - exact[None]).transpose(2, 0, 1))
+    is_end = (got[:, None] == ends[None]).all(axis=2).any(axis=1)
+    assert np.all((dist.min(axis=1, initial=np.inf) <= 2 * net.tol) | is_end)
+    assert np.all(dist.min(axis=0, initial=np.inf) <= 2 * net.tol)
     sep = np.hypot(*(exact[:, None] - np.vstack([exact, ends])[None]).transpose(2, 0, 1))
     sep[:, : len(exact)][np.eye(len(exact), dtype=bool)] = np.inf
     alone = sep.min(axis=1, initial=np.inf) > 4 * net.tol  # a crossing far from all other points
