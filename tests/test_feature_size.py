@@ -88,11 +88,22 @@ def test_u_bend_legs_closer_than_the_spacing():
         assert np.allclose(f, d, rtol=1e-3), kind
 
 
-def test_circle_does_not_see_itself_below_its_diameter():
+def test_circle_does_not_see_itself():
     th = np.linspace(0, 2 * np.pi, 24, endpoint=False)
     c = Curve(np.c_[np.cos(th), np.sin(th)], closed=True)
     (f,) = local_feature_size([c], [np.linspace(0, c.length, 10, endpoint=False)])
-    assert np.all(np.isinf(f) | (f > 1.9))
+    assert np.all(np.isinf(f))
+
+
+@pytest.mark.parametrize(
+    ("deg", "counts"), [(55.0, True), (59.0, True), (61.0, False), (80.0, False)]
+)
+def test_crossing_angle_threshold_is_60_degrees(deg, counts):
+    th = np.radians(deg)
+    a = line([-1, 0], [1, 0])
+    b = line([-np.cos(th), -np.sin(th)], [np.cos(th), np.sin(th)])
+    fa, _ = local_feature_size([a, b], [[1.5], []])  # 0.5 from the crossing
+    assert np.isfinite(fa[0]) == counts
 
 
 def test_curves_crossing_at_right_angles_do_not_count_near_the_crossing():

@@ -402,3 +402,10 @@ def test_random_float_segments_crossings_round_the_exact_point(segs):
     for j in net.junctions:
         for c, s in zip(j.curves, j.s, strict=True):
             assert np.hypot(*(curves[c].xy([s])[0] - j.xy)) <= 2 * net.tol
+
+
+def test_polyline_corner_on_a_spline_is_the_junction_point():
+    spline = Curve([[0, 0.5], [0.5, 0.5], [1, 0.6]])
+    vee = Curve([[0.3, 0], [0.5, 0.5], [0.7, 0]], kind="polyline")  # touches from below
+    (j,) = find_intersections([spline, vee]).junctions
+    assert j.xy == (0.5, 0.5) and j.s[1] == vee.corner_s[1]

@@ -14,14 +14,15 @@ the same curve (the shorter way round a closed curve), through one junction
 shared with the other curve (a :class:`~.network.Network`), and, for a
 boundary segment, along the curve to one of its end points lying on the
 boundary and then straight to ``y``.  So a straight or gently curved curve
-never sees itself, neither do two curves crossing or meeting at an angle of
-more than about 53 degrees (``2 * atan(1 / K_PATH)``); the two legs of a
-sharper corner, a U-bend, a curve ending close to (not on) another do count.
+never sees itself, neither do two curves crossing or meeting, nor the legs of
+a corner, at 60 degrees or more (``2 * asin(1 / (2 * K_PATH))``); the legs of
+a sharper corner, a U-bend, a curve ending close to (not on) another do count.
 
-The other parts are discretised: polylines by their own (exact) segments,
-splines by chords at most ``radius / 32`` long, so a spline's distance is
-within a chord's sagitta of the truth.  Each candidate segment is judged at
-its point nearest to the sample.
+The other parts are discretised into straight pieces at most ``radius / 32``
+long: polylines and boundary segments exactly (their segments split), splines
+by chords (also at most a 64th of their length), so a spline's distance is
+within a chord's sagitta of the truth.  The rule judges each piece at its
+point nearest to the sample.
 """
 
 from __future__ import annotations
@@ -243,7 +244,12 @@ def _radius(radius, scale) -> float:
 
 
 def _parts(geoms, bnd, radius) -> SimpleNamespace:
-    """All curve parts and boundary segments as short segments (curve id -1: boundary)."""
+    """All curve parts and boundary segments as short segments (curve id -1: boundary).
+
+    Every piece is at most ``radius / 32`` long (a spline's also at most a
+    64th of its length): the path rule judges a piece at its nearest point,
+    so the pieces must be short for the rule to see what lies along them.
+    """
     rows = []
     step = radius / 32.0
     for i, g in enumerate(geoms):
@@ -251,11 +257,11 @@ def _parts(geoms, bnd, radius) -> SimpleNamespace:
             s = np.append(g.corner_s, g.length) if g.closed else g.corner_s
             p = np.vstack([g.points, g.points[:1]]) if g.closed else g.points
         else:
-            s, p = g.samples(min(step, g.length / 16.0))
-        rows.append(_subdivide(p[:-1], p[1:], s[:-1], s[1:], i, 2.0 * radius))
+            s, p = g.samples(min(step, g.length / 64.0))
+        rows.append(_subdivide(p[:-1], p[1:], s[:-1], s[1:], i, step))
     if len(bnd):
         z = np.zeros(len(bnd))
-        rows.append(_subdivide(bnd[:, 0], bnd[:, 1], z, z, -1, 2.0 * radius))
+        rows.append(_subdivide(bnd[:, 0], bnd[:, 1], z, z, -1, step))
     if not rows:
         return SimpleNamespace(a=np.zeros((0, 2)), b=np.zeros((0, 2)), c=np.zeros(0, np.int64),
                                s0=np.zeros(0), s1=np.zeros(0))  # fmt: skip
@@ -265,7 +271,7 @@ def _parts(geoms, bnd, radius) -> SimpleNamespace:
 
 
 def _subdivide(a, b, s0, s1, cur, max_len) -> SimpleNamespace:
-    """Split straight segments longer than ``max_len`` (so that the search grid stays fine)."""
+    """Straight segments split into equal pieces no longer than ``max_len``."""
     n = np.maximum(1, np.ceil(np.hypot(*(b - a).T) / max_len)).astype(np.int64)
     row = np.repeat(np.arange(len(a)), n)
     k = np.arange(len(row)) - np.repeat(np.cumsum(n) - n, n)

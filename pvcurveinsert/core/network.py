@@ -41,7 +41,7 @@ from .predicates import orient2d_signs
 
 REL_TOL = 1e-10  # points this close (times the scale) are one point
 MIN_ANGLE = 1e-5  # radians: curves meeting at a smaller angle touch tangentially
-_LEAF_REL = 1e-7  # pieces this short (times the scale) are not split further
+_LEAF = 1000.0  # pieces shorter than this many tolerances are not split further
 _MAX_PAIRS = 20000  # more unresolved piece pairs than this: the curves overlap
 _NEWTON_STEPS = 60
 _EPS = 2.0**-53
@@ -465,8 +465,7 @@ def _spline_hits(geoms, chains, tol: float) -> tuple[list, list]:
         ca=seg.cur[ia], sa0=seg.sa[ia], sa1=seg.sb[ia], pa0=seg.a[ia], pa1=seg.b[ia],
         cb=seg.cur[ib], sb0=seg.sa[ib], sb1=seg.sb[ib], pb0=seg.a[ib], pb1=seg.b[ib],
     )  # fmt: skip
-    scale = REL_TOL and tol / REL_TOL
-    leaf = _LEAF_REL * scale
+    leaf = _LEAF * tol
     hits, contacts = [], []
     while len(fr.ca):
         fr = _near(fr, tol)
@@ -764,6 +763,12 @@ def _junction(members, geoms, tol) -> Junction:
         for s in picked:
             curves.append(c)
             ss.append(_snap(g, s, tol))
+    if best[1] > 1:  # no input point yet: a polyline corner the junction snapped to is one
+        for c, s in zip(curves, ss, strict=True):
+            g = geoms[c]
+            if g.kind == "polyline" and s in g.corner_s:
+                xy = tuple(g.points[int(np.searchsorted(g.corner_s, s))].tolist())
+                break
     return Junction((float(xy[0]), float(xy[1])), tuple(curves), tuple(ss))
 
 
@@ -850,8 +855,7 @@ def _junction_tangents(junctions, geoms) -> dict:
 
 def _check_contacts(contacts, junctions, geoms, tol) -> None:
     """Unresolved contacts not explained by a junction of both curves are errors."""
-    scale = tol / REL_TOL
-    reach = 4.0 * _LEAF_REL * scale + 2.0 * tol
+    reach = (4.0 * _LEAF + 2.0) * tol
     bad: dict[tuple[int, int], list] = {}
     for ca, s0, s1, cb, p in contacts:
         near = any(
@@ -864,7 +868,7 @@ def _check_contacts(contacts, junctions, geoms, tol) -> None:
         s_lo = min(r[0] for r in rows)
         s_hi = max(r[1] for r in rows)
         p = rows[len(rows) // 2][2]
-        if s_hi - s_lo > 8.0 * _LEAF_REL * scale:
+        if s_hi - s_lo > 8.0 * _LEAF * tol:
             _raise_overlap(ca, cb, s_hi - s_lo, p)
         msg = (
             f"curve {ca} and curve {cb} touch tangentially near ({p[0]:.6g}, {p[1]:.6g}) "
