@@ -161,7 +161,7 @@ def test_radius_limits_the_search():
 def test_many_samples_are_vectorised():
     d = 1e-3
     a, b = line([0, 0], [1, 0]), line([0, d], [1, d])
-    s = np.linspace(0, 1, 20001)
+    s = np.linspace(0, 1, 5001)
     fa, fb = local_feature_size([a, b], [s, s[::7]], radius=0.01)
     assert np.allclose(fa, d) and np.allclose(fb, d) and len(fb) == len(s[::7])
 

@@ -18,7 +18,7 @@ never sees itself, neither do two curves crossing or meeting, nor the legs of
 a corner, at 60 degrees or more (``2 * asin(1 / (2 * K_PATH))``); the legs of
 a sharper corner, a U-bend, a curve ending close to (not on) another do count.
 
-The other parts are discretised into straight pieces at most ``radius / 32``
+The other parts are discretised into straight pieces at most ``radius / 16``
 long: polylines and boundary segments exactly (their segments split), splines
 by chords (also at most a 64th of their length), so a spline's distance is
 within a chord's sagitta of the truth.  The rule judges each piece at its
@@ -37,7 +37,7 @@ from .network import REL_TOL, Network, box_pairs, find_intersections
 
 K_PATH = 2.0  # a part counts when the path to it is longer than K_PATH times its distance
 C_DEFAULT = 0.5  # spacing = min(LS, c * lfs): two parts at distance d get about 2 points across
-_QUERY_CHUNK = 4096
+_QUERY_CHUNK = 16384
 
 
 # ------------------------------------------------------------------ adapter
@@ -246,12 +246,12 @@ def _radius(radius, scale) -> float:
 def _parts(geoms, bnd, radius) -> SimpleNamespace:
     """All curve parts and boundary segments as short segments (curve id -1: boundary).
 
-    Every piece is at most ``radius / 32`` long (a spline's also at most a
+    Every piece is at most ``radius / 16`` long (a spline's also at most a
     64th of its length): the path rule judges a piece at its nearest point,
     so the pieces must be short for the rule to see what lies along them.
     """
     rows = []
-    step = radius / 32.0
+    step = radius / 16.0
     for i, g in enumerate(geoms):
         if g.kind == "polyline":
             s = np.append(g.corner_s, g.length) if g.closed else g.corner_s

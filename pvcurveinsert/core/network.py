@@ -45,6 +45,7 @@ _LEAF = 1000.0  # pieces shorter than this many tolerances are not split further
 _MAX_PAIRS = 20000  # more unresolved piece pairs than this: the curves overlap
 _NEWTON_STEPS = 60
 _EPS = 2.0**-53
+_KEY = 1 << 31  # grid cell (gx, gy) -> gx * _KEY + gy
 
 
 @dataclass(frozen=True)
@@ -217,29 +218,37 @@ def box_pairs(lo_a, hi_a, lo_b, hi_b) -> tuple[np.ndarray, np.ndarray]:
         return none
     origin = np.minimum(lo_a.min(axis=0), lo_b.min(axis=0))
     span = float(np.max(np.maximum(hi_a.max(axis=0), hi_b.max(axis=0)) - origin))
-    ext = np.concatenate([hi_a - lo_a, hi_b - lo_b]).max(axis=1)
-    cell = max(float(np.median(ext)), span / 1024.0, 1e-300)
+    # The cell: the typical box of the set with the larger boxes, coarsened
+    # until the boxes cover at most a few cells each on average.
+    med = [float(np.median(np.max(h - lo, axis=1))) for lo, h in ((lo_a, hi_a), (lo_b, hi_b))]
+    cell = max(*med, span / 1024.0, 1e-300)
     n_boxes = len(lo_a) + len(lo_b)
-    while True:
-        ca = _cells(lo_a, hi_a, origin, cell)
-        cb = _cells(lo_b, hi_b, origin, cell)
-        if len(ca[0]) + len(cb[0]) <= 16 * n_boxes + 64 or cell > span:
-            break
+    while _n_cells(lo_a, hi_a, origin, cell) + _n_cells(lo_b, hi_b, origin, cell) > (
+        16 * n_boxes + 64
+    ) and (cell <= span):
         cell *= 2.0
-    (key_a, ia), (key_b, ib) = ca, cb
+    (key_a, ia), (key_b, ib) = _cells(lo_a, hi_a, origin, cell), _cells(lo_b, hi_b, origin, cell)
     order = np.argsort(key_b, kind="stable")
     key_b, ib = key_b[order], ib[order]
     first = np.searchsorted(key_b, key_a, side="left")
     count = np.searchsorted(key_b, key_a, side="right") - first
     rows = np.repeat(np.arange(len(key_a)), count)
     offs = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
-    pa, pb = ia[rows], ib[first[rows] + offs]
-    if len(pa) == 0:
-        return none
-    code = np.unique(pa * len(lo_b) + pb)
-    pa, pb = code // len(lo_b), code % len(lo_b)
+    pa, pb, key = ia[rows], ib[first[rows] + offs], key_a[rows]
     ok = np.all((lo_a[pa] <= hi_b[pb]) & (lo_b[pb] <= hi_a[pa]), axis=1)
-    return pa[ok], pb[ok]
+    pa, pb, key = pa[ok], pb[ok], key[ok]
+    # A pair shares every cell its boxes' overlap covers; report it only from
+    # the cell holding the overlap's lower corner, so each pair comes once.
+    corner = np.floor((np.maximum(lo_a[pa], lo_b[pb]) - origin) / cell).astype(np.int64)
+    once = corner[:, 0] * _KEY + corner[:, 1] == key
+    pa, pb = pa[once], pb[once]
+    order = np.lexsort((pb, pa))
+    return pa[order], pb[order]
+
+
+def _n_cells(lo, hi, origin, cell) -> int:
+    n = np.floor((hi - origin) / cell) - np.floor((lo - origin) / cell) + 1.0
+    return int(np.sum(n[:, 0] * n[:, 1]))
 
 
 def _cells(lo, hi, origin, cell) -> tuple[np.ndarray, np.ndarray]:
@@ -252,7 +261,7 @@ def _cells(lo, hi, origin, cell) -> tuple[np.ndarray, np.ndarray]:
     k = np.arange(len(box)) - np.repeat(np.cumsum(n) - n, n)
     gx = i0[box, 0] + k % nx[box]
     gy = i0[box, 1] + k // nx[box]
-    return gx * (1 << 31) + gy, box
+    return gx * _KEY + gy, box
 
 
 # ------------------------------------------------------------ preparation
