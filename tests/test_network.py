@@ -6,7 +6,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
 from pvcurveinsert.core import network as net_mod
@@ -172,15 +172,22 @@ def test_polyline_and_spline_crossing():
     check_consistent([base, zig], net)
 
 
-def test_nearly_tangent_crossings_are_both_found():
-    eps = 1e-4
+@pytest.mark.parametrize("eps", [1e-4, 1e-6, 1e-8])
+def test_nearly_tangent_crossings_are_both_found(eps):
     curves = [circle((0, 0), 1.0), line([-2, 1 - eps], [2, 1 - eps])]
     net = find_intersections(curves)
     assert len(net.junctions) == 2
     x = sorted(j.xy[0] for j in net.junctions)
-    assert x[0] < 0 < x[1] and x[1] - x[0] < 0.05
+    assert x[0] < 0 < x[1] and x[1] - x[0] == pytest.approx(2 * np.sqrt(2 * eps), rel=0.05)
     for j in net.junctions:
         assert on_curve(curves[0], j.xy) and j.xy[1] == pytest.approx(1 - eps, abs=1e-15)
+
+
+def test_crossing_closer_than_the_tolerance_to_tangency_is_a_touch():
+    with pytest.raises(
+        InvalidCurveError, match=r"touch tangentially near \(.*\): they come within"
+    ):
+        find_intersections([circle((0, 0), 1.0), line([-2, 1 - 1e-10], [2, 1 - 1e-10])])
 
 
 def test_closed_curve_start_is_not_a_crossing():
@@ -409,3 +416,80 @@ def test_polyline_corner_on_a_spline_is_the_junction_point():
     vee = Curve([[0.3, 0], [0.5, 0.5], [0.7, 0]], kind="polyline")  # touches from below
     (j,) = find_intersections([spline, vee]).junctions
     assert j.xy == (0.5, 0.5) and j.s[1] == vee.corner_s[1]
+
+
+# ------------------------------------------------------- random splines
+def dense_crossings(a: Curve, b: Curve, n: int = 1500):
+    """Crossings of fine samplings of two curves: points and crossing angles (floats)."""
+    _, p = a.polyline(a.length / n)
+    _, q = b.polyline(b.length / n)
+    p0, p1, q0, q1 = p[:-1, None], p[1:, None], q[None, :-1], q[None, 1:]
+    u, v, w = p1 - p0, q1 - q0, q0 - p0
+    den = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (w[..., 0] * v[..., 1] - w[..., 1] * v[..., 0]) / den
+        r = (w[..., 0] * u[..., 1] - w[..., 1] * u[..., 0]) / den
+    i, j = np.nonzero((t >= 0) & (t < 1) & (r >= 0) & (r < 1))
+    pts = p[i] + t[i, j, None] * (p[i + 1] - p[i])
+    uu, vv = u[i, 0], v[0, j]
+    ang = np.arctan2(np.abs(uu[:, 0] * vv[:, 1] - uu[:, 1] * vv[:, 0]), np.abs(np.sum(uu * vv, 1)))
+    return pts, ang
+
+
+point = st.tuples(st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+
+
+def ends_near(a: Curve, b: Curve, dist: float) -> bool:
+    _, d = b.closest(a.xy([0.0, a.length]))
+    _, e = a.closest(b.xy([0.0, b.length]))
+    return bool(min(d.min(), e.min()) < dist)
+
+
+@settings(
+    max_examples=30,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
+@given(st.lists(point, min_size=3, max_size=5), st.lists(point, min_size=3, max_size=5))
+def test_random_splines_match_a_dense_sampling(pa, pb):
+    try:
+        a, b = Curve(pa), Curve(pb)
+    except InvalidCurveError:
+        assume(False)  # coincident control points
+    assume(min(a.length, b.length) > 0.05 and not (a.self_intersects() or b.self_intersects()))
+    assume(not ends_near(a, b, 1e-3))  # end points on or near the other curve: tested elsewhere
+    pts, ang = dense_crossings(a, b)
+    try:
+        net = find_intersections([a, b])
+    except InvalidCurveError as err:
+        # Refused only where the curves come together at a vanishing angle.
+        assert "tangentially" in str(err) or "overlap" in str(err)
+        _, d = b.closest(a.polyline(a.length / 1500)[1])
+        assert (len(ang) and ang.min() < 1e-2) or d.min() < 1e-6
+        return
+    # The sampling counts reliably away from tangency and when a coarser one agrees.
+    assume(not (len(ang) and ang.min() < 1e-2))
+    assume(len(dense_crossings(a, b, 500)[0]) == len(pts))
+    got = net.junction_xy
+    event(f"{len(pts)} crossings")
+    assert len(got) == len(pts)
+    for p in pts:  # each sampled crossing is within a chord's sagitta of a junction
+        assert np.hypot(*(got - p).T).min() < 1e-3
+    for j in net.junctions:  # refined to the tolerance (to rounding unless ill-conditioned)
+        assert on_curve(a, j.xy, net.tol) and on_curve(b, j.xy, net.tol)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-1.5, 1.5), st.floats(0.0, np.pi))
+def test_random_lines_across_a_circle(offset, angle):
+    c = circle((0, 0), 1.0, n=24)
+    normal = np.array([np.cos(angle), np.sin(angle)])
+    tangent = np.array([-normal[1], normal[0]])
+    base = offset * normal
+    ln = line((base - 3 * tangent).tolist(), (base + 3 * tangent).tolist())
+    if abs(abs(offset) - 1.0) < 1e-3:
+        return  # near tangent: either answer is right
+    net = find_intersections([c, ln])
+    assert len(net.junctions) == (2 if abs(offset) < 1.0 else 0)
+    for j in net.junctions:
+        assert on_curve(c, j.xy, 1e-12) and on_curve(ln, j.xy, 1e-12)

@@ -880,8 +880,9 @@ def _check_contacts(contacts, junctions, geoms, tol) -> None:
         if s_hi - s_lo > 8.0 * _LEAF * tol:
             _raise_overlap(ca, cb, s_hi - s_lo, p)
         msg = (
-            f"curve {ca} and curve {cb} touch tangentially near ({p[0]:.6g}, {p[1]:.6g}) "
-            "without crossing; move them apart or make them cross"
+            f"curve {ca} and curve {cb} touch tangentially near ({p[0]:.6g}, {p[1]:.6g}): "
+            f"they come within {tol:.2g} of each other without crossing at an angle; "
+            "move them apart or make them cross"
         )
         raise InvalidCurveError(msg)
 
