@@ -499,12 +499,12 @@ def _enclosure(a, b, arc, tol) -> tuple[np.ndarray, np.ndarray]:
 
     Every point of a curve piece of arc length ``arc`` between ``a`` and
     ``b`` lies in that ellipse (its distances to the two foci add up to at
-    most the arc length), so the boxes are rigorous; ``tol`` pads them for
-    the rounding of the arc lengths.
+    most the arc length), so the boxes are rigorous; ``tol`` pads the arc
+    length (whose quadrature error is far smaller) and the boxes.
     """
     c = np.hypot(*(b - a).T)
-    big = 0.5 * arc + tol
-    small = 0.5 * np.sqrt(np.maximum(arc * arc - c * c, 0.0)) + tol
+    big = 0.5 * (arc + tol) + tol
+    small = _sagitta(a, b, arc, tol)
     u = np.where(c[:, None] > 0, (b - a) / np.where(c > 0, c, 1.0)[:, None], 0.0)
     hx = np.sqrt((big * u[:, 0]) ** 2 + (small * u[:, 1]) ** 2)
     hy = np.sqrt((big * u[:, 1]) ** 2 + (small * u[:, 0]) ** 2)
@@ -514,7 +514,13 @@ def _enclosure(a, b, arc, tol) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _sagitta(a, b, arc, tol) -> np.ndarray:
+    """Rigorous bound on the distance of a piece from its chord: the ellipse's semi-minor axis.
+
+    (A point of the ellipse beyond an end of the chord is at most
+    ``(arc**2 - c**2) / (2 arc)`` from it, which is less.)
+    """
     c = np.hypot(*(b - a).T)
+    arc = arc + tol
     return 0.5 * np.sqrt(np.maximum(arc * arc - c * c, 0.0)) + tol
 
 
@@ -687,7 +693,6 @@ def _chord_start(fr) -> tuple[np.ndarray, np.ndarray]:
 def _bounds(geoms, cur, lo, hi) -> tuple[np.ndarray, np.ndarray]:
     """Newton's search interval: near the piece, inside an open curve."""
     length = np.array([g.length for g in geoms])[cur]
-
     closed = np.array([g.closed for g in geoms])[cur]
     return np.where(closed, lo, np.maximum(lo, 0.0)), np.where(closed, hi, np.minimum(hi, length))
 
