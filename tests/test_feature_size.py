@@ -230,3 +230,23 @@ def test_feature_size_refuses_bad_input():
     for r in (0.0, -1.0, np.nan, "1"):
         with pytest.raises(InvalidOptionError, match="radius"):
             local_feature_size([a, b], [[0.5], []], radius=r)
+
+
+def test_spline_network_junctions_are_seen_through():
+    th = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    circle = Curve(np.c_[np.cos(th), np.sin(th)], closed=True)
+    radial = line([0.0, 0.0], [2.0, 0.0])  # crosses the circle at a right angle at (1, 0)
+    s = np.array([0.8, 0.9, 0.95, 1.05, 1.2])
+    _, f = local_feature_size([circle, radial], [[], s])
+    assert np.all(np.isinf(f))
+    chord = line([-1.0, 0.95], [1.0, 0.95])  # crosses it at x = -0.312 at about 18 degrees
+    x = np.array([0.0, -0.1, -0.2, -0.25])  # inside the circle, towards that crossing
+    _, g = local_feature_size([circle, chord], [[], x + 1.0], radius=0.2)
+    assert np.all(np.diff(g) < 0)
+    assert np.allclose(g, 1.0 - np.hypot(x, 0.95), rtol=1e-2)  # the distance to the circle
+
+
+def test_overlapping_curves_are_refused_when_the_network_is_computed():
+    a, b = line([0, 0], [1, 0]), line([0.5, 0], [2, 0])
+    with pytest.raises(InvalidCurveError, match="overlap"):
+        local_feature_size([a, b], [[0.5], [0.5]])

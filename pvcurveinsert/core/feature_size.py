@@ -20,7 +20,7 @@ a sharper corner, a U-bend, a curve ending close to (not on) another do count.
 
 The other parts are discretised into straight pieces at most ``radius / 16``
 long: polylines and boundary segments exactly (their segments split), splines
-by chords (also at most a 64th of their length), so a spline's distance is
+by chords (also at most a 256th of their length), so a spline's distance is
 within a chord's sagitta of the truth.  The rule judges each piece at its
 point nearest to the sample.
 """
@@ -247,7 +247,7 @@ def _parts(geoms, bnd, radius) -> SimpleNamespace:
     """All curve parts and boundary segments as short segments (curve id -1: boundary).
 
     Every piece is at most ``radius / 16`` long (a spline's also at most a
-    64th of its length): the path rule judges a piece at its nearest point,
+    256th of its length): the path rule judges a piece at its nearest point,
     so the pieces must be short for the rule to see what lies along them.
     """
     rows = []
@@ -257,7 +257,7 @@ def _parts(geoms, bnd, radius) -> SimpleNamespace:
             s = np.append(g.corner_s, g.length) if g.closed else g.corner_s
             p = np.vstack([g.points, g.points[:1]]) if g.closed else g.points
         else:
-            s, p = g.samples(min(step, g.length / 64.0))
+            s, p = g.samples(min(step, g.length / 256.0))
         rows.append(_subdivide(p[:-1], p[1:], s[:-1], s[1:], i, step))
     if len(bnd):
         z = np.zeros(len(bnd))
@@ -337,26 +337,39 @@ def _nearest_counted(q, segs, geoms, junction_rows, contacts, radius, tol) -> np
 
 def _along(geoms, c, s, t) -> np.ndarray:
     """Distance along curve(s) ``c`` between arc lengths ``s`` and ``t`` (rows)."""
-    length = np.array([g.length for g in geoms])[c]
-    closed = np.array([g.closed for g in geoms])[c]
+    length = np.fromiter((g.length for g in geoms), np.float64, len(geoms))[c]
+    closed = np.fromiter((g.closed for g in geoms), bool, len(geoms))[c]
     d = np.abs(s - t)
     return np.where(closed, np.minimum(d, length - d), d)
 
 
 def _path(cx, sx, cy, sy, y, geoms, junction_rows, contacts) -> np.ndarray:
-    """Shortest path considered by the rule from (curve cx at sx) to point y (of part cy at sy)."""
+    """Shortest path considered by the rule from (curve cx at sx) to point y (of part cy at sy).
+
+    The rows are grouped by their pair of curves (one sort), so each junction
+    and each boundary contact touches only the rows of its own two curves.
+    """
     path = np.full(len(cx), np.inf)
     same = cx == cy
     path[same] = _along(geoms, cx[same], sx[same], sy[same])
+    n = len(geoms) + 1
+    key = cx * n + (cy + 1)  # cy = -1 (boundary) -> 0
+    order = np.argsort(key, kind="stable")
+    skey = key[order]
+
+    def rows(ci: int, cj: int) -> np.ndarray:
+        k = ci * n + (cj + 1)
+        return order[np.searchsorted(skey, k, "left") : np.searchsorted(skey, k, "right")]
+
     for row in junction_rows:
         ci, si, cj, sj = int(row[0]), row[1], int(row[2]), row[3]
-        m = np.flatnonzero((cx == ci) & (cy == cj))
+        m = rows(ci, cj)
         if len(m):
             via = _along(geoms, cx[m], sx[m], np.full(len(m), si))
             via += _along(geoms, cy[m], sy[m], np.full(len(m), sj))
             path[m] = np.minimum(path[m], via)
     for i, ends in enumerate(contacts):
-        m = np.flatnonzero((cx == i) & (cy == -1))
+        m = rows(i, -1) if ends else ()
         for e, pe in ends:
             if len(m):
                 via = np.abs(sx[m] - e) + np.hypot(*(y[m] - pe).T)

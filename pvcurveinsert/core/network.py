@@ -235,14 +235,21 @@ def box_pairs(lo_a, hi_a, lo_b, hi_b) -> tuple[np.ndarray, np.ndarray]:
     rows = np.repeat(np.arange(len(key_a)), count)
     offs = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
     pa, pb, key = ia[rows], ib[first[rows] + offs], key_a[rows]
-    ok = np.all((lo_a[pa] <= hi_b[pb]) & (lo_b[pb] <= hi_a[pa]), axis=1)
-    pa, pb, key = pa[ok], pb[ok], key[ok]
-    # A pair shares every cell its boxes' overlap covers; report it only from
-    # the cell holding the overlap's lower corner, so each pair comes once.
-    corner = np.floor((np.maximum(lo_a[pa], lo_b[pb]) - origin) / cell).astype(np.int64)
-    once = corner[:, 0] * _KEY + corner[:, 1] == key
+    # A pair shares every cell its boxes' overlap covers; keep it only in the
+    # cell holding the overlap's lower corner (the larger of the two boxes'
+    # lower-corner cells, floor being monotone), so each pair comes once.
+    ga = np.floor((lo_a - origin) / cell).astype(np.int64)
+    gb = np.floor((lo_b - origin) / cell).astype(np.int64)
+    gx = np.maximum(ga[:, 0][pa], gb[:, 0][pb])
+    gy = np.maximum(ga[:, 1][pa], gb[:, 1][pb])
+    once = gx * _KEY + gy == key
     pa, pb = pa[once], pb[once]
-    order = np.lexsort((pb, pa))
+    ok = lo_a[:, 0][pa] <= hi_b[:, 0][pb]
+    ok &= lo_b[:, 0][pb] <= hi_a[:, 0][pa]
+    ok &= lo_a[:, 1][pa] <= hi_b[:, 1][pb]
+    ok &= lo_b[:, 1][pb] <= hi_a[:, 1][pa]
+    pa, pb = pa[ok], pb[ok]
+    order = np.argsort(pa * len(lo_b) + pb, kind="stable")
     return pa[order], pb[order]
 
 
