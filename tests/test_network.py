@@ -493,3 +493,16 @@ def test_random_lines_across_a_circle(offset, angle):
     assert len(net.junctions) == (2 if abs(offset) < 1.0 else 0)
     for j in net.junctions:
         assert on_curve(c, j.xy, 1e-12) and on_curve(ln, j.xy, 1e-12)
+
+
+def test_clipped_pieces_are_accepted():
+    from pvcurveinsert.core.clip import SubCurve
+
+    zig = Curve([[0, 0], [1, 1], [2, 0], [3, 1]], kind="polyline")
+    piece = SubCurve(zig, 0.5, 4.0)  # corners at its ends and the two inner corners
+    arc = SubCurve(Curve([[0, 0.5], [1.5, 0.6], [3, 0.5]]), 0.2, 2.8)
+    net = find_intersections([piece, arc])
+    assert len(net.junctions) == 3
+    assert len(net.fixed_s[0]) == 4 + 3
+    for j in net.junctions:
+        assert on_curve(piece, j.xy, 1e-12) and on_curve(arc, j.xy, 1e-12)

@@ -42,14 +42,25 @@ _QUERY_CHUNK = 16384
 
 # ------------------------------------------------------------------ adapter
 def _geometry(curve) -> SimpleNamespace:
-    """The one place that reads the :class:`~.curve.Curve` API (a rename is fixed here)."""
+    """The one place that reads the :class:`~.curve.Curve` API (a rename is fixed here).
+
+    Also takes a clipped piece (:class:`~.clip.SubCurve`), which has no
+    ``control_points``: its corner points are then evaluated.
+    """
     lo, hi = curve.bbox
+    corner_s = np.asarray(curve.corner_s, dtype=np.float64)
+    ctrl = getattr(curve, "control_points", None)
+    if curve.kind == "polyline" and ctrl is not None:
+        corner_xy = np.asarray(ctrl, dtype=np.float64)  # the input points, bit for bit
+    else:
+        corner_xy = np.asarray(curve.xy(corner_s), dtype=np.float64)
     return SimpleNamespace(
         kind=curve.kind,
         closed=bool(curve.closed),
         length=float(curve.length),
-        corner_s=np.asarray(curve.corner_s, dtype=np.float64),
-        points=np.asarray(curve.control_points, dtype=np.float64),
+        corner_s=corner_s,
+        points=corner_xy,
+        n_control=0 if ctrl is None else len(ctrl),
         lo=np.asarray(lo, dtype=np.float64),
         hi=np.asarray(hi, dtype=np.float64),
         xy=curve.xy,
