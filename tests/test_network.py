@@ -506,3 +506,18 @@ def test_clipped_pieces_are_accepted():
     assert len(net.fixed_s[0]) == 4 + 3
     for j in net.junctions:
         assert on_curve(piece, j.xy, 1e-12) and on_curve(arc, j.xy, 1e-12)
+
+
+def test_star_of_five_curved_splines_is_one_junction():
+    curves = []
+    for a in np.arange(5) * np.pi / 5 + 0.2:
+        d = np.array([np.cos(a), np.sin(a)])
+        n = np.array([-d[1], d[0]])
+        pts = [0.5 + 0.4 * d + 0.05 * n, [0.5, 0.5], 0.5 - 0.4 * d + 0.05 * n]
+        curves.append(Curve(pts))
+    net = find_intersections(curves)
+    assert len(net.junctions) == 1
+    (j,) = net.junctions
+    assert j.curves == (0, 1, 2, 3, 4)
+    assert np.hypot(j.xy[0] - 0.5, j.xy[1] - 0.5) < 1e-15
+    check_consistent(curves, net)
