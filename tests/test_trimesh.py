@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import triangle
 
-from pvcurveinsert.core.errors import CurveInsertError
+from pvcurveinsert.core.errors import CurveInsertError, InternalError
 from pvcurveinsert.core.predicates import orient2d
 from pvcurveinsert.core.remove import _star_polygon, ear_clip
 from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, NEXT, PREV, TriMesh, build_twins
@@ -123,7 +123,7 @@ def test_flip_and_replace_keep_invariants_and_marks():
     assert {m.edge_vertices(d1), m.edge_vertices(d2)} == {(5, 7), (7, 5)}
     e45 = m.find_edge(4, 5)
     assert m.cons[e45] & CURVE and m.ecurve[e45] == 3
-    with pytest.raises(CurveInsertError):
+    with pytest.raises(InternalError):
         m.flip(e45)  # constrained
 
 

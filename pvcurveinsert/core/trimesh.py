@@ -1,4 +1,4 @@
-"""The mutable triangle mesh the local operations work on.
+"""The mesh kernel: the half-edge tables and the only code that writes them.
 
 Representation (Shewchuk's Triangle / CGAL TDS without pointers):
 
@@ -8,10 +8,21 @@ Representation (Shewchuk's Triangle / CGAL TDS without pointers):
   runs from ``tv[3t + (i+1) % 3]`` to ``tv[3t + (i+2) % 3]``;
 * ``twin[e]`` is the half-edge of the neighbour across ``e`` (-1 on the rim of
   the mesh);
-* ``cons[e]`` is a bit set (:data:`BOUNDARY`, :data:`RIM`, :data:`CURVE`);
-  any non-zero value makes the edge a wall that is never flipped;
-  ``ecurve[e]`` is the id of the curve an edge belongs to (-1 if none).  Both
-  twins always carry the same marks.
+* ``cons[e]`` is the edge's constraint kind, a bit set (:data:`BOUNDARY`,
+  :data:`RIM`, :data:`CURVE` for an interface with its curve id in
+  ``ecurve[e]``, :data:`CRACK`); 0 is a free edge.  Both twins always carry
+  the same marks.
+
+Every change of the tables goes through a method of :class:`TriMesh` (the
+stages only read them; ``tests/test_kernel_ownership.py`` scans the package
+for writes): one flip, one triangle split, one edge split, one cavity fill
+(vertex removal and Bowyer-Watson refinement), the vertex flags and point
+moves.  The constrained-edge rule lives in those methods: a constrained edge
+is never flipped, a cavity never swallows one, and a vertex on one (or a
+frozen or curve vertex) is never removed or moved.  A stage that asks for
+any of these has a bug: :class:`~.errors.InternalError`.  Stages ask first
+with :meth:`TriMesh.is_constrained`, :meth:`TriMesh.can_flip` and
+:meth:`TriMesh.can_remove`.
 
 The mesh only ever holds the *band* of cells near the curve, so it stores
 plain Python lists: the local operations run on Python ints, which is much
@@ -25,13 +36,19 @@ from collections.abc import Iterable, Iterator, Sequence
 
 import numpy as np
 
-from .errors import CurveInsertError
+from .errors import CurveInsertError, InternalError
 from .predicates import CCW_BOUND, orient2d, orient2d_exact
 
 # Edge marks (bits of ``cons``).
 BOUNDARY = 1  # edge of the domain boundary
 RIM = 2  # edge where the band meets the untouched rest of the mesh
-CURVE = 4  # edge of an inserted curve
+CURVE = 4  # interface: edge of an inserted (or kept) curve, its id in ``ecurve``
+CRACK = 8  # face of a crack (a rim edge of the mesh made by cutting along a curve)
+# Kinds that are never deleted, merged or flipped.  A plain domain BOUNDARY
+# edge may be split, and two collinear ones merged when the vertex between
+# them is removed (the domain does not change); every constrained edge is
+# refused by flips.
+KEPT = RIM | CURVE | CRACK
 
 # Vertex flags (bits of ``vflag``).
 V_BOUNDARY = 1  # on the domain boundary
@@ -42,6 +59,15 @@ V_INSERTED = 16  # created by the algorithm
 V_MOVED = 32  # moved by smoothing
 V_REFINED = 64  # created by refinement
 V_REMOVED = 128  # deleted from the mesh
+# Vertices the kernel never removes or moves: on the band's rim, on a curve,
+# or gone already (a corner is refused by the geometry of its star, and is
+# never moved).
+V_KEPT = V_FROZEN | V_CURVE | V_REMOVED
+V_PINNED = V_KEPT | V_CORNER
+
+# The tables this module alone writes (tests/test_kernel_ownership.py).
+TABLES = ("tv", "twin", "cons", "ecurve", "alive", "tsrc", "vtri", "free")
+TABLES += ("px", "py", "vflag", "vsrc")
 
 NEXT = (1, 2, 0)
 PREV = (2, 0, 1)
@@ -168,63 +194,19 @@ class TriMesh:
         msg = f"vertex {v} is not in triangle {t}"
         raise CurveInsertError(msg)
 
-    def star(self, v: int) -> list[int]:
-        """Triangles around ``v`` in counter-clockwise order.
-
-        For a vertex on the rim of the mesh the list starts at the most
-        clockwise triangle, so consecutive triangles always share an edge.
-        """
-        start = self.vtri[v]
-        if start < 0 or not self.alive[start]:
-            msg = f"vertex {v} has no live triangle"
-            raise CurveInsertError(msg)
-        twin = self.twin
-        e0 = 3 * start + NEXT[self.local_index(start, v)]  # edge previous vertex -> v
-        # One walk counter-clockwise from the hint; only a rim vertex needs a
-        # second, clockwise one for the triangles before the hint.  Going
-        # round a triangle: the edge previous -> v of the next triangle
-        # counter-clockwise is twin f's successor-of-successor in its triangle
-        # (f + _CCW_STEP[f % 3]); clockwise it is f's successor (_CW_STEP).
-        out = [start]
-        e = e0
-        for _ in range(len(self.alive) + 1):
-            f = twin[e]
-            if f < 0:
-                break
-            t = f // 3
-            if t == start:
-                return out
-            out.append(t)
-            e = f + _CCW_STEP[f - 3 * t]
-        else:  # pragma: no cover - corrupt mesh
-            msg = f"corrupt star around vertex {v}"
-            raise CurveInsertError(msg)
-        # v is on the rim: prepend the triangles clockwise of the hint.
-        back: list[int] = []
-        e = e0 + _CW_STEP[e0 % 3]  # edge v -> next vertex of the hint triangle
-        for _ in range(len(self.alive) + 1):
-            f = twin[e]
-            if f < 0:
-                break
-            t = f // 3
-            back.append(t)
-            e = f + _CW_STEP[f - 3 * t]
-        else:  # pragma: no cover - corrupt mesh
-            msg = f"corrupt star around vertex {v}"
-            raise CurveInsertError(msg)
-        if back:
-            back.reverse()
-            back.extend(out)
-            return back
-        return out
-
+    # --------------------------------------------------- walks round a vertex
+    # fan() is the one walk round a vertex; star, neighbors, find_edge and
+    # is_interior_vertex read its half-edges.  (The walks of removal and
+    # smoothing, below, are fused with their own bookkeeping: hot loops.)
     def fan(self, v: int) -> Iterator[int]:
         """Yield the half-edges (previous neighbour -> v) of v's triangles.
 
         Lazily, for searches that stop early: counter-clockwise from the hint
         ``vtri[v]`` (so in :meth:`star` order for an interior vertex), then,
         for a rim vertex, clockwise from the hint.  Each triangle is
-        ``h // 3``, and the vertex after v in it is ``tv[h]``.
+        ``h // 3``, and the vertex after v in it is ``tv[h]``.  On the rim,
+        the last half-edge of the counter-clockwise part is the only one
+        without a twin.
 
         Examples
         --------
@@ -237,6 +219,10 @@ class TriMesh:
             msg = f"vertex {v} has no live triangle"
             raise CurveInsertError(msg)
         twin = self.twin
+        # Going round a triangle: the edge previous -> v of the next triangle
+        # counter-clockwise is twin f's successor-of-successor in its
+        # triangle (f + _CCW_STEP[f % 3]); clockwise, the edge v -> next of
+        # the next triangle is f's successor (_CW_STEP).
         e0 = 3 * start + NEXT[self.local_index(start, v)]
         e = e0
         for _ in range(len(self.alive) + 1):
@@ -260,84 +246,55 @@ class TriMesh:
         msg = f"corrupt star around vertex {v}"  # pragma: no cover
         raise CurveInsertError(msg)  # pragma: no cover
 
+    def _star_edges(self, v: int) -> tuple[list[int], bool]:
+        """(the :meth:`fan` half-edges in :meth:`star` order, whether v is on the rim)."""
+        twin = self.twin
+        out: list[int] = []
+        back: list[int] | None = None
+        for h in self.fan(v):
+            if back is not None:
+                back.append(h)
+            else:
+                out.append(h)
+                if twin[h] < 0:
+                    back = []  # the rest, clockwise from the hint, goes first
+        if back is None:
+            return out, False
+        back.reverse()
+        back.extend(out)
+        return back, True
+
+    def star(self, v: int) -> list[int]:
+        """Triangles around ``v`` in counter-clockwise order.
+
+        For a vertex on the rim of the mesh the list starts at the most
+        clockwise triangle, so consecutive triangles always share an edge.
+        """
+        return [h // 3 for h in self._star_edges(v)[0]]
+
     def neighbors(self, v: int) -> list[int]:
         """Vertices joined to ``v`` by an edge, counter-clockwise."""
         tv = self.tv
-        start = self.vtri[v]
-        if start < 0 or not self.alive[start]:
-            msg = f"vertex {v} has no live triangle"
-            raise CurveInsertError(msg)
-        # An interior vertex (nearly every call) in one walk round it, as in
-        # star: each edge e (previous vertex -> v) has the vertex after v as
-        # its apex tv[e]; the walk is back when it crosses into the hint
-        # triangle through its edge v -> next vertex.
-        twin = self.twin
-        e = 3 * start + NEXT[self.local_index(start, v)]
-        stop = e + _CW_STEP[e % 3]
-        out: list[int] = [tv[e]]
-        for _ in range(len(self.alive)):
-            f = twin[e]
-            if f == stop:
-                return out
-            if f < 0:
-                break  # v is on the rim
-            e = f + _CCW_STEP[f % 3]
-            out.append(tv[e])
-        out = []
-        star = self.star(v)
-        for t in star:
-            b = 3 * t
-            # The vertex after v in t (star guarantees v is in t).
-            out.append(tv[b + 1] if tv[b] == v else tv[b + 2] if tv[b + 1] == v else tv[b])
-        t = star[-1]
-        b = 3 * t
-        last = tv[b + 2] if tv[b] == v else tv[b] if tv[b + 1] == v else tv[b + 1]
-        if last != out[0]:
-            out.append(last)
+        edges, rim = self._star_edges(v)
+        out = [tv[h] for h in edges]  # the vertex after v in each triangle
+        if rim:  # and the vertex before v in the last one
+            h = edges[-1]
+            last = tv[h - h % 3 + NEXT[h % 3]]
+            if last != out[0]:
+                out.append(last)
         return out
 
     def is_interior_vertex(self, v: int) -> bool:
         """True when the star of v is a closed fan (no rim edge at v)."""
-        star = self.star(v)
-        t = star[-1]
-        j = self.local_index(t, v)
-        return self.twin[3 * t + NEXT[j]] >= 0
+        return not self._star_edges(v)[1]
 
     def find_edge(self, a: int, b: int) -> int:
         """Half-edge from a to b, or -1 if there is none."""
-        start = self.vtri[a]
-        if start < 0 or not self.alive[start]:
-            msg = f"vertex {a} has no live triangle"
-            raise CurveInsertError(msg)
-        tv, twin = self.tv, self.twin
-        # The walk of star(a), stopping at the (unique) triangle where b
-        # follows a: counter-clockwise from the hint, e is the edge
-        # (previous -> a), whose apex is the vertex after a ...
-        e0 = 3 * start + NEXT[self.local_index(start, a)]
-        e = e0
-        for _ in range(len(self.alive) + 1):
-            if tv[e] == b:
-                return e + _CW_STEP[e % 3]  # the edge a -> b of this triangle
-            f = twin[e]
-            if f < 0:
-                break
-            if f // 3 == start:
-                return -1
-            e = f + _CCW_STEP[f % 3]
-        else:  # pragma: no cover - corrupt mesh
-            msg = f"corrupt star around vertex {a}"
-            raise CurveInsertError(msg)
-        # ... and on the rim, clockwise from the hint, e is the edge (a -> next).
-        e = e0 + _CW_STEP[e0 % 3]
-        for _ in range(len(self.alive) + 1):
-            f = twin[e]
-            if f < 0:
-                return -1
-            e = f + _CW_STEP[f % 3]
-            if tv[e - e % 3 + PREV[e % 3]] == b:
-                return e
-        msg = f"corrupt star around vertex {a}"  # pragma: no cover
-        raise CurveInsertError(msg)  # pragma: no cover
+        tv = self.tv
+        for h in self.fan(a):  # the triangle where b follows a holds a -> b
+            if tv[h] == b:
+                return h + _CW_STEP[h % 3]
+        return -1
 
     def edge_between(self, a: int, b: int) -> int:
         """Half-edge a->b, or b->a's twin side if only that exists; -1 if none."""
@@ -352,17 +309,58 @@ class TriMesh:
         px, py = self.px, self.py
         return (px[b] - px[a]) * (py[c] - py[a]) - (py[b] - py[a]) * (px[c] - px[a])
 
+    # ------------------------------------------------- the constrained-edge rule
+    def is_constrained(self, e: int) -> bool:
+        """True when half-edge e carries a constraint kind (a wall of every stage)."""
+        return self.cons[e] != 0
+
+    def can_flip(self, e: int) -> bool:
+        """True when e is a free interior edge of a strictly convex quad (:meth:`flippable`)."""
+        return self.flippable(e)
+
+    def can_remove(self, v: int) -> bool:
+        """True when the kernel would remove vertex v (:meth:`removal_star`).
+
+        Examples
+        --------
+        >>> m = TriMesh([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1]],
+        ...             [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+        >>> m.can_remove(4), m.can_remove(0)
+        (True, False)
+        >>> m.mark_edge(m.find_edge(4, 0), CURVE, 0)
+        >>> m.can_remove(4)
+        False
+        """
+        return self.removal_star(v) is not None
+
     # ------------------------------------------------------------- mutation
     def mark_edge(self, e: int, bits: int, curve_id: int = -1) -> None:
-        """Set constraint bits on e and its twin."""
-        self.cons[e] |= bits
+        """Set constraint bits on e and its twin (and the curve id, if given)."""
+        cons, ecurve = self.cons, self.ecurve
+        cons[e] |= bits
         if curve_id >= 0:
-            self.ecurve[e] = curve_id
+            ecurve[e] = curve_id
         f = self.twin[e]
         if f >= 0:
-            self.cons[f] |= bits
+            cons[f] |= bits
             if curve_id >= 0:
-                self.ecurve[f] = curve_id
+                ecurve[f] = curve_id
+
+    def flag_vertex(self, v: int, bits: int) -> None:
+        """Add the flag bits to vertex v."""
+        self.vflag[v] |= bits
+
+    def set_walls(self, cons: list[int], vflag: list[int]) -> None:
+        """Replace the edge marks and vertex flags at once (the band's walls).
+
+        For the band builder, which computes them for all half-edges in
+        numpy; both twins must carry the same marks (check_invariants says).
+        """
+        if len(cons) != len(self.cons) or len(vflag) != len(self.vflag):
+            msg = "set_walls: the tables do not fit the mesh"
+            raise InternalError(msg)
+        self.cons = cons
+        self.vflag = vflag
 
     def add_point(self, x: float, y: float, flags: int = V_INSERTED) -> int:
         self.px.append(float(x))
@@ -371,6 +369,20 @@ class TriMesh:
         self.vflag.append(flags)
         self.vtri.append(-1)
         return len(self.px) - 1
+
+    def set_point(self, v: int, x: float, y: float) -> None:
+        """Move vertex v to (x, y); the caller keeps its triangles valid.
+
+        Raises
+        ------
+        InternalError
+            If v is pinned: on the band's rim, on a curve, a corner, or removed.
+        """
+        if self.vflag[v] & V_PINNED:
+            msg = f"vertex {v} is pinned (flags {self.vflag[v]}) and may not move"
+            raise InternalError(msg)
+        self.px[v] = float(x)
+        self.py[v] = float(y)
 
     def _new_slot(self) -> int:
         if self.free:
@@ -384,6 +396,18 @@ class TriMesh:
         self.tsrc.append(-1)
         return t
 
+    def reserve(self, count: int) -> None:
+        """Append ``count`` dead triangle slots to the free list (tests: recycled slots)."""
+        for _ in range(count):
+            self.free.append(self.n_triangles)
+            self.tv.extend((-1, -1, -1))
+            self.twin.extend((-1, -1, -1))
+            self.cons.extend((0, 0, 0))
+            self.ecurve.extend((-1, -1, -1))
+            self.alive.append(False)
+            self.tsrc.append(-1)
+
+    # ------------------------------------------------------------- cavities
     def replace(
         self,
         old: Sequence[int],
@@ -398,12 +422,15 @@ class TriMesh:
         neither (the two halves of a split rim edge, say) takes its marks from
         ``marks[(a, b)] = (cons, curve_id)``.
 
-        This single primitive implements every topological change: flips,
-        1->3 and 2->4 splits, vertex removal and cavity retriangulation
-        (:meth:`flip`, :meth:`split_triangle` and :meth:`split_edge` are
-        shortcuts doing exactly what it does for their cavities).  The old
-        slots go to the free list in the order given and the new triangles take
-        slots from its end, so the first new triangle reuses the last old slot.
+        :meth:`flip`, :meth:`split_triangle` and :meth:`split_edge` do exactly
+        what this does for their cavities, faster.  The old slots go to the
+        free list in the order given and the new triangles take slots from its
+        end, so the first new triangle reuses the last old slot.
+
+        Raises
+        ------
+        InternalError
+            If an edge inside the cavity is constrained: it would be deleted.
         """
         tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
         old_set = set(old)
@@ -414,6 +441,10 @@ class TriMesh:
                 e = b + i
                 f = twin[e]
                 if f >= 0 and f // 3 in old_set:
+                    if cons[e] and not _split_by(marks, tv[b + p], tv[b + q], cons[e], ecurve[e]):
+                        u, w = tv[b + p], tv[b + q]
+                        msg = f"replace would delete the constrained edge ({u}, {w})"
+                        raise InternalError(msg)
                     continue
                 rim[(tv[b + p], tv[b + q])] = (f, cons[e], ecurve[e])
         return self.fill_cavity(old, rim, new, marks)
@@ -430,7 +461,10 @@ class TriMesh:
         ``rim[(origin, destination)] = (twin, cons, ecurve)`` of each boundary
         edge of the cavity ``old``, as replace would collect it (rim edges of
         the mesh at a vertex that disappears may be left out: they are left
-        uncovered anyway).  For callers that walk the cavity anyway.
+        uncovered anyway, if they carry no kept mark).  The new triangles'
+        edges are matched by their end points, then written by
+        :meth:`_write_cavity`; the mesh is not changed when the new triangles
+        do not fit.
 
         Examples
         --------
@@ -441,56 +475,53 @@ class TriMesh:
         [1, 0]
         >>> m.check_invariants()
         """
-        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
-        alive, free, vtri, tsrc = self.alive, self.free, self.vtri, self.tsrc
-        for t in old:
-            alive[t] = False
-            free.append(t)
-        created: list[int] = []
-        inner: dict[tuple[int, int], int] = {}
-        for a, b, c in new:
-            t = free.pop() if free else self._new_slot()
-            base = 3 * t
-            tv[base] = a
-            tv[base + 1] = b
-            tv[base + 2] = c
-            alive[t] = True
-            tsrc[t] = -1
-            created.append(t)
-            for e, u, w in ((base, b, c), (base + 1, c, a), (base + 2, a, b)):
+        rim = dict(rim)
+        tris = list(new)
+        outer: list[tuple[int, int, int]] = []
+        sides: list[tuple[int, ...]] = []
+        inner: dict[tuple[int, int], int] = {}  # unmatched new edge -> its position
+        opened: dict[int, tuple[int, int]] = {}  # position -> the marks it was given
+        for s, (a, b, c) in enumerate(tris):
+            ids = []
+            for pos, u, w in ((3 * s, b, c), (3 * s + 1, c, a), (3 * s + 2, a, b)):
                 hit = rim.pop((u, w), None)
                 if hit is not None:
-                    f, cons[e], ecurve[e] = hit
-                    twin[e] = f
-                    if f >= 0:
-                        twin[f] = e
+                    ids.append(len(outer))
+                    outer.append(hit)
                     continue
                 g = inner.pop((w, u), None)
                 if g is not None:
-                    twin[e] = g
-                    twin[g] = e
-                    cons[e] = cons[g]
-                    ecurve[e] = ecurve[g]
+                    ids.append(-2 - g)  # pair with the earlier edge at position g
                     continue
-                twin[e] = -1
                 mk = marks.get((u, w), marks.get((w, u))) if marks else None
-                cons[e], ecurve[e] = mk if mk is not None else (0, -1)
-                inner[(u, w)] = e
-            vtri[a] = vtri[b] = vtri[c] = t
+                inner[(u, w)] = pos
+                if mk is None:
+                    ids.append(-1)
+                else:
+                    opened[pos] = mk
+                    ids.append(len(outer))
+                    outer.append((-1, *mk))
+            sides.append(tuple(ids))
         # Inner edges that found no partner must be explicitly marked rim
         # edges (e.g. the halves of a split boundary edge).
-        for (a, b), e in inner.items():
-            if twin[e] < 0 and not cons[e]:
+        for (a, b), pos in inner.items():
+            if not opened.get(pos, (0,))[0]:
                 msg = f"replace: edge ({a}, {b}) has no neighbour and no marks"
                 raise CurveInsertError(msg)
         # A cavity edge left uncovered is legal only on the rim of the mesh,
-        # where split halves (marked through `marks`) take its place.
-        for (a, b), (f, _c, _k) in rim.items():
+        # where split halves (marked through `marks`) take its place, and
+        # only if it is not a kept edge.
+        for (a, b), (f, c, _k) in rim.items():
             if f >= 0:
                 msg = f"replace: cavity edge ({a}, {b}) is not covered by the new triangles"
                 raise CurveInsertError(msg)
-        # Marks set from `marks` on matched inner edges must reach both twins.
+            if c & KEPT and not _split_by(marks, a, b, c, _k):
+                msg = f"replace would delete the constrained rim edge ({a}, {b})"
+                raise InternalError(msg)
+        created = self._write_cavity(old, tris, outer, sides)
+        # Marks given for a new edge that matched a cavity edge reach both twins.
         if marks:
+            tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
             for t in created:
                 for i, p, q in _EDGE_ENDS:
                     e = 3 * t + i
@@ -501,6 +532,62 @@ class TriMesh:
                         cons[twin[e]], ecurve[twin[e]] = mk
         return created
 
+    def _write_cavity(
+        self,
+        old: Sequence[int],
+        tris: Sequence[tuple[int, int, int]],
+        outer: Sequence[tuple[int, int, int]],
+        sides: Sequence[Sequence[int]],
+    ) -> list[int]:
+        """Write the triangles ``tris`` over the cavity ``old``: the one cavity writer.
+
+        ``sides[s]`` says what lies across the edges b -> c, c -> a and a -> b
+        of ``tris[s] = (a, b, c)``: ``k >= 0``, the entry ``outer[k] =
+        (twin, cons, ecurve)`` (a cavity boundary edge, or an edge on the rim
+        of the mesh with ``twin = -1``); ``k = -1``, a new free edge whose
+        partner comes later; ``k <= -2``, the partner, the edge at position
+        ``-2 - k`` (``3 s + i``: edge i of new triangle s) whose marks it
+        takes.  The old slots go to the free list in the order given and each
+        new triangle takes the last free slot; each vertex's hint becomes its
+        last new triangle.
+        """
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        alive, free, vtri, tsrc = self.alive, self.free, self.vtri, self.tsrc
+        for t in old:
+            alive[t] = False
+            free.append(t)
+        created: list[int] = []
+        for (a, b, c), ids in zip(tris, sides):  # noqa: B905 - equal lengths
+            t = free.pop() if free else self._new_slot()
+            base = 3 * t
+            tv[base] = a
+            tv[base + 1] = b
+            tv[base + 2] = c
+            alive[t] = True
+            tsrc[t] = -1
+            created.append(t)
+            e = base
+            for k in ids:
+                if k >= 0:
+                    f, cons[e], ecurve[e] = outer[k]
+                    twin[e] = f
+                    if f >= 0:
+                        twin[f] = e
+                elif k == -1:  # a new edge: its partner comes later
+                    twin[e] = -1
+                    cons[e] = 0
+                    ecurve[e] = -1
+                else:
+                    g = -2 - k
+                    g = 3 * created[g // 3] + g % 3
+                    twin[e] = g
+                    twin[g] = e
+                    cons[e] = cons[g]
+                    ecurve[e] = ecurve[g]
+                e += 1
+            vtri[a] = vtri[b] = vtri[c] = t
+        return created
+
     # The shortcuts below do exactly the bookkeeping :meth:`replace` does for
     # their cavities (same slots, twins, marks and vertex hints, in the same
     # order) without its dictionaries: flips and splits are most of the
@@ -508,9 +595,13 @@ class TriMesh:
     def flip(self, e: int, *, check: bool = True) -> tuple[int, int]:
         """Flip the edge e (must be interior and unconstrained).
 
-        Returns the half-edge of the new diagonal in each new triangle.  The
-        caller checks convexity; a flip of a non-convex quad raises, unless
-        ``check=False`` (the caller has just tested it exactly).
+        Returns the half-edge of the new diagonal in each new triangle,
+        ``(u3 + 1, t3 + 2)`` with ``u3``, ``t3`` the first half-edges of the
+        twin's triangle and e's.  The caller checks convexity; a flip of a
+        non-convex quad raises, unless ``check=False`` (the caller has just
+        tested it exactly).  A constrained or rim edge is never flipped
+        (:class:`~.errors.InternalError`: the caller should have asked
+        :meth:`can_flip`).
 
         The quad (b, d, c, a) around e = b->c, with a and d the apexes, becomes
         (a, b, d) in the slot of the twin's triangle and (a, d, c) in e's.
@@ -519,7 +610,7 @@ class TriMesh:
         f = twin[e]
         if f < 0 or cons[e]:
             msg = f"cannot flip constrained or rim edge {e}"
-            raise CurveInsertError(msg)
+            raise InternalError(msg)
         i = e % 3
         k = f % 3
         t3 = e - i
@@ -679,6 +770,9 @@ class TriMesh:
         tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
         f = twin[e]
         mc, mk = cons[e], ecurve[e]
+        if mc & RIM:
+            msg = f"split of the band's rim edge {self.edge_vertices(e)}: it is kept"
+            raise InternalError(msg)
         if not mc:
             mk = -1  # replace gives unmarked halves no curve id
             if f < 0:  # let replace raise its error for an unmarked rim edge
@@ -771,10 +865,6 @@ class TriMesh:
         det = left - right
         bound = CCW_BOUND * abs(left + right)
         return det > bound or (-det <= bound and orient2d_exact(ax, ay, qx, qy, x, y) > 0)
-
-    def set_point(self, v: int, x: float, y: float) -> None:
-        self.px[v] = float(x)
-        self.py[v] = float(y)
 
     # ------------------------------------------------------------- location
     def locate(
@@ -994,6 +1084,20 @@ class TriMesh:
             )
             if count != total:
                 raise CurveInsertError(f"vertex {v} is not manifold ({count} of {total})")
+
+
+def _split_by(marks, u: int, w: int, c: int, k: int) -> bool:
+    """True when ``marks`` gives two new edges (u, v) and (v, w) the marks (c, k):
+    the constrained edge u-w that a cavity deletes is split, not lost."""
+    if not marks:
+        return False
+    far: dict[int, set[int]] = {u: set(), w: set()}
+    for (p, q), mk in marks.items():
+        if mk == (c, k):
+            for x, y in ((p, q), (q, p)):
+                if x in far:
+                    far[x].add(y)
+    return bool(far[u] & far[w])
 
 
 def build_twins(tris: np.ndarray) -> np.ndarray:
