@@ -193,7 +193,7 @@ def _plain_sweeps(m: TriMesh, vertices, threshold, passes=3):
     for _ in range(passes):
         changed = False
         for v, fan, axis in fans:
-            if fan is not None and smooth._optimise(m.px, m.py, v, fan, 20, threshold, axis)[0]:
+            if fan is not None and smooth._optimise(m, v, fan, 20, threshold, axis)[0]:
                 changed = True
                 moved.setdefault(v)
         if not changed:

@@ -411,15 +411,14 @@ def _mark_walls(mesh: TriMesh, twin, band_tris, outer_tris, in_band, band_id) ->
     """Mark the rim (see :func:`_rim_edges`) and the boundary of the band's mesh:
     the edges' ``cons`` and the vertices' ``vflag``, written once as whole lists."""
     rim = _rim_edges(twin, band_tris, outer_tris, len(in_band))
-    cons = np.where(twin < 0, BOUNDARY, 0)
-    cons[rim] = RIM  # (and not BOUNDARY: a wall of the band, not of the domain)
+    marks = np.where(twin < 0, BOUNDARY, 0)
+    marks[rim] = RIM  # (and not BOUNDARY: a wall of the band, not of the domain)
     in_outer = np.zeros(len(in_band), dtype=bool)
     in_outer[outer_tris.reshape(-1)] = True
-    vflag = np.zeros(mesh.n_points, dtype=np.int64)
-    vflag[band_id[in_outer & in_band]] = V_FROZEN
-    mesh.cons = cons.tolist()
-    mesh.vflag = vflag.tolist()
-    _mark_vertices(mesh, np.flatnonzero(cons & BOUNDARY).tolist())
+    flags = np.zeros(mesh.n_points, dtype=np.int64)
+    flags[band_id[in_outer & in_band]] = V_FROZEN
+    mesh.set_walls(marks.tolist(), flags.tolist())
+    _mark_vertices(mesh, np.flatnonzero(marks & BOUNDARY).tolist())
 
 
 def _rim_edges(twin, band_tris, outer_tris, n: int) -> np.ndarray:
@@ -445,17 +444,17 @@ def _mark_vertices(mesh: TriMesh, boundary_edges: list[int]) -> None:
     """Flag boundary vertices, and corners where the boundary is not straight."""
     nxt: dict[int, int] = {}
     prv: dict[int, int] = {}
-    vflag = mesh.vflag
+    flag = mesh.flag_vertex
     for e in boundary_edges:  # only the few boundary half-edges
         a, b = mesh.edge_vertices(e)
         nxt[a] = b
         prv[b] = a
-        vflag[a] |= V_BOUNDARY
-        vflag[b] |= V_BOUNDARY
+        flag(a, V_BOUNDARY)
+        flag(b, V_BOUNDARY)
     for v in set(nxt) | set(prv):
         if v not in nxt or v not in prv:
-            vflag[v] |= V_CORNER  # the boundary runs into the rim here
+            flag(v, V_CORNER)  # the boundary runs into the rim here
             continue
         p, q = prv[v], nxt[v]
         if orient2d(mesh.px[p], mesh.py[p], mesh.px[v], mesh.py[v], mesh.px[q], mesh.py[q]):
-            vflag[v] |= V_CORNER
+            flag(v, V_CORNER)

@@ -231,7 +231,7 @@ def _snap_from_outside(mesh: TriMesh, x: float, y: float, vertex_tol: float, wal
 
 
 def _reuse(mesh: TriMesh, v: int) -> tuple[int, bool]:
-    mesh.vflag[v] |= V_CURVE
+    mesh.flag_vertex(v, V_CURVE)
     return v, True
 
 

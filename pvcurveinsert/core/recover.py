@@ -66,7 +66,7 @@ def recover_chain(mesh: TriMesh, chain: Sequence[int], curve_id: int = 0) -> lis
 
 def _recover_into(mesh: TriMesh, a: int, b: int, curve_id: int, out: list[int]) -> None:
     """:func:`recover_segment`, appending the chain after a to ``out``."""
-    cons, ecurve, twin, vflag = mesh.cons, mesh.ecurve, mesh.twin, mesh.vflag
+    mark_edge, flag_vertex = mesh.mark_edge, mesh.flag_vertex
     cur = a
     for _ in range(len(mesh.px) + 1):  # each step reaches a new vertex of the segment
         if cur == b:
@@ -84,16 +84,8 @@ def _recover_into(mesh: TriMesh, a: int, b: int, curve_id: int, out: list[int]) 
         if e < 0:  # pragma: no cover - Sloan's flips always terminate with the edge
             msg = f"recovery of edge ({cur}, {stop}) failed"
             raise CurveInsertError(msg)
-        # mesh.mark_edge(e, CURVE, curve_id), inlined.
-        cons[e] |= CURVE
-        f = twin[e]
-        if f >= 0:
-            cons[f] |= CURVE
-        if curve_id >= 0:
-            ecurve[e] = curve_id
-            if f >= 0:
-                ecurve[f] = curve_id
-        vflag[stop] |= V_CURVE  # a vertex found on the segment is a curve vertex too
+        mark_edge(e, CURVE, curve_id)
+        flag_vertex(stop, V_CURVE)  # a vertex found on the segment is a curve vertex too
         out.append(stop)
         cur = stop
     msg = f"recovery of the segment ({a}, {b}) did not reach its end"  # pragma: no cover

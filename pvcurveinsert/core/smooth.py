@@ -153,7 +153,7 @@ def smooth_vertices(
             if fan is None:
                 idle_since[v] = _NEVER
                 continue
-            done, low = _optimise(px, py, v, fan, max_iterations, threshold, axis)
+            done, low = _optimise(mesh, v, fan, max_iterations, threshold, axis)
             if done:
                 changed = True
                 moved.setdefault(v)
@@ -168,7 +168,7 @@ def smooth_vertices(
         if not changed:
             break
     for v in moved:
-        mesh.vflag[v] |= V_MOVED
+        mesh.flag_vertex(v, V_MOVED)
     return list(moved)
 
 
@@ -562,9 +562,11 @@ def _links(xs: list[float], ys: list[float]) -> list[tuple[float, float, float, 
     return list(zip(bx, by, map(sub, bx, xs), map(sub, by, ys)))  # noqa: B905 - all n long
 
 
-def _optimise(px, py, v, fan, max_iterations, threshold, axis) -> tuple[bool, float]:
+def _optimise(mesh: TriMesh, v, fan, max_iterations, threshold, axis) -> tuple[bool, float]:
     """Ascent on the star's minimum angle: (whether v moved, the star's
-    smallest angle in radians at the end; -inf for a degenerate star)."""
+    smallest angle in radians at the end; -inf for a degenerate star).
+    A vertex that moved is moved in ``mesh``."""
+    px, py = mesh.px, mesh.py
     x, y = px[v], py[v]
     xs = [px[w] for w in fan]
     ys = [py[w] for w in fan]
@@ -609,7 +611,7 @@ def _optimise(px, py, v, fan, max_iterations, threshold, axis) -> tuple[bool, fl
         current = min(angles)
         moved = True
     if moved:
-        px[v], py[v] = float(x), float(y)
+        mesh.set_point(v, x, y)
     return moved, current
 
 

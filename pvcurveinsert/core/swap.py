@@ -103,7 +103,7 @@ def delaunay_swap(
     result = SwapResult()
     flipped = result.triangles
     flips = 0
-    px, py, ecurve, tsrc, vtri = mesh.px, mesh.py, mesh.ecurve, mesh.tsrc, mesh.vtri
+    px, py, flip = mesh.px, mesh.py, mesh.flip
     while stack:
         e, p, q = stack.pop()
         i = e % 3
@@ -171,61 +171,14 @@ def delaunay_swap(
             result.capped = True
             break
         flips += 1
-        # mesh.flip(e), written out with what is known here (see TriMesh.flip;
-        # tests/test_swap.py compares the two): (a, p, d) goes to slot u and
-        # (a, d, q) to slot t, taking the outer edges p->d, a->p, d->q, q->a
-        # with their neighbours and marks.
-        k = f % 3
-        u3 = f - k
-        s_pd = u3 + NEXT[k]
-        s_dq = u3 + PREV[k]
-        g_pd = twin[s_pd]
-        g_ap = twin[s_ap]
-        g_dq = twin[s_dq]
-        g_qa = twin[s_qa]
-        m_pd = cons[s_pd]
-        m_ap = cons[s_ap]
-        m_dq = cons[s_dq]
-        m_qa = cons[s_qa]
-        k_pd = ecurve[s_pd]
-        k_ap = ecurve[s_ap]
-        k_dq = ecurve[s_dq]
-        k_qa = ecurve[s_qa]
-        tv[u3] = a
-        tv[u3 + 1] = p
-        tv[u3 + 2] = d
-        tv[t3] = a
-        tv[t3 + 1] = d
-        tv[t3 + 2] = q
-        twin[u3] = g_pd
-        twin[u3 + 2] = g_ap
-        twin[t3] = g_dq
-        twin[t3 + 1] = g_qa
-        cons[u3] = m_pd
-        cons[u3 + 2] = m_ap
-        cons[t3] = m_dq
-        cons[t3 + 1] = m_qa
-        ecurve[u3] = k_pd
-        ecurve[u3 + 2] = k_ap
-        ecurve[t3] = k_dq
-        ecurve[t3 + 1] = k_qa
-        if g_pd >= 0:
-            twin[g_pd] = u3
-        if g_ap >= 0:
-            twin[g_ap] = u3 + 2
-        if g_dq >= 0:
-            twin[g_dq] = t3
-        if g_qa >= 0:
-            twin[g_qa] = t3 + 1
-        twin[u3 + 1] = t3 + 2
-        twin[t3 + 2] = u3 + 1
-        cons[u3 + 1] = cons[t3 + 2] = 0
-        ecurve[u3 + 1] = ecurve[t3 + 2] = -1
+        # (a, p, d) goes to slot u and (a, d, q) to slot t, taking the outer
+        # edges p->d, a->p, d->q, q->a with their neighbours and marks
+        # (TriMesh.flip); the convexity was just tested exactly.
+        h, g = flip(e, check=False)
+        u3 = h - 1
+        t3 = g - 2
         t = t3 // 3
         u = u3 // 3
-        tsrc[t] = tsrc[u] = -1
-        vtri[p] = u
-        vtri[a] = vtri[d] = vtri[q] = t
         # Discard, then add: the steps of the plain loop, so that even the
         # iteration order of the set (which follows its history) is the same.
         flipped.discard(t)
@@ -234,13 +187,13 @@ def delaunay_swap(
         flipped.add(t)
         # The outer edges may now be illegal; the new diagonal a-d is
         # Delaunay by construction.
-        if not m_pd and g_pd >= 0:
+        if not cons[u3] and twin[u3] >= 0:
             push((u3, p, d))
-        if not m_ap and g_ap >= 0:
-            push((u3 + 2, a, p))
-        if not m_dq and g_dq >= 0:
+        if not cons[h + 1] and twin[h + 1] >= 0:
+            push((h + 1, a, p))
+        if not cons[t3] and twin[t3] >= 0:
             push((t3, d, q))
-        if not m_qa and g_qa >= 0:
+        if not cons[t3 + 1] and twin[t3 + 1] >= 0:
             push((t3 + 1, q, a))
     result.flips = flips
     return result
