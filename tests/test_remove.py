@@ -20,7 +20,6 @@ from pvcurveinsert.core.remove import (
     _power,
     _rescore,
     _star_polygon,
-    _star_walk,
     can_remove,
     ear_clip,
     remove_near_curve,
@@ -415,12 +414,12 @@ def test_star_walk_refuses_what_the_plain_walk_refuses():
         for w in m.neighbors(v):  # a mark on each edge at v in turn
             e = m.edge_between(v, w)
             m.mark_edge(e, CURVE, 0)
-            assert _star_walk(m, v) is None and _plain_star_polygon(m, v) is None
+            assert m.removal_star(v) is None and _plain_star_polygon(m, v) is None
             m.cons[e] = m.cons[m.twin[e]] = 0
-        assert _star_walk(m, v) is not None
+        assert m.removal_star(v) is not None
     # A mark on the far side of the star only moves with the removal.
     m.mark_edge(m.edge_between(6, 7), CURVE, 2)
-    assert _star_walk(m, 12) is not None
+    assert m.removal_star(12) is not None
 
 
 @settings(max_examples=60, deadline=None)

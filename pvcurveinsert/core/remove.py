@@ -13,15 +13,17 @@ in Delaunay triangulations", 2002).  On a Delaunay star this rebuilds the
 Delaunay triangulation of the hole; on any other star it is a good heuristic,
 and it is always valid.
 
+The mesh itself is changed by the kernel
+(:meth:`~.trimesh.TriMesh.remove_vertex`), which walks the star, refuses a
+vertex on a constrained edge, and writes the triangles this module chooses.
 Removal is a hot loop of the band work, so it is written for speed without
-changing a single bit of the result: the star of an interior vertex is
-walked once by half-edges, collecting the cavity rim on the way; each
-polygon vertex's coordinates relative to the removed point are computed once
-for the ears it is in, and a cut rescores only the two ears it changes; and
-a polygon certified strictly convex (every ear valid) is wired into the mesh
-while its ears are cut, with the bookkeeping fill_cavity would do, instead of
-being looked up edge by edge afterwards.  ``tests/test_remove.py`` compares
-each shortcut with the plain computation.
+changing a single bit of the result: each polygon vertex's coordinates
+relative to the removed point are computed once for the ears it is in, a cut
+rescores only the two ears it changes, and a polygon certified strictly
+convex (every ear valid) skips the exact ear tests; the triangles are handed
+to the kernel with what lies across each of their edges, so it needs no
+lookup.  ``tests/test_remove.py`` compares each shortcut with the plain
+computation.
 """
 
 from __future__ import annotations
@@ -32,26 +34,12 @@ import numpy as np
 
 from .errors import CurveInsertError, InvalidOptionError
 from .predicates import CCW_BOUND, orient2d
-from .trimesh import (
-    BOUNDARY,
-    NEXT,
-    PREV,
-    V_CORNER,
-    V_CURVE,
-    V_FROZEN,
-    V_REMOVED,
-    TriMesh,
-)
+from .trimesh import V_CORNER, V_KEPT, V_REMOVED, TriMesh
 
-_KEEP = V_FROZEN | V_CORNER | V_CURVE | V_REMOVED
+# The kernel keeps frozen, curve and removed vertices; this stage also
+# leaves corners (which the kernel would refuse by their geometry anyway).
+_KEEP = V_KEPT | V_CORNER
 _NEG_INF = float("-inf")
-# Walking round v by half-edges: with v at local index j of a triangle, its
-# edge v -> p is at local index _OUT[j]; from the edge v -> p, at local index
-# k, the edge p -> q opposite v is _FAR[k] further on and the edge q -> v
-# _IN[k] further on.
-_OUT = PREV
-_FAR = tuple(NEXT[k] - k for k in range(3))
-_IN = tuple(PREV[k] - k for k in range(3))
 
 
 def can_remove(mesh: TriMesh, v: int) -> bool:
@@ -69,31 +57,18 @@ def can_remove(mesh: TriMesh, v: int) -> bool:
     >>> can_remove(m, 4), can_remove(m, 0)
     (True, False)
     """
-    return _removable_polygon(mesh, v) is not None
-
-
-def _removable_polygon(mesh: TriMesh, v: int) -> tuple | None:
-    """The :func:`_star_walk` of v if :func:`can_remove` allows it, else None."""
-    if mesh.vflag[v] & _KEEP:
-        return None
-    t = mesh.vtri[v]
-    if t < 0 or not mesh.alive[t]:
-        return None
-    return _star_walk(mesh, v)
+    return not mesh.vflag[v] & _KEEP and mesh.can_remove(v)
 
 
 def _star_polygon(mesh: TriMesh, v: int) -> tuple[list[int], list[int], tuple, dict] | None:
-    """(star, polygon, chord marks, link) of a removable vertex, else None.
+    """(star, polygon, chord marks, link) of a vertex the kernel may remove, else None.
 
-    The polygon lists the neighbours of ``v`` counter-clockwise.  For a vertex
-    on a straight boundary run it is open at ``v``: its closing edge (last,
-    first) is the chord through ``v``, which takes the marks of the two
-    boundary edges it replaces; chord marks are None for an interior vertex.
-    The link maps each polygon edge (the edge opposite v in a star triangle)
-    to its (twin, cons, ecurve): the cavity rim of
+    As :meth:`~.trimesh.TriMesh.removal_star`, with the cavity rim as a map:
+    the link maps each polygon edge (the edge opposite v in a star triangle)
+    to its (twin, cons, ecurve), the rim of
     :meth:`~.trimesh.TriMesh.fill_cavity`.
     """
-    found = _star_walk(mesh, v)
+    found = mesh.removal_star(v)
     if found is None:
         return None
     star, ring, outer, chord = found
@@ -102,95 +77,12 @@ def _star_polygon(mesh: TriMesh, v: int) -> tuple[list[int], list[int], tuple, d
     return star, ring, chord, link
 
 
-def _star_walk(mesh: TriMesh, v: int) -> tuple[list[int], list[int], list, tuple | None] | None:
-    """(star, polygon, outer, chord marks) of a removable vertex, else None.
-
-    As :func:`_star_polygon`, with the cavity rim as a list: ``outer[k]`` is
-    the (twin, cons, ecurve) of polygon edge k (from polygon vertex k to the
-    next); for an open polygon the last entry is the chord's (-1, cons,
-    ecurve).
-
-    The closed star of an interior vertex -- nearly every call -- is walked
-    here by half-edges: in each triangle the edge v -> p is e, the edge q -> v
-    is in the same triangle, its twin is the next triangle's edge v -> q, and
-    the walk is back when that is the first e.  Twins carry the same marks,
-    so checking each edge q -> v for a mark checks every edge at v.  A walk
-    that reaches the rim of the mesh hands over to :func:`_open_star_walk`.
-    """
-    tv, twin, cons, ecurve = mesh.tv, mesh.twin, mesh.cons, mesh.ecurve
-    b = 3 * mesh.vtri[v]
-    j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
-    e = e0 = b + _OUT[j]  # v -> p_0
-    ring = [tv[b + NEXT[j]]]
-    star = []
-    outer = []
-    for _ in range(len(tv)):
-        k = e % 3
-        star.append(e // 3)
-        o = e + _FAR[k]  # p -> q, opposite v
-        outer.append((twin[o], cons[o], ecurve[o]))
-        e_in = e + _IN[k]  # q -> v
-        f = twin[e_in]
-        if f < 0:
-            return _open_star_walk(mesh, v)
-        if cons[e_in]:
-            return None  # a constrained edge inside the mesh
-        if f == e0:
-            return star, ring, outer, None
-        ring.append(tv[e])  # q, the p of the next triangle
-        e = f
-    msg = f"corrupt star around vertex {v}"  # pragma: no cover
-    raise CurveInsertError(msg)  # pragma: no cover
-
-
-def _open_star_walk(mesh: TriMesh, v: int):
-    """:func:`_star_walk` of a vertex on the rim of the mesh: removable only on
-    a straight boundary run whose two edges carry nothing but BOUNDARY."""
-    tv, twin, cons, ecurve = mesh.tv, mesh.twin, mesh.cons, mesh.ecurve
-    star = mesh.star(v)
-    ring = []
-    outer = []
-    walls = 0
-    for t in star:
-        b = 3 * t
-        j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
-        ring.append(tv[b + NEXT[j]])
-        e = b + j
-        outer.append((twin[e], cons[e], ecurve[e]))
-        for e in (b + PREV[j], b + NEXT[j]):
-            c = cons[e]
-            if c == 0:
-                continue
-            # Only the two rim edges of a boundary vertex may carry a mark,
-            # and only the plain boundary mark.
-            if twin[e] >= 0 or c != BOUNDARY:
-                return None
-            walls += 1
-    if walls == 0:  # pragma: no cover - an unmarked rim edge breaks the invariants
-        return star, ring, outer, None
-    last = star[-1]
-    j = mesh.local_index(last, v)
-    nk = tv[3 * last + PREV[j]]
-    n0 = ring[0]
-    if walls != 2 or len(star) < 2 or mesh.orient(nk, v, n0) != 0:
-        return None
-    px, py = mesh.px, mesh.py
-    # Collinear and on opposite sides of v: a straight run, not a slit.
-    if (px[n0] - px[v]) * (px[nk] - px[v]) + (py[n0] - py[v]) * (py[nk] - py[v]) >= 0:
-        return None
-    e0 = 3 * star[0] + PREV[mesh.local_index(star[0], v)]  # v -> n0
-    ring.append(nk)
-    chord = (cons[e0], ecurve[e0])
-    outer.append((-1, *chord))
-    return star, ring, outer, chord
-
-
 def remove_vertex(mesh: TriMesh, v: int) -> list[int]:
     """Remove ``v`` and retriangulate its star polygon; return the new triangles.
 
-    The flag policy of :func:`can_remove` (frozen, corner, curve vertices) is
-    the caller's business; this function only refuses vertices whose removal
-    would change the domain or destroy a constrained edge.
+    The kernel refuses vertices whose removal would change the domain or
+    destroy a constrained edge, and frozen or curve vertices; the corner
+    policy of :func:`can_remove` is the caller's business.
 
     Raises
     ------
@@ -208,30 +100,21 @@ def remove_vertex(mesh: TriMesh, v: int) -> list[int]:
     if mesh.vflag[v] & V_REMOVED:
         msg = f"vertex {v} is already removed"
         raise CurveInsertError(msg)
-    t = mesh.vtri[v]
-    found = _star_walk(mesh, v) if t >= 0 and mesh.alive[t] else None
-    if found is None:
+    if not mesh.can_remove(v):
         x, y = mesh.point(v)
         msg = (
             f"vertex {v} at ({x:.6g}, {y:.6g}) cannot be removed: it has an incident "
             "constrained edge or lies on a boundary that is not straight there"
         )
         raise CurveInsertError(msg)
-    return _remove_star(mesh, v, found)
+    return mesh.remove_vertex(v, _triangulate)
 
 
-def _remove_star(mesh: TriMesh, v: int, found: tuple) -> list[int]:
-    """Retriangulate the star polygon ``found`` (from :func:`_star_walk`) of v."""
-    star, ring, outer, _ = found
+def _triangulate(mesh: TriMesh, ring: list[int], v: int):
+    """(triangles, sides) of the star polygon ``ring`` of v, for the kernel's
+    :meth:`~.trimesh.TriMesh.remove_vertex`: ear clipping (:func:`_cut`)."""
     corner, power, convex = _ears(mesh, ring, v)
-    if convex:
-        created = _cut_convex(mesh, star, list(ring), list(outer), corner, power)
-    else:
-        tris, sides = _cut(mesh, list(ring), v, corner, power, convex)
-        created = _fill_star(mesh, star, outer, tris, sides)
-    mesh.vflag[v] |= V_REMOVED
-    mesh.vtri[v] = -1
-    return created
+    return _cut(mesh, list(ring), v, corner, power, convex)
 
 
 def ear_clip(mesh: TriMesh, polygon: list[int], v: int = -1) -> list[tuple[int, int, int]]:
@@ -323,13 +206,13 @@ def _cut(mesh: TriMesh, poly: list[int], v: int, corner: list, power: list, conv
     """Ear clipping of ``poly`` from its :func:`_ears`: (triangles, sides).
 
     ``sides`` holds, per triangle (a, b, c), what lies across its edges
-    b -> c, c -> a and a -> b, for :func:`_fill_star`: polygon edge k
-    (0 <= k < n, the edge from polygon vertex k to the next), the diagonal
-    cut off with triangle s (n + s), or -1 for the triangle's own new
+    b -> c, c -> a and a -> b, as the kernel's cavity writer reads it
+    (:meth:`~.trimesh.TriMesh._write_cavity`): polygon edge k (0 <= k < n,
+    the edge from polygon vertex k to the next), the diagonal c -> a cut off
+    with triangle s (-2 - (3 s + 1)), or -1 for the triangle's own new
     diagonal.  The lists passed in are used up.
     """
-    n0 = len(poly)
-    edge = list(range(n0))  # what lies across the edge from poly[i] to poly[i + 1]
+    edge = list(range(len(poly)))  # what lies across the edge from poly[i] to poly[i + 1]
     out: list[tuple[int, int, int]] = []
     sides: list[tuple[int, int, int]] = []
     while len(poly) > 3:
@@ -348,7 +231,7 @@ def _cut(mesh: TriMesh, poly: list[int], v: int, corner: list, power: list, conv
                 raise CurveInsertError(msg)
         out.append((poly[i - 1], poly[i], poly[(i + 1) % n]))
         sides.append((edge[i], -1, edge[i - 1]))
-        edge[i - 1] = n0 + len(sides) - 1  # the new diagonal poly[i-1] -> poly[i+1]
+        edge[i - 1] = -3 * len(sides)  # the new diagonal poly[i-1] -> poly[i+1]
         del poly[i], power[i], edge[i], corner[i]
         if n > 4 and v >= 0:
             _rescore(corner, power, i % (n - 1))
@@ -359,116 +242,6 @@ def _cut(mesh: TriMesh, poly: list[int], v: int, corner: list, power: list, conv
     out.append((a, b, c))
     sides.append((edge[1], edge[2], edge[0]))
     return out, sides
-
-
-def _cut_convex(mesh: TriMesh, star: list[int], poly: list[int], edge: list, corner, power):
-    """:func:`_cut` and :func:`_fill_star` in one pass, for a strictly convex
-    polygon (no cut can fail, so the mesh may change as the ears are cut).
-
-    ``edge[i]`` is the (twin, cons, ecurve) across the polygon edge from
-    poly[i] to the next: the star's ``outer`` at first, then (c -> a, 0, -1)
-    for each diagonal a -> c, from the triangle (a, b, c) cut off with it.
-    The new triangles take the slots fill_cavity would give them, the
-    star's from its end, and the rest of the star goes to the free list;
-    only the end state of the mesh is fill_cavity's (a slot that is reused
-    is never marked dead, a vertex gets its hint from its last triangle).
-    """
-    tv, twin, cons, ecurve = mesh.tv, mesh.twin, mesh.cons, mesh.ecurve
-    alive, vtri, tsrc = mesh.alive, mesh.vtri, mesh.tsrc
-    n = len(poly)
-    spare = len(star) - (n - 2)
-    slots = star[spare:]
-    for t in star[:spare]:
-        alive[t] = False
-    mesh.free += star[:spare]
-    created: list[int] = []
-    while True:
-        if n > 3:
-            i = power.index(max(power))  # (as in _cut)
-            j = i - 1
-            a, b, c = poly[j], poly[i], poly[(i + 1) % n]
-        else:
-            i, j = 1, 0
-            a, b, c = poly
-        t = slots.pop()
-        base = 3 * t
-        tv[base] = a
-        tv[base + 1] = b
-        tv[base + 2] = c
-        tsrc[t] = -1
-        created.append(t)
-        f, cons[base], ecurve[base] = edge[i]  # b -> c
-        twin[base] = f
-        if f >= 0:
-            twin[f] = base
-        f, cons[base + 2], ecurve[base + 2] = edge[j]  # a -> b
-        twin[base + 2] = f
-        if f >= 0:
-            twin[f] = base + 2
-        if n == 3:  # the last triangle: c -> a is a polygon edge too
-            f, cons[base + 1], ecurve[base + 1] = edge[2]
-            twin[base + 1] = f
-            if f >= 0:
-                twin[f] = base + 1
-            vtri[a] = vtri[b] = vtri[c] = t
-            return created
-        twin[base + 1] = -1  # the new diagonal c -> a: its partner comes later
-        cons[base + 1] = 0
-        ecurve[base + 1] = -1
-        vtri[b] = t  # b's last triangle: it leaves the polygon
-        edge[j] = (base + 1, 0, -1)
-        del poly[i], power[i], edge[i], corner[i]
-        n -= 1
-        if n > 3:
-            _rescore(corner, power, i % n)
-
-
-def _fill_star(mesh: TriMesh, star: list[int], outer: list, tris: list, sides: list) -> list[int]:
-    """:meth:`~.trimesh.TriMesh.fill_cavity` for a star cut by :func:`_cut`.
-
-    The same bookkeeping (slots, twins, marks, vertex hints, free list, in
-    the same order), but every edge of a new triangle is known by position
-    instead of being looked up by its end points: ``sides`` names, for each
-    of its half-edges, polygon edge k < n (its rim entry ``outer[k]``), the
-    diagonal cut off with triangle k - n (that triangle's half-edge
-    c -> a), or -1 for the triangle's own new diagonal.
-    """
-    tv, twin, cons, ecurve = mesh.tv, mesh.twin, mesh.cons, mesh.ecurve
-    alive, free, vtri, tsrc = mesh.alive, mesh.free, mesh.vtri, mesh.tsrc
-    for t in star:
-        alive[t] = False
-        free.append(t)
-    n = len(outer)
-    created: list[int] = []
-    for (a, b, c), ids in zip(tris, sides):  # noqa: B905 - equal lengths
-        t = free.pop() if free else mesh._new_slot()
-        base = 3 * t
-        tv[base] = a
-        tv[base + 1] = b
-        tv[base + 2] = c
-        alive[t] = True
-        tsrc[t] = -1
-        created.append(t)
-        e = base
-        for k in ids:
-            if k < 0:  # the new diagonal c -> a: its partner comes later
-                twin[e] = -1
-                cons[e] = 0
-                ecurve[e] = -1
-            elif k < n:
-                f, cons[e], ecurve[e] = outer[k]
-                twin[e] = f
-                if f >= 0:
-                    twin[f] = e
-            else:
-                g = 3 * created[k - n] + 1
-                twin[e] = g
-                twin[g] = e
-                cons[e] = cons[g]
-                ecurve[e] = ecurve[g]
-            e += 1
-        vtri[a] = vtri[b] = vtri[c] = t
-    return created
 
 
 def _power(mesh: TriMesh, poly: list[int], i: int, v: int) -> float:
@@ -558,10 +331,9 @@ def remove_near_curve(
     [4]
     """
     removed = []
+    vflag, remove = mesh.vflag, mesh.remove_vertex
     for _, v in _closest_first(candidates, distance, limit):
-        found = _removable_polygon(mesh, v)
-        if found is not None:
-            _remove_star(mesh, v, found)
+        if not vflag[v] & _KEEP and remove(v, _triangulate, strict=False) is not None:
             removed.append(v)
     return removed
 

@@ -80,6 +80,11 @@ _EDGE_ENDS = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
 # (previous -> v) of a triangle into its edge (v -> next).
 _CCW_STEP = (2, -1, -1)
 _CW_STEP = (1, 1, -2)
+# Walking round v by half-edges (removal_star): from the edge v -> p, at local
+# index k, the edge p -> q opposite v is _FAR[k] further on and the edge
+# q -> v _IN[k] further on.
+_FAR = tuple(NEXT[k] - k for k in range(3))
+_IN = tuple(PREV[k] - k for k in range(3))
 # _EDGE_ENDS rotated to start at edge o, for the location walk.
 _ROTATED = tuple(tuple(_EDGE_ENDS[(r + o) % 3] for r in range(3)) for o in range(3))
 
@@ -195,18 +200,63 @@ class TriMesh:
         raise CurveInsertError(msg)
 
     # --------------------------------------------------- walks round a vertex
-    # fan() is the one walk round a vertex; star, neighbors, find_edge and
-    # is_interior_vertex read its half-edges.  (The walks of removal and
-    # smoothing, below, are fused with their own bookkeeping: hot loops.)
+    # _walk is the one walk round a vertex; fan, star, neighbors, find_edge
+    # and is_interior_vertex read its half-edges.  (The walk of removal,
+    # below, is fused with the bookkeeping of its cavity: a hot loop.)
+    def _walk(self, v: int) -> tuple[list[int], list[int]]:
+        """The half-edges (previous neighbour -> v) of v's triangles: (ccw, cw).
+
+        ``ccw`` goes counter-clockwise from the hint ``vtri[v]``, round the
+        whole star of an interior vertex; for a vertex on the rim it stops at
+        the rim (its last half-edge is the only one without a twin) and
+        ``cw`` continues clockwise from the hint, else ``cw`` is empty.
+        """
+        start = self.vtri[v]
+        if start < 0 or not self.alive[start]:
+            msg = f"vertex {v} has no live triangle"
+            raise CurveInsertError(msg)
+        tv, twin = self.tv, self.twin
+        s3 = 3 * start
+        j = 0 if tv[s3] == v else 1 if tv[s3 + 1] == v else 2
+        if tv[s3 + j] != v:
+            msg = f"vertex {v} is not in triangle {start}, its hint"
+            raise CurveInsertError(msg)
+        # Going round a triangle: the edge previous -> v of the next triangle
+        # counter-clockwise is twin f's successor-of-successor in its
+        # triangle (f + _CCW_STEP[f % 3]); clockwise, the edge v -> next of
+        # the next triangle is f's successor (_CW_STEP).
+        e = e0 = s3 + NEXT[j]
+        ccw = [e]
+        for _ in range(len(self.alive) + 1):
+            f = twin[e]
+            if f < 0:
+                break
+            t3 = f - f % 3
+            if t3 == s3:
+                return ccw, []
+            e = f + _CCW_STEP[f - t3]
+            ccw.append(e)
+        else:  # pragma: no cover - corrupt mesh
+            msg = f"corrupt star around vertex {v}"
+            raise CurveInsertError(msg)
+        cw: list[int] = []
+        g = e0 + _CW_STEP[e0 % 3]  # the hint's edge v -> next vertex
+        for _ in range(len(self.alive) + 1):
+            f = twin[g]
+            if f < 0:
+                return ccw, cw
+            g = f + _CW_STEP[f % 3]  # that edge of the next triangle clockwise
+            cw.append(g + _CCW_STEP[g % 3])
+        msg = f"corrupt star around vertex {v}"  # pragma: no cover
+        raise CurveInsertError(msg)  # pragma: no cover
+
     def fan(self, v: int) -> Iterator[int]:
         """Yield the half-edges (previous neighbour -> v) of v's triangles.
 
-        Lazily, for searches that stop early: counter-clockwise from the hint
-        ``vtri[v]`` (so in :meth:`star` order for an interior vertex), then,
-        for a rim vertex, clockwise from the hint.  Each triangle is
-        ``h // 3``, and the vertex after v in it is ``tv[h]``.  On the rim,
-        the last half-edge of the counter-clockwise part is the only one
-        without a twin.
+        Counter-clockwise from the hint ``vtri[v]`` (so in :meth:`star` order
+        for an interior vertex), then, for a rim vertex, clockwise from the
+        hint.  Each triangle is ``h // 3``, and the vertex after v in it is
+        ``tv[h]``.
 
         Examples
         --------
@@ -214,71 +264,35 @@ class TriMesh:
         >>> [(h // 3, m.edge_vertices(h)) for h in m.fan(0)]
         [(1, (3, 0)), (0, (2, 0))]
         """
-        start = self.vtri[v]
-        if start < 0 or not self.alive[start]:
-            msg = f"vertex {v} has no live triangle"
-            raise CurveInsertError(msg)
-        twin = self.twin
-        # Going round a triangle: the edge previous -> v of the next triangle
-        # counter-clockwise is twin f's successor-of-successor in its
-        # triangle (f + _CCW_STEP[f % 3]); clockwise, the edge v -> next of
-        # the next triangle is f's successor (_CW_STEP).
-        e0 = 3 * start + NEXT[self.local_index(start, v)]
-        e = e0
-        for _ in range(len(self.alive) + 1):
-            yield e
-            f = twin[e]
-            if f < 0:
-                break
-            if f // 3 == start:
-                return
-            e = f + _CCW_STEP[f % 3]
-        else:  # pragma: no cover - corrupt mesh
-            msg = f"corrupt star around vertex {v}"
-            raise CurveInsertError(msg)
-        g = e0 + _CW_STEP[e0 % 3]  # the hint's edge v -> next vertex
-        for _ in range(len(self.alive) + 1):
-            f = twin[g]
-            if f < 0:
-                return
-            g = f + _CW_STEP[f % 3]  # that edge of the next triangle clockwise
-            yield g + _CCW_STEP[g % 3]
-        msg = f"corrupt star around vertex {v}"  # pragma: no cover
-        raise CurveInsertError(msg)  # pragma: no cover
-
-    def _star_edges(self, v: int) -> tuple[list[int], bool]:
-        """(the :meth:`fan` half-edges in :meth:`star` order, whether v is on the rim)."""
-        twin = self.twin
-        out: list[int] = []
-        back: list[int] | None = None
-        for h in self.fan(v):
-            if back is not None:
-                back.append(h)
-            else:
-                out.append(h)
-                if twin[h] < 0:
-                    back = []  # the rest, clockwise from the hint, goes first
-        if back is None:
-            return out, False
-        back.reverse()
-        back.extend(out)
-        return back, True
+        ccw, cw = self._walk(v)
+        yield from ccw
+        yield from cw
 
     def star(self, v: int) -> list[int]:
         """Triangles around ``v`` in counter-clockwise order.
 
         For a vertex on the rim of the mesh the list starts at the most
-        clockwise triangle, so consecutive triangles always share an edge.
+        clockwise triangle (the walk's clockwise part, reversed), so
+        consecutive triangles always share an edge.
         """
-        return [h // 3 for h in self._star_edges(v)[0]]
+        ccw, cw = self._walk(v)
+        if cw:
+            cw.reverse()
+            cw.extend(ccw)
+            ccw = cw
+        return [h // 3 for h in ccw]
 
     def neighbors(self, v: int) -> list[int]:
         """Vertices joined to ``v`` by an edge, counter-clockwise."""
         tv = self.tv
-        edges, rim = self._star_edges(v)
-        out = [tv[h] for h in edges]  # the vertex after v in each triangle
-        if rim:  # and the vertex before v in the last one
-            h = edges[-1]
+        ccw, cw = self._walk(v)
+        if cw:
+            cw.reverse()
+            cw.extend(ccw)
+            ccw = cw
+        out = [tv[h] for h in ccw]  # the vertex after v in each triangle
+        h = ccw[-1]
+        if self.twin[h] < 0:  # on the rim: and the vertex before v in the last one
             last = tv[h - h % 3 + NEXT[h % 3]]
             if last != out[0]:
                 out.append(last)
@@ -286,7 +300,8 @@ class TriMesh:
 
     def is_interior_vertex(self, v: int) -> bool:
         """True when the star of v is a closed fan (no rim edge at v)."""
-        return not self._star_edges(v)[1]
+        ccw, cw = self._walk(v)
+        return not cw and self.twin[ccw[-1]] >= 0
 
     def find_edge(self, a: int, b: int) -> int:
         """Half-edge from a to b, or -1 if there is none."""
@@ -586,6 +601,135 @@ class TriMesh:
                     ecurve[e] = ecurve[g]
                 e += 1
             vtri[a] = vtri[b] = vtri[c] = t
+        return created
+
+    # ------------------------------------------------------- vertex removal
+    def removal_star(self, v: int) -> tuple[list[int], list[int], list, tuple | None] | None:
+        """(star, polygon, outer, chord marks) of a vertex the kernel may remove, else None.
+
+        Refused: a frozen, curve or removed vertex (:data:`V_KEPT`), a vertex
+        with no live triangle, one with a constrained edge inside the mesh,
+        and a rim vertex unless it lies on a straight run of the domain
+        boundary whose two edges carry nothing but BOUNDARY (removing it then
+        leaves the domain as it is).
+
+        The polygon lists the neighbours of ``v`` counter-clockwise, and
+        ``outer[k]`` is the (twin, cons, ecurve) of polygon edge k (from
+        polygon vertex k to the next), the cavity boundary of
+        :meth:`_write_cavity`.  For a vertex on a straight boundary run the
+        polygon is open at ``v``: its closing edge (last, first) is the chord
+        through ``v``, which takes the marks of the two boundary edges it
+        replaces, and the last entry of ``outer`` is the chord's (-1, cons,
+        ecurve); chord marks are None for an interior vertex.
+
+        The closed star of an interior vertex -- nearly every call -- is
+        walked here by half-edges (the hot path of removal): in each triangle
+        the edge v -> p is e, the edge q -> v is in the same triangle, its
+        twin is the next triangle's edge v -> q, and the walk is back when
+        that is the first e.  Twins carry the same marks, so checking each
+        edge q -> v for a mark checks every edge at v.  A walk that reaches
+        the rim of the mesh hands over to :meth:`_open_removal_star`.
+        """
+        if self.vflag[v] & V_KEPT:
+            return None
+        t = self.vtri[v]
+        if t < 0 or not self.alive[t]:
+            return None
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        b = 3 * t
+        j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
+        e = e0 = b + PREV[j]  # v -> p_0
+        ring = [tv[b + NEXT[j]]]
+        star = []
+        outer = []
+        for _ in range(len(tv)):
+            k = e % 3
+            star.append(e // 3)
+            o = e + _FAR[k]  # p -> q, opposite v
+            outer.append((twin[o], cons[o], ecurve[o]))
+            e_in = e + _IN[k]  # q -> v
+            f = twin[e_in]
+            if f < 0:
+                return self._open_removal_star(v)
+            if cons[e_in]:
+                return None  # a constrained edge inside the mesh
+            if f == e0:
+                return star, ring, outer, None
+            ring.append(tv[e])  # q, the p of the next triangle
+            e = f
+        msg = f"corrupt star around vertex {v}"  # pragma: no cover
+        raise CurveInsertError(msg)  # pragma: no cover
+
+    def _open_removal_star(self, v: int):
+        """:meth:`removal_star` of a vertex on the rim of the mesh: removable only
+        on a straight boundary run whose two edges carry nothing but BOUNDARY."""
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        star = self.star(v)
+        ring = []
+        outer = []
+        walls = 0
+        for t in star:
+            b = 3 * t
+            j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
+            ring.append(tv[b + NEXT[j]])
+            e = b + j
+            outer.append((twin[e], cons[e], ecurve[e]))
+            for e in (b + PREV[j], b + NEXT[j]):
+                c = cons[e]
+                if c == 0:
+                    continue
+                # Only the two rim edges of a boundary vertex may carry a mark,
+                # and only the plain boundary mark.
+                if twin[e] >= 0 or c != BOUNDARY:
+                    return None
+                walls += 1
+        if walls == 0:  # pragma: no cover - an unmarked rim edge breaks the invariants
+            return star, ring, outer, None
+        last = star[-1]
+        j = self.local_index(last, v)
+        nk = tv[3 * last + PREV[j]]
+        n0 = ring[0]
+        if walls != 2 or len(star) < 2 or self.orient(nk, v, n0) != 0:
+            return None
+        px, py = self.px, self.py
+        # Collinear and on opposite sides of v: a straight run, not a slit.
+        if (px[n0] - px[v]) * (px[nk] - px[v]) + (py[n0] - py[v]) * (py[nk] - py[v]) >= 0:
+            return None
+        e0 = 3 * star[0] + PREV[self.local_index(star[0], v)]  # v -> n0
+        ring.append(nk)
+        chord = (cons[e0], ecurve[e0])
+        outer.append((-1, *chord))
+        return star, ring, outer, chord
+
+    def remove_vertex(self, v: int, triangulate, *, strict: bool = True) -> list[int] | None:
+        """Remove vertex v and fill its star polygon; return the new triangles.
+
+        ``triangulate(mesh, polygon, v)`` returns ``(triangles, sides)`` for the
+        polygon of :meth:`removal_star`, ``sides`` in the form of
+        :meth:`_write_cavity` with ``k >= 0`` naming polygon edge k.  The new
+        triangles must tile the polygon (the caller's triangulation is exact).
+
+        Raises
+        ------
+        InternalError
+            If the kernel refuses v (:meth:`removal_star`); with
+            ``strict=False``, None is returned instead and nothing changes.
+        """
+        found = self.removal_star(v)
+        if found is None:
+            if not strict:
+                return None
+            x, y = self.point(v)
+            msg = (
+                f"vertex {v} at ({x:.6g}, {y:.6g}) may not be removed: it is kept "
+                "(frozen or curve vertex), has a constrained edge, or is off a straight boundary"
+            )
+            raise InternalError(msg)
+        star, ring, outer, _ = found
+        tris, sides = triangulate(self, ring, v)
+        created = self._write_cavity(star, tris, outer, sides)
+        self.vflag[v] |= V_REMOVED
+        self.vtri[v] = -1
         return created
 
     # The shortcuts below do exactly the bookkeeping :meth:`replace` does for
