@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pvcurveinsert.core.errors import CurveInsertError, InvalidOptionError
-from pvcurveinsert.core.predicates import CCW_BOUND, incircle
+from pvcurveinsert.core.predicates import incircle, orient2d
 from pvcurveinsert.core.remove import (
     _closest_first,
     _ears,
@@ -435,12 +435,13 @@ def test_cached_ear_powers_are_the_plain_powers(seed, n, snapped):
     corner, power, convex = _ears(m, poly, n)
     bits = [float(p).hex() for p in power]
     assert bits == [float(_power(m, poly, i, n)).hex() for i in range(n)]
-    # The certificate: every ear passes the orientation filter.
+    # The certificate: every ear is strictly counter-clockwise (exactly, and
+    # its floating-point determinant, which the power divides by, positive).
     ccw = []
     for i in range(n):
         a, b, c = m.point(poly[i - 1]), m.point(poly[i]), m.point(poly[(i + 1) % n])
         left, right = (b[0] - a[0]) * (c[1] - a[1]), (b[1] - a[1]) * (c[0] - a[0])
-        ccw.append(left - right > CCW_BOUND * (abs(left) + abs(right)))
+        ccw.append(left - right > 0.0 and orient2d(*a, *b, *c) > 0)
     assert convex == all(ccw)
     # After a cut, the two changed ears again score as _power says.
     while len(poly) > 4:

@@ -15,9 +15,8 @@ import numpy as np
 
 _EPS = 2.0**-53
 # Shewchuk, "Adaptive precision floating-point arithmetic", stage-A bounds.
-# Public: hot loops inline the floating-point filter (and call the *_exact
-# function when it is not conclusive), as a function call costs as much as
-# the filter itself.
+# The orientation filter is written once for scalars (orient2d, which every
+# stage calls) and once for arrays (orient2d_signs).
 CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
 # Its factor |left| + |right| (the two products of the determinant) may be
 # written abs(left + right), one call fewer: the two agree when the products
@@ -168,15 +167,7 @@ def orient2d_array(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     c = np.asarray(c, dtype=np.float64)
-    left = (a[:, 0] - c[:, 0]) * (b[:, 1] - c[:, 1])
-    right = (a[:, 1] - c[:, 1]) * (b[:, 0] - c[:, 0])
-    det = left - right
-    bound = CCW_BOUND * (np.abs(left) + np.abs(right))
-    out = np.where(det > bound, 1, np.where(-det > bound, -1, 0)).astype(np.int8)
-    unsure = np.flatnonzero(np.abs(det) <= bound)
-    for k in unsure.tolist():
-        out[k] = orient2d_exact(a[k, 0], a[k, 1], b[k, 0], b[k, 1], c[k, 0], c[k, 1])
-    return out
+    return orient2d_signs(a[:, 0], a[:, 1], b[:, 0], b[:, 1], c[:, 0], c[:, 1])
 
 
 def orient2d_signs(ax, ay, bx, by, cx, cy) -> np.ndarray:

@@ -15,7 +15,7 @@ from collections import deque
 from collections.abc import Sequence
 
 from .errors import BandTooSmallError, CurveInsertError
-from .predicates import CCW_BOUND, orient2d, orient2d_exact
+from .predicates import orient2d
 from .trimesh import BOUNDARY, CURVE, NEXT, PREV, RIM, V_CURVE, TriMesh
 
 
@@ -111,10 +111,7 @@ def _walk(mesh: TriMesh, cur: int, b: int, a0: int) -> tuple[int, list[tuple[int
     tv, twin, cons, px, py = mesh.tv, mesh.twin, mesh.cons, mesh.px, mesh.py
     ax, ay = px[cur], py[cur]
     bx, by = px[b], py[b]
-    # The side of a point p of the line cur -> b is that of orient2d(b, p, cur),
-    # Shewchuk's formula with the differences to cur, so b - cur is computed
-    # once per walk; the filter is orient2d's (predicates.CCW_BOUND).
-    dx, dy = bx - ax, by - ay
+    # The side of a point p of the line cur -> b is orient2d(cur, b, p).
     # Find the wedge of cur's star that contains the direction of b.  It is
     # unique (as is a neighbour exactly on the ray), so the star is searched
     # in any order and only until found: counter-clockwise from the hint, and
@@ -137,22 +134,10 @@ def _walk(mesh: TriMesh, cur: int, b: int, a0: int) -> tuple[int, list[tuple[int
         p = tv[h]
         if p == q:
             sp = sq
-        else:  # orient2d(a, b, p), inlined as explained above
-            x = px[p]
-            y = py[p]
-            left = dx * (y - ay)
-            right = dy * (x - ax)
-            det = left - right
-            bound = CCW_BOUND * abs(left + right)
-            sp = 1 if det > bound else -1 if -det > bound else orient2d_exact(ax, ay, bx, by, x, y)
+        else:
+            sp = orient2d(ax, ay, bx, by, px[p], py[p])
         q = tv[t3 + NEXT[k]]
-        x = px[q]
-        y = py[q]
-        left = dx * (y - ay)
-        right = dy * (x - ax)
-        det = left - right
-        bound = CCW_BOUND * abs(left + right)
-        sq = 1 if det > bound else -1 if -det > bound else orient2d_exact(ax, ay, bx, by, x, y)
+        sq = orient2d(ax, ay, bx, by, px[q], py[q])
         if sp == 0 and _ahead(mesh, cur, b, p):
             return p, [], t3 + NEXT[k]  # the edge cur -> p
         if sq == 0 and _ahead(mesh, cur, b, q):
@@ -188,13 +173,7 @@ def _walk(mesh: TriMesh, cur: int, b: int, a0: int) -> tuple[int, list[tuple[int
         r = tv[f]
         if r == b:
             return b, crossing, -1
-        x = px[r]
-        y = py[r]
-        left = dx * (y - ay)
-        right = dy * (x - ax)
-        det = left - right
-        bound = CCW_BOUND * abs(left + right)
-        s = 1 if det > bound else -1 if -det > bound else orient2d_exact(ax, ay, bx, by, x, y)
+        s = orient2d(ax, ay, bx, by, px[r], py[r])
         if s == 0:
             return r, crossing, -1
         # Triangle (lv, rv, r) is CCW; leave through the edge whose ends lie

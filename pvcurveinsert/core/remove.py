@@ -33,7 +33,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from .errors import CurveInsertError, InvalidOptionError
-from .predicates import CCW_BOUND, orient2d
+from .predicates import orient2d
 from .trimesh import V_CORNER, V_KEPT, V_REMOVED, TriMesh
 
 # The kernel keeps frozen, curve and removed vertices; this stage also
@@ -139,10 +139,10 @@ def _ears(mesh: TriMesh, polygon: list[int], v: int) -> tuple[list, list[float],
     Each polygon vertex gets a corner (x, y, dx, dy, dx^2 + dy^2), its
     coordinates and those relative to v, computed once for all the ears it
     is in; the power of ear i (:func:`_power`) depends only on corners i-1,
-    i and i+1.  ``convex`` is True when every ear is certainly strictly
-    counter-clockwise (the orient2d filter on the orientation determinant):
-    the (simple) polygon is then strictly convex, so every ear is valid, now
-    and after every cut.  With ``v = -1`` every power is 0.0 and ``convex``
+    i and i+1.  ``convex`` is True when every ear is strictly
+    counter-clockwise (exactly, and in the floating-point determinant the
+    power divides by): the (simple) polygon is then strictly convex, so every
+    ear is valid, now and after every cut.  With ``v = -1`` every power is 0.0 and ``convex``
     False.
     """
     n = len(polygon)
@@ -169,7 +169,7 @@ def _ears(mesh: TriMesh, polygon: list[int], v: int) -> tuple[list, list[float],
             power.append(_NEG_INF)
             sure = False
         else:
-            if sure and det <= CCW_BOUND * (abs(left) + abs(right)):
+            if sure and orient2d(ax, ay, bx, by, cx, cy) <= 0:
                 sure = False
             inc = an * (bdx * cdy - cdx * bdy) + bn * (cdx * ady - adx * cdy)
             inc += cn * (adx * bdy - bdx * ady)

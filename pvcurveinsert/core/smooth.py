@@ -45,17 +45,14 @@ from operator import sub
 
 import numpy as np
 
-from .predicates import CCW_BOUND, orient2d_exact
+from .predicates import orient2d
 from .trimesh import (
     BOUNDARY,
     NEXT,
     PREV,
     V_BOUNDARY,
-    V_CORNER,
-    V_CURVE,
-    V_FROZEN,
     V_MOVED,
-    V_REMOVED,
+    V_PINNED,
     TriMesh,
 )
 
@@ -71,10 +68,7 @@ _HALVINGS = 16
 # is atan2(c, s) with c that determinant, so c >= ~sin(1e-6) |q-v| |q-p|,
 # while the float filter of orient2d only asks c > 4.5e-16 |q-v| |q-p|.
 _SURE_ANGLE = 1e-6
-_PINNED = V_FROZEN | V_CURVE | V_REMOVED | V_CORNER
-# Half-edge 3t+i runs v -> p when v is at local index NEXT[i]; the edge q -> v
-# of that triangle is then 3t+PREV[i], at this offset (by i).
-_IN_FROM_OUT = tuple(PREV[i] - i for i in range(3))
+_PINNED = V_PINNED  # the kernel refuses to move these (TriMesh.set_point)
 _NEVER = 1 << 62  # an idle clock no move reaches: the vertex is never tried
 
 
@@ -132,7 +126,6 @@ def smooth_vertices(
     # move when last tried, and none of whose neighbours has moved since,
     # would not move now either, and is not tried again.
     cands = _candidates(mesh, vertices)
-    px, py = mesh.px, mesh.py
     fans: dict[int, tuple] = {}  # v -> (fan, axis) as in _fan; (None, None): v stays
     good = _Good(mesh, cands, threshold)  # vertices that would not move
     moved: dict[int, None] = {}
@@ -257,10 +250,7 @@ def _fan(mesh: TriMesh, v: int) -> tuple[list[int] | None, int | None]:
     """
     if mesh.vflag[v] & V_BOUNDARY:
         return _boundary_fan(mesh, v)
-    t0 = mesh.vtri[v]
-    if t0 < 0 or not mesh.alive[t0]:
-        return None, None
-    return _walk(mesh.tv, mesh.twin, mesh.cons, v, t0), None
+    return mesh.closed_ring(v), None
 
 
 def _boundary_fan(mesh: TriMesh, v: int):
@@ -291,39 +281,6 @@ def _boundary_fan(mesh: TriMesh, v: int):
     if py[a] == py[v] == py[b]:
         return fan, 0
     return None, None
-
-
-def _walk(tv, twin, cons, v: int, t0: int) -> list[int] | None:
-    """The closed fan of v from its triangle t0, None if it meets a wall.
-
-    The star is walked here rather than through :meth:`TriMesh.star` (this is
-    the hot loop of smoothing): counter-clockwise from t0, the order
-    ``star`` gives for a closed star.  The walk follows half-edges: in each
-    triangle (v, p, q) the edge v -> p is e (its apex is q), the edge q -> v
-    lies in the same triangle at a fixed offset from e, and its twin is the
-    edge v -> q of the next triangle, back at the first e when the fan
-    closes.  Twins carry the same marks, so after the first e only the edges
-    q -> v need checking.
-    """
-    b = 3 * t0
-    j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
-    e = e0 = b + PREV[j]  # v -> p
-    if cons[e] or twin[e] < 0:
-        return None
-    fan = [tv[b + NEXT[j]]]
-    offset = _IN_FROM_OUT
-    for _ in range(10_000):
-        e_in = e + offset[e % 3]  # q -> v
-        if cons[e_in]:
-            return None
-        f = twin[e_in]
-        if f < 0:
-            return None
-        fan.append(tv[e])  # q, the p of the next triangle
-        if f == e0:
-            return fan
-        e = f
-    return None  # pragma: no cover - corrupt mesh
 
 
 def _sin2_bound(threshold: float | None) -> float | None:
@@ -470,18 +427,10 @@ def _all_ccw(x: float, y: float, xs: list[float], ys: list[float], links) -> boo
     """True when every star triangle (v, p, q) of a fan (as in
     :func:`_star_angles`, p = (xs[k], ys[k])) is strictly counter-clockwise.
 
-    This is orient2d(v, p, q) > 0 with its float filter inlined: its two
-    products are wx * ey and wy * ex up to sign, exactly, and only an
-    uncertain sign goes to the exact test.
+    (orient2d(v, p, q) > 0; the line search rarely needs it, see _SURE_ANGLE.)
     """
-    for ax, ay, (bx, by, ex, ey) in zip(xs, ys, links, strict=False):  # xs, ys: one more
-        wx, wy = x - bx, y - by
-        left, right = wx * ey, wy * ex
-        det = right - left
-        bound = CCW_BOUND * (abs(left) + abs(right))
-        if det > bound:
-            continue
-        if -det > bound or orient2d_exact(x, y, ax, ay, bx, by) <= 0:
+    for ax, ay, (bx, by, _, _) in zip(xs, ys, links, strict=False):  # xs, ys: one more
+        if orient2d(x, y, ax, ay, bx, by) <= 0:
             return False
     return True
 

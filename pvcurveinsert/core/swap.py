@@ -25,14 +25,12 @@ from operator import itemgetter
 import numpy as np
 
 from .predicates import (
-    CCW_BOUND,
     DOT_BOUND,
     ICC_LIFT_BOUND,
     incircle,
     incircle_exact,
     incircle_signs,
     orient2d,
-    orient2d_exact,
     orient2d_signs,
 )
 from .trimesh import NEXT, PREV, TriMesh
@@ -155,17 +153,7 @@ def delaunay_swap(
         bound = ICC_LIFT_BOUND * (alift * blift + blift * clift + clift * alift)
         if det <= bound and (-det > bound or incircle_exact(ax, ay, bx, by, cx, cy, dx, dy) <= 0):
             continue
-        left = (ax - dx) * (by - dy)
-        right = (ay - dy) * (bx - dx)
-        det = left - right
-        bound = CCW_BOUND * (abs(left) + abs(right))
-        if det <= bound and (-det > bound or orient2d_exact(ax, ay, bx, by, dx, dy) <= 0):
-            continue
-        left = (ax - cx) * (dy - cy)
-        right = (ay - cy) * (dx - cx)
-        det = left - right
-        bound = CCW_BOUND * (abs(left) + abs(right))
-        if det <= bound and (-det > bound or orient2d_exact(ax, ay, dx, dy, cx, cy) <= 0):
+        if orient2d(ax, ay, bx, by, dx, dy) <= 0 or orient2d(ax, ay, dx, dy, cx, cy) <= 0:
             continue
         if flips >= budget:
             result.capped = True

@@ -37,7 +37,7 @@ from collections.abc import Iterable, Iterator, Sequence
 import numpy as np
 
 from .errors import CurveInsertError, InternalError
-from .predicates import CCW_BOUND, orient2d, orient2d_exact
+from .predicates import orient2d
 
 # Edge marks (bits of ``cons``).
 BOUNDARY = 1  # edge of the domain boundary
@@ -632,6 +632,35 @@ class TriMesh:
         """
         if self.vflag[v] & V_KEPT:
             return None
+        found = self._closed_star(v)
+        if found is False:
+            return self._open_removal_star(v)
+        if found is None:
+            return None
+        return (*found, None)
+
+    def closed_ring(self, v: int) -> list[int] | None:
+        """The neighbours p_0, ..., p_n-1, p_0 of v counter-clockwise (from its
+        hint) when v's star is closed and no edge at v is constrained, else None.
+
+        Examples
+        --------
+        >>> m = TriMesh([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1]],
+        ...             [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+        >>> m.closed_ring(4), m.closed_ring(0)
+        ([3, 0, 1, 2, 3], None)
+        """
+        found = self._closed_star(v)
+        if not found:
+            return None
+        ring = found[1]
+        ring.append(ring[0])
+        return ring
+
+    def _closed_star(self, v: int) -> tuple[list[int], list[int], list] | bool | None:
+        """(star, ring, outer) of v, walked by half-edges (:meth:`removal_star`);
+        None when an edge at v inside the mesh is constrained or v has no live
+        triangle, False when the walk meets the rim of the mesh."""
         t = self.vtri[v]
         if t < 0 or not self.alive[t]:
             return None
@@ -650,11 +679,11 @@ class TriMesh:
             e_in = e + _IN[k]  # q -> v
             f = twin[e_in]
             if f < 0:
-                return self._open_removal_star(v)
+                return False
             if cons[e_in]:
                 return None  # a constrained edge inside the mesh
             if f == e0:
-                return star, ring, outer, None
+                return star, ring, outer
             ring.append(tv[e])  # q, the p of the next triangle
             e = f
         msg = f"corrupt star around vertex {v}"  # pragma: no cover
@@ -990,25 +1019,11 @@ class TriMesh:
         t3 = e - i
         px, py = self.px, self.py
         a, b, c, d = tv[e], tv[t3 + NEXT[i]], tv[t3 + PREV[i]], tv[f]
-        # orient2d(a, b, d) > 0 and orient2d(a, d, c) > 0: b strictly right and
-        # c strictly left of the line a -> d.  Inlined, the side of p being
-        # orient2d(d, p, a) (Shewchuk's formula with the differences to a,
-        # the same sign as orient2d(a, d, p)), d - a computed once.
-        ax, ay, qx, qy = px[a], py[a], px[d], py[d]
-        ex, ey = qx - ax, qy - ay
-        x, y = px[b], py[b]
-        left = ex * (y - ay)
-        right = ey * (x - ax)
-        det = left - right
-        bound = CCW_BOUND * abs(left + right)
-        if -det <= bound and (det > bound or orient2d_exact(ax, ay, qx, qy, x, y) >= 0):
-            return False
-        x, y = px[c], py[c]
-        left = ex * (y - ay)
-        right = ey * (x - ax)
-        det = left - right
-        bound = CCW_BOUND * abs(left + right)
-        return det > bound or (-det <= bound and orient2d_exact(ax, ay, qx, qy, x, y) > 0)
+        ax, ay, dx, dy = px[a], py[a], px[d], py[d]
+        return (
+            orient2d(ax, ay, px[b], py[b], dx, dy) > 0
+            and orient2d(ax, ay, dx, dy, px[c], py[c]) > 0
+        )
 
     # ------------------------------------------------------------- location
     def locate(
@@ -1036,28 +1051,16 @@ class TriMesh:
                 if b + i == came:
                     continue  # its twin had (x, y) strictly on its right
                 a, c = tv[b + p], tv[b + q]
-                # orient2d(a, c, (x, y)) with its filter inlined (the bound
-                # as predicates.CCW_BOUND explains; one assignment a
-                # statement, as a tuple assignment of four builds a tuple).
-                ax = px[a]
-                ay = py[a]
-                cx = px[c]
-                cy = py[c]
-                left = (ax - x) * (cy - y)
-                right = (ay - y) * (cx - x)
-                det = left - right
-                bound = CCW_BOUND * abs(left + right)
-                if det > bound:
+                s = orient2d(px[a], py[a], px[c], py[c], x, y)
+                if s > 0:
                     continue
-                s = -1 if -det > bound else orient2d_exact(ax, ay, cx, cy, x, y)
                 if s < 0:
                     came = twin[b + i]
                     if came < 0:
                         return self._locate_off_rim(x, y) if retry else (-1, 0, -1)
                     t = came // 3
                     break
-                if s == 0:
-                    zeros = [i] if zeros is None else [*zeros, i]
+                zeros = [i] if zeros is None else [*zeros, i]
             else:
                 if zeros is None:
                     return t, 0, -1
