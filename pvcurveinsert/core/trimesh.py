@@ -411,17 +411,6 @@ class TriMesh:
         self.tsrc.append(-1)
         return t
 
-    def reserve(self, count: int) -> None:
-        """Append ``count`` dead triangle slots to the free list (tests: recycled slots)."""
-        for _ in range(count):
-            self.free.append(self.n_triangles)
-            self.tv.extend((-1, -1, -1))
-            self.twin.extend((-1, -1, -1))
-            self.cons.extend((0, 0, 0))
-            self.ecurve.extend((-1, -1, -1))
-            self.alive.append(False)
-            self.tsrc.append(-1)
-
     # ------------------------------------------------------------- cavities
     def replace(
         self,
