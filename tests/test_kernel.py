@@ -258,9 +258,7 @@ def _random_ops(m: CheckedMesh, rng, steps: int) -> set[str]:
 
 def _signs(m, t, x, y):
     a, b, c = m.tri(t)
-    return [
-        orient2d(m.px[u], m.py[u], m.px[w], m.py[w], x, y) for u, w in ((a, b), (b, c), (c, a))
-    ]
+    return [orient2d(m.px[u], m.py[u], m.px[w], m.py[w], x, y) for u, w in ((a, b), (b, c), (c, a))]
 
 
 def _split_ok(m, e, v) -> bool:
