@@ -10,13 +10,15 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from kernel_reference import plain_ear_clip as _plain_ear_clip
+from kernel_reference import plain_remove as _plain_remove
+from kernel_reference import plain_star_polygon as _plain_star_polygon
 
 from pvcurveinsert.core.errors import CurveInsertError, InvalidOptionError
 from pvcurveinsert.core.predicates import incircle, orient2d
 from pvcurveinsert.core.remove import (
     _closest_first,
     _ears,
-    _is_ear,
     _power,
     _rescore,
     _star_polygon,
@@ -258,22 +260,6 @@ def test_random_removals_keep_mesh_valid(lattice, rnd):
     assert non_delaunay_edges(m) == 0
 
 
-def _plain_ear_clip(mesh, polygon, v):
-    """Devillers' ear clipping with every power recomputed for every cut: the
-    reference for ear_clip, which recomputes only the two changed ears."""
-    poly, out = list(polygon), []
-    while len(poly) > 3:
-        n = len(poly)
-        for _, i in sorted((-_power(mesh, poly, i, v), i) for i in range(n)):
-            if _is_ear(mesh, poly, i):
-                out.append((poly[i - 1], poly[i], poly[(i + 1) % n]))
-                del poly[i]
-                break
-        else:
-            raise AssertionError("no ear")
-    return [*out, tuple(poly)]
-
-
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 10_000), st.integers(4, 12), st.booleans())
 def test_ear_clip_cuts_the_ears_of_the_plain_loop(seed, n, snapped):
@@ -308,45 +294,6 @@ def test_ear_clip_cuts_the_ears_of_the_plain_loop(seed, n, snapped):
 # for a certified convex polygon wires the new triangles while cutting them.
 # Each test compares the result with the plain computation: TriMesh.star,
 # _power per ear, the ear loop above and TriMesh.replace.
-
-
-def _plain_star_polygon(mesh, v):
-    """(star, polygon, chord marks) of a removable vertex from TriMesh.star, else None."""
-    star = mesh.star(v)
-    ring, walls = [], 0
-    for t in star:
-        j = mesh.local_index(t, v)
-        ring.append(mesh.tv[3 * t + (j + 1) % 3])
-        for e in (3 * t + (j + 1) % 3, 3 * t + (j + 2) % 3):  # q -> v, v -> p
-            if mesh.cons[e]:
-                if mesh.twin[e] >= 0 or mesh.cons[e] != BOUNDARY:
-                    return None
-                walls += 1
-    if walls == 0:
-        return star, ring, None
-    last = star[-1]
-    nk = mesh.tv[3 * last + (mesh.local_index(last, v) + 2) % 3]
-    n0 = ring[0]
-    if walls != 2 or mesh.orient(nk, v, n0) != 0:
-        return None
-    (x0, y0), (xk, yk), (x, y) = mesh.point(n0), mesh.point(nk), mesh.point(v)
-    if (x0 - x) * (xk - x) + (y0 - y) * (yk - y) >= 0:
-        return None
-    e0 = 3 * star[0] + (mesh.local_index(star[0], v) + 2) % 3  # v -> n0
-    return star, [*ring, nk], (mesh.cons[e0], mesh.ecurve[e0])
-
-
-def _plain_remove(mesh, v):
-    """remove_vertex by the plain computation, or None if v may not go."""
-    found = _plain_star_polygon(mesh, v)
-    if found is None:
-        return None
-    star, ring, chord = found
-    tris = _plain_ear_clip(mesh, ring, v)
-    created = mesh.replace(star, tris, {(ring[-1], ring[0]): chord} if chord else None)
-    mesh.vflag[v] |= V_REMOVED
-    mesh.vtri[v] = -1
-    return created
 
 
 def _state(m):

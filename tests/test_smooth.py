@@ -8,6 +8,7 @@ import pytest
 import triangle
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from kernel_reference import plain_fan as _plain_fan
 from meshes_small import shake_interior
 
 from pvcurveinsert.core import smooth
@@ -16,10 +17,7 @@ from pvcurveinsert.core.smooth import min_norm_direction, smooth_vertices
 from pvcurveinsert.core.trimesh import (
     BOUNDARY,
     CURVE,
-    NEXT,
-    PREV,
     V_BOUNDARY,
-    V_CORNER,
     V_CURVE,
     V_FROZEN,
     V_MOVED,
@@ -165,25 +163,6 @@ def _shaken_square(seed: int, scale: float = 0.02) -> TriMesh:
             for v in m.edge_vertices(e):
                 m.vflag[v] |= V_BOUNDARY
     return shake_interior(m, seed, scale)
-
-
-def _plain_fan(m: TriMesh, v: int):
-    """(fan, axis) from TriMesh.star, as smooth._fan promises."""
-    if m.vflag[v] & (V_FROZEN | V_CURVE | V_REMOVED | V_CORNER):
-        return None, None
-    if m.vflag[v] & V_BOUNDARY:
-        return smooth._boundary_fan(m, v)
-    if not m.is_interior_vertex(v):
-        return None, None
-    fan = []
-    for t in m.star(v):
-        j = m.local_index(t, v)
-        p, q = m.tv[3 * t + NEXT[j]], m.tv[3 * t + PREV[j]]
-        if m.cons[m.edge_between(v, p)] or m.cons[m.edge_between(v, q)]:
-            return None, None
-        fan = fan or [p]
-        fan.append(q)
-    return fan, None
 
 
 def _plain_sweeps(m: TriMesh, vertices, threshold, passes=3):

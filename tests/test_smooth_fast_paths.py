@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pytest
 import triangle
+from kernel_reference import star_ring as _star_ring
 from meshes_small import shake_interior
 
 from pvcurveinsert.core import smooth
@@ -30,15 +31,6 @@ def _fan(n: int, rng: np.random.Generator) -> TriMesh:
     centre = rng.uniform(-0.2, 0.2, 2)
     tris = [[n, k, (k + 1) % n] for k in range(n)]
     return TriMesh(np.vstack([ring, centre]), tris)
-
-
-def _star_ring(mesh: TriMesh, v: int) -> list[tuple[int, int]]:
-    """(p, q) of each star triangle (v, p, q), in TriMesh.star order."""
-    out = []
-    for t in mesh.star(v):
-        j = mesh.local_index(t, v)
-        out.append((mesh.tv[3 * t + NEXT[j]], mesh.tv[3 * t + PREV[j]]))
-    return out
 
 
 def _coords(mesh: TriMesh, v: int):

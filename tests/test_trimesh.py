@@ -6,9 +6,12 @@ import random
 import numpy as np
 import pytest
 import triangle
+from kernel_reference import plain_twins as _plain_twins
+from kernel_reference import reference_locate as _reference_locate
+from kernel_reference import reference_scan as _reference_scan
+from kernel_reference import reference_star as _reference_star
 
 from pvcurveinsert.core.errors import CurveInsertError, InternalError
-from pvcurveinsert.core.predicates import orient2d
 from pvcurveinsert.core.remove import _star_polygon, ear_clip
 from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, NEXT, PREV, TriMesh, build_twins
 
@@ -52,14 +55,6 @@ def test_build_twins_refuses_duplicated_directed_edge():
     # Of several, the first in (origin, destination) order is named.
     with pytest.raises(CurveInsertError, match=r"edge \(0, 1\) is used twice"):
         build_twins(np.array([[5, 6, 7], [5, 6, 8], [0, 1, 2], [0, 1, 3]]))
-
-
-def _plain_twins(tris) -> list[int]:
-    """The twin table written out: the half-edge b -> a of each half-edge a -> b."""
-    tris = np.asarray(tris).tolist()
-    ends = [(t[NEXT[i]], t[PREV[i]]) for t in tris for i in range(3)]
-    where = {ab: e for e, ab in enumerate(ends)}
-    return [where.get((b, a), -1) for a, b in ends]
 
 
 @pytest.mark.parametrize("spread", [1, 300_001])  # packed keys / keys too large to pack
@@ -340,29 +335,6 @@ def test_fill_cavity_of_a_star_does_what_replace_does(seed):
     m.check_invariants()
 
 
-def _reference_star(m: TriMesh, v: int) -> list[int]:
-    """The plain star walk: clockwise to the rim (or all round), then back."""
-    t = start = m.vtri[v]
-    j = m.local_index(t, v)
-    while True:
-        f = m.twin[3 * t + PREV[j]]
-        if f < 0:
-            break
-        t, j = f // 3, PREV[f % 3]
-        if t == start:
-            break
-    out = [t]
-    while True:
-        f = m.twin[3 * t + NEXT[j]]
-        if f < 0:
-            break
-        t, j = f // 3, NEXT[f % 3]
-        if t == out[0]:
-            break
-        out.append(t)
-    return out
-
-
 @pytest.mark.parametrize("seed", range(6))
 def test_star_neighbors_find_edge_match_plain_walks(seed):
     m = _random_mesh(seed, snapped=seed % 2 == 1)
@@ -387,49 +359,6 @@ def test_star_neighbors_find_edge_match_plain_walks(seed):
             for w in range(m.n_points):
                 assert m.find_edge(v, w) == edges.get((v, w), -1)
             m.vtri[v] = int(rng.choice(star))
-
-
-def _reference_locate(m: TriMesh, x: float, y: float, start: int):
-    """The plain visibility walk (every edge tested, via orient2d)."""
-    t = start
-    for step in range(4 * m.n_triangles + 16):
-        offset = (step * 7 + t) % 3
-        zeros = []
-        for r in (0, 1, 2):
-            i = (r + offset) % 3
-            a, c = m.edge_vertices(3 * t + i)
-            s = orient2d(m.px[a], m.py[a], m.px[c], m.py[c], x, y)
-            if s < 0:
-                f = m.twin[3 * t + i]
-                if f < 0:
-                    return _reference_scan(m, x, y)
-                t = f // 3
-                break
-            if s == 0:
-                zeros.append(i)
-        else:
-            if not zeros:
-                return t, 0, -1
-            if len(zeros) == 1:
-                return t, 1, zeros[0]
-            return t, 2, ({0, 1, 2} - set(zeros)).pop()
-    raise AssertionError("walk did not end")
-
-
-def _reference_scan(m: TriMesh, x: float, y: float):
-    for t in m.alive_triangles():
-        signs = [
-            orient2d(m.px[a], m.py[a], m.px[c], m.py[c], x, y)
-            for a, c in (m.edge_vertices(3 * t + i) for i in range(3))
-        ]
-        if min(signs) >= 0:
-            zeros = [i for i in range(3) if signs[i] == 0]
-            if not zeros:
-                return t, 0, -1
-            if len(zeros) == 1:
-                return t, 1, zeros[0]
-            return t, 2, ({0, 1, 2} - set(zeros)).pop()
-    return -1, 0, -1
 
 
 @pytest.mark.parametrize("seed", range(6))
