@@ -184,7 +184,7 @@ def _clear_inside(mesh: TriMesh, t: int, x, y, vertex_tol, edge_tol, wall_tol) -
 
 
 def _refuse_rim(mesh: TriMesh, e: int, x: float, y: float) -> None:
-    if mesh.cons[e] & RIM:
+    if mesh.kind(e) & RIM:
         msg = (
             f"curve point ({x:.10g}, {y:.10g}) lies on or next to the rim of the band "
             f"(edge {mesh.edge_vertices(e)}): the band is too small"
@@ -310,7 +310,7 @@ def _edge_split_valid(mesh: TriMesh, e: int, qx: float, qy: float) -> bool:
 def _split_edge(mesh: TriMesh, e: int, x: float, y: float) -> int:
     """Split edge e at (x, y): 2 -> 4 inside, 1 -> 2 on the rim; halves keep marks."""
     flags = V_INSERTED | V_CURVE
-    if mesh.cons[e] & BOUNDARY:
+    if mesh.kind(e) & BOUNDARY:
         flags |= V_BOUNDARY
     v = mesh.add_point(x, y, flags)
     mesh.split_edge(e, v)

@@ -262,7 +262,7 @@ def _fail_leaves(mesh: TriMesh, a: int, b: int, v: int) -> None:
 
 
 def _fail_crosses(mesh: TriMesh, a: int, b: int, e: int) -> None:
-    c = mesh.cons[e]
+    c = mesh.kind(e)
     if c & RIM:
         what = "a band edge (the band is too small)"
     elif c & CURVE:

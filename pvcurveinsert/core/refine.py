@@ -259,7 +259,7 @@ def _too_big(mesh: TriMesh, t: int, size: SizeFunction) -> bool:
 def _input_angle(mesh: TriMesh, t: int) -> bool:
     """True when t's smallest angle lies between two constrained edges."""
     i = smallest_angle_index(mesh, t)
-    return bool(mesh.cons[3 * t + NEXT[i]] and mesh.cons[3 * t + PREV[i]])
+    return mesh.is_constrained(3 * t + NEXT[i]) and mesh.is_constrained(3 * t + PREV[i])
 
 
 def _circumcentre(ax, ay, bx, by, cx, cy) -> tuple[float, float] | None:
@@ -338,7 +338,7 @@ def _walk(mesh: TriMesh, t: int, x: float, y: float) -> int:
     left (a consistent symbolic perturbation), so the walk always has exactly
     one exit edge.  A point exactly at a vertex returns -1.
     """
-    px, py, tv, twin, cons = mesh.px, mesh.py, mesh.tv, mesh.twin, mesh.cons
+    px, py, tv, twin = mesh.px, mesh.py, mesh.tv, mesh.twin
     a, b, c = mesh.tri(t)
     sx = (px[a] + px[b] + px[c]) / 3.0
     sy = (py[a] + py[b] + py[c]) / 3.0
@@ -357,7 +357,7 @@ def _walk(mesh: TriMesh, t: int, x: float, y: float) -> int:
             if not left[NEXT[i]] and left[PREV[i]]:
                 exit_edge = base + i
                 break
-        if exit_edge < 0 or cons[exit_edge] or twin[exit_edge] < 0:
+        if exit_edge < 0 or mesh.is_constrained(exit_edge) or twin[exit_edge] < 0:
             return -1
         t = twin[exit_edge] // 3
     return -1
@@ -387,14 +387,14 @@ def _cavity(mesh: TriMesh, start: int, x: float, y: float) -> set[int] | None:
     """
     if not _in_circumcircle(mesh, start, x, y):
         return None
-    twin, cons = mesh.twin, mesh.cons
+    twin, walled = mesh.twin, mesh.is_constrained
     cavity = {start}
     stack = [start]
     while stack:
         u = stack.pop()
         for e in (3 * u, 3 * u + 1, 3 * u + 2):
             f = twin[e]
-            if f < 0 or cons[e]:
+            if f < 0 or walled(e):
                 continue
             w = f // 3
             if w not in cavity and _in_circumcircle(mesh, w, x, y):
@@ -421,14 +421,14 @@ def _encroaches(mesh: TriMesh, rim: list[int], cavity: set[int], x: float, y: fl
     edges of the point's triangles) and those of the triangles just outside
     it.
     """
-    cons, twin = mesh.cons, mesh.twin
+    twin, walled = mesh.twin, mesh.is_constrained
     edges = set()
     for e in rim:
-        if cons[e]:
+        if walled(e):
             edges.add(e)
         elif twin[e] >= 0:
             u = twin[e] // 3
-            edges.update(f for f in (3 * u, 3 * u + 1, 3 * u + 2) if cons[f])
+            edges.update(f for f in (3 * u, 3 * u + 1, 3 * u + 2) if walled(f))
     px, py = mesh.px, mesh.py
     for e in edges:
         a, b = mesh.edge_vertices(e)

@@ -257,7 +257,7 @@ def _boundary_fan(mesh: TriMesh, v: int):
     """Fan of a boundary vertex whose two boundary edges lie on one
     axis-parallel line and carry no mark but BOUNDARY."""
     star = mesh.star(v)
-    tv, twin, cons = mesh.tv, mesh.twin, mesh.cons
+    tv, twin, kind = mesh.tv, mesh.twin, mesh.kind
     fan = []
     for k, t in enumerate(star):
         j = mesh.local_index(t, v)
@@ -265,9 +265,9 @@ def _boundary_fan(mesh: TriMesh, v: int):
         first, last = k == 0, k == len(star) - 1
         for e, rim_ok in ((e_out, first), (e_in, last)):
             if twin[e] < 0:
-                if not rim_ok or cons[e] != BOUNDARY:
+                if not rim_ok or kind(e) != BOUNDARY:
                     return None, None
-            elif cons[e]:
+            elif kind(e):
                 return None, None
         if first:
             fan.append(tv[3 * t + NEXT[j]])

@@ -330,7 +330,7 @@ def is_locally_delaunay(mesh: TriMesh, triangles: Iterable[int] | None = None) -
         for i in (0, 1, 2):
             e = 3 * t + i
             f = mesh.twin[e]
-            if mesh.cons[e] or f < 0:
+            if mesh.is_constrained(e) or f < 0:
                 continue
             p, q = mesh.edge_vertices(e)
             if _should_flip(mesh, mesh.tv[e], p, q, mesh.tv[f]):

@@ -325,9 +325,15 @@ class TriMesh:
         return (px[b] - px[a]) * (py[c] - py[a]) - (py[b] - py[a]) * (px[c] - px[a])
 
     # ------------------------------------------------- the constrained-edge rule
+    # Hot loops of the stages read ``cons`` directly (a method call costs as
+    # much as their test); the rule is enforced where the tables are written.
     def is_constrained(self, e: int) -> bool:
         """True when half-edge e carries a constraint kind (a wall of every stage)."""
         return self.cons[e] != 0
+
+    def kind(self, e: int) -> int:
+        """The constraint kind of half-edge e: bits of BOUNDARY, RIM, CURVE, CRACK (0: free)."""
+        return self.cons[e]
 
     def can_flip(self, e: int) -> bool:
         """True when e is a free interior edge of a strictly convex quad (:meth:`flippable`)."""
