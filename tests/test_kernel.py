@@ -39,13 +39,13 @@ _OPS = ("flip", "split_triangle", "split_edge", "replace", "fill_cavity", "remov
 _OPS += ("set_point", "mark_edge")
 
 
-class CheckedMesh(TriMesh):
+class InvariantMesh(TriMesh):
     """A TriMesh that runs check_invariants after every kernel operation."""
 
     checks = 0
 
     @classmethod
-    def of(cls, mesh: TriMesh) -> CheckedMesh:
+    def of(cls, mesh: TriMesh) -> InvariantMesh:
         out = copy.deepcopy(mesh)
         out.__class__ = cls
         return out
@@ -55,7 +55,7 @@ def _checked(name):
     def op(self, *args, **kwargs):
         result = getattr(TriMesh, name)(self, *args, **kwargs)
         self.check_invariants()
-        CheckedMesh.checks += 1
+        InvariantMesh.checks += 1
         return result
 
     op.__name__ = name
@@ -63,7 +63,7 @@ def _checked(name):
 
 
 for _name in _OPS:
-    setattr(CheckedMesh, _name, _checked(_name))
+    setattr(InvariantMesh, _name, _checked(_name))
 
 
 # ------------------------------------------------------------------ queries
@@ -219,7 +219,7 @@ def test_set_walls_must_fit_the_mesh():
 
 
 # --------------------------------------------- every kernel op, then checked
-def _random_ops(m: CheckedMesh, rng, steps: int) -> set[str]:
+def _random_ops(m: InvariantMesh, rng, steps: int) -> set[str]:
     """Random flips, splits and removals through the kernel; their kinds."""
     done = set()
     for _ in range(steps):
@@ -271,7 +271,7 @@ def _split_ok(m, e, v) -> bool:
 def test_random_kernel_operations_keep_the_invariants_and_the_walls(seed):
     rng = np.random.default_rng(seed)
     pts = np.vstack([rng.random((40, 2)), [[0, 0], [1, 0], [1, 1], [0, 1]]])
-    m = CheckedMesh.of(ms.delaunay(pts))
+    m = InvariantMesh.of(ms.delaunay(pts))
     walls = {}
     for e in rng.choice(len(m.tv), 12, replace=False).tolist():
         kind = [CURVE, CRACK, RIM][e % 3] if m.twin[e] >= 0 else CURVE
@@ -279,9 +279,9 @@ def test_random_kernel_operations_keep_the_invariants_and_the_walls(seed):
     for e in range(len(m.tv)):
         if m.cons[e] & KEPT:
             walls[m.edge_vertices(e)] = (m.cons[e], m.ecurve[e])
-    start, n_old = CheckedMesh.checks, m.n_points
+    start, n_old = InvariantMesh.checks, m.n_points
     done = _random_ops(m, rng, 150)
-    assert CheckedMesh.checks - start >= len(done) > 0
+    assert InvariantMesh.checks - start >= len(done) > 0
     assert {"flip", "split_triangle", "remove_vertex"} <= done
     # Every kept edge is still there, or split into a chain with its marks.
     for (a, b), mark in walls.items():
@@ -309,9 +309,9 @@ def _assert_chain(m: TriMesh, a: int, b: int, mark, n_old: int) -> None:
 def test_the_stages_on_a_checked_mesh():
     """Insertion-like splits, recovery, swapping, smoothing, removal and
     refinement, each kernel call followed by check_invariants."""
-    m = CheckedMesh.of(ms.grid(6))
+    m = InvariantMesh.of(ms.grid(6))
     ms.shake_interior(m, 3, 0.08)
-    start = CheckedMesh.checks
+    start = InvariantMesh.checks
     removed = remove_near_curve(m, range(m.n_points), [0.0] * m.n_points, [0.0] * m.n_points)
     assert removed == []
     chain = [m.add_point(0.55, 3.1), m.add_point(5.4, 2.7)]
@@ -326,7 +326,7 @@ def test_the_stages_on_a_checked_mesh():
     refine(m, m.alive_triangles(), min_angle=20.0)
     near = [v for v in range(m.n_points) if not m.vflag[v] & V_REMOVED]
     remove_near_curve(m, near, [abs(m.py[v] - 1.0) for v in near], [0.3] * len(near))
-    assert CheckedMesh.checks - start > 10
+    assert InvariantMesh.checks - start > 10
     for u, w in zip(full, full[1:], strict=False):  # the curve survived everything
         h = m.edge_between(u, w)
         assert h >= 0 and m.cons[h] & CURVE and m.ecurve[h] == 3
