@@ -567,16 +567,13 @@ class TriMesh:
             alive[t] = False
             free.append(t)
         created: list[int] = []
-        for (a, b, c), ids in zip(tris, sides):  # noqa: B905 - equal lengths
+        for tri, ids in zip(tris, sides):  # noqa: B905 - equal lengths
             t = free.pop() if free else self._new_slot()
-            base = 3 * t
-            tv[base] = a
-            tv[base + 1] = b
-            tv[base + 2] = c
+            e = 3 * t
+            tv[e : e + 3] = tri
             alive[t] = True
             tsrc[t] = -1
             created.append(t)
-            e = base
             for k in ids:
                 if k >= 0:
                     f, cons[e], ecurve[e] = outer[k]
@@ -595,6 +592,7 @@ class TriMesh:
                     cons[e] = cons[g]
                     ecurve[e] = ecurve[g]
                 e += 1
+            a, b, c = tri
             vtri[a] = vtri[b] = vtri[c] = t
         return created
 
@@ -638,6 +636,9 @@ class TriMesh:
         """The neighbours p_0, ..., p_n-1, p_0 of v counter-clockwise (from its
         hint) when v's star is closed and no edge at v is constrained, else None.
 
+        The walk of :meth:`_closed_star`, collecting the ring only (smoothing's
+        fan of a free vertex).
+
         Examples
         --------
         >>> m = TriMesh([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1]],
@@ -645,17 +646,18 @@ class TriMesh:
         >>> m.closed_ring(4), m.closed_ring(0)
         ([3, 0, 1, 2, 3], None)
         """
-        found = self._closed_star(v)
+        found = self._closed_star(v, None)
         if not found:
             return None
         ring = found[1]
         ring.append(ring[0])
         return ring
 
-    def _closed_star(self, v: int) -> tuple[list[int], list[int], list] | bool | None:
+    def _closed_star(self, v: int, outer: list | None = ()) -> tuple | bool | None:
         """(star, ring, outer) of v, walked by half-edges (:meth:`removal_star`);
         None when an edge at v inside the mesh is constrained or v has no live
-        triangle, False when the walk meets the rim of the mesh."""
+        triangle, False when the walk meets the rim of the mesh.  With
+        ``outer=None`` only the ring is collected (star and outer are None)."""
         t = self.vtri[v]
         if t < 0 or not self.alive[t]:
             return None
@@ -664,13 +666,15 @@ class TriMesh:
         j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
         e = e0 = b + PREV[j]  # v -> p_0
         ring = [tv[b + NEXT[j]]]
-        star = []
-        outer = []
+        star = None
+        if outer is not None:
+            star, outer = [], []
         for _ in range(len(tv)):
             k = e % 3
-            star.append(e // 3)
-            o = e + _FAR[k]  # p -> q, opposite v
-            outer.append((twin[o], cons[o], ecurve[o]))
+            if outer is not None:
+                star.append(e // 3)
+                o = e + _FAR[k]  # p -> q, opposite v
+                outer.append((twin[o], cons[o], ecurve[o]))
             e_in = e + _IN[k]  # q -> v
             f = twin[e_in]
             if f < 0:
