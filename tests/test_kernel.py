@@ -10,6 +10,7 @@ moved.  A stage that asks for any of these has a bug: InternalError.
 from __future__ import annotations
 
 import copy
+from collections import Counter
 
 import meshes_small as ms
 import numpy as np
@@ -36,13 +37,14 @@ from pvcurveinsert.core.trimesh import (
 )
 
 _OPS = ("flip", "split_triangle", "split_edge", "replace", "fill_cavity", "remove_vertex")
-_OPS += ("set_point", "mark_edge")
+_OPS += ("set_point", "mark_edge", "set_walls")
 
 
 class InvariantMesh(TriMesh):
     """A TriMesh that runs check_invariants after every kernel operation."""
 
     checks = 0
+    ops: Counter = Counter()
 
     @classmethod
     def of(cls, mesh: TriMesh) -> InvariantMesh:
@@ -56,6 +58,7 @@ def _checked(name):
         result = getattr(TriMesh, name)(self, *args, **kwargs)
         self.check_invariants()
         InvariantMesh.checks += 1
+        InvariantMesh.ops[name] += 1
         return result
 
     op.__name__ = name
@@ -337,3 +340,20 @@ def test_a_plain_error_is_still_a_curve_insert_error():
     p = m.add_point(0.5, 0.0)
     with pytest.raises(CurveInsertError, match="no neighbour and no marks"):
         m.replace([m.find_edge(0, 1) // 3], [(5, 0, p), (5, p, 1)])
+
+
+@pytest.mark.parametrize("curve", ["cubic", "circle"])
+def test_whole_insertions_check_the_invariants_after_every_kernel_call(monkeypatch, curve):
+    """pipeline.run with the band held in an InvariantMesh: every flip, split,
+    cavity fill, removal, move and mark of a real insertion is checked."""
+    from shapes import EXAMPLE1_CUBIC, circle, square_mesh
+
+    from pvcurveinsert.core import band, pipeline
+
+    monkeypatch.setattr(band, "TriMesh", InvariantMesh)
+    points, tris = square_mesh("qa0.004")
+    control = EXAMPLE1_CUBIC if curve == "cubic" else circle(radius=0.25, n=12)
+    InvariantMesh.ops.clear()
+    pipeline.run(points, tris, [control])
+    assert {"split_triangle", "flip", "mark_edge", "remove_vertex"} <= set(InvariantMesh.ops)
+    assert sum(InvariantMesh.ops.values()) > 50

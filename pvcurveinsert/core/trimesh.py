@@ -90,7 +90,11 @@ _ROTATED = tuple(tuple(_EDGE_ENDS[(r + o) % 3] for r in range(3)) for o in range
 
 
 class TriMesh:
-    """Half-edge triangle mesh on Python lists.
+    """Half-edge triangle mesh on Python lists: the kernel.
+
+    The stages read the tables (``tv``, ``twin``, ``cons``, ``ecurve``,
+    ``vtri``, ...) freely and change them only through the methods below,
+    which keep the constrained-edge rule (module docstring).
 
     Parameters
     ----------
