@@ -45,17 +45,14 @@ from operator import sub
 
 import numpy as np
 
-from .predicates import CCW_BOUND, orient2d_exact
+from .predicates import orient2d
 from .trimesh import (
     BOUNDARY,
     NEXT,
     PREV,
     V_BOUNDARY,
-    V_CORNER,
-    V_CURVE,
-    V_FROZEN,
     V_MOVED,
-    V_REMOVED,
+    V_PINNED,
     TriMesh,
 )
 
@@ -71,10 +68,7 @@ _HALVINGS = 16
 # is atan2(c, s) with c that determinant, so c >= ~sin(1e-6) |q-v| |q-p|,
 # while the float filter of orient2d only asks c > 4.5e-16 |q-v| |q-p|.
 _SURE_ANGLE = 1e-6
-_PINNED = V_FROZEN | V_CURVE | V_REMOVED | V_CORNER
-# Half-edge 3t+i runs v -> p when v is at local index NEXT[i]; the edge q -> v
-# of that triangle is then 3t+PREV[i], at this offset (by i).
-_IN_FROM_OUT = tuple(PREV[i] - i for i in range(3))
+_PINNED = V_PINNED  # the kernel refuses to move these (TriMesh.set_point)
 _NEVER = 1 << 62  # an idle clock no move reaches: the vertex is never tried
 
 
@@ -132,7 +126,6 @@ def smooth_vertices(
     # move when last tried, and none of whose neighbours has moved since,
     # would not move now either, and is not tried again.
     cands = _candidates(mesh, vertices)
-    px, py = mesh.px, mesh.py
     fans: dict[int, tuple] = {}  # v -> (fan, axis) as in _fan; (None, None): v stays
     good = _Good(mesh, cands, threshold)  # vertices that would not move
     moved: dict[int, None] = {}
@@ -153,7 +146,7 @@ def smooth_vertices(
             if fan is None:
                 idle_since[v] = _NEVER
                 continue
-            done, low = _optimise(px, py, v, fan, max_iterations, threshold, axis)
+            done, low = _optimise(mesh, v, fan, max_iterations, threshold, axis)
             if done:
                 changed = True
                 moved.setdefault(v)
@@ -168,7 +161,7 @@ def smooth_vertices(
         if not changed:
             break
     for v in moved:
-        mesh.vflag[v] |= V_MOVED
+        mesh.flag_vertex(v, V_MOVED)
     return list(moved)
 
 
@@ -257,17 +250,14 @@ def _fan(mesh: TriMesh, v: int) -> tuple[list[int] | None, int | None]:
     """
     if mesh.vflag[v] & V_BOUNDARY:
         return _boundary_fan(mesh, v)
-    t0 = mesh.vtri[v]
-    if t0 < 0 or not mesh.alive[t0]:
-        return None, None
-    return _walk(mesh.tv, mesh.twin, mesh.cons, v, t0), None
+    return mesh.closed_ring(v), None
 
 
 def _boundary_fan(mesh: TriMesh, v: int):
     """Fan of a boundary vertex whose two boundary edges lie on one
     axis-parallel line and carry no mark but BOUNDARY."""
     star = mesh.star(v)
-    tv, twin, cons = mesh.tv, mesh.twin, mesh.cons
+    tv, twin, kind = mesh.tv, mesh.twin, mesh.kind
     fan = []
     for k, t in enumerate(star):
         j = mesh.local_index(t, v)
@@ -275,9 +265,9 @@ def _boundary_fan(mesh: TriMesh, v: int):
         first, last = k == 0, k == len(star) - 1
         for e, rim_ok in ((e_out, first), (e_in, last)):
             if twin[e] < 0:
-                if not rim_ok or cons[e] != BOUNDARY:
+                if not rim_ok or kind(e) != BOUNDARY:
                     return None, None
-            elif cons[e]:
+            elif kind(e):
                 return None, None
         if first:
             fan.append(tv[3 * t + NEXT[j]])
@@ -291,39 +281,6 @@ def _boundary_fan(mesh: TriMesh, v: int):
     if py[a] == py[v] == py[b]:
         return fan, 0
     return None, None
-
-
-def _walk(tv, twin, cons, v: int, t0: int) -> list[int] | None:
-    """The closed fan of v from its triangle t0, None if it meets a wall.
-
-    The star is walked here rather than through :meth:`TriMesh.star` (this is
-    the hot loop of smoothing): counter-clockwise from t0, the order
-    ``star`` gives for a closed star.  The walk follows half-edges: in each
-    triangle (v, p, q) the edge v -> p is e (its apex is q), the edge q -> v
-    lies in the same triangle at a fixed offset from e, and its twin is the
-    edge v -> q of the next triangle, back at the first e when the fan
-    closes.  Twins carry the same marks, so after the first e only the edges
-    q -> v need checking.
-    """
-    b = 3 * t0
-    j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
-    e = e0 = b + PREV[j]  # v -> p
-    if cons[e] or twin[e] < 0:
-        return None
-    fan = [tv[b + NEXT[j]]]
-    offset = _IN_FROM_OUT
-    for _ in range(10_000):
-        e_in = e + offset[e % 3]  # q -> v
-        if cons[e_in]:
-            return None
-        f = twin[e_in]
-        if f < 0:
-            return None
-        fan.append(tv[e])  # q, the p of the next triangle
-        if f == e0:
-            return fan
-        e = f
-    return None  # pragma: no cover - corrupt mesh
 
 
 def _sin2_bound(threshold: float | None) -> float | None:
@@ -470,18 +427,10 @@ def _all_ccw(x: float, y: float, xs: list[float], ys: list[float], links) -> boo
     """True when every star triangle (v, p, q) of a fan (as in
     :func:`_star_angles`, p = (xs[k], ys[k])) is strictly counter-clockwise.
 
-    This is orient2d(v, p, q) > 0 with its float filter inlined: its two
-    products are wx * ey and wy * ex up to sign, exactly, and only an
-    uncertain sign goes to the exact test.
+    (orient2d(v, p, q) > 0; the line search rarely needs it, see _SURE_ANGLE.)
     """
-    for ax, ay, (bx, by, ex, ey) in zip(xs, ys, links, strict=False):  # xs, ys: one more
-        wx, wy = x - bx, y - by
-        left, right = wx * ey, wy * ex
-        det = right - left
-        bound = CCW_BOUND * (abs(left) + abs(right))
-        if det > bound:
-            continue
-        if -det > bound or orient2d_exact(x, y, ax, ay, bx, by) <= 0:
+    for ax, ay, (bx, by, _, _) in zip(xs, ys, links, strict=False):  # xs, ys: one more
+        if orient2d(x, y, ax, ay, bx, by) <= 0:
             return False
     return True
 
@@ -562,9 +511,11 @@ def _links(xs: list[float], ys: list[float]) -> list[tuple[float, float, float, 
     return list(zip(bx, by, map(sub, bx, xs), map(sub, by, ys)))  # noqa: B905 - all n long
 
 
-def _optimise(px, py, v, fan, max_iterations, threshold, axis) -> tuple[bool, float]:
+def _optimise(mesh: TriMesh, v, fan, max_iterations, threshold, axis) -> tuple[bool, float]:
     """Ascent on the star's minimum angle: (whether v moved, the star's
-    smallest angle in radians at the end; -inf for a degenerate star)."""
+    smallest angle in radians at the end; -inf for a degenerate star).
+    A vertex that moved is moved in ``mesh``."""
+    px, py = mesh.px, mesh.py
     x, y = px[v], py[v]
     xs = [px[w] for w in fan]
     ys = [py[w] for w in fan]
@@ -609,7 +560,7 @@ def _optimise(px, py, v, fan, max_iterations, threshold, axis) -> tuple[bool, fl
         current = min(angles)
         moved = True
     if moved:
-        px[v], py[v] = float(x), float(y)
+        mesh.set_point(v, x, y)
     return moved, current
 
 

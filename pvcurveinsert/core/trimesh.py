@@ -1,4 +1,4 @@
-"""The mutable triangle mesh the local operations work on.
+"""The mesh kernel: the half-edge tables and the only code that writes them.
 
 Representation (Shewchuk's Triangle / CGAL TDS without pointers):
 
@@ -8,10 +8,21 @@ Representation (Shewchuk's Triangle / CGAL TDS without pointers):
   runs from ``tv[3t + (i+1) % 3]`` to ``tv[3t + (i+2) % 3]``;
 * ``twin[e]`` is the half-edge of the neighbour across ``e`` (-1 on the rim of
   the mesh);
-* ``cons[e]`` is a bit set (:data:`BOUNDARY`, :data:`RIM`, :data:`CURVE`);
-  any non-zero value makes the edge a wall that is never flipped;
-  ``ecurve[e]`` is the id of the curve an edge belongs to (-1 if none).  Both
-  twins always carry the same marks.
+* ``cons[e]`` is the edge's constraint kind, a bit set (:data:`BOUNDARY`,
+  :data:`RIM`, :data:`CURVE` for an interface with its curve id in
+  ``ecurve[e]``, :data:`CRACK`); 0 is a free edge.  Both twins always carry
+  the same marks.
+
+Every change of the tables goes through a method of :class:`TriMesh` (the
+stages only read them; ``tests/test_kernel_ownership.py`` scans the package
+for writes): one flip, one triangle split, one edge split, one cavity fill
+(vertex removal and Bowyer-Watson refinement), the vertex flags and point
+moves.  The constrained-edge rule lives in those methods: a constrained edge
+is never flipped, a cavity never swallows one, and a vertex on one (or a
+frozen or curve vertex) is never removed or moved.  A stage that asks for
+any of these has a bug: :class:`~.errors.InternalError`.  Stages ask first
+with :meth:`TriMesh.is_constrained`, :meth:`TriMesh.can_flip` and
+:meth:`TriMesh.can_remove`.
 
 The mesh only ever holds the *band* of cells near the curve, so it stores
 plain Python lists: the local operations run on Python ints, which is much
@@ -25,13 +36,19 @@ from collections.abc import Iterable, Iterator, Sequence
 
 import numpy as np
 
-from .errors import CurveInsertError
-from .predicates import CCW_BOUND, orient2d, orient2d_exact
+from .errors import CurveInsertError, InternalError
+from .predicates import orient2d
 
 # Edge marks (bits of ``cons``).
 BOUNDARY = 1  # edge of the domain boundary
 RIM = 2  # edge where the band meets the untouched rest of the mesh
-CURVE = 4  # edge of an inserted curve
+CURVE = 4  # interface: edge of an inserted (or kept) curve, its id in ``ecurve``
+CRACK = 8  # face of a crack (a rim edge of the mesh made by cutting along a curve)
+# Kinds that are never deleted, merged or flipped.  A plain domain BOUNDARY
+# edge may be split, and two collinear ones merged when the vertex between
+# them is removed (the domain does not change); every constrained edge is
+# refused by flips.
+KEPT = RIM | CURVE | CRACK
 
 # Vertex flags (bits of ``vflag``).
 V_BOUNDARY = 1  # on the domain boundary
@@ -42,6 +59,15 @@ V_INSERTED = 16  # created by the algorithm
 V_MOVED = 32  # moved by smoothing
 V_REFINED = 64  # created by refinement
 V_REMOVED = 128  # deleted from the mesh
+# Vertices the kernel never removes or moves: on the band's rim, on a curve,
+# or gone already (a corner is refused by the geometry of its star, and is
+# never moved).
+V_KEPT = V_FROZEN | V_CURVE | V_REMOVED
+V_PINNED = V_KEPT | V_CORNER
+
+# The tables this module alone writes (tests/test_kernel_ownership.py).
+TABLES = ("tv", "twin", "cons", "ecurve", "alive", "tsrc", "vtri", "free")
+TABLES += ("px", "py", "vflag", "vsrc")
 
 NEXT = (1, 2, 0)
 PREV = (2, 0, 1)
@@ -54,12 +80,21 @@ _EDGE_ENDS = ((0, 1, 2), (1, 2, 0), (2, 0, 1))
 # (previous -> v) of a triangle into its edge (v -> next).
 _CCW_STEP = (2, -1, -1)
 _CW_STEP = (1, 1, -2)
+# Walking round v by half-edges (removal_star): from the edge v -> p, at local
+# index k, the edge p -> q opposite v is _FAR[k] further on and the edge
+# q -> v _IN[k] further on.
+_FAR = tuple(NEXT[k] - k for k in range(3))
+_IN = tuple(PREV[k] - k for k in range(3))
 # _EDGE_ENDS rotated to start at edge o, for the location walk.
 _ROTATED = tuple(tuple(_EDGE_ENDS[(r + o) % 3] for r in range(3)) for o in range(3))
 
 
 class TriMesh:
-    """Half-edge triangle mesh on Python lists.
+    """Half-edge triangle mesh on Python lists: the kernel.
+
+    The stages read the tables (``tv``, ``twin``, ``cons``, ``ecurve``,
+    ``vtri``, ...) freely and change them only through the methods below,
+    which keep the constrained-edge rule (module docstring).
 
     Parameters
     ----------
@@ -168,63 +203,64 @@ class TriMesh:
         msg = f"vertex {v} is not in triangle {t}"
         raise CurveInsertError(msg)
 
-    def star(self, v: int) -> list[int]:
-        """Triangles around ``v`` in counter-clockwise order.
+    # --------------------------------------------------- walks round a vertex
+    # _walk is the one walk round a vertex; fan, star, neighbors, find_edge
+    # and is_interior_vertex read its half-edges.  (The walk of removal,
+    # below, is fused with the bookkeeping of its cavity: a hot loop.)
+    def _walk(self, v: int) -> tuple[list[int], list[int]]:
+        """The half-edges (previous neighbour -> v) of v's triangles: (ccw, cw).
 
-        For a vertex on the rim of the mesh the list starts at the most
-        clockwise triangle, so consecutive triangles always share an edge.
+        ``ccw`` goes counter-clockwise from the hint ``vtri[v]``, round the
+        whole star of an interior vertex; for a vertex on the rim it stops at
+        the rim (its last half-edge is the only one without a twin) and
+        ``cw`` continues clockwise from the hint, else ``cw`` is empty.
         """
         start = self.vtri[v]
         if start < 0 or not self.alive[start]:
             msg = f"vertex {v} has no live triangle"
             raise CurveInsertError(msg)
-        twin = self.twin
-        e0 = 3 * start + NEXT[self.local_index(start, v)]  # edge previous vertex -> v
-        # One walk counter-clockwise from the hint; only a rim vertex needs a
-        # second, clockwise one for the triangles before the hint.  Going
-        # round a triangle: the edge previous -> v of the next triangle
-        # counter-clockwise is twin f's successor-of-successor in its triangle
-        # (f + _CCW_STEP[f % 3]); clockwise it is f's successor (_CW_STEP).
-        out = [start]
-        e = e0
+        tv, twin = self.tv, self.twin
+        s3 = 3 * start
+        j = 0 if tv[s3] == v else 1 if tv[s3 + 1] == v else 2
+        if tv[s3 + j] != v:
+            msg = f"vertex {v} is not in triangle {start}, its hint"
+            raise CurveInsertError(msg)
+        # Going round a triangle: the edge previous -> v of the next triangle
+        # counter-clockwise is twin f's successor-of-successor in its
+        # triangle (f + _CCW_STEP[f % 3]); clockwise, the edge v -> next of
+        # the next triangle is f's successor (_CW_STEP).
+        e = e0 = s3 + NEXT[j]
+        ccw = [e]
         for _ in range(len(self.alive) + 1):
             f = twin[e]
             if f < 0:
                 break
-            t = f // 3
-            if t == start:
-                return out
-            out.append(t)
-            e = f + _CCW_STEP[f - 3 * t]
+            t3 = f - f % 3
+            if t3 == s3:
+                return ccw, []
+            e = f + _CCW_STEP[f - t3]
+            ccw.append(e)
         else:  # pragma: no cover - corrupt mesh
             msg = f"corrupt star around vertex {v}"
             raise CurveInsertError(msg)
-        # v is on the rim: prepend the triangles clockwise of the hint.
-        back: list[int] = []
-        e = e0 + _CW_STEP[e0 % 3]  # edge v -> next vertex of the hint triangle
+        cw: list[int] = []
+        g = e0 + _CW_STEP[e0 % 3]  # the hint's edge v -> next vertex
         for _ in range(len(self.alive) + 1):
-            f = twin[e]
+            f = twin[g]
             if f < 0:
-                break
-            t = f // 3
-            back.append(t)
-            e = f + _CW_STEP[f - 3 * t]
-        else:  # pragma: no cover - corrupt mesh
-            msg = f"corrupt star around vertex {v}"
-            raise CurveInsertError(msg)
-        if back:
-            back.reverse()
-            back.extend(out)
-            return back
-        return out
+                return ccw, cw
+            g = f + _CW_STEP[f % 3]  # that edge of the next triangle clockwise
+            cw.append(g + _CCW_STEP[g % 3])
+        msg = f"corrupt star around vertex {v}"  # pragma: no cover
+        raise CurveInsertError(msg)  # pragma: no cover
 
     def fan(self, v: int) -> Iterator[int]:
         """Yield the half-edges (previous neighbour -> v) of v's triangles.
 
-        Lazily, for searches that stop early: counter-clockwise from the hint
-        ``vtri[v]`` (so in :meth:`star` order for an interior vertex), then,
-        for a rim vertex, clockwise from the hint.  Each triangle is
-        ``h // 3``, and the vertex after v in it is ``tv[h]``.
+        Counter-clockwise from the hint ``vtri[v]`` (so in :meth:`star` order
+        for an interior vertex), then, for a rim vertex, clockwise from the
+        hint.  Each triangle is ``h // 3``, and the vertex after v in it is
+        ``tv[h]``.
 
         Examples
         --------
@@ -232,112 +268,52 @@ class TriMesh:
         >>> [(h // 3, m.edge_vertices(h)) for h in m.fan(0)]
         [(1, (3, 0)), (0, (2, 0))]
         """
-        start = self.vtri[v]
-        if start < 0 or not self.alive[start]:
-            msg = f"vertex {v} has no live triangle"
-            raise CurveInsertError(msg)
-        twin = self.twin
-        e0 = 3 * start + NEXT[self.local_index(start, v)]
-        e = e0
-        for _ in range(len(self.alive) + 1):
-            yield e
-            f = twin[e]
-            if f < 0:
-                break
-            if f // 3 == start:
-                return
-            e = f + _CCW_STEP[f % 3]
-        else:  # pragma: no cover - corrupt mesh
-            msg = f"corrupt star around vertex {v}"
-            raise CurveInsertError(msg)
-        g = e0 + _CW_STEP[e0 % 3]  # the hint's edge v -> next vertex
-        for _ in range(len(self.alive) + 1):
-            f = twin[g]
-            if f < 0:
-                return
-            g = f + _CW_STEP[f % 3]  # that edge of the next triangle clockwise
-            yield g + _CCW_STEP[g % 3]
-        msg = f"corrupt star around vertex {v}"  # pragma: no cover
-        raise CurveInsertError(msg)  # pragma: no cover
+        ccw, cw = self._walk(v)
+        yield from ccw
+        yield from cw
+
+    def star(self, v: int) -> list[int]:
+        """Triangles around ``v`` in counter-clockwise order.
+
+        For a vertex on the rim of the mesh the list starts at the most
+        clockwise triangle (the walk's clockwise part, reversed), so
+        consecutive triangles always share an edge.
+        """
+        ccw, cw = self._walk(v)
+        if cw:
+            cw.reverse()
+            cw.extend(ccw)
+            ccw = cw
+        return [h // 3 for h in ccw]
 
     def neighbors(self, v: int) -> list[int]:
         """Vertices joined to ``v`` by an edge, counter-clockwise."""
         tv = self.tv
-        start = self.vtri[v]
-        if start < 0 or not self.alive[start]:
-            msg = f"vertex {v} has no live triangle"
-            raise CurveInsertError(msg)
-        # An interior vertex (nearly every call) in one walk round it, as in
-        # star: each edge e (previous vertex -> v) has the vertex after v as
-        # its apex tv[e]; the walk is back when it crosses into the hint
-        # triangle through its edge v -> next vertex.
-        twin = self.twin
-        e = 3 * start + NEXT[self.local_index(start, v)]
-        stop = e + _CW_STEP[e % 3]
-        out: list[int] = [tv[e]]
-        for _ in range(len(self.alive)):
-            f = twin[e]
-            if f == stop:
-                return out
-            if f < 0:
-                break  # v is on the rim
-            e = f + _CCW_STEP[f % 3]
-            out.append(tv[e])
-        out = []
-        star = self.star(v)
-        for t in star:
-            b = 3 * t
-            # The vertex after v in t (star guarantees v is in t).
-            out.append(tv[b + 1] if tv[b] == v else tv[b + 2] if tv[b + 1] == v else tv[b])
-        t = star[-1]
-        b = 3 * t
-        last = tv[b + 2] if tv[b] == v else tv[b] if tv[b + 1] == v else tv[b + 1]
-        if last != out[0]:
-            out.append(last)
+        ccw, cw = self._walk(v)
+        if cw:
+            cw.reverse()
+            cw.extend(ccw)
+            ccw = cw
+        out = [tv[h] for h in ccw]  # the vertex after v in each triangle
+        h = ccw[-1]
+        if self.twin[h] < 0:  # on the rim: and the vertex before v in the last one
+            last = tv[h - h % 3 + NEXT[h % 3]]
+            if last != out[0]:
+                out.append(last)
         return out
 
     def is_interior_vertex(self, v: int) -> bool:
         """True when the star of v is a closed fan (no rim edge at v)."""
-        star = self.star(v)
-        t = star[-1]
-        j = self.local_index(t, v)
-        return self.twin[3 * t + NEXT[j]] >= 0
+        ccw, cw = self._walk(v)
+        return not cw and self.twin[ccw[-1]] >= 0
 
     def find_edge(self, a: int, b: int) -> int:
         """Half-edge from a to b, or -1 if there is none."""
-        start = self.vtri[a]
-        if start < 0 or not self.alive[start]:
-            msg = f"vertex {a} has no live triangle"
-            raise CurveInsertError(msg)
-        tv, twin = self.tv, self.twin
-        # The walk of star(a), stopping at the (unique) triangle where b
-        # follows a: counter-clockwise from the hint, e is the edge
-        # (previous -> a), whose apex is the vertex after a ...
-        e0 = 3 * start + NEXT[self.local_index(start, a)]
-        e = e0
-        for _ in range(len(self.alive) + 1):
-            if tv[e] == b:
-                return e + _CW_STEP[e % 3]  # the edge a -> b of this triangle
-            f = twin[e]
-            if f < 0:
-                break
-            if f // 3 == start:
-                return -1
-            e = f + _CCW_STEP[f % 3]
-        else:  # pragma: no cover - corrupt mesh
-            msg = f"corrupt star around vertex {a}"
-            raise CurveInsertError(msg)
-        # ... and on the rim, clockwise from the hint, e is the edge (a -> next).
-        e = e0 + _CW_STEP[e0 % 3]
-        for _ in range(len(self.alive) + 1):
-            f = twin[e]
-            if f < 0:
-                return -1
-            e = f + _CW_STEP[f % 3]
-            if tv[e - e % 3 + PREV[e % 3]] == b:
-                return e
-        msg = f"corrupt star around vertex {a}"  # pragma: no cover
-        raise CurveInsertError(msg)  # pragma: no cover
+        tv = self.tv
+        for h in self.fan(a):  # the triangle where b follows a holds a -> b
+            if tv[h] == b:
+                return h + _CW_STEP[h % 3]
+        return -1
 
     def edge_between(self, a: int, b: int) -> int:
         """Half-edge a->b, or b->a's twin side if only that exists; -1 if none."""
@@ -352,17 +328,64 @@ class TriMesh:
         px, py = self.px, self.py
         return (px[b] - px[a]) * (py[c] - py[a]) - (py[b] - py[a]) * (px[c] - px[a])
 
+    # ------------------------------------------------- the constrained-edge rule
+    # Hot loops of the stages read ``cons`` directly (a method call costs as
+    # much as their test); the rule is enforced where the tables are written.
+    def is_constrained(self, e: int) -> bool:
+        """True when half-edge e carries a constraint kind (a wall of every stage)."""
+        return self.cons[e] != 0
+
+    def kind(self, e: int) -> int:
+        """The constraint kind of half-edge e: bits of BOUNDARY, RIM, CURVE, CRACK (0: free)."""
+        return self.cons[e]
+
+    def can_flip(self, e: int) -> bool:
+        """True when e is a free interior edge of a strictly convex quad (:meth:`flippable`)."""
+        return self.flippable(e)
+
+    def can_remove(self, v: int) -> bool:
+        """True when the kernel would remove vertex v (:meth:`removal_star`).
+
+        Examples
+        --------
+        >>> m = TriMesh([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1]],
+        ...             [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+        >>> m.can_remove(4), m.can_remove(0)
+        (True, False)
+        >>> m.mark_edge(m.find_edge(4, 0), CURVE, 0)
+        >>> m.can_remove(4)
+        False
+        """
+        return self.removal_star(v) is not None
+
     # ------------------------------------------------------------- mutation
     def mark_edge(self, e: int, bits: int, curve_id: int = -1) -> None:
-        """Set constraint bits on e and its twin."""
-        self.cons[e] |= bits
+        """Set constraint bits on e and its twin (and the curve id, if given)."""
+        cons, ecurve = self.cons, self.ecurve
+        cons[e] |= bits
         if curve_id >= 0:
-            self.ecurve[e] = curve_id
+            ecurve[e] = curve_id
         f = self.twin[e]
         if f >= 0:
-            self.cons[f] |= bits
+            cons[f] |= bits
             if curve_id >= 0:
-                self.ecurve[f] = curve_id
+                ecurve[f] = curve_id
+
+    def flag_vertex(self, v: int, bits: int) -> None:
+        """Add the flag bits to vertex v."""
+        self.vflag[v] |= bits
+
+    def set_walls(self, cons: list[int], vflag: list[int]) -> None:
+        """Replace the edge marks and vertex flags at once (the band's walls).
+
+        For the band builder, which computes them for all half-edges in
+        numpy; both twins must carry the same marks (check_invariants says).
+        """
+        if len(cons) != len(self.cons) or len(vflag) != len(self.vflag):
+            msg = "set_walls: the tables do not fit the mesh"
+            raise InternalError(msg)
+        self.cons = cons
+        self.vflag = vflag
 
     def add_point(self, x: float, y: float, flags: int = V_INSERTED) -> int:
         self.px.append(float(x))
@@ -371,6 +394,20 @@ class TriMesh:
         self.vflag.append(flags)
         self.vtri.append(-1)
         return len(self.px) - 1
+
+    def set_point(self, v: int, x: float, y: float) -> None:
+        """Move vertex v to (x, y); the caller keeps its triangles valid.
+
+        Raises
+        ------
+        InternalError
+            If v is pinned: on the band's rim, on a curve, a corner, or removed.
+        """
+        if self.vflag[v] & V_PINNED:
+            msg = f"vertex {v} is pinned (flags {self.vflag[v]}) and may not move"
+            raise InternalError(msg)
+        self.px[v] = float(x)
+        self.py[v] = float(y)
 
     def _new_slot(self) -> int:
         if self.free:
@@ -384,6 +421,7 @@ class TriMesh:
         self.tsrc.append(-1)
         return t
 
+    # ------------------------------------------------------------- cavities
     def replace(
         self,
         old: Sequence[int],
@@ -398,12 +436,15 @@ class TriMesh:
         neither (the two halves of a split rim edge, say) takes its marks from
         ``marks[(a, b)] = (cons, curve_id)``.
 
-        This single primitive implements every topological change: flips,
-        1->3 and 2->4 splits, vertex removal and cavity retriangulation
-        (:meth:`flip`, :meth:`split_triangle` and :meth:`split_edge` are
-        shortcuts doing exactly what it does for their cavities).  The old
-        slots go to the free list in the order given and the new triangles take
-        slots from its end, so the first new triangle reuses the last old slot.
+        :meth:`flip`, :meth:`split_triangle` and :meth:`split_edge` do exactly
+        what this does for their cavities, faster.  The old slots go to the
+        free list in the order given and the new triangles take slots from its
+        end, so the first new triangle reuses the last old slot.
+
+        Raises
+        ------
+        InternalError
+            If an edge inside the cavity is constrained: it would be deleted.
         """
         tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
         old_set = set(old)
@@ -414,6 +455,10 @@ class TriMesh:
                 e = b + i
                 f = twin[e]
                 if f >= 0 and f // 3 in old_set:
+                    if cons[e] and not _split_by(marks, tv[b + p], tv[b + q], cons[e], ecurve[e]):
+                        u, w = tv[b + p], tv[b + q]
+                        msg = f"replace would delete the constrained edge ({u}, {w})"
+                        raise InternalError(msg)
                     continue
                 rim[(tv[b + p], tv[b + q])] = (f, cons[e], ecurve[e])
         return self.fill_cavity(old, rim, new, marks)
@@ -430,7 +475,10 @@ class TriMesh:
         ``rim[(origin, destination)] = (twin, cons, ecurve)`` of each boundary
         edge of the cavity ``old``, as replace would collect it (rim edges of
         the mesh at a vertex that disappears may be left out: they are left
-        uncovered anyway).  For callers that walk the cavity anyway.
+        uncovered anyway, if they carry no kept mark).  The new triangles'
+        edges are matched by their end points, then written by
+        :meth:`_write_cavity`; the mesh is not changed when the new triangles
+        do not fit.
 
         Examples
         --------
@@ -441,56 +489,53 @@ class TriMesh:
         [1, 0]
         >>> m.check_invariants()
         """
-        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
-        alive, free, vtri, tsrc = self.alive, self.free, self.vtri, self.tsrc
-        for t in old:
-            alive[t] = False
-            free.append(t)
-        created: list[int] = []
-        inner: dict[tuple[int, int], int] = {}
-        for a, b, c in new:
-            t = free.pop() if free else self._new_slot()
-            base = 3 * t
-            tv[base] = a
-            tv[base + 1] = b
-            tv[base + 2] = c
-            alive[t] = True
-            tsrc[t] = -1
-            created.append(t)
-            for e, u, w in ((base, b, c), (base + 1, c, a), (base + 2, a, b)):
+        rim = dict(rim)
+        tris = list(new)
+        outer: list[tuple[int, int, int]] = []
+        sides: list[tuple[int, ...]] = []
+        inner: dict[tuple[int, int], int] = {}  # unmatched new edge -> its position
+        opened: dict[int, tuple[int, int]] = {}  # position -> the marks it was given
+        for s, (a, b, c) in enumerate(tris):
+            ids = []
+            for pos, u, w in ((3 * s, b, c), (3 * s + 1, c, a), (3 * s + 2, a, b)):
                 hit = rim.pop((u, w), None)
                 if hit is not None:
-                    f, cons[e], ecurve[e] = hit
-                    twin[e] = f
-                    if f >= 0:
-                        twin[f] = e
+                    ids.append(len(outer))
+                    outer.append(hit)
                     continue
                 g = inner.pop((w, u), None)
                 if g is not None:
-                    twin[e] = g
-                    twin[g] = e
-                    cons[e] = cons[g]
-                    ecurve[e] = ecurve[g]
+                    ids.append(-2 - g)  # pair with the earlier edge at position g
                     continue
-                twin[e] = -1
                 mk = marks.get((u, w), marks.get((w, u))) if marks else None
-                cons[e], ecurve[e] = mk if mk is not None else (0, -1)
-                inner[(u, w)] = e
-            vtri[a] = vtri[b] = vtri[c] = t
+                inner[(u, w)] = pos
+                if mk is None:
+                    ids.append(-1)
+                else:
+                    opened[pos] = mk
+                    ids.append(len(outer))
+                    outer.append((-1, *mk))
+            sides.append(tuple(ids))
         # Inner edges that found no partner must be explicitly marked rim
         # edges (e.g. the halves of a split boundary edge).
-        for (a, b), e in inner.items():
-            if twin[e] < 0 and not cons[e]:
+        for (a, b), pos in inner.items():
+            if not opened.get(pos, (0,))[0]:
                 msg = f"replace: edge ({a}, {b}) has no neighbour and no marks"
                 raise CurveInsertError(msg)
         # A cavity edge left uncovered is legal only on the rim of the mesh,
-        # where split halves (marked through `marks`) take its place.
-        for (a, b), (f, _c, _k) in rim.items():
+        # where split halves (marked through `marks`) take its place, and
+        # only if it is not a kept edge.
+        for (a, b), (f, c, _k) in rim.items():
             if f >= 0:
                 msg = f"replace: cavity edge ({a}, {b}) is not covered by the new triangles"
                 raise CurveInsertError(msg)
-        # Marks set from `marks` on matched inner edges must reach both twins.
+            if c & KEPT and not _split_by(marks, a, b, c, _k):
+                msg = f"replace would delete the constrained rim edge ({a}, {b})"
+                raise InternalError(msg)
+        created = self._write_cavity(old, tris, outer, sides)
+        # Marks given for a new edge that matched a cavity edge reach both twins.
         if marks:
+            tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
             for t in created:
                 for i, p, q in _EDGE_ENDS:
                     e = 3 * t + i
@@ -501,6 +546,224 @@ class TriMesh:
                         cons[twin[e]], ecurve[twin[e]] = mk
         return created
 
+    def _write_cavity(
+        self,
+        old: Sequence[int],
+        tris: Sequence[tuple[int, int, int]],
+        outer: Sequence[tuple[int, int, int]],
+        sides: Sequence[Sequence[int]],
+    ) -> list[int]:
+        """Write the triangles ``tris`` over the cavity ``old``: the one cavity writer.
+
+        ``sides[s]`` says what lies across the edges b -> c, c -> a and a -> b
+        of ``tris[s] = (a, b, c)``: ``k >= 0``, the entry ``outer[k] =
+        (twin, cons, ecurve)`` (a cavity boundary edge, or an edge on the rim
+        of the mesh with ``twin = -1``); ``k = -1``, a new free edge whose
+        partner comes later; ``k <= -2``, the partner, the edge at position
+        ``-2 - k`` (``3 s + i``: edge i of new triangle s) whose marks it
+        takes.  The old slots go to the free list in the order given and each
+        new triangle takes the last free slot; each vertex's hint becomes its
+        last new triangle.
+        """
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        alive, free, vtri, tsrc = self.alive, self.free, self.vtri, self.tsrc
+        for t in old:
+            alive[t] = False
+            free.append(t)
+        created: list[int] = []
+        for tri, ids in zip(tris, sides):  # noqa: B905 - equal lengths
+            t = free.pop() if free else self._new_slot()
+            e = 3 * t
+            tv[e : e + 3] = tri
+            alive[t] = True
+            tsrc[t] = -1
+            created.append(t)
+            for k in ids:
+                if k >= 0:
+                    f, cons[e], ecurve[e] = outer[k]
+                    twin[e] = f
+                    if f >= 0:
+                        twin[f] = e
+                elif k == -1:  # a new edge: its partner comes later
+                    twin[e] = -1
+                    cons[e] = 0
+                    ecurve[e] = -1
+                else:
+                    g = -2 - k
+                    g = 3 * created[g // 3] + g % 3
+                    twin[e] = g
+                    twin[g] = e
+                    cons[e] = cons[g]
+                    ecurve[e] = ecurve[g]
+                e += 1
+            a, b, c = tri
+            vtri[a] = vtri[b] = vtri[c] = t
+        return created
+
+    # ------------------------------------------------------- vertex removal
+    def removal_star(self, v: int) -> tuple[list[int], list[int], list, tuple | None] | None:
+        """(star, polygon, outer, chord marks) of a vertex the kernel may remove, else None.
+
+        Refused: a frozen, curve or removed vertex (:data:`V_KEPT`), a vertex
+        with no live triangle, one with a constrained edge inside the mesh,
+        and a rim vertex unless it lies on a straight run of the domain
+        boundary whose two edges carry nothing but BOUNDARY (removing it then
+        leaves the domain as it is).
+
+        The polygon lists the neighbours of ``v`` counter-clockwise, and
+        ``outer[k]`` is the (twin, cons, ecurve) of polygon edge k (from
+        polygon vertex k to the next), the cavity boundary of
+        :meth:`_write_cavity`.  For a vertex on a straight boundary run the
+        polygon is open at ``v``: its closing edge (last, first) is the chord
+        through ``v``, which takes the marks of the two boundary edges it
+        replaces, and the last entry of ``outer`` is the chord's (-1, cons,
+        ecurve); chord marks are None for an interior vertex.
+
+        The closed star of an interior vertex -- nearly every call -- is
+        walked here by half-edges (the hot path of removal): in each triangle
+        the edge v -> p is e, the edge q -> v is in the same triangle, its
+        twin is the next triangle's edge v -> q, and the walk is back when
+        that is the first e.  Twins carry the same marks, so checking each
+        edge q -> v for a mark checks every edge at v.  A walk that reaches
+        the rim of the mesh hands over to :meth:`_open_removal_star`.
+        """
+        if self.vflag[v] & V_KEPT:
+            return None
+        found = self._closed_star(v)
+        if found is False:
+            return self._open_removal_star(v)
+        if found is None:
+            return None
+        return (*found, None)
+
+    def closed_ring(self, v: int) -> list[int] | None:
+        """The neighbours p_0, ..., p_n-1, p_0 of v counter-clockwise (from its
+        hint) when v's star is closed and no edge at v is constrained, else None.
+
+        The walk of :meth:`_closed_star`, collecting the ring only (smoothing's
+        fan of a free vertex).
+
+        Examples
+        --------
+        >>> m = TriMesh([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1]],
+        ...             [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+        >>> m.closed_ring(4), m.closed_ring(0)
+        ([3, 0, 1, 2, 3], None)
+        """
+        found = self._closed_star(v, None)
+        if not found:
+            return None
+        ring = found[1]
+        ring.append(ring[0])
+        return ring
+
+    def _closed_star(self, v: int, outer: list | None = ()) -> tuple | bool | None:
+        """(star, ring, outer) of v, walked by half-edges (:meth:`removal_star`);
+        None when an edge at v inside the mesh is constrained or v has no live
+        triangle, False when the walk meets the rim of the mesh.  With
+        ``outer=None`` only the ring is collected (star and outer are None)."""
+        t = self.vtri[v]
+        if t < 0 or not self.alive[t]:
+            return None
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        b = 3 * t
+        j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
+        e = e0 = b + PREV[j]  # v -> p_0
+        ring = [tv[b + NEXT[j]]]
+        star = None
+        if outer is not None:
+            star, outer = [], []
+        for _ in range(len(tv)):
+            k = e % 3
+            if outer is not None:
+                star.append(e // 3)
+                o = e + _FAR[k]  # p -> q, opposite v
+                outer.append((twin[o], cons[o], ecurve[o]))
+            e_in = e + _IN[k]  # q -> v
+            f = twin[e_in]
+            if f < 0:
+                return False
+            if cons[e_in]:
+                return None  # a constrained edge inside the mesh
+            if f == e0:
+                return star, ring, outer
+            ring.append(tv[e])  # q, the p of the next triangle
+            e = f
+        msg = f"corrupt star around vertex {v}"  # pragma: no cover
+        raise CurveInsertError(msg)  # pragma: no cover
+
+    def _open_removal_star(self, v: int):
+        """:meth:`removal_star` of a vertex on the rim of the mesh: removable only
+        on a straight boundary run whose two edges carry nothing but BOUNDARY."""
+        tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
+        star = self.star(v)
+        ring = []
+        outer = []
+        walls = 0
+        for t in star:
+            b = 3 * t
+            j = 0 if tv[b] == v else 1 if tv[b + 1] == v else 2
+            ring.append(tv[b + NEXT[j]])
+            e = b + j
+            outer.append((twin[e], cons[e], ecurve[e]))
+            for e in (b + PREV[j], b + NEXT[j]):
+                c = cons[e]
+                if c == 0:
+                    continue
+                # Only the two rim edges of a boundary vertex may carry a mark,
+                # and only the plain boundary mark.
+                if twin[e] >= 0 or c != BOUNDARY:
+                    return None
+                walls += 1
+        if walls == 0:  # pragma: no cover - an unmarked rim edge breaks the invariants
+            return star, ring, outer, None
+        last = star[-1]
+        j = self.local_index(last, v)
+        nk = tv[3 * last + PREV[j]]
+        n0 = ring[0]
+        if walls != 2 or len(star) < 2 or self.orient(nk, v, n0) != 0:
+            return None
+        px, py = self.px, self.py
+        # Collinear and on opposite sides of v: a straight run, not a slit.
+        if (px[n0] - px[v]) * (px[nk] - px[v]) + (py[n0] - py[v]) * (py[nk] - py[v]) >= 0:
+            return None
+        e0 = 3 * star[0] + PREV[self.local_index(star[0], v)]  # v -> n0
+        ring.append(nk)
+        chord = (cons[e0], ecurve[e0])
+        outer.append((-1, *chord))
+        return star, ring, outer, chord
+
+    def remove_vertex(self, v: int, triangulate, *, strict: bool = True) -> list[int] | None:
+        """Remove vertex v and fill its star polygon; return the new triangles.
+
+        ``triangulate(mesh, polygon, v)`` returns ``(triangles, sides)`` for the
+        polygon of :meth:`removal_star`, ``sides`` in the form of
+        :meth:`_write_cavity` with ``k >= 0`` naming polygon edge k.  The new
+        triangles must tile the polygon (the caller's triangulation is exact).
+
+        Raises
+        ------
+        InternalError
+            If the kernel refuses v (:meth:`removal_star`); with
+            ``strict=False``, None is returned instead and nothing changes.
+        """
+        found = self.removal_star(v)
+        if found is None:
+            if not strict:
+                return None
+            x, y = self.point(v)
+            msg = (
+                f"vertex {v} at ({x:.6g}, {y:.6g}) may not be removed: it is kept "
+                "(frozen or curve vertex), has a constrained edge, or is off a straight boundary"
+            )
+            raise InternalError(msg)
+        star, ring, outer, _ = found
+        tris, sides = triangulate(self, ring, v)
+        created = self._write_cavity(star, tris, outer, sides)
+        self.vflag[v] |= V_REMOVED
+        self.vtri[v] = -1
+        return created
+
     # The shortcuts below do exactly the bookkeeping :meth:`replace` does for
     # their cavities (same slots, twins, marks and vertex hints, in the same
     # order) without its dictionaries: flips and splits are most of the
@@ -508,9 +771,13 @@ class TriMesh:
     def flip(self, e: int, *, check: bool = True) -> tuple[int, int]:
         """Flip the edge e (must be interior and unconstrained).
 
-        Returns the half-edge of the new diagonal in each new triangle.  The
-        caller checks convexity; a flip of a non-convex quad raises, unless
-        ``check=False`` (the caller has just tested it exactly).
+        Returns the half-edge of the new diagonal in each new triangle,
+        ``(u3 + 1, t3 + 2)`` with ``u3``, ``t3`` the first half-edges of the
+        twin's triangle and e's.  The caller checks convexity; a flip of a
+        non-convex quad raises, unless ``check=False`` (the caller has just
+        tested it exactly).  A constrained or rim edge is never flipped
+        (:class:`~.errors.InternalError`: the caller should have asked
+        :meth:`can_flip`).
 
         The quad (b, d, c, a) around e = b->c, with a and d the apexes, becomes
         (a, b, d) in the slot of the twin's triangle and (a, d, c) in e's.
@@ -519,7 +786,7 @@ class TriMesh:
         f = twin[e]
         if f < 0 or cons[e]:
             msg = f"cannot flip constrained or rim edge {e}"
-            raise CurveInsertError(msg)
+            raise InternalError(msg)
         i = e % 3
         k = f % 3
         t3 = e - i
@@ -679,6 +946,9 @@ class TriMesh:
         tv, twin, cons, ecurve = self.tv, self.twin, self.cons, self.ecurve
         f = twin[e]
         mc, mk = cons[e], ecurve[e]
+        if mc & RIM:
+            msg = f"split of the band's rim edge {self.edge_vertices(e)}: it is kept"
+            raise InternalError(msg)
         if not mc:
             mk = -1  # replace gives unmarked halves no curve id
             if f < 0:  # let replace raise its error for an unmarked rim edge
@@ -752,29 +1022,11 @@ class TriMesh:
         t3 = e - i
         px, py = self.px, self.py
         a, b, c, d = tv[e], tv[t3 + NEXT[i]], tv[t3 + PREV[i]], tv[f]
-        # orient2d(a, b, d) > 0 and orient2d(a, d, c) > 0: b strictly right and
-        # c strictly left of the line a -> d.  Inlined, the side of p being
-        # orient2d(d, p, a) (Shewchuk's formula with the differences to a,
-        # the same sign as orient2d(a, d, p)), d - a computed once.
-        ax, ay, qx, qy = px[a], py[a], px[d], py[d]
-        ex, ey = qx - ax, qy - ay
-        x, y = px[b], py[b]
-        left = ex * (y - ay)
-        right = ey * (x - ax)
-        det = left - right
-        bound = CCW_BOUND * abs(left + right)
-        if -det <= bound and (det > bound or orient2d_exact(ax, ay, qx, qy, x, y) >= 0):
-            return False
-        x, y = px[c], py[c]
-        left = ex * (y - ay)
-        right = ey * (x - ax)
-        det = left - right
-        bound = CCW_BOUND * abs(left + right)
-        return det > bound or (-det <= bound and orient2d_exact(ax, ay, qx, qy, x, y) > 0)
-
-    def set_point(self, v: int, x: float, y: float) -> None:
-        self.px[v] = float(x)
-        self.py[v] = float(y)
+        ax, ay, dx, dy = px[a], py[a], px[d], py[d]
+        return (
+            orient2d(ax, ay, px[b], py[b], dx, dy) > 0
+            and orient2d(ax, ay, dx, dy, px[c], py[c]) > 0
+        )
 
     # ------------------------------------------------------------- location
     def locate(
@@ -802,28 +1054,16 @@ class TriMesh:
                 if b + i == came:
                     continue  # its twin had (x, y) strictly on its right
                 a, c = tv[b + p], tv[b + q]
-                # orient2d(a, c, (x, y)) with its filter inlined (the bound
-                # as predicates.CCW_BOUND explains; one assignment a
-                # statement, as a tuple assignment of four builds a tuple).
-                ax = px[a]
-                ay = py[a]
-                cx = px[c]
-                cy = py[c]
-                left = (ax - x) * (cy - y)
-                right = (ay - y) * (cx - x)
-                det = left - right
-                bound = CCW_BOUND * abs(left + right)
-                if det > bound:
+                s = orient2d(px[a], py[a], px[c], py[c], x, y)
+                if s > 0:
                     continue
-                s = -1 if -det > bound else orient2d_exact(ax, ay, cx, cy, x, y)
                 if s < 0:
                     came = twin[b + i]
                     if came < 0:
                         return self._locate_off_rim(x, y) if retry else (-1, 0, -1)
                     t = came // 3
                     break
-                if s == 0:
-                    zeros = [i] if zeros is None else [*zeros, i]
+                zeros = [i] if zeros is None else [*zeros, i]
             else:
                 if zeros is None:
                     return t, 0, -1
@@ -994,6 +1234,20 @@ class TriMesh:
             )
             if count != total:
                 raise CurveInsertError(f"vertex {v} is not manifold ({count} of {total})")
+
+
+def _split_by(marks, u: int, w: int, c: int, k: int) -> bool:
+    """True when ``marks`` gives two new edges (u, v) and (v, w) the marks (c, k):
+    the constrained edge u-w that a cavity deletes is split, not lost."""
+    if not marks:
+        return False
+    far: dict[int, set[int]] = {u: set(), w: set()}
+    for (p, q), mk in marks.items():
+        if mk == (c, k):
+            for x, y in ((p, q), (q, p)):
+                if x in far:
+                    far[x].add(y)
+    return bool(far[u] & far[w])
 
 
 def build_twins(tris: np.ndarray) -> np.ndarray:
