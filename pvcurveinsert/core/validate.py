@@ -1,13 +1,32 @@
-"""Independent checks of a result: the promises of the output contract.
+"""Independent checks of a result: every promise of the output contract.
 
-:func:`check_result` re-derives everything from the output arrays alone (it
-shares no state with the engine), so the tests, the fuzzer and a cautious
-user can verify that a result is a valid conforming triangulation of the same
-domain that contains the curve as a chain of edges and is bit-for-bit the
-input outside the modified region.
+:func:`check_result` re-derives everything from the input and output arrays
+(and, when given, the curves' own geometry); it shares no state with the
+engine.  The tests, the fuzzer and a cautious user run it to verify that a
+result is
+
+* a valid conforming triangulation: every cell strictly oriented as the input
+  (exact predicates), every interior edge in exactly two cells and every
+  boundary edge in one, no cell degenerate (smallest angle at least
+  :data:`MIN_CELL_ANGLE`);
+* of the same domain: the same total area, and the boundary the same point
+  set except for points added on it;
+* bit-for-bit the input outside the modified region: every cell with
+  ``CellStatus == 0`` is an input cell with the same points, connectivity and
+  data;
+* containing each curve as chains of edges: each chain simple, consecutive
+  vertices joined by mesh edges, every vertex on its curve to rounding, in
+  order along it, and the chains together covering every part of the curve
+  inside the domain (a polyline's corners included).
+
+Every failure raises :class:`InvalidResultError` with a message naming the
+broken promise.  The whole-mesh parts are vectorised numpy; the per-chain and
+boundary parts work on the curve and boundary vertices only.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -15,6 +34,19 @@ from . import names
 from .errors import CurveInsertError
 from .predicates import orient2d_array
 from .trimesh import build_twins
+
+#: A new cell whose smallest angle is below this (degrees) is degenerate.
+MIN_CELL_ANGLE = 1e-6
+#: Curve vertices lie within this many ulps of the coordinates' magnitude of their curve.
+ON_CURVE_ULPS = 16.0
+#: Points on the boundary lie within this many ulps of it (a point put on a
+#: sloped edge is off it by the rounding of its coordinates).
+ON_BOUNDARY_ULPS = 16.0
+#: Parts of a curve inside the domain shorter than this many length scales may
+#: be left out (the engine drops such slivers, with a warning).
+DROPPED_PIECE = 0.25
+
+_EPS = 2.0**-52
 
 
 class InvalidResultError(CurveInsertError, AssertionError):
@@ -26,19 +58,51 @@ def _fail(msg: str) -> None:
 
 
 def boundary_edges(tris: np.ndarray) -> np.ndarray:
-    """Directed boundary edges (k, 2) of a consistently oriented mesh."""
+    """Directed boundary edges (k, 2) of a consistently oriented mesh.
+
+    Examples
+    --------
+    >>> boundary_edges(np.array([[0, 1, 2], [0, 2, 3]])).tolist()
+    [[0, 1], [1, 2], [2, 3], [3, 0]]
+    """
     twin = build_twins(tris)
-    org = tris[:, [1, 2, 0]].reshape(-1)
-    dst = tris[:, [2, 0, 1]].reshape(-1)
+    org = np.asarray(tris)[:, [1, 2, 0]].reshape(-1)
+    dst = np.asarray(tris)[:, [2, 0, 1]].reshape(-1)
     b = twin < 0
-    return np.column_stack([org[b], dst[b]])
+    out = np.column_stack([org[b], dst[b]])
+    return out[np.lexsort((out[:, 1], out[:, 0]))]
 
 
 def signed_area(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Signed area of every triangle (positive when counter-clockwise)."""
     a, b, c = xy[tris[:, 0]], xy[tris[:, 1]], xy[tris[:, 2]]
     return 0.5 * (
         (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     )
+
+
+def smallest_angles(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Smallest angle (degrees) of every triangle, accurate down to tiny angles.
+
+    Each corner's angle is ``atan2(|cross|, dot)`` of its two edge vectors,
+    which keeps its relative accuracy for needles and slivers alike (an
+    ``arccos`` of the dot product would not).
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [0, 1]])
+    >>> smallest_angles(xy, np.array([[0, 1, 2]])).round(6).tolist()
+    [45.0]
+    """
+    p = xy[tris]
+    out = np.full(len(tris), np.inf)
+    for k in range(3):
+        u = p[:, (k + 1) % 3] - p[:, k]
+        v = p[:, (k + 2) % 3] - p[:, k]
+        cross = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+        dot = u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1]
+        out = np.minimum(out, np.degrees(np.arctan2(cross, dot)))
+    return out
 
 
 def check_triangulation(
@@ -53,14 +117,24 @@ def check_triangulation(
     --------
     >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
     >>> check_triangulation(xy, np.array([[0, 1, 2], [0, 2, 3]]))
+    >>> check_triangulation(xy, np.array([[0, 1, 2], [0, 3, 2]]))
+    Traceback (most recent call last):
+    ...
+    pvcurveinsert.core.validate.InvalidResultError: cell 1 [0, 3, 2] is inverted or flat
     """
     tris = np.asarray(tris, dtype=np.int64)
+    if tris.ndim != 2 or tris.shape[1] != 3:
+        _fail(f"the triangles are an array of shape {tris.shape}, not (m, 3)")
+    if len(tris) and (tris.min() < 0 or tris.max() >= len(xy)):
+        _fail(f"a triangle refers to a point outside 0..{len(xy) - 1}")
+    if not np.isfinite(xy).all():
+        _fail(f"point {int(np.flatnonzero(~np.isfinite(xy).all(axis=1))[0])} is not finite")
     sign = orient2d_array(xy[tris[:, 0]], xy[tris[:, 1]], xy[tris[:, 2]])
     bad = np.flatnonzero(sign != orientation)
     if len(bad):
         _fail(f"cell {int(bad[0])} {tris[bad[0]].tolist()} is inverted or flat")
     try:
-        build_twins(tris)
+        build_twins(tris)  # an edge in three cells, or twice one way, fails here
     except CurveInsertError as exc:
         _fail(f"non-conforming output: {exc}")
     used = np.zeros(len(xy), dtype=bool)
@@ -81,70 +155,209 @@ def check_result(
     curve=None,
     curve_tolerance: float | None = None,
 ) -> None:
-    """Raise :class:`InvalidResultError` if ``result`` breaks the contract.
+    """Raise :class:`InvalidResultError` if ``result`` breaks the output contract.
 
-    Checks orientation, conformity, same area and same boundary, that the
-    curve edges form chains of output edges close to ``curve`` (a
-    :class:`~pvcurveinsert.core.curve.Curve`), and locality: every output
-    cell with ``CellStatus == 0`` is an input cell with the same points (bit
-    for bit) and the same data.
+    Parameters
+    ----------
+    in_points : (n, 2) or (n, 3) array
+        The input points.
+    in_tris : (m, 3) int array
+        The input triangles (either orientation).
+    result : InsertionResult
+        What :func:`pvcurveinsert.core.pipeline.run` returned for them.
+    in_point_data, in_cell_data : dict of str to array, optional
+        The data arrays handed to the engine: each must come back with its
+        dtype and shape, bit-identical on unchanged points and cells.
+    curve : Curve or sequence of Curve, optional
+        The inserted curve(s) as given (before any clipping).  Without them
+        only the chains' topology is checked, not their geometry.
+    curve_tolerance : float, optional
+        Ignored (accepted for older callers): curve vertices must lie on the
+        curve to rounding, ``ON_CURVE_ULPS`` ulps of the coordinates.
+
+    Raises
+    ------
+    InvalidResultError
+        Naming the first broken promise (see the module docstring).
+
+    Examples
+    --------
+    >>> from pvcurveinsert.core.curve import Curve
+    >>> from pvcurveinsert.core.pipeline import run
+    >>> g = np.linspace(0.0, 1.0, 9)
+    >>> X, Y = np.meshgrid(g, g)
+    >>> pts = np.column_stack([X.ravel(), Y.ravel(), 0 * X.ravel()])
+    >>> i, j = np.meshgrid(np.arange(8), np.arange(8))
+    >>> v = (j * 9 + i).ravel()
+    >>> tris = np.concatenate([np.column_stack([v, v + 1, v + 10]),
+    ...                        np.column_stack([v, v + 10, v + 9])])
+    >>> line = np.array([[0.1, 0.33], [0.9, 0.41]])
+    >>> res = run(pts, tris, [line])
+    >>> check_result(pts, tris, res, curve=Curve(line))
     """
+    del curve_tolerance  # see the docstring: never a looser check
     in_points = np.asarray(in_points, dtype=np.float64)
     in_tris = np.asarray(in_tris, dtype=np.int64)
     in_xy = in_points[:, :2]
-    out_xy = result.points[:, :2]
-    tris = result.triangles
+    out_xy = np.asarray(result.points, dtype=np.float64)[:, :2]
+    tris = np.asarray(result.triangles, dtype=np.int64)
     # Areas from coordinates relative to a corner of the box: far from the
     # origin, absolute coordinates would cost the area sums their accuracy.
     origin = in_xy.min(axis=0)
-    in_rel, out_rel = in_xy - origin, out_xy - origin
-    orient = 1 if signed_area(in_rel, in_tris).sum() > 0 else -1
+    orient = 1 if signed_area(in_xy - origin, in_tris).sum() > 0 else -1
+    _check_ids(in_xy, in_tris, result)
+    opid = result.point_data[names.ORIGINAL_POINT_ID]
     in_used = np.zeros(len(in_xy), dtype=bool)
     in_used[in_tris.reshape(-1)] = True
-    opid = result.point_data[names.ORIGINAL_POINT_ID]
     unused_ok = np.zeros(len(out_xy), dtype=bool)
     kept = opid >= 0
     unused_ok[kept] = ~in_used[opid[kept]]
     check_triangulation(out_xy, tris, orient, unused_ok)
-    a_in = abs(signed_area(in_rel, in_tris).sum())
-    a_out = abs(signed_area(out_rel, tris).sum())
-    # A point inserted on a sloped boundary edge is off it by the rounding of
-    # its coordinates (an ulp of 1e6 is 1e-10): allow that along the whole boundary.
-    magnitude = float(np.abs(in_xy).max())
-    be = boundary_edges(in_tris if orient > 0 else in_tris[:, ::-1])
-    perimeter = float(np.linalg.norm(in_rel[be[:, 1]] - in_rel[be[:, 0]], axis=1).sum())
-    if abs(a_in - a_out) > 1e-12 * a_in + 4.0 * 2.0**-53 * magnitude * perimeter:
-        _fail(f"total area changed from {a_in!r} to {a_out!r}")
-    _check_boundary(in_xy, in_tris, out_xy, tris)
+    _check_not_degenerate(out_xy, tris, result.cell_data[names.CELL_STATUS])
+    ccw_in = in_tris if orient > 0 else in_tris[:, ::-1]
+    ccw_out = tris if orient > 0 else tris[:, ::-1]
+    tol = ON_BOUNDARY_ULPS * _EPS * _magnitude(in_xy)
+    _check_area(in_xy - origin, ccw_in, out_xy - origin, ccw_out, tol)
+    _check_boundary(in_xy, ccw_in, out_xy, ccw_out, opid, tol)
     _check_locality(in_points, in_tris, result, in_point_data or {}, in_cell_data or {})
-    _check_curve(result, curve, curve_tolerance)
+    chains = _check_chains(result)
+    if curve is not None:
+        curves = [curve] if not isinstance(curve, Sequence) else list(curve)
+        boundary = (in_xy[boundary_edges(ccw_in)], tol)
+        _check_curves(result, chains, curves, boundary)
 
 
-def _check_boundary(in_xy, in_tris, out_xy, tris) -> None:
-    def length(xy, t):
-        be = boundary_edges(t)
-        return np.linalg.norm(xy[be[:, 1]] - xy[be[:, 0]], axis=1).sum(), be
+def _magnitude(xy: np.ndarray) -> float:
+    """The size of the coordinates, for tolerances in ulps."""
+    return max(float(np.abs(xy).max()), float(np.ptp(xy, axis=0).max()), np.finfo(float).tiny)
 
-    l_in, _ = length(in_xy, in_tris)
-    l_out, be_out = length(out_xy, tris)
-    if abs(l_in - l_out) > 1e-9 * l_in:
-        _fail(f"boundary length changed from {l_in!r} to {l_out!r}: the domain changed")
-    _, be_in = length(in_xy, in_tris)
-    # Every output boundary vertex lies on the input boundary.
-    p = out_xy[np.unique(be_out)]
-    a, b = in_xy[be_in[:, 0]], in_xy[be_in[:, 1]]
-    scale = float(np.ptp(in_xy, axis=0).max())
-    for k in range(0, len(p), 256):
-        q = p[k : k + 256, None, :]
-        ab = b - a
-        t = np.clip(((q - a) * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
-        d = np.linalg.norm(a + t[..., None] * ab - q, axis=-1).min(axis=1)
-        far = np.flatnonzero(d > 1e-9 * scale)
+
+# ----------------------------------------------------------------------------- mesh
+def _check_ids(in_xy, in_tris, result) -> None:
+    """The id arrays exist, have the right sizes and name distinct input items."""
+    n, m = len(result.points), len(result.triangles)
+    for what, data, key, size, count in (
+        ("point", result.point_data, names.ORIGINAL_POINT_ID, n, len(in_xy)),
+        ("point", result.point_data, names.POINT_STATUS, n, None),
+        ("cell", result.cell_data, names.ORIGINAL_CELL_ID, m, len(in_tris)),
+        ("cell", result.cell_data, names.CELL_STATUS, m, None),
+    ):
+        if key not in data or np.shape(data[key]) != (size,):
+            _fail(f"{what} array {key!r} is missing or not one value per {what}")
+        if count is not None:
+            ids = np.asarray(data[key])
+            ids = ids[ids >= 0]
+            if len(ids) and ids.max() >= count:
+                _fail(f"{key} {int(ids.max())} is not an input {what} id")
+            if len(np.unique(ids)) != len(ids):
+                _fail(f"two output {what}s have the same {key}")
+
+
+def _check_not_degenerate(xy, tris, status) -> None:
+    """No new or modified cell with an angle below MIN_CELL_ANGLE.
+
+    Unchanged cells are the input's own (the locality check proves they are).
+    """
+    new = np.flatnonzero(np.asarray(status) != names.CELL_UNCHANGED)
+    ang = smallest_angles(xy, tris[new])
+    bad = np.flatnonzero(~(ang >= MIN_CELL_ANGLE))
+    if len(bad):
+        c = int(new[bad[0]])
+        area = float(abs(signed_area(xy, tris[[c]])[0]))
+        _fail(
+            f"cell {c} {tris[c].tolist()} is degenerate: smallest angle {ang[bad[0]]:.3g} "
+            f"degrees, area {area:.3g} (bound {MIN_CELL_ANGLE:g} degrees)"
+        )
+
+
+def _check_area(in_rel, in_tris, out_rel, tris, tol) -> None:
+    """The same total area, to the rounding of points put on sloped boundary edges."""
+    a_in = float(signed_area(in_rel, in_tris).sum())
+    a_out = float(signed_area(out_rel, tris).sum())
+    be = boundary_edges(in_tris)
+    perimeter = float(np.linalg.norm(in_rel[be[:, 1]] - in_rel[be[:, 0]], axis=1).sum())
+    if abs(a_in - a_out) > 1e-12 * abs(a_in) + 0.5 * tol * perimeter:
+        _fail(f"total area changed from {a_in!r} to {a_out!r}")
+
+
+def _check_boundary(in_xy, in_tris, out_xy, tris, opid, tol) -> None:
+    """The boundary is the same point set, up to points added on it.
+
+    Each output boundary edge lies on the input boundary (its ends and its
+    midpoint within ``tol``: a shortcut across a corner has its ends on the
+    boundary, not its midpoint), and each input boundary vertex is an output
+    boundary vertex or lies on an output boundary edge (a vertex of a
+    straight run may be removed).  With every cell positively oriented and
+    manifold, the output then covers the input's domain once: its direction
+    and length need no check of their own.
+    """
+    be_in, be_out = boundary_edges(in_tris), boundary_edges(tris)
+    a_in, b_in = in_xy[be_in[:, 0]], in_xy[be_in[:, 1]]
+    a_out, b_out = out_xy[be_out[:, 0]], out_xy[be_out[:, 1]]
+    vert = np.unique(be_out)
+    d, _ = nearest_segment(out_xy[vert], a_in, b_in)
+    far = np.flatnonzero(~(d <= tol))
+    if len(far):
+        v = int(vert[far[0]])
+        _fail(
+            f"output boundary point {v} {out_xy[v].tolist()} is {d[far[0]]:.3g} from the "
+            "input boundary: the domain changed"
+        )
+    d, _ = nearest_segment(0.5 * (a_out + b_out), a_in, b_in)
+    far = np.flatnonzero(~(d <= tol))
+    if len(far):
+        e = be_out[far[0]].tolist()
+        _fail(f"output boundary edge {e} cuts across the domain: the domain changed")
+    in_vert = np.unique(be_in)
+    back = np.full(len(in_xy), -1, dtype=np.int64)
+    kept = np.flatnonzero(opid >= 0)
+    back[opid[kept]] = kept
+    on_out = np.zeros(len(out_xy), dtype=bool)
+    on_out[vert] = True
+    mine = back[in_vert]
+    lost = in_vert[(mine < 0) | ~on_out[np.maximum(mine, 0)]]
+    if len(lost):
+        d, _ = nearest_segment(in_xy[lost], a_out, b_out)
+        far = np.flatnonzero(~(d <= tol))
         if len(far):
-            _fail(f"output boundary point {q[far[0], 0].tolist()} is not on the input boundary")
+            v = int(lost[far[0]])
+            _fail(
+                f"input boundary point {v} {in_xy[v].tolist()} is not on the output boundary "
+                f"({d[far[0]]:.3g} from it): the domain changed"
+            )
+
+
+def nearest_segment(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance from each point of ``q`` to the nearest segment ``a[k] b[k]``, and that ``k``.
+
+    Brute force in blocks (the segments are boundary edges: about the square
+    root of the mesh size).
+
+    Examples
+    --------
+    >>> a, b = np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([[1.0, 0.0], [1.0, 1.0]])
+    >>> d, k = nearest_segment(np.array([[0.5, -1.0], [2.0, 0.5]]), a, b)
+    >>> d.tolist(), k.tolist()
+    ([1.0, 1.0], [0, 1])
+    """
+    q = np.asarray(q, dtype=np.float64).reshape(-1, 2)
+    ab = b - a
+    ab2 = np.maximum(np.sum(ab * ab, axis=1), np.finfo(float).tiny)
+    dist = np.empty(len(q))
+    idx = np.empty(len(q), dtype=np.int64)
+    step = max(1, (1 << 22) // max(1, len(a)))
+    for lo in range(0, len(q), step):
+        p = q[lo : lo + step, None, :]
+        t = np.clip(np.sum((p - a) * ab, axis=-1) / ab2, 0.0, 1.0)
+        d = np.hypot(*np.moveaxis(a + t[..., None] * ab - p, -1, 0))
+        k = np.argmin(d, axis=1)
+        idx[lo : lo + step] = k
+        dist[lo : lo + step] = d[np.arange(len(k)), k]
+    return dist, idx
 
 
 def _check_locality(in_points, in_tris, result, in_pd, in_cd) -> None:
+    """Every unchanged cell is an input cell: same points (bit for bit), connectivity, data."""
     cd, pd = result.cell_data, result.point_data
     status = cd[names.CELL_STATUS]
     ocid = cd[names.ORIGINAL_CELL_ID]
@@ -156,11 +369,19 @@ def _check_locality(in_points, in_tris, result, in_pd, in_cd) -> None:
     if not np.array_equal(mapped, in_tris[ocid[same]]):
         row = int(np.flatnonzero((mapped != in_tris[ocid[same]]).any(1))[0])
         _fail(f"unchanged cell {int(same[row])} has different connectivity from its input cell")
+    dim = min(in_points.shape[1], result.points.shape[1])
+    now = result.points[result.triangles[same], :dim]
+    then = in_points[in_tris[ocid[same]], :dim]
+    differ = _bits_differ(now, then)
+    if differ.any():
+        row = int(np.flatnonzero(differ)[0])
+        _fail(f"unchanged cell {int(same[row])} has a point that is not bit-identical to the input")
     kept = np.flatnonzero(opid >= 0)
     pstat = pd[names.POINT_STATUS]
     fixed = kept[pstat[kept] != names.MOVED]
-    if not np.array_equal(result.points[fixed], in_points[opid[fixed]]):
-        _fail("an unmoved input point changed its coordinates")
+    a, b = result.points[fixed, :dim], in_points[opid[fixed], :dim]
+    if not np.array_equal(np.ascontiguousarray(a).view(np.uint64), b.view(np.uint64)):
+        _fail("an input point not marked moved changed its coordinates")
     in_unchanged = np.unique(result.triangles[same].reshape(-1))
     if (pstat[in_unchanged] == names.MOVED).any():
         _fail("a cell marked unchanged has a moved vertex")
@@ -169,42 +390,250 @@ def _check_locality(in_points, in_tris, result, in_pd, in_cd) -> None:
         ("cell", in_cd, cd, len(result.triangles), same, ocid[same]),
     ):
         for key, arr in ins.items():
-            arr = np.asarray(arr)
-            if key not in outs:
-                _fail(f"{what} array {key!r} is missing from the result")
-            out = np.asarray(outs[key])
-            if out.dtype != arr.dtype or out.shape != (count,) + arr.shape[1:]:
-                _fail(
-                    f"{what} array {key!r} is {out.dtype} {out.shape}, expected {arr.dtype} "
-                    f"{(count,) + arr.shape[1:]}"
-                )
-            if not np.array_equal(out[rows], arr[src], equal_nan=arr.dtype.kind in "fc"):
-                _fail(f"{what} array {key!r} changed on unchanged {what}s")
+            _check_array(what, key, np.asarray(arr), outs, count, rows, src)
 
 
-def _check_curve(result, curve, tol) -> None:
-    edges = result.curve_edges
-    if len(edges) == 0:
-        _fail("the result has no curve edges")
+def _bits_differ(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Rows (cells) whose coordinates differ in their bits (-0.0 against 0.0 too)."""
+    return (np.ascontiguousarray(a).view(np.uint64) != b.view(np.uint64)).any(axis=(1, 2))
+
+
+def _check_array(what, key, arr, outs, count, rows, src) -> None:
+    if key not in outs:
+        _fail(f"{what} array {key!r} is missing from the result")
+    out = np.asarray(outs[key])
+    if out.dtype != arr.dtype or out.shape != (count,) + arr.shape[1:]:
+        _fail(
+            f"{what} array {key!r} is {out.dtype} {out.shape}, expected {arr.dtype} "
+            f"{(count,) + arr.shape[1:]}"
+        )
+    if not np.array_equal(out[rows], arr[src], equal_nan=arr.dtype.kind in "fc"):
+        _fail(f"{what} array {key!r} changed on unchanged {what}s")
+
+
+# ----------------------------------------------------------------------------- chains
+def _check_chains(result) -> list[np.ndarray]:
+    """Each curve line is a simple chain of mesh edges; they are the curve edges.
+
+    Returns the chains as output point ids.
+    """
     tris = result.triangles
-    und = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
     n = len(result.points)
-    keys = np.unique(und[:, 0] * n + und[:, 1])
-    ce = np.sort(edges, axis=1)
-    ck = ce[:, 0] * n + ce[:, 1]
-    if not np.isin(ck, keys).all():
+    ids = np.asarray(result.curve_point_ids, dtype=np.int64)
+    if len(result.curve_lines) == 0:
+        _fail("the result has no curve")
+    if len(ids) != len(result.curve_points) or (len(ids) and (ids.min() < 0 or ids.max() >= n)):
+        _fail("curve_point_ids do not name one output point per curve point")
+    if not np.array_equal(result.curve_points[:, :2], result.points[ids, :2]):
+        _fail("a curve point is not where its output point is")
+    und = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+    mesh_keys = np.unique(und[:, 0] * n + und[:, 1])
+    ce = np.sort(np.asarray(result.curve_edges, dtype=np.int64).reshape(-1, 2), axis=1)
+    curve_keys = np.unique(ce[:, 0] * n + ce[:, 1])
+    if not np.isin(curve_keys, mesh_keys).all():
         _fail("a curve edge is not an edge of the output mesh")
-    ids = result.curve_point_ids
-    for line in result.curve_lines:
-        if len(line) < 2:
-            _fail("a curve has fewer than two vertices")
-        pair = np.sort(np.column_stack([ids[line[:-1]], ids[line[1:]]]), axis=1)
-        if (pair[:, 0] == pair[:, 1]).any():
-            _fail("a curve has a zero-length segment")
-        if not np.isin(pair[:, 0] * n + pair[:, 1], ck).all():
-            _fail("two consecutive curve vertices are not joined by a curve edge")
-    if curve is not None:
-        _, d = curve.closest(result.curve_points[:, :2])
-        limit = tol if tol is not None else 1e-6 * curve.length
-        if d.max() > limit:
-            _fail(f"a curve vertex is {d.max():.3g} from the curve (limit {limit:.3g})")
+    chains, chain_keys = [], []
+    for k, line in enumerate(result.curve_lines):
+        chain = ids[np.asarray(line, dtype=np.int64)]
+        _check_simple(k, chain)
+        pair = np.sort(np.column_stack([chain[:-1], chain[1:]]), axis=1)
+        keys = pair[:, 0] * n + pair[:, 1]
+        gap = np.flatnonzero(~np.isin(keys, mesh_keys))
+        if len(gap):
+            a, b = int(chain[gap[0]]), int(chain[gap[0] + 1])
+            _fail(f"curve {k}: consecutive vertices {a} and {b} are not joined by an edge")
+        if not np.isin(keys, curve_keys).all():
+            _fail(f"curve {k}: an edge of its chain is not among the curve edges")
+        chains.append(chain)
+        chain_keys.append(keys)
+    if not np.isin(curve_keys, np.concatenate(chain_keys)).all():
+        _fail("a curve edge belongs to no curve chain")
+    on = np.concatenate(chains)
+    if (result.point_data[names.POINT_STATUS][on] != names.ON_CURVE).any():
+        _fail(f"a curve vertex does not have PointStatus {names.ON_CURVE}")
+    return chains
+
+
+def _check_simple(k: int, chain: np.ndarray) -> None:
+    """At least one edge; no vertex twice, except a closed chain's first = last."""
+    if len(chain) < 2:
+        _fail(f"curve {k} has fewer than two vertices")
+    body = chain[:-1] if len(chain) > 3 and chain[0] == chain[-1] else chain
+    uniq, count = np.unique(body, return_counts=True)
+    if (count > 1).any():
+        _fail(f"curve {k}: its chain visits vertex {int(uniq[count > 1][0])} more than once")
+
+
+# ----------------------------------------------------------------------------- geometry
+def _check_curves(result, chains, curves, boundary) -> None:
+    """Chains on the curves, in order, covering every part inside the domain."""
+    xy = result.points[:, :2]
+    scale = max(_magnitude(xy), max(float(c.length) for c in curves))
+    tol = ON_CURVE_ULPS * _EPS * scale
+    ls = result.curve_point_data.get(names.LENGTH_SCALE)
+    allowance = DROPPED_PIECE * float(np.max(ls)) if ls is not None and len(ls) else 0.0
+    owner, params = _assign(result, chains, curves, tol, boundary)
+    for j, c in enumerate(curves):
+        mine = [k for k in range(len(chains)) if owner[k] == j]
+        spans = [_chain_span(k, c, params[k], tol, chains[k], xy, boundary) for k in mine]
+        _check_coverage(j, c, spans, boundary, allowance, tol)
+        if c.kind == "polyline":
+            _check_corners(j, c, [params[k] for k in mine], spans, tol)
+
+
+def _assign(result, chains, curves, tol, boundary):
+    """Each chain's curve (the nearest, all vertices on it) and its vertices' arc lengths."""
+    xy = result.points[:, :2]
+    owner, params = [], []
+    for k, chain in enumerate(chains):
+        best = None
+        for j, c in enumerate(curves):
+            s, d = c.closest(xy[chain])
+            if best is None or d.max() < best[0].max():
+                best = (d, j, s)
+        d, j, s = best
+        off = int(np.argmax(d))
+        if not d[off] <= tol:
+            v, where = int(chain[off]), _describe(result, chain, off, boundary)
+            _fail(
+                f"curve {k}: vertex {v} {xy[v].tolist()} ({where})"
+                f" is {d[off]:.3g} from the curve (limit {tol:.3g}, rounding)"
+            )
+        owner.append(j)
+        params.append(np.asarray(s, dtype=np.float64))
+    return owner, params
+
+
+def _describe(result, chain, i, boundary) -> str:
+    """Where vertex ``chain[i]`` is: chain end or not, on the boundary, an input point."""
+    v = int(chain[i])
+    what = ["chain end" if i in (0, len(chain) - 1) else "inner vertex"]
+    if _on_boundary(result.points[[v], :2], boundary)[0]:
+        what.append("on the boundary")
+    opid = int(result.point_data[names.ORIGINAL_POINT_ID][v])
+    what.append(f"input point {opid}" if opid >= 0 else "new point")
+    return ", ".join(what)
+
+
+def _chain_span(k, curve, s, tol, chain, xy, boundary) -> tuple[float, float]:
+    """(start, end) arc length of a chain, checking that it runs along the curve in order.
+
+    On a closed curve the end may exceed the length (the chain wraps through
+    the start); a closed chain spans exactly one turn.  A chain end that is no
+    end of the curve must lie on the domain boundary (where a clipped piece
+    ends).
+    """
+    total = float(curve.length)
+    closed_chain = len(chain) > 3 and chain[0] == chain[-1]
+    pts = xy[chain[[0, -1]]]
+    if curve.closed:
+        step = np.mod(np.diff(s), total)
+        start, length = float(np.mod(s[0], total)), float(step.sum())
+        # A step backwards is a step of almost a whole turn: the steps then add
+        # up to more than one turn (a closed chain goes round exactly once).
+        turn = abs(length - total) <= 1e3 * tol * len(s) if closed_chain else length < total
+        if (step <= 0.0).any() or not turn:
+            _fail(f"curve {k}: its chain does not follow the curve in order, once round")
+        if closed_chain:
+            return 0.0, total
+        span = (start, start + length)
+    else:
+        if not (np.diff(s) > 0.0).all():
+            _fail(f"curve {k}: its chain does not follow the curve in order")
+        span = (float(s[0]), float(s[-1]))
+    for end, p in ((span[0], pts[0]), (span[1], pts[1])):
+        at_curve_end = not curve.closed and min(end, total - end) <= tol
+        if not at_curve_end and not _on_boundary(p[None, :], boundary)[0]:
+            _fail(
+                f"curve {k}: its chain ends at {p.tolist()}, which is neither an end of the "
+                "curve nor on the domain boundary: part of the curve is missing"
+            )
+    return span
+
+
+def _on_boundary(p: np.ndarray, boundary) -> np.ndarray:
+    edges, tol = boundary
+    d, _ = nearest_segment(p, edges[:, 0], edges[:, 1])
+    return d <= tol
+
+
+def _inside(p: np.ndarray, boundary) -> np.ndarray:
+    """Strictly inside the domain (even-odd rule over the boundary edges; on it is not inside)."""
+    edges, _ = boundary
+    a, b = edges[:, 0], edges[:, 1]
+    odd = np.zeros(len(p), dtype=bool)
+    step = max(1, (1 << 22) // max(1, len(a)))
+    for lo in range(0, len(p), step):
+        q = p[lo : lo + step, None, :]
+        up = (a[:, 1] > q[..., 1]) != (b[:, 1] > q[..., 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = a[:, 0] + (q[..., 1] - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+        odd[lo : lo + step] = (np.sum(up & (x > q[..., 0]), axis=1) % 2) == 1
+    return odd & ~_on_boundary(p, boundary)
+
+
+def _check_coverage(j, curve, spans, boundary, allowance, tol) -> None:
+    """Every stretch of the curve that no chain covers lies outside the domain.
+
+    A stretch is sampled densely (the samples of the curve's own sampling
+    included); inside samples are allowed only as a sliver shorter than
+    ``allowance`` (the engine drops those, and says so).
+    """
+    total = float(curve.length)
+    gaps = _gaps(spans, total, curve.closed, tol)
+    if not gaps:
+        return
+    spacing = max(total / 4096.0, 1e3 * tol)
+    s_all, p_all = curve.polyline(spacing)
+    s = np.mod(s_all, total) if curve.closed else s_all
+    for lo, hi in gaps:
+        lo, hi = (lo % total, lo % total + hi - lo) if curve.closed else (lo, hi)
+        w = (s > lo) & (s < hi) if hi <= total else (s > lo) | (s < hi - total)
+        inner = np.flatnonzero(w)
+        if not len(inner):
+            continue
+        inside = _inside(p_all[inner], boundary)
+        run = float(inside.sum()) * spacing
+        if inside.any() and run > allowance:
+            p = p_all[inner[np.flatnonzero(inside)[0]]]
+            _fail(
+                f"curve {j}: its part from arc length {lo:.6g} to {hi:.6g} runs inside the "
+                f"domain (through {p.tolist()}) but is not in any chain"
+            )
+
+
+def _gaps(spans, total, closed, tol) -> list[tuple[float, float]]:
+    """The stretches of [0, total) (a circle when closed) that no span covers."""
+    if any(hi - lo >= total - tol for lo, hi in spans):
+        return []
+    if closed:  # cut the circle at the start of the first span
+        spans = sorted(spans)
+        if not spans:
+            return [(0.0, total)]
+        base = spans[0][0]
+        spans = [(lo - base, hi - base) for lo, hi in spans]
+        ends = [(total, total)]
+    else:
+        base, ends = 0.0, [(total, total)]
+        spans = [(0.0, 0.0), *sorted(spans)]
+    out, reach = [], 0.0
+    for lo, hi in sorted(spans) + ends:
+        if lo > reach + tol:
+            out.append((reach + base, lo + base))
+        reach = max(reach, hi)
+    return out
+
+
+def _check_corners(j, curve, params, spans, tol) -> None:
+    """A polyline's corners inside the chains' spans are chain vertices."""
+    total = float(curve.length)
+    corners = np.asarray(curve.corner_s, dtype=np.float64)
+    for (lo, hi), s in zip(spans, params, strict=True):
+        c = corners if not curve.closed else np.concatenate([corners, corners + total])
+        inner = c[(c > lo + tol) & (c < hi - tol)]
+        s = np.mod(s - lo, total) + lo if curve.closed else s
+        near = np.abs(s[None, :] - inner[:, None]).min(axis=1, initial=np.inf) if len(s) else []
+        missed = np.flatnonzero(~(np.asarray(near) <= 1e3 * tol))
+        if len(missed):
+            p = curve.xy(np.mod(inner[missed[:1]], total))[0]
+            _fail(f"curve {j}: its corner at {p.tolist()} is not a vertex of its chain")
