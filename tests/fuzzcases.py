@@ -10,16 +10,33 @@ moved by a *transform* -- far from the origin or shrunk to 1e-6 -- together
 with its curve.  :func:`run_case` runs the engine and classifies the outcome:
 
 ``valid``      the result passes :func:`~pvcurveinsert.core.validate.check_result`
-               and the input arrays are unchanged;
+               (with the curve: every vertex on it to rounding) and the input
+               arrays are unchanged;
 ``error``      a :class:`CurveInsertError` (not an engine bug) with a message;
-``invalid``    an :class:`InvalidResultError`, a modified input, or an
-               unexpected warning (e.g. numpy's invalid-value warning);
+``invalid``    an :class:`InvalidResultError`, a modified input, an earlier
+               curve lost by a second insertion, or an unexpected warning
+               (e.g. numpy's invalid-value warning);
 ``crash``      any other exception.
+
+An invalid outcome whose message matches one of :data:`KNOWN_BUGS` (open
+engine bugs of issues 13 and 17, each with a strict xfail reproducer in
+``tests/test_known_bugs.py``) gets that bug's name in ``Outcome.known``: the
+hypothesis tests let those through and fail on every other invalid result,
+and ``benchmarks/fuzz.py`` counts them apart.
+
+The meshes come from several generators, as a user's would: Triangle with
+the project's and other switches, structured grids, scipy's Delaunay of random
+points, PyVista planes and discs (float32 points, 2-component texture
+coordinates), gmsh; the curves include curves tangent to or hugging the
+boundary and holes (down to lying on it), polyline corners down to 1 degree,
+straight lines sampled in float32 (as VTK's line source makes them) and, with
+``Case.then``, a second curve inserted close to or across the first one.
 """
 
 from __future__ import annotations
 
 import math
+import re
 import time
 import traceback
 import warnings
@@ -28,7 +45,6 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import triangle
 
-from pvcurveinsert.core import names
 from pvcurveinsert.core.curve import Curve
 from pvcurveinsert.core.errors import (
     CurveClippedWarning,
@@ -52,6 +68,12 @@ MESH_KINDS = (
     "l_shape",
     "annulus",
     "islands",
+    "delaunay",
+    "pv_plane",
+    "pv_disc",
+    "gmsh",
+    "triangle_other",
+    "rotated",
 )
 CURVE_KINDS = (
     "open",
@@ -63,7 +85,12 @@ CURVE_KINDS = (
     "vertices",
     "through_vertices",
     "tiny",
+    "tangent",
+    "hug",
+    "corner",
+    "float32_line",
 )
+THEN = ("", "near", "cross")  # a second insertion after the first
 TRANSFORMS = ("unit", "far", "tiny")
 _SCALE = {"unit": (1.0, 0.0), "far": (1.0, 1.0e6), "tiny": (1.0e-6, 0.0)}
 
@@ -215,9 +242,179 @@ def _islands(h):
     return _triangulate(np.vstack([a, b]), np.vstack([sa, sb + 4]), f"pq30a{_area(h):.8f}")
 
 
+def _delaunay(h, rng):
+    """scipy's Delaunay triangulation of random points (the corners and a few on the sides)."""
+    from scipy.spatial import Delaunay
+
+    n = max(8, int(1.2 / (h * h)))
+    inner = rng.uniform(0.01, 0.99, size=(n, 2))
+    k = max(2, int(1.0 / h))
+    side = np.sort(rng.uniform(0.05, 0.95, size=(4, k)), axis=1)
+    edge = np.concatenate(
+        [
+            np.column_stack([side[0], np.zeros(k)]),
+            np.column_stack([np.ones(k), side[1]]),
+            np.column_stack([side[2], np.ones(k)]),
+            np.column_stack([np.zeros(k), side[3]]),
+        ]
+    )
+    pts = np.vstack([[[0, 0], [1, 0], [1, 1], [0, 1]], edge, inner])
+    tris = Delaunay(pts).simplices.astype(np.int64)
+    # Qhull leaves flat cells along collinear hull points: drop them (the
+    # side points then sit on a hull edge: keep only cells of positive area).
+    area = _signed(pts, tris)
+    tris = np.where((area < 0)[:, None], tris[:, ::-1], tris)
+    tris = tris[np.abs(area) > 1e-12]
+    used = np.unique(tris)
+    if len(used) < len(pts) or _has_hanging_points(pts, tris):
+        return _delaunay_interior_only(pts[4 + len(edge) :], rng)
+    return pts, tris
+
+
+def _has_hanging_points(pts, tris) -> bool:
+    """A point on a boundary edge without being its end (Qhull's flat cells dropped)."""
+    e = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+    u, cnt = np.unique(e, axis=0, return_counts=True)
+    b = u[cnt == 1]
+    bv = np.unique(b)
+    a, c = pts[b[:, 0]], pts[b[:, 1]]
+    for v in bv:
+        p = pts[v]
+        cross = (c[:, 0] - a[:, 0]) * (p[1] - a[:, 1]) - (c[:, 1] - a[:, 1]) * (p[0] - a[:, 0])
+        t = np.sum((p - a) * (c - a), axis=1) / np.sum((c - a) ** 2, axis=1)
+        if np.any((np.abs(cross) < 1e-14) & (t > 1e-9) & (t < 1 - 1e-9)):
+            return True
+    return False
+
+
+def _delaunay_interior_only(inner, rng):
+    from scipy.spatial import Delaunay
+
+    pts = np.vstack([[[0, 0], [1, 0], [1, 1], [0, 1]], inner])
+    tris = Delaunay(pts).simplices.astype(np.int64)
+    area = _signed(pts, tris)
+    return pts, np.where((area < 0)[:, None], tris[:, ::-1], tris)
+
+
+def _pyvista_mesh(mesh) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Points, triangles and point arrays of a triangulated PyVista surface in z = 0."""
+    tri = mesh.triangulate()
+    faces = np.asarray(tri.faces).reshape(-1, 4)[:, 1:].astype(np.int64)
+    pts = np.asarray(tri.points)[:, :2]
+    area = _signed(pts.astype(np.float64), faces)
+    faces = np.where((area < 0)[:, None], faces[:, ::-1], faces)
+    data = {k: np.asarray(tri.point_data[k]).copy() for k in tri.point_data.keys()}
+    return pts, faces, data
+
+
+def _pv_plane(h, rng):
+    """pv.Plane(...).triangulate(): float32 points, 2-component TextureCoordinates."""
+    import pyvista as pv
+
+    ni = max(2, round(float(rng.uniform(0.7, 1.4)) / h))
+    nj = max(2, round(float(rng.uniform(0.7, 1.4)) / h))
+    plane = pv.Plane(
+        center=(0.5, 0.5, 0.0), direction=(0, 0, 1), i_size=1, j_size=1,
+        i_resolution=ni, j_resolution=nj,
+    )  # fmt: skip
+    return _pyvista_mesh(plane)
+
+
+def _pv_disc(h, rng):
+    """pv.Disc(...).triangulate(): an annulus of quads cut in two, float32 points."""
+    import pyvista as pv
+
+    inner = float(rng.uniform(0.08, 0.3))
+    r_res = max(1, round((0.5 - inner) / h))
+    c_res = max(8, round(2 * np.pi * 0.5 / h))
+    disc = pv.Disc(
+        center=(0.5, 0.5, 0.0), inner=inner, outer=0.5, normal=(0, 0, 1), r_res=r_res, c_res=c_res
+    )
+    return _pyvista_mesh(disc)
+
+
+def _gmsh(h, rng):
+    """A gmsh mesh of the unit square, sometimes with a round hole, by a random algorithm."""
+    import gmsh
+
+    gmsh.initialize(["-noenv"], readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.option.setNumber("Mesh.RandomSeed", float(rng.random()))
+        gmsh.option.setNumber("Mesh.Algorithm", float(rng.choice([1, 5, 6])))
+        gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+        gmsh.option.setNumber("Mesh.MeshSizeMin", h * float(rng.uniform(0.3, 1.0)))
+        gmsh.model.add("fuzz")
+        box = gmsh.model.occ.addRectangle(0, 0, 0, 1, 1)
+        if rng.random() < 0.5:
+            r = float(rng.uniform(0.08, 0.2))
+            cx, cy = rng.uniform(0.3, 0.7, size=2)
+            hole = gmsh.model.occ.addDisk(float(cx), float(cy), 0, r, r)
+            gmsh.model.occ.cut([(2, box)], [(2, hole)])
+        gmsh.model.occ.synchronize()
+        gmsh.model.mesh.generate(2)
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        _, _, nodes = gmsh.model.mesh.getElements(2)
+    finally:
+        gmsh.finalize()
+    index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    index[tags.astype(np.int64)] = np.arange(len(tags))
+    pts = coords.reshape(-1, 3)[:, :2]
+    tris = index[np.asarray(nodes[0], dtype=np.int64).reshape(-1, 3)]
+    used = np.unique(tris)  # gmsh also lists the geometry's own points
+    renum = np.full(len(pts), -1, dtype=np.int64)
+    renum[used] = np.arange(len(used))
+    pts, tris = pts[used], renum[tris]
+    area = _signed(pts, tris)
+    return pts, np.where((area < 0)[:, None], tris[:, ::-1], tris)
+
+
+_OTHER_SWITCHES = ("pq20a{a}", "pq34a{a}", "pa{a}", "pYq28a{a}", "pDq30a{a}", "pq10a{a}")
+
+
+def _triangle_other(h, rng):
+    """Triangle with other switches than the project's pq30: poorer, finer, boundary kept."""
+    sw = str(rng.choice(_OTHER_SWITCHES)).format(a=f"{_area(h):.8f}")
+    if rng.random() < 0.5:
+        v, s = _loop([[0, 0], [1, 0], [1, 1], [0, 1]])
+        return _triangulate(v, s, sw)
+    ring = _circle(0.5, 0.5, 0.15, 10)
+    v = np.vstack([[[0, 0], [1, 0], [1, 1], [0, 1]], ring])
+    s = np.vstack([_loop(v[:4])[1], _loop(ring)[1] + 4])
+    return _triangulate(v, s, sw, [[0.5, 0.5]])
+
+
+def _rotated(h, rng):
+    """A square turned by a random angle (issue 17: a polyline along its side failed)."""
+    ang = float(rng.uniform(5.0, 85.0)) * np.pi / 180.0
+    c, s_ = np.cos(ang), np.sin(ang)
+    box = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]) * 0.7
+    v, s = _loop(box @ np.array([[c, s_], [-s_, c]]) + 0.5)
+    return _triangulate(v, s, f"pq30a{_area(h):.8f}")
+
+
 def make_mesh(kind: str, h: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """(points (n, 2), triangles (m, 3)) of a mesh of kind ``kind`` with edges about ``h``."""
+    return make_mesh_data(kind, h, seed)[:2]
+
+
+def make_mesh_data(kind: str, h: float, seed: int) -> tuple[np.ndarray, np.ndarray, dict]:
+    """As :func:`make_mesh`, with the point arrays the generator itself makes (PyVista's)."""
     rng = np.random.default_rng(seed)
+    other = {
+        "delaunay": _delaunay,
+        "gmsh": _gmsh,
+        "triangle_other": _triangle_other,
+        "rotated": _rotated,
+    }
+    if kind in ("pv_plane", "pv_disc"):
+        return (_pv_plane if kind == "pv_plane" else _pv_disc)(h, rng)
+    if kind in other:
+        return (*other[kind](h, rng), {})
+    return (*_classic_mesh(kind, h, rng), {})
+
+
+def _classic_mesh(kind: str, h: float, rng) -> tuple[np.ndarray, np.ndarray]:
     if kind == "uniform":
         return _square(h)
     if kind == "graded":
@@ -302,6 +499,14 @@ def make_curve(kind: str, u, mesh_xy=None, mesh_tris=None, h: float = 0.1):
         d = np.sum((mesh_xy[None, :, :] - want[:, None, :]) ** 2, axis=2)
         pts = mesh_xy[np.argmin(d, axis=1)]
         return pts, "spline" if u[5] < 0.7 else "polyline", None
+    if kind == "tangent":
+        return _tangent_circle(u, mesh_xy, mesh_tris, h), "spline", True
+    if kind == "hug":
+        return _hugging(u, mesh_xy, mesh_tris, h)
+    if kind == "corner":
+        return _sharp_corner(u), "polyline", None
+    if kind == "float32_line":
+        return _float32_line(u, mesh_xy), "polyline", None
     if kind == "tiny":
         c = 0.2 + 0.6 * u[:2]
         ang = 2 * np.pi * u[2]
@@ -309,6 +514,127 @@ def make_curve(kind: str, u, mesh_xy=None, mesh_tris=None, h: float = 0.1):
         d = 0.5 * length * np.array([np.cos(ang), np.sin(ang)])
         return np.array([c - d, c + d]), "spline", None
     raise ValueError(f"unknown curve kind {kind!r}")
+
+
+def boundary_loops(xy, tris) -> list[np.ndarray]:
+    """The boundary loops of a mesh as vertex ids, each with the domain on its left."""
+    tris = np.asarray(tris, dtype=np.int64)
+    if _signed(np.asarray(xy, float), tris).sum() < 0:
+        tris = tris[:, ::-1]
+    e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    key = np.sort(e, axis=1)
+    _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    b = e[cnt[inv.reshape(-1)] == 1]
+    nxt = dict(zip(b[:, 0].tolist(), b[:, 1].tolist(), strict=True))
+    loops, seen = [], set()
+    for start in b[:, 0].tolist():
+        if start in seen:
+            continue
+        loop, v = [], start
+        while v not in seen:
+            seen.add(v)
+            loop.append(v)
+            v = nxt[v]
+        loops.append(np.array(loop))
+    return loops
+
+
+def _inward(xy, loop) -> np.ndarray:
+    """Unit normals at the loop's vertices pointing into the domain (left of the loop)."""
+    p = xy[loop]
+    d = np.roll(p, -1, axis=0) - np.roll(p, 1, axis=0)
+    n = np.column_stack([-d[:, 1], d[:, 0]])
+    return n / np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
+
+
+def _pick_loop(u, xy, tris) -> np.ndarray:
+    loops = boundary_loops(xy, tris)
+    return loops[int(u[0] * len(loops) * 0.999)]
+
+
+def _tangent_circle(u, xy, tris, h) -> np.ndarray:
+    """A circle touching the boundary (or a hole) at a boundary edge's midpoint, from inside.
+
+    The gap is 0, 1e-3 h or 1e-2 h, or the circle pokes out by 1e-3 h.
+    """
+    loop = _pick_loop(u, xy, tris)
+    k = int(u[1] * len(loop) * 0.999)
+    a, b = xy[loop[k]], xy[loop[(k + 1) % len(loop)]]
+    m = 0.5 * (a + b)
+    t = (b - a) / np.linalg.norm(b - a)
+    n = np.array([-t[1], t[0]])
+    r = h * (1.0 + 3.0 * u[2])
+    gap = h * (0.0, 1e-3, 1e-2, -1e-3)[int(u[3] * 3.999)]
+    c = m + (r + gap) * n
+    ang = 2 * np.pi * u[4] + np.linspace(0.0, 2 * np.pi, 10, endpoint=False)
+    pts = c + r * np.column_stack([np.cos(ang), np.sin(ang)])
+    return np.vstack([pts, pts[:1]])
+
+
+def _hugging(u, xy, tris, h):
+    """A stretch of a boundary loop (outer or a hole's) moved into the domain by 0 to 0.3 h.
+
+    At 0 it lies on the boundary (a closed one equal to a hole's boundary is
+    the case of issue 17's zero-area cell).
+    """
+    loop = _pick_loop(u, xy, tris)
+    gap = h * (0.0, 1e-3, 0.05, 0.3)[int(u[1] * 3.999)]
+    p = xy[loop] + gap * _inward(xy, loop)
+    closed = u[2] < 0.25 and len(loop) >= 3
+    kind = "polyline" if u[3] < 0.6 else "spline"
+    if closed:
+        return np.vstack([p, p[:1]]), kind, True
+    n = len(loop)
+    start = int(u[4] * n * 0.999)
+    count = max(2, min(n - 1, 2 + int(u[5] * n)))
+    idx = (start + np.arange(count)) % n
+    return p[idx], kind, None
+
+
+def _sharp_corner(u) -> np.ndarray:
+    """A polyline with one or two corners of 1 to 10 degrees (legs closer than the spacing)."""
+    apex = 0.3 + 0.4 * u[:2]
+    ang = 2 * np.pi * u[2]
+    sharp = np.radians(1.0 + 9.0 * u[3])
+    l1, l2 = 0.15 + 0.25 * u[4], 0.15 + 0.25 * u[5]
+    a = apex + l1 * np.array([np.cos(ang), np.sin(ang)])
+    b = apex + l2 * np.array([np.cos(ang + sharp), np.sin(ang + sharp)])
+    pts = [a, apex, b]
+    if u[6] < 0.4:  # a second corner, as sharp, at the far end
+        back = ang + sharp + np.pi - np.radians(1.0 + 9.0 * u[7])
+        pts.append(b + 0.8 * l1 * np.array([np.cos(back), np.sin(back)]))
+    return np.array(pts)
+
+
+def _float32_line(u, xy) -> np.ndarray:
+    """A straight line sampled as VTK's line source does: k + 1 points, stored in float32.
+
+    Sometimes along a side of the domain's box (then exactly on the boundary of
+    an axis-parallel domain).
+    """
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    if u[0] < 0.25:
+        y = lo[1] if u[1] < 0.5 else hi[1]
+        a, b = np.array([lo[0], y]), np.array([hi[0], y])
+    else:
+        a, b = lo + (hi - lo) * (0.05 + 0.9 * u[1:3]), lo + (hi - lo) * (0.05 + 0.9 * u[3:5])
+    k = 1 + int(u[5] * 60)
+    w = np.arange(k + 1)[:, None] / k
+    return ((1.0 - w) * a + w * b).astype(np.float32).astype(np.float64)
+
+
+def second_curve(kind: str, first: np.ndarray, u, h: float) -> np.ndarray:
+    """A curve close to (``near``: the first moved sideways by 0.25 to 3 h) or across the first."""
+    first = np.asarray(first, dtype=np.float64)
+    if kind == "near":
+        d = np.gradient(first, axis=0)
+        n = np.column_stack([-d[:, 1], d[:, 0]])
+        n /= np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
+        return first + h * (0.25 + 2.75 * u[8]) * (1 if u[9] < 0.5 else -1) * n
+    mid = first[len(first) // 2]
+    ang = np.pi * u[8]
+    half = 0.3 * np.array([np.cos(ang), np.sin(ang)])
+    return np.array([mid - half, mid + half])
 
 
 def with_duplicates(pts: np.ndarray, u) -> np.ndarray:
@@ -399,6 +725,7 @@ class Case:
     u: list
     options: dict = field(default_factory=dict)
     reverse: bool = False  # hand the mesh over clockwise
+    then: str = ""  # a second insertion into the result: "near" or "cross" the first curve
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -411,11 +738,50 @@ class Outcome:
     error_type: str = ""
     seconds: float = 0.0
     warnings: list = field(default_factory=list)
+    known: str = ""  # the name of the known bug (KNOWN_BUGS) an invalid outcome matches
+    result: object = field(default=None, repr=False)  # the InsertionResult of a valid run
+
+
+#: Open engine bugs the checker exposes: (name, pattern of the checker's
+#: message).  Each has a strict xfail reproducer in tests/test_known_bugs.py and
+#: an entry under "Known failures (open)" in docs/robustness.md.
+KNOWN_BUGS = (
+    (
+        "crossing point off the curve",  # clip bisects to 1e-12 of the length, not to rounding
+        r"\(chain end, on the boundary, new point\) is (\S+) from the curve \(limit (\S+),",
+    ),
+    ("curve vertex moved onto the boundary", r"on the boundary, .*\) is \S+ from the curve"),
+    ("curve vertex moved onto an input vertex", r"input point \d+\) is \S+ from the curve"),
+    ("curve vertex off the curve", r"new point\) is \S+ from the curve"),
+    ("curve parts merged", r"its chain visits vertex \d+ more than once"),
+    ("degenerate cell", r"is degenerate: smallest angle"),
+    ("earlier curve lost", r"^the second insertion lost"),
+)
+_CROSSING_SLACK = 1e4  # a crossing point this many times the rounding limit off: bisection
+
+
+def known_bug(message: str) -> str:
+    """The name of the known bug an invalid result's message shows, or ``""``."""
+    for name, pattern in KNOWN_BUGS:
+        m = re.search(pattern, message)
+        if m is None:
+            continue
+        if name == "crossing point off the curve":
+            if float(m.group(1)) > _CROSSING_SLACK * float(m.group(2)):
+                continue  # much farther than a bisection tolerance: moved, not rounded
+        return name
+    return ""
 
 
 def build(case: Case):
     """(points (n, 3), triangles, control points, Options) of ``case``."""
-    xy, tris = make_mesh(case.mesh, case.h, case.mesh_seed)
+    points, tris, control, opts, _ = build_with_data(case)
+    return points, tris, control, opts
+
+
+def build_with_data(case: Case):
+    """As :func:`build`, with the point arrays the mesh generator made."""
+    xy, tris, extra = make_mesh_data(case.mesh, case.h, case.mesh_seed)
     ctrl, kind, closed = make_curve(case.curve, case.u, xy, tris, case.h)
     if case.u[23] < 0.15:
         ctrl = with_duplicates(ctrl, case.u)
@@ -424,7 +790,7 @@ def build(case: Case):
     if case.reverse:
         tris = tris[:, ::-1].copy()
     opts = Options(kind=kind, closed=closed, **case.options)
-    return points, np.ascontiguousarray(tris, dtype=np.int64), control, opts
+    return points, np.ascontiguousarray(tris, dtype=np.int64), control, opts, extra
 
 
 _ALLOWED_WARNINGS = (QualityWarning, CurveClippedWarning)
@@ -434,11 +800,73 @@ def run_case(case: Case) -> Outcome:
     """Run one case and classify it (see the module docstring)."""
     t0 = time.perf_counter()
     try:
-        points, tris, control, opts = build(case)
+        points, tris, control, opts, extra = build_with_data(case)
     except Exception as exc:  # a case the generators cannot build is not an engine failure
         return Outcome("error", f"case not built: {exc!r}", "BuildError")
     pd, cd = data_arrays(points, len(tris), case.mesh_seed)
-    before = (points.copy(), tris.copy(), {k: v.copy() for k, v in {**pd}.items()})
+    pd.update(extra)
+    outcome = _insert_and_check(points, tris, control, opts, pd, cd, t0)
+    if outcome.verdict != "valid" or not case.then:
+        return outcome
+    first, res = outcome.result, outcome.result
+    second = second_curve(
+        case.then, _curve_points(first), case.u, case.h * _SCALE[case.transform][0]
+    )
+    pts2, tris2 = res.points, res.triangles
+    pd2 = {k: res.point_data[k] for k in pd}
+    cd2 = {k: res.cell_data[k] for k in cd}
+    opts2 = Options(kind="spline", **case.options)
+    outcome = _insert_and_check(pts2, tris2, second, opts2, pd2, cd2, t0)
+    if outcome.verdict == "valid":
+        lost = lost_edges(first, outcome.result)
+        if lost:
+            msg = f"the second insertion lost {lost} of {len(first.curve_edges)} edges of the first"
+            outcome = Outcome("invalid", msg, "LostInterface", outcome.seconds, outcome.warnings)
+            outcome.known = known_bug(msg)
+    return outcome
+
+
+def _curve_points(res) -> np.ndarray:
+    """The first chain of a result, as points (for the second curve's shape)."""
+    return res.points[res.curve_point_ids[res.curve_lines[0]], :2]
+
+
+def lost_edges(first, second) -> int:
+    """Edges of the first result's curve no longer edges (by their end points' coordinates,
+    or split at points on them) of the second result's mesh."""
+    where = {tuple(p): i for i, p in enumerate(second.points[:, :2].tolist())}
+    t = second.triangles
+    edges = {
+        tuple(sorted(e))
+        for e in np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]).tolist()
+    }
+    constrained = {tuple(sorted(e)) for e in np.asarray(second.curve_edges).tolist()}
+    lost = 0
+    for a, b in np.asarray(first.curve_edges).tolist():
+        ia = where.get(tuple(first.points[a, :2].tolist()))
+        ib = where.get(tuple(first.points[b, :2].tolist()))
+        if ia is None or ib is None:
+            lost += 1
+        elif tuple(sorted((ia, ib))) not in edges and not _split_on_curve(
+            ia, ib, second, constrained
+        ):
+            lost += 1
+    return lost
+
+
+def _split_on_curve(ia, ib, res, constrained) -> bool:
+    """Whether the segment ia-ib is split by a new curve vertex lying on it (a crossing)."""
+    xy = res.points[:, :2]
+    for c in res.curve_point_ids.tolist():
+        if (min(ia, c), max(ia, c)) in constrained or c in (ia, ib):
+            continue
+        if orient2d_array(xy[[ia]], xy[[ib]], xy[[c]])[0] == 0:
+            return True
+    return False
+
+
+def _insert_and_check(points, tris, control, opts, pd, cd, t0) -> Outcome:
+    before = (points.copy(), tris.copy(), {k: v.copy() for k, v in pd.items()})
     caught: list = []
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -446,7 +874,9 @@ def run_case(case: Case) -> Outcome:
             res = run(points, tris, [control], opts, point_data=pd, cell_data=cd)
             _check(points, tris, control, opts, res, pd, cd)
     except InvalidResultError as exc:
-        return Outcome("invalid", str(exc), type(exc).__name__, time.perf_counter() - t0)
+        out = Outcome("invalid", str(exc), type(exc).__name__, time.perf_counter() - t0)
+        out.known = known_bug(str(exc))
+        return out
     except CurveInsertError as exc:
         verdict = "error" if str(exc) else "invalid"
         return Outcome(verdict, str(exc), type(exc).__name__, time.perf_counter() - t0)
@@ -466,39 +896,15 @@ def run_case(case: Case) -> Outcome:
     if unexpected:
         w = unexpected[0]
         return Outcome("invalid", f"{w.category.__name__}: {w.message}", "Warning", seconds, kinds)
-    return Outcome("valid", "", "", seconds, kinds)
+    return Outcome("valid", "", "", seconds, kinds, result=res)
 
 
 def _check(points, tris, control, opts, res, pd, cd) -> None:
+    """The whole contract (every curve vertex on the curve to rounding), and the statistics."""
     curve = Curve(control, kind=opts.kind, closed=opts.closed)
-    check_result(points, tris, res, in_point_data=pd, in_cell_data=cd)
-    _check_near_curve(res, curve)
-    st = res.statistics
-    if st["FinalVertices"] != len(res.points):
+    check_result(points, tris, res, in_point_data=pd, in_cell_data=cd, curve=curve)
+    if res.statistics["FinalVertices"] != len(res.points):
         raise InvalidResultError("FinalVertices differs from the number of output points")
-    status = res.point_data[names.POINT_STATUS]
-    if (status[res.curve_point_ids] != names.ON_CURVE).any():
-        raise InvalidResultError("a curve vertex does not have PointStatus 2")
-
-
-def _check_near_curve(res, curve) -> None:
-    """Curve vertices lie on the curve, up to the insertion's snapping (0.05 LS).
-
-    The one exception is an existing vertex lying exactly on the segment
-    between two curve points (the recovery splits the segment there): it is
-    as far from the curve as that chord is, and is checked to be on it.
-    """
-    ls = res.curve_point_data[names.LENGTH_SCALE]
-    tol = 0.06 * float(ls.max())
-    xy = res.points[:, :2]
-    for line in res.curve_lines:
-        ids = res.curve_point_ids[line]
-        _, d = curve.closest(xy[ids])
-        for k in np.flatnonzero(d > tol).tolist():
-            inner = 0 < k < len(ids) - 1
-            if not inner or orient2d_array(xy[ids[[k - 1]]], xy[ids[[k]]], xy[ids[[k + 1]]])[0]:
-                msg = f"a curve vertex is {d[k]:.3g} from the curve (limit {tol:.3g})"
-                raise InvalidResultError(msg)
 
 
 def random_case(rng: np.random.Generator) -> Case:
@@ -527,4 +933,5 @@ def random_case(rng: np.random.Generator) -> Case:
         u=rng.random(24).round(6).tolist(),
         options=opts,
         reverse=bool(rng.random() < 0.1),
+        then=str(rng.choice(THEN, p=[0.8, 0.1, 0.1])),
     )

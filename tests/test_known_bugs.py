@@ -1,0 +1,149 @@
+"""Open engine bugs that the contract checker exposes (issues 13 and 17): one reproducer each.
+
+Every test is a minimal insertion -- the exact mesh and curve -- that should
+give a result passing :func:`~pvcurveinsert.core.validate.check_result`, and
+today does not.  They are marked ``xfail(strict=True)``: each must fail in the
+way its reason names, and the day the engine is fixed it passes and the strict
+mark fails the suite, so the fix is noticed and the mark removed.  The fuzzer
+(``fuzzcases.KNOWN_BUGS``) recognises the same failures by their messages;
+``docs/robustness.md`` lists them under "Known failures (open)".
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import numpy as np
+import pytest
+from fuzzcases import lost_edges
+
+from pvcurveinsert.core.curve import Curve
+from pvcurveinsert.core.errors import CurveClippedWarning, QualityWarning
+from pvcurveinsert.core.options import Options
+from pvcurveinsert.core.pipeline import run
+from pvcurveinsert.core.validate import InvalidResultError, check_result
+
+
+def grid(n: int):
+    """The structured n x n mesh of the unit square (as in test_validate)."""
+    g = np.linspace(0.0, 1.0, n + 1)
+    x, y = np.meshgrid(g, g)
+    pts = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    i, j = np.meshgrid(np.arange(n), np.arange(n))
+    v = (j * (n + 1) + i).ravel()
+    tris = np.concatenate(
+        [np.column_stack([v, v + 1, v + n + 2]), np.column_stack([v, v + n + 2, v + n + 1])]
+    )
+    return pts, tris.astype(np.int64)
+
+
+def holed_grid(n: int = 20):
+    """The grid with the square (0.4, 0.6)^2 cut out."""
+    pts, tris = grid(n)
+    c = pts[tris, :2].mean(axis=1)
+    keep = ~((np.abs(c[:, 0] - 0.5) < 0.1) & (np.abs(c[:, 1] - 0.5) < 0.1))
+    return pts, tris[keep]
+
+
+def insert_and_check(points, tris, control, breaks: str = "", **opts):
+    """Insert and run the contract check; the result.
+
+    ``breaks``: the pattern the checker's message must match when it fails
+    (a reproducer failing some other way fails for real, not as expected).
+    """
+    options = Options(**opts)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", QualityWarning)
+        warnings.simplefilter("ignore", CurveClippedWarning)
+        res = run(points, tris, [control], options)
+    curve = Curve(control, kind=options.kind, closed=options.closed)
+    try:
+        check_result(points, tris, res, curve=curve)
+    except InvalidResultError as exc:
+        if not re.search(breaks, str(exc)):
+            pytest.fail(f"fails otherwise than the known bug ({breaks!r}): {exc}")
+        raise
+    return res
+
+
+def circle(cx, cy, r, n=12):
+    a = np.linspace(0.0, 2 * np.pi, n + 1)
+    return np.column_stack([cx + r * np.cos(a), cy + r * np.sin(a)])
+
+
+ON_BOUNDARY = r"\(inner vertex, on the boundary, new point\) is \S+ from the curve"
+
+
+def bug(reason: str):
+    return pytest.mark.xfail(strict=True, raises=InvalidResultError, reason=f"issue 17: {reason}")
+
+
+@bug(
+    "a boundary crossing is found by bisection to 1e-12 of the curve length (clip._REL_TOL), "
+    "so the chain's end on the boundary is ~1e-13 off the curve, not on it to rounding"
+)
+def test_a_crossing_point_lies_on_the_curve():
+    insert_and_check(
+        *grid(16),
+        np.array([[-0.2, 0.3], [0.5, 0.55], [1.2, 0.4]]),
+        breaks=r"\(chain end, on the boundary, new point\) is \d\.\d+e-13 from the curve",
+    )
+
+
+@bug("a closed circle tangent to the boundary gets a curve vertex moved onto the boundary")
+def test_a_circle_tangent_to_the_boundary_keeps_its_vertices_on_it():
+    insert_and_check(*grid(16), circle(0.3, 0.5, 0.3), closed=True, breaks=ON_BOUNDARY)
+
+
+@bug("a circle tangent to the bottom side: a vertex moved 0.0019 onto the boundary")
+def test_a_circle_tangent_to_the_bottom_side_keeps_its_vertices_on_it():
+    insert_and_check(*grid(16), circle(0.5, 0.25, 0.25), closed=True, breaks=ON_BOUNDARY)
+
+
+@bug("a curve 0.001 outside a hole gets a vertex moved onto the hole's side")
+def test_a_curve_hugging_a_hole_keeps_its_vertices_on_it():
+    insert_and_check(
+        *holed_grid(), np.array([[0.2, 0.399], [0.5, 0.399], [0.8, 0.399]]), breaks=ON_BOUNDARY
+    )
+
+
+@bug("a spline passing 0.001 from a hole's side: a vertex moved onto the side")
+def test_a_spline_touching_a_hole_keeps_its_vertices_on_it():
+    insert_and_check(
+        *holed_grid(), np.array([[0.2, 0.35], [0.5, 0.399], [0.8, 0.35]]), breaks=ON_BOUNDARY
+    )
+
+
+@bug(
+    "with removal_factor=0 a curve end 0.001 from a mesh vertex is moved onto it "
+    "(the 5% reuse tolerance moves the curve)"
+)
+def test_a_curve_end_near_a_vertex_stays_where_it_is():
+    insert_and_check(
+        *grid(16),
+        np.array([[0.2, 0.3], [0.501, 0.5]]),
+        breaks=r"input point \d+\) is",
+        removal_factor=0.0,
+    )
+
+
+@bug("a polyline corner of 1 degree: the two legs are merged, the chain visits a vertex twice")
+def test_a_one_degree_corner_keeps_both_legs():
+    t = np.radians(1.0)
+    corner = np.array([[0.8, 0.5], [0.2, 0.5], [0.8, 0.5 + 0.6 * np.tan(t)]])
+    insert_and_check(*grid(16), corner, breaks="visits vertex .* more than once", kind="polyline")
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=AssertionError,
+    reason="issue 13: a second curve 0.005 from the first erases the first one (all its edges)",
+)
+def test_a_second_curve_close_to_the_first_keeps_the_first():
+    points, tris = grid(16)
+    first = np.array([[0.1, 0.3], [0.5, 0.6], [0.9, 0.4]])
+    res1 = insert_and_check(points, tris, first)
+    res2 = insert_and_check(res1.points, res1.triangles, first + [0.0, 0.005])
+    lost = lost_edges(res1, res2)
+    assert lost == 0, f"{lost} of the first curve's {len(res1.curve_edges)} edges lost"
