@@ -135,6 +135,20 @@ def test_a_one_degree_corner_keeps_both_legs():
     insert_and_check(*grid(16), corner, breaks="visits vertex .* more than once", kind="polyline")
 
 
+def float32_line(a, b, k: int) -> np.ndarray:
+    """k + 1 samples of the segment a-b stored in float32, as VTK's line source makes them."""
+    w = np.arange(k + 1)[:, None] / k
+    return ((1.0 - w) * np.asarray(a) + w * np.asarray(b)).astype(np.float32).astype(np.float64)
+
+
+@bug("a short line sampled in float32 (57 pieces) loses its last piece: the chain stops short")
+def test_a_float32_line_is_inserted_to_its_end():
+    line = float32_line([0.5079, 0.2195], [0.4777, 0.1093], 57)
+    insert_and_check(
+        *grid(16), line, breaks="neither an end of the curve nor on the", kind="polyline"
+    )
+
+
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
