@@ -16,7 +16,7 @@ import warnings
 
 import numpy as np
 import pytest
-from fuzzcases import lost_edges
+from fuzzcases import lost_edges, make_mesh
 
 from pvcurveinsert.core.curve import Curve
 from pvcurveinsert.core.errors import CurveClippedWarning, QualityWarning
@@ -133,6 +133,19 @@ def test_a_one_degree_corner_keeps_both_legs():
     t = np.radians(1.0)
     corner = np.array([[0.8, 0.5], [0.2, 0.5], [0.8, 0.5 + 0.6 * np.tan(t)]])
     insert_and_check(*grid(16), corner, breaks="visits vertex .* more than once", kind="polyline")
+
+
+@bug(
+    "a 1-degree hairpin leaving one island of a two-island mesh: the piece coming back is "
+    "snapped onto the first piece's vertices, the two chains share an edge"
+)
+def test_a_hairpin_leaving_the_domain_keeps_its_two_pieces_apart():
+    xy, tris = make_mesh("islands", 0.14, 0)  # two squares, x < 0.45 and x > 0.55
+    points = np.column_stack([xy, np.zeros(len(xy))])
+    hairpin = np.array(
+        [[0.325, 0.3], [0.475, 0.3], [0.32502285, 0.29738214], [0.44502285, 0.29738214]]
+    )
+    insert_and_check(points, tris, hairpin, breaks="share the edge", kind="polyline")
 
 
 def float32_line(a, b, k: int) -> np.ndarray:

@@ -439,6 +439,14 @@ def test_a_chain_that_comes_back_is_refused(spline):
     expect(spline, res, "visits vertex .* more than once")
 
 
+def test_two_chains_along_one_edge_are_refused(spline):
+    """Two parts of a curve merged: the second chain runs along the first one's edges."""
+    res = spline.broken()
+    line = res.curve_lines[0]
+    res.curve_lines = [line, line[len(line) // 2 : len(line) // 2 + 2].copy()]
+    expect(spline, res, r"curves 0 and 1 share the edge \[\d+, \d+\]: two parts .* merged")
+
+
 def test_a_deleted_chain_edge_is_refused(spline):
     res = spline.broken()
     res.curve_edges = np.delete(res.curve_edges, len(res.curve_edges) // 2, axis=0)

@@ -446,8 +446,19 @@ def _check_chains(result) -> list[np.ndarray]:
             _fail(f"curve {k}: an edge of its chain is not among the curve edges")
         chains.append(chain)
         chain_keys.append(keys)
-    if not np.isin(curve_keys, np.concatenate(chain_keys)).all():
+    every = np.concatenate(chain_keys)
+    if not np.isin(curve_keys, every).all():
         _fail("a curve edge belongs to no curve chain")
+    owner = np.repeat(np.arange(len(chains)), [len(k) for k in chain_keys])
+    order = np.argsort(every, kind="stable")
+    twice = np.flatnonzero(every[order][1:] == every[order][:-1])
+    if len(twice):  # chains may share vertices (crossings), never an edge
+        a, b = order[twice[0]], order[twice[0] + 1]
+        e = [int(every[a] // n), int(every[a] % n)]
+        _fail(
+            f"curves {int(owner[a])} and {int(owner[b])} share the edge {e}: "
+            "two parts of the curves were merged"
+        )
     on = np.concatenate(chains)
     if (result.point_data[names.POINT_STATUS][on] != names.ON_CURVE).any():
         _fail(f"a curve vertex does not have PointStatus {names.ON_CURVE}")
