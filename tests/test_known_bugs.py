@@ -148,6 +148,40 @@ def test_a_hairpin_leaving_the_domain_keeps_its_two_pieces_apart():
     insert_and_check(points, tris, hairpin, breaks="share the edge", kind="polyline")
 
 
+ROTATED_SIDE = [
+    [0.7745150553580905, 0.8627249336711559],
+    [0.7681059406484344, 0.8901099455141052],
+    [0.7610143609411445, 0.9205028916359714],
+    [0.7184458732181002, 0.9105307119741246],
+    [0.6758469659068458, 0.9005609779813264],
+    [0.6332480585955914, 0.8905912439885281],
+    [0.590649151284337, 0.8806215099957297],
+    [0.5480502439730827, 0.8706517760029314],
+    [0.5054513366618283, 0.8606820420101331],
+    [0.46285242935057397, 0.8507123080173348],
+    [0.4202535220393196, 0.8407425740245364],
+    [0.3776546147280652, 0.8307728400317381],
+    [0.33505570741681084, 0.8208031060389398],
+    [0.29245680010555647, 0.8108333720461415],
+    [0.24985789279430207, 0.8008636380533432],
+]
+
+
+@bug("a polyline along the boundary of a rotated square (round its corner): a cell of area 6e-19")
+def test_a_polyline_along_a_rotated_boundary_leaves_no_zero_area_cell():
+    xy, tris = make_mesh("rotated", 0.05, 348267117)  # Triangle pq30, the square turned
+    points = np.column_stack([xy, np.zeros(len(xy))])
+    insert_and_check(points, tris, np.array(ROTATED_SIDE), breaks="is degenerate", kind="polyline")
+
+
+@bug("a spline from side to side of a non-Delaunay mesh: a cell of area 6e-20, angle 1e-11")
+def test_a_spline_across_a_non_delaunay_mesh_leaves_no_zero_area_cell():
+    xy, tris = make_mesh("non_delaunay", 0.1, 1042839250)  # pq30 with a third of the quads flipped
+    points = np.column_stack([xy, np.zeros(len(xy))])
+    spline = np.array([[0.098506, 0.0], [0.6438158, 0.6764388], [0.451346, 1.0]])
+    insert_and_check(points, tris, spline, breaks="is degenerate")
+
+
 def float32_line(a, b, k: int) -> np.ndarray:
     """k + 1 samples of the segment a-b stored in float32, as VTK's line source makes them."""
     w = np.arange(k + 1)[:, None] / k
