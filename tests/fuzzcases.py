@@ -753,7 +753,7 @@ KNOWN_BUGS = (
     ("curve vertex moved onto the boundary", r"on the boundary, .*\) is \S+ from the curve"),
     ("curve vertex moved onto an input vertex", r"input point \d+\) is \S+ from the curve"),
     ("curve vertex off the curve", r"new point\) is \S+ from the curve"),
-    ("curve parts merged", r"its chain visits vertex \d+ more than once|share the edge"),
+    ("curve parts merged", r"visits vertex \d+ more than once|share the edge|parts merged\)"),
     ("curve end missing", r"neither an end of the curve nor on the domain boundary"),
     ("degenerate cell", r"is degenerate: smallest angle"),
     ("earlier curve lost", r"^the second insertion lost"),

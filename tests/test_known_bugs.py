@@ -182,6 +182,24 @@ def test_a_spline_across_a_non_delaunay_mesh_leaves_no_zero_area_cell():
     insert_and_check(points, tris, spline, breaks="is degenerate")
 
 
+@bug(
+    "a 1-degree corner outside the domain: the piece re-entering 0.0018 from where the first "
+    "left starts at the first piece's last vertex, so its first edge cuts across the corner"
+)
+def test_a_curve_re_entering_beside_where_it_left_starts_on_itself():
+    xy, tris = make_mesh("islands", 0.14, 0)
+    points = np.column_stack([xy, np.zeros(len(xy))])
+    corner = np.array(
+        [
+            [0.85, 0.3],
+            [0.7, 0.3],
+            [1.0999390780625564, 0.3069809625749134],
+            [0.9799390780625564, 0.3069809625749134],
+        ]
+    )
+    insert_and_check(points, tris, corner, breaks=r"parts merged\)", kind="polyline")
+
+
 def float32_line(a, b, k: int) -> np.ndarray:
     """k + 1 samples of the segment a-b stored in float32, as VTK's line source makes them."""
     w = np.arange(k + 1)[:, None] / k

@@ -582,7 +582,10 @@ def test_a_polyline_corner_that_is_no_chain_vertex_is_refused(corners):
     line = res.curve_lines[0]
     s, _ = corners.curve.closest(res.curve_points[line[1:3], :2])
     liar = _ExtraCorner(corners.curve, float(s.mean()))
-    with pytest.raises(InvalidResultError, match="its corner at .* is not a vertex of its chain"):
+    with pytest.raises(
+        InvalidResultError,
+        match=r"its corner at .* is not a vertex of chain 0: the edge \(\d+, \d+\) cuts across it$",
+    ):
         corners.check(curve=liar)
 
 

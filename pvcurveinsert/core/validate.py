@@ -489,7 +489,7 @@ def _check_curves(result, chains, curves, boundary) -> None:
         spans = [_chain_span(k, c, params[k], tol, chains[k], xy, boundary) for k in mine]
         _check_coverage(j, c, spans, boundary, allowance, tol)
         if c.kind == "polyline":
-            _check_corners(j, c, [params[k] for k in mine], spans, tol)
+            _check_corners(j, c, [(k, params[k], chains[k]) for k in mine], spans, tol, chains)
 
 
 def _assign(result, chains, curves, tol, boundary):
@@ -635,16 +635,30 @@ def _gaps(spans, total, closed, tol) -> list[tuple[float, float]]:
     return out
 
 
-def _check_corners(j, curve, params, spans, tol) -> None:
-    """A polyline's corners inside the chains' spans are chain vertices."""
+def _check_corners(j, curve, chain_params, spans, tol, chains) -> None:
+    """A polyline's corners inside the chains' spans are chain vertices.
+
+    A missing corner means a chain edge cuts across it, off the curve; the
+    message says so, and whether an end of that edge is also a vertex of
+    another chain (a piece snapped onto another piece's vertex).
+    """
     total = float(curve.length)
     corners = np.asarray(curve.corner_s, dtype=np.float64)
-    for (lo, hi), s in zip(spans, params, strict=True):
+    for (lo, hi), (k, s, chain) in zip(spans, chain_params, strict=True):
         c = corners if not curve.closed else np.concatenate([corners, corners + total])
         inner = c[(c > lo + tol) & (c < hi - tol)]
         s = np.mod(s - lo, total) + lo if curve.closed else s
         near = np.abs(s[None, :] - inner[:, None]).min(axis=1, initial=np.inf) if len(s) else []
         missed = np.flatnonzero(~(np.asarray(near) <= 1e3 * tol))
         if len(missed):
-            p = curve.xy(np.mod(inner[missed[:1]], total))[0]
-            _fail(f"curve {j}: its corner at {p.tolist()} is not a vertex of its chain")
+            corner = inner[missed[0]]
+            p = curve.xy(np.mod([corner], total))[0]
+            i = int(np.clip(np.searchsorted(s, corner), 1, len(s) - 1))
+            a, b = int(chain[i - 1]), int(chain[i])
+            others = {int(v) for other in chains if other is not chain for v in other}
+            shared = [v for v in (a, b) if v in others]
+            why = f" (vertex {shared[0]} is also on another chain: parts merged)" if shared else ""
+            _fail(
+                f"curve {j}: its corner at {p.tolist()} is not a vertex of chain {k}: the edge "
+                f"({a}, {b}) cuts across it{why}"
+            )
