@@ -614,7 +614,15 @@ def _check_coverage(j, curve, spans, boundary, allowance, tol) -> None:
 
 
 def _gaps(spans, total, closed, tol) -> list[tuple[float, float]]:
-    """The stretches of [0, total) (a circle when closed) that no span covers."""
+    """The stretches of [0, total) (a circle when closed) that no span covers.
+
+    Examples
+    --------
+    >>> _gaps([(0.2, 0.4)], 1.0, False, 1e-9)
+    [(0.0, 0.2), (0.4, 1.0)]
+    >>> _gaps([(0.5, 1.25), (0.125, 0.1875)], 1.0, True, 1e-9)  # one span wraps through 0
+    [(0.25, 0.5)]
+    """
     if any(hi - lo >= total - tol for lo, hi in spans):
         return []
     if closed:  # cut the circle at the start of the first span
@@ -623,6 +631,7 @@ def _gaps(spans, total, closed, tol) -> list[tuple[float, float]]:
             return [(0.0, total)]
         base = spans[0][0]
         spans = [(lo - base, hi - base) for lo, hi in spans]
+        spans += [(0.0, hi - total) for _, hi in spans if hi > total]  # wrapping through 0
         ends = [(total, total)]
     else:
         base, ends = 0.0, [(total, total)]
