@@ -755,6 +755,10 @@ KNOWN_BUGS = (
     ("curve vertex off the curve", r"new point\) is \S+ from the curve"),
     ("curve parts merged", r"visits vertex \d+ more than once|share the edge|parts merged\)"),
     ("curve end missing", r"neither an end of the curve nor on the domain boundary"),
+    (
+        "polyline corner lost",
+        r"is not a vertex of chain \d+: the edge \(\d+, \d+\) cuts across it$",
+    ),
     ("degenerate cell", r"is degenerate: smallest angle"),
     ("earlier curve lost", r"^the second insertion lost"),
 )

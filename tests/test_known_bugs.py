@@ -16,7 +16,7 @@ import warnings
 
 import numpy as np
 import pytest
-from fuzzcases import lost_edges, make_mesh
+from fuzzcases import Case, build, lost_edges, make_mesh
 
 from pvcurveinsert.core.curve import Curve
 from pvcurveinsert.core.errors import CurveClippedWarning, QualityWarning
@@ -212,6 +212,21 @@ def test_a_float32_line_is_inserted_to_its_end():
     insert_and_check(
         *grid(16), line, breaks="neither an end of the curve nor on the", kind="polyline"
     )
+
+
+@bug(
+    "a line sampled in float32 across a two-island mesh: one of its (rounding-kink) corners "
+    "is not a chain vertex, the chain edge cuts across it"
+)
+def test_a_float32_line_keeps_its_corners():
+    case = Case("islands", 0.05, 531445782, "unit", "float32_line", ISLANDS_LINE_U)
+    points, tris, line, opts = build(case)  # the fuzzer's exact mesh and line
+    insert_and_check(points, tris, line, breaks="cuts across it$", kind="polyline")
+
+
+ISLANDS_LINE_U = [0.969384, 0.284755, 0.801104, 0.272686, 0.828672, 0.79747, 0.444441, 0.819225]
+ISLANDS_LINE_U += [0.443514, 0.291469, 0.948072, 0.342791, 0.18239, 0.998921, 0.027967, 0.856742]
+ISLANDS_LINE_U += [0.586928, 0.826655, 0.931827, 0.880574, 0.582598, 0.400542, 0.670903, 0.15924]
 
 
 @pytest.mark.xfail(
