@@ -16,6 +16,8 @@ thousand.
 
 from __future__ import annotations
 
+import re
+
 from fuzzcases import CURVE_KINDS, MESH_KINDS, THEN, TRANSFORMS, Case, run_case
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
@@ -111,3 +113,26 @@ def test_a_known_case_replays_as_valid():
     case = Case("uniform", 0.1, 0, "unit", "open", [0.0, 0.1, 0.2, 0.9, 0.7] + [0.5] * 19)
     first, second = run_case(case), run_case(case)
     assert first.verdict == second.verdict == "valid", first.message
+
+
+def test_the_fuzz_script_counts_known_bugs_apart(tmp_path, capsys):
+    """benchmarks/fuzz.py end to end on a few cases: the tally line, known bugs counted apart,
+    the exit status 0 only without new invalid results or crashes."""
+    from test_benchmarks import load_script
+
+    fuzz_script = load_script("fuzz")
+    status = fuzz_script.main(
+        ["--cases", "6", "--seed", "3", "--quiet", "--failures", str(tmp_path)]
+    )
+    out = capsys.readouterr().out
+    tally = out.strip().splitlines()[-1]
+    m = re.fullmatch(
+        r"6 cases, (\d+) valid, (\d+) clear errors, (\d+) invalid \((\d+) of them known bugs\), "
+        r"(\d+) crashes",
+        tally,
+    )
+    assert m, tally
+    valid, errors, invalid, known, crashes = map(int, m.groups())
+    assert valid + errors + invalid + crashes == 6
+    assert status == (0 if invalid == known and crashes == 0 else 1)
+    assert len(list(tmp_path.glob("*.json"))) == invalid + crashes
