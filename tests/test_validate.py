@@ -475,6 +475,19 @@ def test_a_curve_edge_that_is_no_mesh_edge_is_refused(spline):
     expect(spline, res, "a curve edge is not an edge of the output mesh")
 
 
+def test_a_curve_edge_naming_a_missing_point_is_refused(spline):
+    res = spline.broken()
+    res.curve_edges = np.vstack([res.curve_edges, [[0, len(res.points)]]])
+    expect(spline, res, "a curve edge names a point that does not exist")
+
+
+def test_curve_point_ids_naming_missing_points_are_refused(spline):
+    res = spline.broken()
+    res.curve_point_ids = res.curve_point_ids.copy()
+    res.curve_point_ids[0] = len(res.points)
+    expect(spline, res, "curve_point_ids do not name one output point per curve point")
+
+
 def test_curve_points_elsewhere_than_their_output_points_are_refused(spline):
     res = spline.broken()
     res.curve_points = res.curve_points.copy()

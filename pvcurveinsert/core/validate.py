@@ -217,13 +217,14 @@ def check_result(
     ccw_in = in_tris if orient > 0 else in_tris[:, ::-1]
     ccw_out = tris if orient > 0 else tris[:, ::-1]
     tol = ON_BOUNDARY_ULPS * _EPS * _magnitude(in_xy)
-    _check_area(in_xy - origin, ccw_in, out_xy - origin, ccw_out, tol)
-    _check_boundary(in_xy, ccw_in, out_xy, ccw_out, opid, tol)
+    be_in = boundary_edges(ccw_in)
+    _check_area(in_xy - origin, ccw_in, out_xy - origin, ccw_out, be_in, tol)
+    _check_boundary(in_xy, be_in, out_xy, ccw_out, opid, tol)
     _check_locality(in_points, in_tris, result, in_point_data or {}, in_cell_data or {})
     chains = _check_chains(result)
     if curve is not None:
         curves = [curve] if not isinstance(curve, Sequence) else list(curve)
-        boundary = (in_xy[boundary_edges(ccw_in)], tol)
+        boundary = (in_xy[be_in], tol)
         _check_curves(result, chains, curves, boundary)
 
 
@@ -249,7 +250,7 @@ def _check_ids(in_xy, in_tris, result) -> None:
             ids = ids[ids >= 0]
             if len(ids) and ids.max() >= count:
                 _fail(f"{key} {int(ids.max())} is not an input {what} id")
-            if len(np.unique(ids)) != len(ids):
+            if len(ids) and np.bincount(ids, minlength=count).max() > 1:  # O(n), no sort
                 _fail(f"two output {what}s have the same {key}")
 
 
@@ -270,17 +271,16 @@ def _check_not_degenerate(xy, tris, status) -> None:
         )
 
 
-def _check_area(in_rel, in_tris, out_rel, tris, tol) -> None:
+def _check_area(in_rel, in_tris, out_rel, tris, be, tol) -> None:
     """The same total area, to the rounding of points put on sloped boundary edges."""
     a_in = float(signed_area(in_rel, in_tris).sum())
     a_out = float(signed_area(out_rel, tris).sum())
-    be = boundary_edges(in_tris)
     perimeter = float(np.linalg.norm(in_rel[be[:, 1]] - in_rel[be[:, 0]], axis=1).sum())
     if abs(a_in - a_out) > 1e-12 * abs(a_in) + 0.5 * tol * perimeter:
         _fail(f"total area changed from {a_in!r} to {a_out!r}")
 
 
-def _check_boundary(in_xy, in_tris, out_xy, tris, opid, tol) -> None:
+def _check_boundary(in_xy, be_in, out_xy, tris, opid, tol) -> None:
     """The boundary is the same point set, up to points added on it.
 
     Each output boundary edge lies on the input boundary (its ends and its
@@ -291,20 +291,19 @@ def _check_boundary(in_xy, in_tris, out_xy, tris, opid, tol) -> None:
     manifold, the output then covers the input's domain once: its direction
     and length need no check of their own.
     """
-    be_in, be_out = boundary_edges(in_tris), boundary_edges(tris)
+    be_out = boundary_edges(tris)
     a_in, b_in = in_xy[be_in[:, 0]], in_xy[be_in[:, 1]]
     a_out, b_out = out_xy[be_out[:, 0]], out_xy[be_out[:, 1]]
     vert = np.unique(be_out)
-    d, _ = nearest_segment(out_xy[vert], a_in, b_in)
-    far = np.flatnonzero(~(d <= tol))
+    far = np.flatnonzero(~within(out_xy[vert], a_in, b_in, tol))
     if len(far):
         v = int(vert[far[0]])
+        d, _ = nearest_segment(out_xy[[v]], a_in, b_in)
         _fail(
-            f"output boundary point {v} {out_xy[v].tolist()} is {d[far[0]]:.3g} from the "
+            f"output boundary point {v} {out_xy[v].tolist()} is {d[0]:.3g} from the "
             "input boundary: the domain changed"
         )
-    d, _ = nearest_segment(0.5 * (a_out + b_out), a_in, b_in)
-    far = np.flatnonzero(~(d <= tol))
+    far = np.flatnonzero(~within(0.5 * (a_out + b_out), a_in, b_in, tol))
     if len(far):
         e = be_out[far[0]].tolist()
         _fail(f"output boundary edge {e} cuts across the domain: the domain changed")
@@ -317,14 +316,67 @@ def _check_boundary(in_xy, in_tris, out_xy, tris, opid, tol) -> None:
     mine = back[in_vert]
     lost = in_vert[(mine < 0) | ~on_out[np.maximum(mine, 0)]]
     if len(lost):
-        d, _ = nearest_segment(in_xy[lost], a_out, b_out)
-        far = np.flatnonzero(~(d <= tol))
+        far = np.flatnonzero(~within(in_xy[lost], a_out, b_out, tol))
         if len(far):
             v = int(lost[far[0]])
+            d, _ = nearest_segment(in_xy[[v]], a_out, b_out)
             _fail(
                 f"input boundary point {v} {in_xy[v].tolist()} is not on the output boundary "
-                f"({d[far[0]]:.3g} from it): the domain changed"
+                f"({d[0]:.3g} from it): the domain changed"
             )
+
+
+def within(q: np.ndarray, a: np.ndarray, b: np.ndarray, tol: float) -> np.ndarray:
+    """Whether each point of ``q`` lies within ``tol`` of one of the segments ``a[k] b[k]``.
+
+    The same answer as ``nearest_segment(q, a, b)[0] <= tol``, in about
+    linear time: each segment is listed in the cells of a uniform grid that
+    its box, padded by ``tol``, overlaps, and each point is tested against
+    the segments of its cell only (a segment over more than 64 cells of a
+    row or column is tested against every point instead).
+
+    Examples
+    --------
+    >>> a, b = np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([[1.0, 0.0], [1.0, 1.0]])
+    >>> within(np.array([[0.5, 0.0], [1.0, 0.5], [0.5, 0.5]]), a, b, 1e-12).tolist()
+    [True, True, False]
+    """
+    q = np.asarray(q, dtype=np.float64).reshape(-1, 2)
+    out = np.zeros(len(q), dtype=bool)
+    if not len(q) or not len(a):
+        return out
+    lo, hi = np.minimum(a, b) - tol, np.maximum(a, b) + tol
+    size = max(float(np.median(np.max(hi - lo, axis=1))), np.finfo(float).tiny)
+    origin = lo.min(axis=0)
+    i0 = np.floor((lo - origin) / size).astype(np.int64)
+    i1 = np.floor((hi - origin) / size).astype(np.int64)
+    span = i1 - i0 + 1
+    long = np.flatnonzero((span > 64).any(axis=1))
+    if len(long):
+        out |= nearest_segment(q, a[long], b[long])[0] <= tol
+    short = np.flatnonzero((span <= 64).all(axis=1))
+    cells = span[short].prod(axis=1)
+    seg = np.repeat(short, cells)
+    k = np.arange(len(seg)) - np.repeat(np.cumsum(cells) - cells, cells)
+    w = np.repeat(span[short, 1], cells)
+    width = int(i1[:, 1].max()) + 2
+    key = (i0[seg, 0] + k // w) * width + i0[seg, 1] + k % w
+    order = np.argsort(key, kind="stable")
+    key, seg = key[order], seg[order]
+    c = np.floor((q - origin) / size).astype(np.int64)
+    qkey = c[:, 0] * width + c[:, 1]
+    inside = (c >= 0).all(axis=1) & (c[:, 1] < width)
+    first = np.searchsorted(key, qkey, side="left")
+    count = np.where(inside, np.searchsorted(key, qkey, side="right") - first, 0)
+    pq = np.repeat(np.arange(len(q)), count)
+    ps = seg[
+        np.repeat(first, count) + np.arange(len(pq)) - np.repeat(np.cumsum(count) - count, count)
+    ]
+    ab = b[ps] - a[ps]
+    t = np.sum((q[pq] - a[ps]) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-300)
+    d = np.hypot(*(a[ps] + np.clip(t, 0.0, 1.0)[:, None] * ab - q[pq]).T)
+    out[pq[d <= tol]] = True
+    return out
 
 
 def nearest_segment(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -382,7 +434,8 @@ def _check_locality(in_points, in_tris, result, in_pd, in_cd) -> None:
     a, b = result.points[fixed, :dim], in_points[opid[fixed], :dim]
     if not np.array_equal(np.ascontiguousarray(a).view(np.uint64), b.view(np.uint64)):
         _fail("an input point not marked moved changed its coordinates")
-    in_unchanged = np.unique(result.triangles[same].reshape(-1))
+    in_unchanged = np.zeros(len(result.points), dtype=bool)
+    in_unchanged[result.triangles[same]] = True
     if (pstat[in_unchanged] == names.MOVED).any():
         _fail("a cell marked unchanged has a moved vertex")
     for what, ins, outs, count, rows, src in (
@@ -426,10 +479,17 @@ def _check_chains(result) -> list[np.ndarray]:
         _fail("curve_point_ids do not name one output point per curve point")
     if not np.array_equal(result.curve_points[:, :2], result.points[ids, :2]):
         _fail("a curve point is not where its output point is")
-    und = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
-    mesh_keys = np.unique(und[:, 0] * n + und[:, 1])
     ce = np.sort(np.asarray(result.curve_edges, dtype=np.int64).reshape(-1, 2), axis=1)
+    if len(ce) and (ce.min() < 0 or ce.max() >= n):
+        _fail("a curve edge names a point that does not exist")
     curve_keys = np.unique(ce[:, 0] * n + ce[:, 1])
+    # The mesh edges at curve vertices only: one O(n) pass marks their cells.
+    on_curve = np.zeros(n, dtype=bool)
+    on_curve[ids] = True
+    on_curve[ce.reshape(-1)] = True
+    near = tris[on_curve[tris].any(axis=1)]
+    und = np.sort(np.concatenate([near[:, [0, 1]], near[:, [1, 2]], near[:, [2, 0]]]), axis=1)
+    mesh_keys = np.unique(und[:, 0] * n + und[:, 1])
     if not np.isin(curve_keys, mesh_keys).all():
         _fail("a curve edge is not an edge of the output mesh")
     chains, chain_keys = [], []
@@ -564,8 +624,7 @@ def _chain_span(k, curve, s, tol, chain, xy, boundary) -> tuple[float, float]:
 
 def _on_boundary(p: np.ndarray, boundary) -> np.ndarray:
     edges, tol = boundary
-    d, _ = nearest_segment(p, edges[:, 0], edges[:, 1])
-    return d <= tol
+    return within(p, edges[:, 0], edges[:, 1], tol)
 
 
 def _inside(p: np.ndarray, boundary) -> np.ndarray:
