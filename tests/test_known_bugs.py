@@ -1,0 +1,243 @@
+"""Open engine bugs that the contract checker exposes (issues 13 and 17): one reproducer each.
+
+Every test is a minimal insertion -- the exact mesh and curve -- that should
+give a result passing :func:`~pvcurveinsert.core.validate.check_result`, and
+today does not.  They are marked ``xfail(strict=True)``: each must fail in the
+way its reason names, and the day the engine is fixed it passes and the strict
+mark fails the suite, so the fix is noticed and the mark removed.  The fuzzer
+(``fuzzcases.KNOWN_BUGS``) recognises the same failures by their messages;
+``docs/robustness.md`` lists them under "Known failures (open)".
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import numpy as np
+import pytest
+from fuzzcases import Case, build, lost_edges, make_mesh
+
+from pvcurveinsert.core.curve import Curve
+from pvcurveinsert.core.errors import CurveClippedWarning, QualityWarning
+from pvcurveinsert.core.options import Options
+from pvcurveinsert.core.pipeline import run
+from pvcurveinsert.core.validate import InvalidResultError, check_result
+
+
+def grid(n: int):
+    """The structured n x n mesh of the unit square (as in test_validate)."""
+    g = np.linspace(0.0, 1.0, n + 1)
+    x, y = np.meshgrid(g, g)
+    pts = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    i, j = np.meshgrid(np.arange(n), np.arange(n))
+    v = (j * (n + 1) + i).ravel()
+    tris = np.concatenate(
+        [np.column_stack([v, v + 1, v + n + 2]), np.column_stack([v, v + n + 2, v + n + 1])]
+    )
+    return pts, tris.astype(np.int64)
+
+
+def holed_grid(n: int = 20):
+    """The grid with the square (0.4, 0.6)^2 cut out."""
+    pts, tris = grid(n)
+    c = pts[tris, :2].mean(axis=1)
+    keep = ~((np.abs(c[:, 0] - 0.5) < 0.1) & (np.abs(c[:, 1] - 0.5) < 0.1))
+    return pts, tris[keep]
+
+
+def insert_and_check(points, tris, control, breaks: str = "", **opts):
+    """Insert and run the contract check; the result.
+
+    ``breaks``: the pattern the checker's message must match when it fails
+    (a reproducer failing some other way fails for real, not as expected).
+    """
+    options = Options(**opts)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", QualityWarning)
+        warnings.simplefilter("ignore", CurveClippedWarning)
+        res = run(points, tris, [control], options)
+    curve = Curve(control, kind=options.kind, closed=options.closed)
+    try:
+        check_result(points, tris, res, curve=curve)
+    except InvalidResultError as exc:
+        if not re.search(breaks, str(exc)):
+            pytest.fail(f"fails otherwise than the known bug ({breaks!r}): {exc}")
+        raise
+    return res
+
+
+def circle(cx, cy, r, n=12):
+    a = np.linspace(0.0, 2 * np.pi, n + 1)
+    return np.column_stack([cx + r * np.cos(a), cy + r * np.sin(a)])
+
+
+ON_BOUNDARY = r"\(inner vertex, on the boundary, new point\) is \S+ from the curve"
+
+
+def bug(reason: str):
+    return pytest.mark.xfail(strict=True, raises=InvalidResultError, reason=f"issue 17: {reason}")
+
+
+@bug(
+    "a boundary crossing is found by bisection to 1e-12 of the curve length (clip._REL_TOL), "
+    "so the chain's end on the boundary is ~1e-13 off the curve, not on it to rounding"
+)
+def test_a_crossing_point_lies_on_the_curve():
+    insert_and_check(
+        *grid(16),
+        np.array([[-0.2, 0.3], [0.5, 0.55], [1.2, 0.4]]),
+        breaks=r"\(chain end, on the boundary, new point\) is \d\.\d+e-13 from the curve",
+    )
+
+
+@bug("a closed circle tangent to the boundary gets a curve vertex moved onto the boundary")
+def test_a_circle_tangent_to_the_boundary_keeps_its_vertices_on_it():
+    insert_and_check(*grid(16), circle(0.3, 0.5, 0.3), closed=True, breaks=ON_BOUNDARY)
+
+
+@bug("a circle tangent to the bottom side: a vertex moved 0.0019 onto the boundary")
+def test_a_circle_tangent_to_the_bottom_side_keeps_its_vertices_on_it():
+    insert_and_check(*grid(16), circle(0.5, 0.25, 0.25), closed=True, breaks=ON_BOUNDARY)
+
+
+@bug("a curve 0.001 outside a hole gets a vertex moved onto the hole's side")
+def test_a_curve_hugging_a_hole_keeps_its_vertices_on_it():
+    insert_and_check(
+        *holed_grid(), np.array([[0.2, 0.399], [0.5, 0.399], [0.8, 0.399]]), breaks=ON_BOUNDARY
+    )
+
+
+@bug("a spline passing 0.001 from a hole's side: a vertex moved onto the side")
+def test_a_spline_touching_a_hole_keeps_its_vertices_on_it():
+    insert_and_check(
+        *holed_grid(), np.array([[0.2, 0.35], [0.5, 0.399], [0.8, 0.35]]), breaks=ON_BOUNDARY
+    )
+
+
+@bug(
+    "with removal_factor=0 a curve end 0.001 from a mesh vertex is moved onto it "
+    "(the 5% reuse tolerance moves the curve)"
+)
+def test_a_curve_end_near_a_vertex_stays_where_it_is():
+    insert_and_check(
+        *grid(16),
+        np.array([[0.2, 0.3], [0.501, 0.5]]),
+        breaks=r"input point \d+\) is",
+        removal_factor=0.0,
+    )
+
+
+@bug("a polyline corner of 1 degree: the two legs are merged, the chain visits a vertex twice")
+def test_a_one_degree_corner_keeps_both_legs():
+    t = np.radians(1.0)
+    corner = np.array([[0.8, 0.5], [0.2, 0.5], [0.8, 0.5 + 0.6 * np.tan(t)]])
+    insert_and_check(*grid(16), corner, breaks="visits vertex .* more than once", kind="polyline")
+
+
+@bug(
+    "a 1-degree hairpin leaving one island of a two-island mesh: the piece coming back is "
+    "snapped onto the first piece's vertices, the two chains share an edge"
+)
+def test_a_hairpin_leaving_the_domain_keeps_its_two_pieces_apart():
+    xy, tris = make_mesh("islands", 0.14, 0)  # two squares, x < 0.45 and x > 0.55
+    points = np.column_stack([xy, np.zeros(len(xy))])
+    hairpin = np.array(
+        [[0.325, 0.3], [0.475, 0.3], [0.32502285, 0.29738214], [0.44502285, 0.29738214]]
+    )
+    insert_and_check(points, tris, hairpin, breaks="share the edge", kind="polyline")
+
+
+ROTATED_SIDE = [
+    [0.7745150553580905, 0.8627249336711559],
+    [0.7681059406484344, 0.8901099455141052],
+    [0.7610143609411445, 0.9205028916359714],
+    [0.7184458732181002, 0.9105307119741246],
+    [0.6758469659068458, 0.9005609779813264],
+    [0.6332480585955914, 0.8905912439885281],
+    [0.590649151284337, 0.8806215099957297],
+    [0.5480502439730827, 0.8706517760029314],
+    [0.5054513366618283, 0.8606820420101331],
+    [0.46285242935057397, 0.8507123080173348],
+    [0.4202535220393196, 0.8407425740245364],
+    [0.3776546147280652, 0.8307728400317381],
+    [0.33505570741681084, 0.8208031060389398],
+    [0.29245680010555647, 0.8108333720461415],
+    [0.24985789279430207, 0.8008636380533432],
+]
+
+
+@bug("a polyline along the boundary of a rotated square (round its corner): a cell of area 6e-19")
+def test_a_polyline_along_a_rotated_boundary_leaves_no_zero_area_cell():
+    xy, tris = make_mesh("rotated", 0.05, 348267117)  # Triangle pq30, the square turned
+    points = np.column_stack([xy, np.zeros(len(xy))])
+    insert_and_check(points, tris, np.array(ROTATED_SIDE), breaks="is degenerate", kind="polyline")
+
+
+@bug("a spline from side to side of a non-Delaunay mesh: a cell of area 6e-20, angle 1e-11")
+def test_a_spline_across_a_non_delaunay_mesh_leaves_no_zero_area_cell():
+    xy, tris = make_mesh("non_delaunay", 0.1, 1042839250)  # pq30 with a third of the quads flipped
+    points = np.column_stack([xy, np.zeros(len(xy))])
+    spline = np.array([[0.098506, 0.0], [0.6438158, 0.6764388], [0.451346, 1.0]])
+    insert_and_check(points, tris, spline, breaks="is degenerate")
+
+
+@bug(
+    "a 1-degree corner outside the domain: the piece re-entering 0.0018 from where the first "
+    "left starts at the first piece's last vertex, so its first edge cuts across the corner"
+)
+def test_a_curve_re_entering_beside_where_it_left_starts_on_itself():
+    xy, tris = make_mesh("islands", 0.14, 0)
+    points = np.column_stack([xy, np.zeros(len(xy))])
+    corner = np.array(
+        [
+            [0.85, 0.3],
+            [0.7, 0.3],
+            [1.0999390780625564, 0.3069809625749134],
+            [0.9799390780625564, 0.3069809625749134],
+        ]
+    )
+    insert_and_check(points, tris, corner, breaks=r"parts merged\)", kind="polyline")
+
+
+def float32_line(a, b, k: int) -> np.ndarray:
+    """k + 1 samples of the segment a-b stored in float32, as VTK's line source makes them."""
+    w = np.arange(k + 1)[:, None] / k
+    return ((1.0 - w) * np.asarray(a) + w * np.asarray(b)).astype(np.float32).astype(np.float64)
+
+
+@bug("a short line sampled in float32 (57 pieces) loses its last piece: the chain stops short")
+def test_a_float32_line_is_inserted_to_its_end():
+    line = float32_line([0.5079, 0.2195], [0.4777, 0.1093], 57)
+    insert_and_check(
+        *grid(16), line, breaks="neither an end of the curve nor on the", kind="polyline"
+    )
+
+
+@bug(
+    "a line sampled in float32 across a two-island mesh: one of its (rounding-kink) corners "
+    "is not a chain vertex, the chain edge cuts across it"
+)
+def test_a_float32_line_keeps_its_corners():
+    case = Case("islands", 0.05, 531445782, "unit", "float32_line", ISLANDS_LINE_U)
+    points, tris, line, opts = build(case)  # the fuzzer's exact mesh and line
+    insert_and_check(points, tris, line, breaks="cuts across it$", kind="polyline")
+
+
+ISLANDS_LINE_U = [0.969384, 0.284755, 0.801104, 0.272686, 0.828672, 0.79747, 0.444441, 0.819225]
+ISLANDS_LINE_U += [0.443514, 0.291469, 0.948072, 0.342791, 0.18239, 0.998921, 0.027967, 0.856742]
+ISLANDS_LINE_U += [0.586928, 0.826655, 0.931827, 0.880574, 0.582598, 0.400542, 0.670903, 0.15924]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=AssertionError,
+    reason="issue 13: a second curve 0.005 from the first erases the first one (all its edges)",
+)
+def test_a_second_curve_close_to_the_first_keeps_the_first():
+    points, tris = grid(16)
+    first = np.array([[0.1, 0.3], [0.5, 0.6], [0.9, 0.4]])
+    res1 = insert_and_check(points, tris, first)
+    res2 = insert_and_check(res1.points, res1.triangles, first + [0.0, 0.005])
+    lost = lost_edges(res1, res2)
+    assert lost == 0, f"{lost} of the first curve's {len(res1.curve_edges)} edges lost"
