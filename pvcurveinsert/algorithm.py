@@ -29,6 +29,7 @@ from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
 
 from .core.errors import CurveInsertError
 from .core.options import Options
+from .parallel import Comm, global_controller, insert_curve_mpi
 from .vtkio import insert_curve_vtk, mesh_state
 
 _DEFAULTS = Options()
@@ -180,6 +181,9 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
             output.Initialize()
         self.LastResult = None
         self._progress_floor = 0.0
+        controller = global_controller()
+        if controller is not None:  # pvbatch/pvserver under MPI: every rank is here
+            return self._request_data_mpi(Comm(controller), mesh, curve, outputs)
         state = mesh_state(mesh)
         if self._checked is not None and self._checked[0] != state:
             self._checked = None  # another or a modified mesh: let the old checks go
@@ -205,6 +209,29 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
             output.ShallowCopy(data)
         self.LastResult = result
         self._checked = (state, result.checked_mesh)
+        return 1
+
+    def _request_data_mpi(self, comm: Comm, mesh, curve, outputs) -> int:
+        """RequestData on one MPI rank (see :mod:`pvcurveinsert.parallel`).
+
+        Every rank gets the same outcome: its share of the outputs, or the same
+        error message on each rank's error output and empty outputs everywhere.
+        """
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                *produced, result = insert_curve_mpi(comm, mesh, curve, self.GetOptions())
+        except CurveInsertError as exc:
+            self._report(vtkCommand.ErrorEvent, str(exc))
+            return 0
+        except Exception as exc:  # VTK would swallow it: report it ourselves
+            detail = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+            self._report(vtkCommand.ErrorEvent, f"internal error {exc!r}; please report:\n{detail}")
+            return 0
+        self._forward(caught)
+        for output, data in zip(outputs, produced, strict=True):
+            output.ShallowCopy(data)
+        self.LastResult = result
         return 1
 
     def GetOutput(self, port: int = 0):

@@ -206,6 +206,7 @@ def _run(points, triangles, curves, options, data, progress, keep_stages, checke
             reused=prepared.reused,
         )
         result.checked_mesh = prepared.mesh
+        result.band_vertices = ctx.band.vertices  # the input points the band held
         ctx.timings["stitching"] = time.perf_counter() - t
         result.timings = dict(ctx.timings)
         result.timings["total"] = time.perf_counter() - t0

@@ -43,6 +43,9 @@ class InsertionResult:
         Output point id of each curve point.
     stage_snapshots : dict
         Optional intermediate meshes (only with ``keep_stages=True``).
+    band_vertices : (b,) int64 or None
+        Input ids of the points of the band the stages ran on (the parallel
+        run checks that each has its whole star on the gathering rank).
     checked_mesh : CheckedMesh or None
         The input's checks and whole-mesh measures, for a later run on the
         same, unchanged input (``pipeline.run(..., checked=)``).
@@ -63,6 +66,7 @@ class InsertionResult:
     curve_point_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     timings: dict = field(default_factory=dict)
     stage_snapshots: dict = field(default_factory=dict)
+    band_vertices: np.ndarray | None = field(default=None, repr=False)
     checked_mesh: object = field(default=None, repr=False)
 
     @property

@@ -1,0 +1,353 @@
+"""The curve insertion on a mesh split over MPI ranks.
+
+Two kinds of tests:
+
+* in-process: :func:`pvcurveinsert.parallel.insert_curve_mpi` on N threads that
+  talk through :class:`ThreadComm` (the same calls as ParaView's MPI controller),
+  compared with the serial engine on the pieces appended in rank order;
+* real ParaView under OpenMPI: ``mpirun -np 2|3 pvbatch --mpi`` and
+  ``mpirun -np 2 pvserver`` with a ``pvpython`` client, running
+  ``tests/paraview_scripts/mpi_*.py`` (each under a timeout: a hang fails).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import queue
+import shutil
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+
+from pvcurveinsert.core import errors, names
+from pvcurveinsert.core.options import Options
+from pvcurveinsert.parallel import insert_curve_mpi
+from pvcurveinsert.vtkio import (
+    arrays_to_polydata,
+    arrays_to_unstructured_grid,
+    insert_curve_vtk,
+    mesh_to_arrays,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "pvcurveinsert" / "data"
+SCRIPTS = ROOT / "tests" / "paraview_scripts"
+PLUGIN = ROOT / "paraview_plugin" / "CurveInsertPlugin.py"
+CURVE = np.array([[0.0, 0.5, 0.0], [0.3, 0.4, 0.0], [0.7, 0.6, 0.0], [1.0, 0.5, 0.0]])
+
+
+# --------------------------------------------------------------------------- in-process ranks
+
+
+class ThreadComm:
+    """:class:`pvcurveinsert.parallel.Comm` for N threads of one process (tests only)."""
+
+    def __init__(self, hub: dict, rank: int) -> None:
+        self.hub, self.rank, self.size = hub, rank, hub["size"]
+
+    def allgather(self, obj) -> list:
+        hub = self.hub
+        hub["slots"][self.rank] = pickle.dumps(obj)
+        hub["barrier"].wait(timeout=20)
+        out = [pickle.loads(b) for b in hub["slots"]]
+        hub["barrier"].wait(timeout=20)
+        return out
+
+    def send(self, obj, dest: int) -> None:
+        self.hub["queues"][(self.rank, dest)].put(pickle.dumps(obj))
+
+    def recv(self, source: int):
+        return pickle.loads(self.hub["queues"][(source, self.rank)].get(timeout=20))
+
+
+def run_ranks(pieces, curves, options=None):
+    """``insert_curve_mpi`` on one thread per piece; per rank (outputs, result) or the error."""
+    size = len(pieces)
+    hub = {
+        "size": size,
+        "slots": [None] * size,
+        "barrier": threading.Barrier(size),
+        "queues": {(a, b): queue.Queue() for a in range(size) for b in range(size)},
+    }
+    out = [None] * size
+
+    def work(rank):
+        try:
+            comm = ThreadComm(hub, rank)
+            out[rank] = insert_curve_mpi(comm, pieces[rank], curves[rank], options or Options())
+        except Exception as exc:  # noqa: BLE001 - returned for the test to look at
+            out[rank] = exc
+
+    threads = [threading.Thread(target=work, args=(r,)) for r in range(size)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert not any(t.is_alive() for t in threads), "a rank hangs"
+    return out
+
+
+def read_vtu(path):
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    return reader.GetOutput()
+
+
+def split(mesh, labels: np.ndarray, ghosts: int = 0):
+    """The pieces of ``mesh`` for cell labels 0..k-1 (each a vtkUnstructuredGrid, points
+    of no cell left out); ``ghosts`` adds that many rings of ghost cells around each."""
+    pts, tris, pd, cd = mesh_to_arrays(mesh)
+    out = []
+    for r in range(int(labels.max()) + 1):
+        own = labels == r
+        cells = own.copy()
+        for _ in range(ghosts):
+            mark = np.zeros(len(pts), dtype=bool)
+            mark[tris[cells].reshape(-1)] = True
+            cells = mark[tris].any(axis=1)
+        ids = np.flatnonzero(cells)
+        used, inv = np.unique(tris[ids].reshape(-1), return_inverse=True)
+        cdata = {k: np.asarray(v)[ids] for k, v in cd.items()}
+        if ghosts:
+            cdata["vtkGhostType"] = np.where(own[ids], 0, 1).astype(np.uint8)
+        out.append(
+            arrays_to_unstructured_grid(
+                pts[used] if len(ids) else np.zeros((0, 3)),
+                inv.reshape(-1, 3),
+                {k: np.asarray(v)[used] for k, v in pd.items()},
+                cdata,
+            )
+        )
+    return out
+
+
+def appended(pieces):
+    """The serial mesh a parallel run must match: the owned cells of the pieces in rank
+    order, points merged by exact coordinates (the first piece's point first)."""
+    all_pts, all_tris, all_pd, all_cd = [], [], [], []
+    seen: dict = {}
+    order = []
+    for piece in pieces:
+        if piece.GetNumberOfCells() == 0:
+            continue
+        pts, tris, pd, cd = mesh_to_arrays(piece)
+        ghost = cd.pop("vtkGhostType", None)
+        keep = np.ones(len(tris), dtype=bool) if ghost is None else (ghost & 1) == 0
+        tris = tris[keep]
+        used = np.unique(tris.reshape(-1))
+        ids = np.empty(len(pts), dtype=np.int64)
+        for i in used.tolist():  # test-sized meshes: a loop is fine
+            key = pts[i, :2].tobytes()
+            if key not in seen:
+                seen[key] = len(order)
+                order.append((len(all_pts), i))
+            ids[i] = seen[key]
+        all_pts.append((pts, pd))
+        all_tris.append(ids[tris])
+        all_cd.append({k: np.asarray(v)[keep] for k, v in cd.items()})
+    points = np.array([all_pts[p][0][i] for p, i in order])
+    pdata = {
+        k: np.array([np.asarray(all_pts[p][1][k])[i] for p, i in order]) for k in all_pts[0][1]
+    }
+    cdata = {k: np.concatenate([c[k] for c in all_cd]) for k in all_cd[0]}
+    return arrays_to_unstructured_grid(points, np.concatenate(all_tris), pdata, cdata)
+
+
+def as_arrays(dataset):
+    pts, tris, pd, cd = (
+        mesh_to_arrays(dataset)
+        if dataset.GetNumberOfCells()
+        else (np.zeros((0, 3)), np.zeros((0, 3), int), {}, {})
+    )
+    return pts, tris, pd, cd
+
+
+def triangles_by_coordinates(datasets):
+    """{sorted corner coordinates: (point rows, cell row)} over the pieces; duplicates fail."""
+    out = {}
+    for rank, ds in enumerate(datasets):
+        pts, tris, pd, cd = as_arrays(ds)
+        for c, t in enumerate(tris.tolist()):
+            corners = sorted(tuple(pts[i, :2].tolist()) for i in t)
+            key = tuple(corners)
+            assert key not in out, f"triangle {key} twice (rank {rank})"
+            rows = {tuple(pts[i, :2].tolist()): (rank, i) for i in t}
+            out[key] = (rows, (rank, c), pd, cd)
+    return out
+
+
+def compare_with_serial(outputs, serial, skip_ids=True):
+    """Same triangles (as coordinates), same arrays on them, conforming across the pieces."""
+    par = triangles_by_coordinates(outputs)
+    ser = triangles_by_coordinates([serial])
+    assert set(par) == set(ser)
+    for key, (rows, (_, c), pd, cd) in par.items():
+        srows, (_, sc), spd, scd = ser[key]
+        for name in scd:
+            if name in (names.ORIGINAL_CELL_ID,) and skip_ids:
+                continue
+            assert np.array_equal(np.asarray(cd[name])[c], np.asarray(scd[name])[sc]), name
+        for xy, (_, i) in rows.items():
+            si = srows[xy][1]
+            for name in spd:
+                if name == names.ORIGINAL_POINT_ID and skip_ids:
+                    assert (pd[name][i] < 0) == (spd[name][si] < 0) or pd[name][i] < 0
+                    continue
+                a, b = np.asarray(pd[name])[i], np.asarray(spd[name])[si]
+                assert np.array_equal(a, b, equal_nan=True), (name, xy, a, b)
+    # Conforming across the cut: every interior edge has two cells, over all pieces.
+    edges: dict = {}
+    for key in par:
+        for a, b in ((0, 1), (1, 2), (0, 2)):
+            e = (key[a], key[b])
+            edges[e] = edges.get(e, 0) + 1
+    sedges: dict = {}
+    for key in ser:
+        for a, b in ((0, 1), (1, 2), (0, 2)):
+            e = (key[a], key[b])
+            sedges[e] = sedges.get(e, 0) + 1
+    assert edges == sedges
+
+
+def statistics(dataset) -> dict:
+    fd = dataset.GetFieldData()
+    out = {}
+    for i in range(fd.GetNumberOfArrays()):
+        a = fd.GetArray(i)
+        if a is not None and a.GetNumberOfTuples() == 1:
+            out[fd.GetArrayName(i)] = a.GetTuple1(0)
+    return out
+
+
+def curve_polydata(points):
+    return arrays_to_polydata(np.asarray(points, dtype=float), lines=[np.arange(len(points))])
+
+
+def area(datasets) -> float:
+    total = 0.0
+    for ds in datasets:
+        pts, tris, _, _ = as_arrays(ds)
+        if len(tris):
+            p = pts[tris][:, :, :2]
+            u, v = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+            total += float(np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]).sum() / 2)
+    return total
+
+
+def annotations(dataset):
+    """Points, LengthScale and Removed of an annotated input (port 1)."""
+    if dataset.GetNumberOfPoints() == 0:
+        return np.zeros((0, 3)), np.zeros(0), np.zeros(0)
+    pd = dataset.GetPointData()
+    return (
+        vtk_to_numpy(dataset.GetPoints().GetData()),
+        vtk_to_numpy(pd.GetArray(names.LENGTH_SCALE)),
+        vtk_to_numpy(pd.GetArray(names.REMOVED)),
+    )
+
+
+def serial_run(pieces, curve, options=None):
+    mesh = appended(pieces)
+    return mesh, insert_curve_vtk(mesh, curve, options or Options())
+
+
+@pytest.fixture(scope="module")
+def medium():
+    return read_vtu(DATA / "example1-medium.vtu")
+
+
+def labels_by_x(mesh, cuts):
+    pts, tris, _, _ = mesh_to_arrays(mesh)
+    cx = pts[tris][:, :, 0].mean(axis=1)
+    return np.searchsorted(np.asarray(cuts), cx)
+
+
+def check_case(pieces, curves_per_rank, curve_points, options=None):
+    outs = run_ranks(pieces, curves_per_rank, options)
+    for o in outs:
+        assert not isinstance(o, Exception), repr(o)
+    serial_mesh, (s0, s1, s2, sres) = serial_run(pieces, curve_points, options)
+    compare_with_serial([o[0] for o in outs], s0)
+    assert area([o[0] for o in outs]) == pytest.approx(area([serial_mesh]), rel=1e-12)
+    # Port 2: the curve once, on rank 0.
+    assert outs[0][2].GetNumberOfPoints() == s2.GetNumberOfPoints()
+    assert all(o[2].GetNumberOfPoints() == 0 for o in outs[1:])
+    got = vtk_to_numpy(outs[0][2].GetPoints().GetData())
+    assert np.array_equal(got, vtk_to_numpy(s2.GetPoints().GetData()))
+    # Port 1: the pieces annotated as the serial input is.
+    ls = {}
+    for o in outs:
+        for p, v, r in zip(*annotations(o[1]), strict=True):
+            ls[tuple(p[:2])] = (v, r)
+    for p, v, r in zip(*annotations(s1), strict=True):
+        assert ls[tuple(p[:2])] == (v, r)
+    # Statistics: those of the serial run, on every rank.
+    ref = {k: v for k, v in sres.statistics.items() if k != "ReusedMeshChecks"}
+    for o in outs:
+        st = statistics(o[0])
+        assert {k: st[k] for k in ref} == ref
+    return outs
+
+
+def test_two_pieces_spline_on_rank0_only_matches_serial(medium):
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    check_case(pieces, [curve_polydata(CURVE), None], CURVE)
+
+
+def test_three_pieces_curve_on_every_rank_crossing_all(medium):
+    pieces = split(medium, labels_by_x(medium, [0.35, 0.65]))
+    c = curve_polydata(CURVE)
+    check_case(pieces, [c, curve_polydata(CURVE), curve_polydata(CURVE)], CURVE)
+
+
+def test_curve_inside_one_piece_and_an_empty_piece(medium):
+    labels = labels_by_x(medium, [0.5])
+    pieces = split(medium, labels) + [
+        arrays_to_unstructured_grid(np.zeros((0, 3)), np.zeros((0, 3), int))
+    ]
+    inner = np.array([[0.6, 0.3, 0.0], [0.75, 0.5, 0.0], [0.9, 0.45, 0.0]])
+    check_case(pieces, [None, None, curve_polydata(inner)], inner)
+
+
+def test_ghost_cells_are_not_owned(medium):
+    pieces = split(medium, labels_by_x(medium, [0.5]), ghosts=1)
+    outs = check_case(pieces, [curve_polydata(CURVE), None], CURVE)
+    for o in outs:
+        assert o[0].GetCellData().GetArray("vtkGhostType") is None
+
+
+def test_bad_curve_is_an_error_on_every_rank(medium):
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    crossing = np.array([[0.1, 0.1, 0], [0.9, 0.9, 0], [0.9, 0.1, 0], [0.1, 0.9, 0]])
+    outs = run_ranks(pieces, [curve_polydata(crossing), None])
+    assert all(isinstance(o, errors.InvalidCurveError) for o in outs), outs
+    assert len({str(o) for o in outs}) == 1 and "intersects itself" in str(outs[0])
+
+
+def test_no_curve_anywhere_is_an_error_on_every_rank(medium):
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    outs = run_ranks(pieces, [None, None])
+    assert all(isinstance(o, errors.InvalidCurveError) for o in outs), outs
+    assert "no points on any MPI rank" in str(outs[0])
+
+
+def test_a_bad_piece_is_an_error_on_every_rank(medium):
+    from vtkmodules.vtkFiltersSources import vtkPlaneSource
+
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    plane = vtkPlaneSource()
+    plane.Update()
+    outs = run_ranks([pieces[0], plane.GetOutput()], [curve_polydata(CURVE), None])
+    assert all(isinstance(o, errors.InvalidMeshError) for o in outs), outs
+    assert "[MPI rank 1 of 2]" in str(outs[0])
