@@ -12,21 +12,15 @@ Two kinds of tests:
 
 from __future__ import annotations
 
-import json
-import os
 import pickle
 import queue
-import shutil
-import socket
-import subprocess
 import sys
 import threading
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
 
 from pvcurveinsert.core import errors, names
@@ -40,6 +34,9 @@ from pvcurveinsert.vtkio import (
 )
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests" / "paraview_scripts"))
+from mpi_common import appended  # noqa: E402
+
 DATA = ROOT / "pvcurveinsert" / "data"
 SCRIPTS = ROOT / "tests" / "paraview_scripts"
 PLUGIN = ROOT / "paraview_plugin" / "CurveInsertPlugin.py"
@@ -130,38 +127,6 @@ def split(mesh, labels: np.ndarray, ghosts: int = 0):
             )
         )
     return out
-
-
-def appended(pieces):
-    """The serial mesh a parallel run must match: the owned cells of the pieces in rank
-    order, points merged by exact coordinates (the first piece's point first)."""
-    all_pts, all_tris, all_pd, all_cd = [], [], [], []
-    seen: dict = {}
-    order = []
-    for piece in pieces:
-        if piece.GetNumberOfCells() == 0:
-            continue
-        pts, tris, pd, cd = mesh_to_arrays(piece)
-        ghost = cd.pop("vtkGhostType", None)
-        keep = np.ones(len(tris), dtype=bool) if ghost is None else (ghost & 1) == 0
-        tris = tris[keep]
-        used = np.unique(tris.reshape(-1))
-        ids = np.empty(len(pts), dtype=np.int64)
-        for i in used.tolist():  # test-sized meshes: a loop is fine
-            key = pts[i, :2].tobytes()
-            if key not in seen:
-                seen[key] = len(order)
-                order.append((len(all_pts), i))
-            ids[i] = seen[key]
-        all_pts.append((pts, pd))
-        all_tris.append(ids[tris])
-        all_cd.append({k: np.asarray(v)[keep] for k, v in cd.items()})
-    points = np.array([all_pts[p][0][i] for p, i in order])
-    pdata = {
-        k: np.array([np.asarray(all_pts[p][1][k])[i] for p, i in order]) for k in all_pts[0][1]
-    }
-    cdata = {k: np.concatenate([c[k] for c in all_cd]) for k in all_cd[0]}
-    return arrays_to_unstructured_grid(points, np.concatenate(all_tris), pdata, cdata)
 
 
 def as_arrays(dataset):
@@ -277,7 +242,14 @@ def check_case(pieces, curves_per_rank, curve_points, options=None):
     outs = run_ranks(pieces, curves_per_rank, options)
     for o in outs:
         assert not isinstance(o, Exception), repr(o)
-    serial_mesh, (s0, s1, s2, sres) = serial_run(pieces, curve_points, options)
+    serial_mesh, serial = serial_run(pieces, curve_points, options)
+    same_as_serial([o[:3] for o in outs], serial_mesh, serial[:3])
+    return outs
+
+
+def same_as_serial(outs, serial_mesh, serial):
+    """Per rank (port0, port1, port2) against the serial run's three outputs."""
+    s0, s1, s2 = serial
     compare_with_serial([o[0] for o in outs], s0)
     assert area([o[0] for o in outs]) == pytest.approx(area([serial_mesh]), rel=1e-12)
     # Port 2: the curve once, on rank 0.
@@ -291,13 +263,13 @@ def check_case(pieces, curves_per_rank, curve_points, options=None):
         for p, v, r in zip(*annotations(o[1]), strict=True):
             ls[tuple(p[:2])] = (v, r)
     for p, v, r in zip(*annotations(s1), strict=True):
-        assert ls[tuple(p[:2])] == (v, r)
+        got = ls[tuple(p[:2])]
+        assert (got[0] == v or (np.isnan(v) and np.isnan(got[0]))) and got[1] == r
     # Statistics: those of the serial run, on every rank.
-    ref = {k: v for k, v in sres.statistics.items() if k != "ReusedMeshChecks"}
+    ref = {k: v for k, v in statistics(s0).items() if not k.startswith(("Time_", "Reused"))}
     for o in outs:
         st = statistics(o[0])
-        assert {k: st[k] for k in ref} == ref
-    return outs
+        assert {k: st.get(k) for k in ref} == ref
 
 
 def test_two_pieces_spline_on_rank0_only_matches_serial(medium):
