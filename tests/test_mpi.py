@@ -12,10 +12,16 @@ Two kinds of tests:
 
 from __future__ import annotations
 
+import json
+import os
 import pickle
 import queue
+import shutil
+import socket
+import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +41,7 @@ from pvcurveinsert.vtkio import (
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "paraview_scripts"))
+import mpi_common  # noqa: E402  (the scripts' helpers: the same code on both sides)
 from mpi_common import appended  # noqa: E402
 
 DATA = ROOT / "pvcurveinsert" / "data"
@@ -268,6 +275,8 @@ def same_as_serial(outs, serial_mesh, serial):
     # Statistics: those of the serial run, on every rank.
     ref = {k: v for k, v in statistics(s0).items() if not k.startswith(("Time_", "Reused"))}
     for o in outs:
+        if o[0].GetNumberOfCells() == 0 and o[0].GetFieldData().GetNumberOfArrays() == 0:
+            continue  # an empty piece that ParaView's parallel writer left out
         st = statistics(o[0])
         assert {k: st.get(k) for k in ref} == ref
 
@@ -323,3 +332,196 @@ def test_a_bad_piece_is_an_error_on_every_rank(medium):
     outs = run_ranks([pieces[0], plane.GetOutput()], [curve_polydata(CURVE), None])
     assert all(isinstance(o, errors.InvalidMeshError) for o in outs), outs
     assert "[MPI rank 1 of 2]" in str(outs[0])
+
+
+def test_a_pvtu_read_on_one_process_is_refused_with_paraview_advice(tmp_path, medium):
+    """Read serially, a .pvtu repeats the piece-interface points: the message names
+    ParaView's Clean to Grid (and PyVista's clean())."""
+    from vtkmodules.vtkIOXML import vtkXMLPUnstructuredGridReader
+
+    mpi_common.write_pvtu(split(medium, labels_by_x(medium, [0.5])), tmp_path / "two.pvtu")
+    reader = vtkXMLPUnstructuredGridReader()
+    reader.SetFileName(str(tmp_path / "two.pvtu"))
+    reader.Update()
+    with pytest.raises(errors.InvalidMeshError, match="Clean to Grid") as info:
+        insert_curve_vtk(reader.GetOutput(), CURVE)
+    assert "clean()" in str(info.value)
+
+
+# --------------------------------------------------------------------------- real ParaView + MPI
+
+TIMEOUT = 150  # seconds for one mpirun: a hang fails the test instead of the suite
+
+
+def _tool(name: str) -> str:
+    path = shutil.which(name)
+    if path is None:
+        msg = f"{name} not found: apt-get install paraview python3-paraview openmpi-bin"
+        if os.environ.get("CI", "").lower() not in ("", "0", "false", "no"):
+            pytest.fail(msg)
+        pytest.skip(msg)
+    return path
+
+
+def mpirun(n: int) -> list[str]:
+    cmd = [_tool("mpirun"), "-np", str(n), "--oversubscribe"]
+    if os.geteuid() == 0:
+        cmd.append("--allow-run-as-root")  # OpenMPI refuses root without it
+    return cmd
+
+
+@pytest.fixture(scope="module")
+def pv_env(tmp_path_factory):
+    """HOME with the documented .pth (docs/paraview.md): every rank imports the package."""
+    pvpython = _tool("pvpython")
+    home = tmp_path_factory.mktemp("home")
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VIRTUAL_ENV"))}
+    env |= {"HOME": str(home), "OMPI_MCA_btl_vader_single_copy_mechanism": "none"}
+    ask = [pvpython, "-c", "import site; print(site.getusersitepackages())"]
+    where = subprocess.run(ask, env=env, capture_output=True, text=True, timeout=60)
+    site = Path(where.stdout.strip().splitlines()[-1])
+    site.mkdir(parents=True)
+    package = tmp_path_factory.mktemp("pvpath")
+    (package / "pvcurveinsert").symlink_to(ROOT / "pvcurveinsert", target_is_directory=True)
+    (site / "pvcurveinsert-paraview.pth").write_text(
+        f"{package}\n{SCRIPTS}\n"
+        'import inspect; inspect.getargspec = getattr(inspect, "getargspec", '
+        "inspect.getfullargspec)\n"
+    )
+    return env
+
+
+def _case(name, mesh, file, curve, points):
+    return {"name": name, "mesh": mesh, "file": str(file), "curve": curve, "points": points}
+
+
+def run_cases(env, cmd_prefix, out, cases, extra=()):
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "cases.json").write_text(json.dumps(cases))
+    cmd = [
+        *cmd_prefix,
+        str(SCRIPTS / "mpi_cases.py"),
+        str(PLUGIN),
+        str(out),
+        str(out / "cases.json"),
+    ]
+    done = subprocess.run(
+        [*cmd, *extra], env=env, capture_output=True, text=True, timeout=TIMEOUT, check=False
+    )
+    serial = [c["name"] for c in cases if not c["name"].startswith("bad")]
+    if serial:
+        ref = [_tool("pvbatch"), str(SCRIPTS / "mpi_serial.py"), str(out), *serial]
+        subprocess.run(ref, env=env, capture_output=True, text=True, timeout=TIMEOUT, check=True)
+    return done
+
+
+@pytest.fixture(scope="module")
+def redistributed(pv_env, tmp_path_factory):
+    """mpirun -np 2 pvbatch --mpi on example1-medium.vtu split by RedistributeDataSet."""
+    out = tmp_path_factory.mktemp("mpi2")
+    file = DATA / "example1-medium.vtu"
+    cases = [
+        _case("spline", "redistribute", file, "spline", mpi_common.CURVE),
+        _case("every", "redistribute", file, "every", mpi_common.CURVE),
+        _case("bad", "redistribute", file, "spline", mpi_common.CROSSING),
+    ]
+    done = run_cases(pv_env, [*mpirun(2), _tool("pvbatch"), "--mpi"], out, cases)
+    return out, done
+
+
+@pytest.fixture(scope="module")
+def from_pvtu(pv_env, tmp_path_factory, medium):
+    """mpirun -np 3 pvbatch --mpi on .pvtu files of 3 pieces (one of them empty)."""
+    out = tmp_path_factory.mktemp("mpi3")
+    mpi_common.write_pvtu(split(medium, labels_by_x(medium, [0.35, 0.65])), out / "three.pvtu")
+    labels = labels_by_x(medium, [0.45])
+    labels = np.where(labels == 1, 2, 0)  # piece 1 empty
+    pieces = split(medium, labels)
+    mpi_common.write_pvtu(pieces, out / "holed.pvtu")
+    cases = [
+        _case("cross", "pvtu", out / "three.pvtu", "spline", mpi_common.CURVE),
+        _case("inner", "pvtu", out / "holed.pvtu", "every", mpi_common.INNER),
+    ]
+    done = run_cases(pv_env, [*mpirun(3), _tool("pvbatch"), "--mpi"], out, cases)
+    return out, done
+
+
+def load_case(folder: Path, ranks: int):
+    """(per-rank ports, serial input, serial ports) as the scripts wrote them."""
+    ext = {0: "pvtu", 1: "pvtu", 2: "pvtp"}
+    ports = [mpi_common.pieces_of(folder / f"port{p}.{ext[p]}", ranks) for p in (0, 1, 2)]
+    outs = [tuple(ports[p][r] for p in (0, 1, 2)) for r in range(ranks)]
+    serial = [mpi_common.read(folder / f"serial_port{p}.{ext[p][1:]}") for p in (0, 1, 2)]
+    return outs, mpi_common.read(folder / "serial_input.vtu"), serial
+
+
+@pytest.mark.parametrize("name", ["spline", "every"])
+def test_pvbatch_two_ranks_redistributed_matches_serial(redistributed, name):
+    out, done = redistributed
+    assert (out / "report.json").exists(), done.stderr[-3000:]
+    outs, mesh, serial = load_case(out / name, 2)
+    assert len(outs) == 2 and all(o[0].GetNumberOfCells() > 1000 for o in outs)
+    same_as_serial(outs, mesh, serial)
+
+
+def test_pvbatch_bad_curve_is_an_error_on_every_rank_without_a_hang(redistributed):
+    out, done = redistributed
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert done.stderr.count("ERROR: CurveInsert: curve 0 intersects itself") == 2
+    assert "Traceback" not in done.stderr
+    outs = [mpi_common.read(f) for f in sorted((out / "bad" / "port0").glob("*.vtu"))]
+    assert sum(o.GetNumberOfCells() for o in outs) == 0  # no partial output
+
+
+@pytest.mark.parametrize("name", ["cross", "inner"])
+def test_pvbatch_three_ranks_from_pvtu_matches_serial(from_pvtu, name):
+    out, done = from_pvtu
+    assert (out / "report.json").exists(), done.stderr[-3000:]
+    outs, mesh, serial = load_case(out / name, 3)
+    same_as_serial(outs, mesh, serial)
+    cells = [o[0].GetNumberOfCells() for o in outs]
+    if name == "inner":  # piece 1 is empty, and the curve lies in piece 2 only
+        assert cells[1] == 0 and cells[0] > 0 and cells[2] > 0
+        status = vtk_to_numpy(outs[0][0].GetCellData().GetArray(names.CELL_STATUS))
+        assert not status.any()  # rank 0's cells are not near the curve: untouched
+    else:  # the curve crosses every piece: each has new cells
+        for o in outs:
+            assert vtk_to_numpy(o[0].GetCellData().GetArray(names.CELL_STATUS)).any()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_pvserver_two_ranks_with_a_pvpython_client(pv_env, tmp_path):
+    port = _free_port()
+    server_cmd = [*mpirun(2), _tool("pvserver"), f"--server-port={port}", "--hostname=localhost"]
+    server = subprocess.Popen(
+        server_cmd, env=pv_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        deadline = time.monotonic() + 60
+        for line in server.stdout:  # wait until it listens
+            if "Accepting connection" in line or time.monotonic() > deadline:
+                break
+        file = DATA / "example1-medium.vtu"
+        cases = [
+            _case("spline", "redistribute", file, "spline", mpi_common.CURVE),
+            _case("bad", "redistribute", file, "spline", mpi_common.CROSSING),
+        ]
+        client = run_cases(
+            pv_env, [_tool("pvpython")], tmp_path, cases, extra=[f"localhost:{port}"]
+        )
+        _, server_err = server.communicate(timeout=TIMEOUT)
+    finally:
+        if server.poll() is None:
+            server.kill()
+            server.wait()
+    assert (tmp_path / "report.json").exists(), client.stderr[-3000:]
+    outs, mesh, serial = load_case(tmp_path / "spline", 2)
+    same_as_serial(outs, mesh, serial)
+    # The error reaches the client (ParaView's Output Messages) and every server rank.
+    assert "ERROR: CurveInsert: curve 0 intersects itself" in client.stderr
+    assert server_err.count("curve 0 intersects itself") == 2

@@ -384,7 +384,8 @@ def _check_duplicate_points(xy: np.ndarray, ids: np.ndarray) -> None:
         msg = (
             f"points {u} and {w} are both at {_fmt(xy[u])} and both used by cells, which "
             "therefore share no edge there (a crack in the mesh); merge duplicate points "
-            "first (e.g. pyvista's clean())"
+            "first: in ParaView the Clean to Grid filter (a .pvtu read by one process repeats "
+            "the points its pieces share), in PyVista clean()"
         )
         raise InvalidMeshError(msg)
 

@@ -1,4 +1,5 @@
 """mpirun -np N pvbatch --mpi mpi_cases.py PLUGIN OUTDIR CASES.json
+   pvpython mpi_cases.py PLUGIN OUTDIR CASES.json HOST:PORT   (a client of mpirun pvserver)
 
 Runs each case of CASES.json (a list of {"name", "mesh": "redistribute"|"pvtu",
 "file", "curve": "spline"|"every", "points"}) through "Curve Insert" in
@@ -15,6 +16,9 @@ import sys
 import paraview.simple as pvs
 
 plugin, out_dir, cases_file = sys.argv[1:4]
+if len(sys.argv) > 4:  # a client: the pipeline runs on the server's ranks
+    host, port = sys.argv[4].rsplit(":", 1)
+    pvs.Connect(host, int(port))
 pvs.LoadPlugin(plugin, remote=True, ns=globals())
 cases = json.load(open(cases_file))
 
@@ -80,3 +84,5 @@ def main():
 
 
 main()
+if len(sys.argv) > 4:
+    pvs.Disconnect()

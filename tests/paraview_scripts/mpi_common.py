@@ -119,15 +119,20 @@ def write_pvtu(pieces, path):
     path.write_text(text)
 
 
-def pieces_of(pvtu):
-    """The piece files of a .pvtu/.pvtp a parallel writer made, in piece order."""
+def pieces_of(pvtu, ranks=None):
+    """The pieces of a .pvtu/.pvtp that a parallel writer made, in rank order (a rank
+    with an empty piece writes no file: an empty dataset stands in for it)."""
     from pathlib import Path
+
+    from vtkmodules.vtkCommonDataModel import vtkPolyData, vtkUnstructuredGrid
 
     pvtu = Path(pvtu)
     folder = pvtu.with_suffix("")
     ext = ".vtp" if pvtu.suffix == ".pvtp" else ".vtu"
-    files = sorted(folder.glob(f"*{ext}"), key=lambda p: int(p.stem.rsplit("_", 1)[1]))
-    return [read(f) for f in files]
+    files = {int(p.stem.rsplit("_", 1)[1]): p for p in folder.glob(f"*{ext}")}
+    count = ranks if ranks is not None else max(files) + 1
+    empty = vtkPolyData if ext == ".vtp" else vtkUnstructuredGrid
+    return [read(files[k]) if k in files else empty() for k in range(count)]
 
 
 def write_json(path, data):
