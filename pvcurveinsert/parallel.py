@@ -70,7 +70,7 @@ GHOST = "vtkGhostType"
 DUPLICATE_CELL = 1  # vtkDataSetAttributes::DUPLICATECELL
 _TAG = 8117  # message tag of the point-to-point sends
 # Radius of the gathered band in largest edges near the curve, then doubled per retry.
-_FIRST_RADIUS = 10.0
+_FIRST_RADIUS = 4.0
 _ATTEMPTS = 4
 
 
@@ -358,10 +358,11 @@ def _interfaces(comm: Comm, piece: Piece, every: list[dict]) -> Interfaces:
     for q, other in enumerate(every):
         if q == comm.rank or len(other["cells"]) == 0 or len(me["keys"]) == 0:
             continue
-        ck = _keys(other["corners"].reshape(-1, 3)).reshape(-1, 3)
-        touch = (_lookup(me["keys"], ck.reshape(-1)) >= 0).reshape(-1, 3).any(axis=1)
-        if touch.any():
-            (before if q < comm.rank else after).append((q, other["corners"][touch]))
+        at = _lookup(me["keys"], _keys(other["corners"].reshape(-1, 3))).reshape(-1, 3)
+        touch = (at >= 0).any(axis=1)
+        if touch.any():  # (corners, their own ids or -1)
+            ids = np.where(at >= 0, me["ids"][np.maximum(at, 0)], -1)[touch]
+            (before if q < comm.rank else after).append((other["corners"][touch], ids))
     out.before, out.after = before, after
     # Boundary edges matched by a reversed edge of another rank are interfaces.
     out.true_boundary = _true_boundary(comm, piece, every)
@@ -402,20 +403,20 @@ def exact_length_scale(piece: Piece, inter: Interfaces) -> np.ndarray:
     """
     if piece.n == 0:
         return np.zeros(0)
-    blocks = [c for _, c in inter.before] + [piece.points[piece.tris]] + [c for _, c in inter.after]
-    corners = np.concatenate(blocks).reshape(-1, 3)
-    own_keys = _keys(piece.xy)
-    order = np.argsort(own_keys, kind="stable")
-    at = _lookup(own_keys[order], _keys(corners))
-    ids = np.where(at >= 0, order[np.maximum(at, 0)], -1)
+    ghosts = inter.before + inter.after
+    corners = np.concatenate([c for c, _ in ghosts]).reshape(-1, 3) if ghosts else np.zeros((0, 3))
+    gids = np.concatenate([i for _, i in ghosts]).reshape(-1) if ghosts else np.zeros(0, np.int64)
     # Corners of other ranks' cells away from my points: fresh ids past mine.
-    extra = np.flatnonzero(ids < 0)
+    extra = np.flatnonzero(gids < 0)
+    xy = piece.xy
     if len(extra):
         _, first, inv = np.unique(_keys(corners[extra]), return_index=True, return_inverse=True)
-        ids[extra] = piece.n + inv.reshape(-1)
+        gids = gids.copy()
+        gids[extra] = piece.n + inv.reshape(-1)
         xy = np.concatenate([piece.xy, corners[extra][first, :2]])
-    else:
-        xy = piece.xy
+    nb = sum(len(i) for _, i in inter.before)
+    g = gids.reshape(-1, 3)
+    ids = np.concatenate([g[:nb], piece.tris, g[nb:]])  # serial order
     tris = ids.reshape(-1, 3)
     area = measure_mesh(xy, tris, min_angle=False, length_scale=False, area_sums=True).area_sums
     ccw = tris if piece.orientation > 0 else tris[:, ::-1]
@@ -477,12 +478,8 @@ def _band_share(piece: Piece, inter: Interfaces, ls: np.ndarray, samples, radius
     # Completeness: all cells around a point, mine and the other ranks', are selected.
     total = np.bincount(piece.tris.reshape(-1), minlength=piece.n)
     chosen = np.bincount(piece.tris[cells].reshape(-1), minlength=piece.n)
-    own_keys = _keys(piece.xy)
-    order = np.argsort(own_keys, kind="stable")
-    for _, corners in inter.before + inter.after:
+    for corners, ids in inter.before + inter.after:
         flat = corners.reshape(-1, 3)
-        at = _lookup(own_keys[order], _keys(flat))
-        ids = np.where(at >= 0, order[np.maximum(at, 0)], -1).reshape(-1, 3)
         if radius is None:
             ghost_sel = np.ones(len(corners), dtype=bool)
         else:
@@ -764,10 +761,11 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     final_min = min(comm.allgather(low))
     n_unique = sum(comm.allgather(int(np.count_nonzero(inter.serial_key[:, 0] == comm.rank))))
     stats = _statistics(verdict, n_unique, common, final_min, comm.size, gather)
+    stats["MPIAttempts"] = np.array([attempt + 1])
     for category, text in verdict["warnings"]:
         warnings.warn(text, _warning_class(category), stacklevel=2)
     curve_out = verdict["curve"] if comm.rank == 0 else None
-    return _to_vtk(piece, mesh, out, stats, curve_out, time.perf_counter() - t0)
+    return _phase(comm, _to_vtk, piece, mesh, out, stats, curve_out, time.perf_counter() - t0)
 
 
 def _typical(comm: Comm, piece: Piece, common: dict) -> float:
