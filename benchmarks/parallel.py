@@ -68,6 +68,10 @@ inp = self.GetInputDataObject(0, 0)
 fd = inp.GetFieldData()
 t = fd.GetArray("Time_mpi_total") or fd.GetArray("Time_total")
 g = fd.GetArray("MPIGatheredCells")
+for k in range(fd.GetNumberOfArrays()):
+    name = fd.GetArrayName(k)
+    if name.startswith("Time_mpi_") and rank == 0:
+        print(f"PHASE {name[9:]} {fd.GetArray(k).GetTuple1(0):.3f} s", file=sys.stderr, flush=True)
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 print(f"RANK {rank} done cells {inp.GetNumberOfCells()} rss {rss:.0f} MB"
       f" time {t.GetTuple1(0) if t else -1:.2f} s gathered {g.GetTuple1(0) if g else -1:.0f}",
@@ -95,6 +99,9 @@ def worker(n: int) -> None:
 def run(cmd: list[str], env: dict) -> list[str]:
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=3600, check=False)
     lines = [ln for ln in done.stderr.splitlines() if ln.startswith("RANK ")]
+    phases = [ln for ln in done.stderr.splitlines() if ln.startswith("PHASE ")]
+    if phases:
+        print("rank 0's phases: " + ", ".join(p[6:] for p in phases))
     if done.returncode or not lines:
         sys.stderr.write(done.stderr[-4000:])
     return lines

@@ -253,11 +253,12 @@ class Piece:
         self.n, self.m = len(self.points), len(self.tris)
         if self.n:
             self.xy, self.z0 = planar_coordinates(self.points)
-            meas = measure_mesh(self.xy, self.tris, length_scale=False)
+            meas = measure_mesh(self.xy, self.tris, length_scale=False, area_sums=True)
             self.orientation, self.min_angle = meas.orientation, meas.min_angle
+            self.area_sums = meas.area_sums  # exact wherever all cells around are own
         else:
             self.xy, self.z0 = np.zeros((0, 2)), None
-            self.orientation, self.min_angle = 0, np.zeros(0)
+            self.orientation, self.min_angle, self.area_sums = 0, np.zeros(0), np.zeros(0)
         self.ccw = self.tris if self.orientation >= 0 else np.ascontiguousarray(self.tris[:, ::-1])
 
 
@@ -364,6 +365,7 @@ def _interfaces(comm: Comm, piece: Piece, every: list[dict]) -> Interfaces:
             ids = np.where(at >= 0, me["ids"][np.maximum(at, 0)], -1)[touch]
             (before if q < comm.rank else after).append((other["corners"][touch], ids))
     out.before, out.after = before, after
+    out.boundary_ids, out.boundary_cells = me["ids"], me["cells"]
     # Boundary edges matched by a reversed edge of another rank are interfaces.
     out.true_boundary = _true_boundary(comm, piece, every)
     return out
@@ -398,47 +400,68 @@ def exact_length_scale(piece: Piece, inter: Interfaces) -> np.ndarray:
     """Eq. (1) at every own point, with the whole star, summed in serial order.
 
     The arithmetic is that of :func:`~pvcurveinsert.core.measure.conforming_length_scale`
-    on a serial mesh: area sums over the cells in serial order, 2 pi inside,
-    the angle between the boundary edges at a boundary point.
+    on the serial mesh: area sums over the cells in serial order, over 2 pi inside,
+    over the angle between the two boundary edges at a boundary point.  Inside
+    the piece the own cells are the whole star (the sums of the piece's
+    measuring pass); at its boundary points the sums are made again over the
+    few cells around them, the other ranks' included, in serial order.
     """
     if piece.n == 0:
         return np.zeros(0)
-    ghosts = inter.before + inter.after
-    corners = np.concatenate([c for c, _ in ghosts]).reshape(-1, 3) if ghosts else np.zeros((0, 3))
-    gids = np.concatenate([i for _, i in ghosts]).reshape(-1) if ghosts else np.zeros(0, np.int64)
-    # Corners of other ranks' cells away from my points: fresh ids past mine.
-    extra = np.flatnonzero(gids < 0)
-    xy = piece.xy
-    if len(extra):
-        _, first, inv = np.unique(_keys(corners[extra]), return_index=True, return_inverse=True)
-        gids = gids.copy()
-        gids[extra] = piece.n + inv.reshape(-1)
-        xy = np.concatenate([piece.xy, corners[extra][first, :2]])
-    nb = sum(len(i) for _, i in inter.before)
-    g = gids.reshape(-1, 3)
-    ids = np.concatenate([g[:nb], piece.tris, g[nb:]])  # serial order
-    tris = ids.reshape(-1, 3)
-    area = measure_mesh(xy, tris, min_angle=False, length_scale=False, area_sums=True).area_sums
-    ccw = tris if piece.orientation > 0 else tris[:, ::-1]
-    boundary = _boundary_edges(ccw, len(xy))
+    area = piece.area_sums.copy()
+    ids = inter.boundary_ids
+    if len(ids):
+        xy, tris, local = _boundary_stars(piece, inter)
+        small = measure_mesh(xy, tris, min_angle=False, length_scale=False, area_sums=True)
+        area[ids] = small.area_sums[local]
     ls = area * (2.0 / 3.0 / (2.0 * np.pi))
-    inb = boundary[boundary[:, 1] < piece.n]  # edges into own points: their angle counts
-    if len(inb):
-        out_edges = boundary[boundary[:, 0] < piece.n]
-        org_sorted = np.argsort(out_edges[:, 0], kind="stable")
-        k = np.searchsorted(out_edges[org_sorted, 0], inb[:, 1])
-        nxt = out_edges[org_sorted[k], 1]
-        v = xy[inb[:, 1], :2]
-        a, b = xy[nxt, :2] - v, xy[inb[:, 0], :2] - v
-        ang = np.arctan2(
-            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
-        )
-        ang[ang <= 0.0] += 2.0 * np.pi
-        ls[inb[:, 1]] = area[inb[:, 1]] * (2.0 / 3.0) / ang
+    if len(ids):
+        ccw = tris if piece.orientation > 0 else tris[:, ::-1]
+        boundary = _boundary_edges(ccw, len(xy))
+        own = np.zeros(len(xy), dtype=bool)
+        own[local] = True
+        inb = boundary[own[boundary[:, 1]]]  # the boundary edges into own boundary points
+        out_edges = boundary[own[boundary[:, 0]]]
+        if len(inb):
+            org_sorted = np.argsort(out_edges[:, 0], kind="stable")
+            k = np.searchsorted(out_edges[org_sorted, 0], inb[:, 1])
+            nxt = out_edges[org_sorted[k], 1]
+            v = xy[inb[:, 1], :2]
+            a, b = xy[nxt, :2] - v, xy[inb[:, 0], :2] - v
+            ang = np.arctan2(
+                a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
+            )
+            ang[ang <= 0.0] += 2.0 * np.pi
+            back = np.full(len(xy), -1, dtype=np.int64)
+            back[local] = ids
+            at = back[inb[:, 1]]
+            ls[at] = area[at] * (2.0 / 3.0) / ang
     with np.errstate(invalid="ignore"):
         np.sqrt(ls, out=ls)
     ls[area == 0.0] = np.nan
-    return ls[: piece.n]
+    return ls
+
+
+def _boundary_stars(piece: Piece, inter: Interfaces):
+    """The cells around this piece's boundary points, in serial order: the other
+    ranks' before it, its own, the other ranks' after it; as (xy, triangles, the
+    positions of the boundary points in xy)."""
+    own_cells = piece.tris[inter.boundary_cells]
+    blocks = [i for _, i in inter.before] + [own_cells] + [i for _, i in inter.after]
+    corners = [c for c, _ in inter.before] + [piece.points[own_cells]] + [c for c, _ in inter.after]
+    ids = np.concatenate(blocks).reshape(-1)
+    flat = np.concatenate(corners).reshape(-1, 3)
+    used = np.unique(np.concatenate([ids[ids >= 0], inter.boundary_ids]))
+    out = np.empty(len(ids), dtype=np.int64)
+    known = ids >= 0
+    out[known] = np.searchsorted(used, ids[known])
+    xy = piece.xy[used]
+    extra = np.flatnonzero(~known)  # corners of other ranks' cells away from my points
+    if len(extra):
+        _, first, inv = np.unique(_keys(flat[extra]), return_index=True, return_inverse=True)
+        out[extra] = len(used) + inv.reshape(-1)
+        xy = np.concatenate([xy, flat[extra][first, :2]])
+    return xy, out.reshape(-1, 3), np.searchsorted(used, inter.boundary_ids)
 
 
 # --------------------------------------------------------------------------- the band
@@ -706,6 +729,24 @@ def _assemble_rank(piece: Piece, packet: dict, ls: np.ndarray, factor: float, co
 # --------------------------------------------------------------------------- the whole call
 
 
+class _Phases:
+    """``phase(fn, *args)``: :func:`_phase` on ``comm``, timed per function (this rank's
+    seconds, including the wait for the slowest rank at the end)."""
+
+    def __init__(self, comm: Comm) -> None:
+        self.comm, self.times = comm, {}
+
+    def __call__(self, fn, *args):
+        t = time.perf_counter()
+        try:
+            return _phase(self.comm, fn, *args)
+        finally:
+            self.add(fn.__name__.strip("_"), time.perf_counter() - t)
+
+    def add(self, name: str, seconds: float) -> None:
+        self.times[name] = self.times.get(name, 0.0) + seconds
+
+
 def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, options: Options):
     """The parallel insertion: every rank calls it with its pieces; returns this rank's
     ``(mesh_out, annotated, curve_out, result)`` or raises the same error on every rank.
@@ -714,28 +755,30 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     the gathering rank) are issued on every rank.
     """
     t0 = time.perf_counter()
-    piece = _phase(comm, Piece, mesh)
-    summaries = comm.allgather(_phase(comm, _piece_summary, piece))
-    common = _phase(comm, _check_pieces, summaries)
-    curves = _phase(comm, _local_curves, curve)
-    curves = _phase(comm, _unique_curves, comm.allgather(curves))
-    objs = _phase(comm, make_curves, curves, options)
-    published = comm.allgather(_phase(comm, _published_boundary, piece))
-    inter = _phase(comm, _interfaces, comm, piece, published)
-    ls = _phase(comm, exact_length_scale, piece, inter)
+    phase = _Phases(comm)
+    piece = phase(Piece, mesh)
+    summaries = comm.allgather(phase(_piece_summary, piece))
+    common = phase(_check_pieces, summaries)
+    curves = phase(_local_curves, curve)
+    curves = phase(_unique_curves, comm.allgather(curves))
+    objs = phase(make_curves, curves, options)
+    published = comm.allgather(phase(_published_boundary, piece))
+    inter = phase(_interfaces, comm, piece, published)
+    ls = phase(exact_length_scale, piece, inter)
     gather = int(np.argmax(common["counts"]))  # the rank holding most cells
     typical = _typical(comm, piece, common)
-    near = _phase(comm, _longest_near_edge, piece, _curve_samples(objs, typical), 2.0 * typical)
+    near = phase(_longest_near_edge, piece, _curve_samples(objs, typical), 2.0 * typical)
     h = max(comm.allgather(near)) or typical
     verdict = packets = None
     for attempt in range(_ATTEMPTS + 1):
         # Wider each time; the last attempt gathers every cell (always complete).
         radius = _FIRST_RADIUS * h * (2.0**attempt) if attempt < _ATTEMPTS else None
         samples = _curve_samples(objs, 0.5 * radius) if radius is not None else None
-        share = _phase(comm, _band_share, piece, inter, ls, samples, radius)
+        share = phase(_band_share, piece, inter, ls, samples, radius)
         if sum(comm.allgather(len(share["cells"]))) == 0:
-            _phase(comm, _raise_outside)
+            phase(_raise_outside)
         verdict = None
+        t = time.perf_counter()
         if comm.rank == gather:
             got = {r: comm.recv(r) for r in range(comm.size) if r != gather}
             got[gather] = share
@@ -744,11 +787,13 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
         else:
             comm.send(share, gather)
         verdict = comm.allgather(verdict)[gather]
+        phase.add("gather_and_engine", time.perf_counter() - t)
         if verdict["status"] == "error":
             name, text = verdict["error"]
             agree(comm, _error_class(name)(text) if comm.rank == gather else None)
         if verdict["status"] == "ok":
             break
+    t = time.perf_counter()
     if comm.rank == gather:
         for r in range(comm.size):
             if r != gather:
@@ -756,16 +801,18 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
         packet = packets[gather]
     else:
         packet = comm.recv(gather)
-    out = _phase(comm, _assemble_rank, piece, packet, ls, options.length_scale_factor, common)
+    phase.add("scatter", time.perf_counter() - t)
+    out = phase(_assemble_rank, piece, packet, ls, options.length_scale_factor, common)
     low = float(out[3][names.MIN_ANGLE].min()) if len(out[1]) else np.inf
     final_min = min(comm.allgather(low))
     n_unique = sum(comm.allgather(int(np.count_nonzero(inter.serial_key[:, 0] == comm.rank))))
     stats = _statistics(verdict, n_unique, common, final_min, comm.size, gather)
     stats["MPIAttempts"] = np.array([attempt + 1])
+    stats.update({f"Time_mpi_{k}": np.array([v]) for k, v in phase.times.items()})
     for category, text in verdict["warnings"]:
         warnings.warn(text, _warning_class(category), stacklevel=2)
     curve_out = verdict["curve"] if comm.rank == 0 else None
-    return _phase(comm, _to_vtk, piece, mesh, out, stats, curve_out, time.perf_counter() - t0)
+    return phase(_to_vtk, piece, mesh, out, stats, curve_out, time.perf_counter() - t0)
 
 
 def _typical(comm: Comm, piece: Piece, common: dict) -> float:

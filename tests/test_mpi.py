@@ -525,3 +525,29 @@ def test_pvserver_two_ranks_with_a_pvpython_client(pv_env, tmp_path):
     # The error reaches the client (ParaView's Output Messages) and every server rank.
     assert "ERROR: CurveInsert: curve 0 intersects itself" in client.stderr
     assert server_err.count("curve 0 intersects itself") == 2
+
+
+def test_a_curve_leaving_the_mesh_is_clipped_as_in_serial(medium):
+    """Clipping needs the whole mesh's boundary: the gathering rank gets it from all ranks."""
+    pieces = split(medium, labels_by_x(medium, [0.4, 0.7]))
+    long = np.array([[-0.2, 0.45, 0.0], [0.3, 0.4, 0.0], [0.7, 0.6, 0.0], [1.3, 0.5, 0.0]])
+    with pytest.warns(errors.CurveClippedWarning, match="leaves the mesh"):
+        check_case(pieces, [None, curve_polydata(long), None], long)
+
+
+def test_clockwise_cells_match_serial(medium):
+    pts, tris, pd, cd = mesh_to_arrays(medium)
+    cw = arrays_to_unstructured_grid(pts, tris[:, ::-1], pd, cd)
+    pieces = split(cw, labels_by_x(cw, [0.5]))
+    check_case(pieces, [curve_polydata(CURVE), None], CURVE)
+
+
+def test_a_gathered_band_too_narrow_is_widened_until_it_matches_serial(medium, monkeypatch):
+    """With a first radius of half an edge the band reaches cells that were not gathered:
+    the run is redone wider (MPIAttempts > 1), never accepted as it was."""
+    import pvcurveinsert.parallel as parallel
+
+    monkeypatch.setattr(parallel, "_FIRST_RADIUS", 0.5)
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    outs = check_case(pieces, [curve_polydata(CURVE), None], CURVE)
+    assert statistics(outs[0][0])["MPIAttempts"] > 1
