@@ -52,7 +52,7 @@ from .core.assemble import Slots
 from .core.band import points_near
 from .core.lengthscale import TriangleLocator
 from .core.measure import MeshMeasures, measure_mesh
-from .core.meshcheck import planar_coordinates
+from .core.meshcheck import edge_keys, planar_coordinates
 from .core.options import Options
 from .core.pipeline import run
 from .core.prepare import CheckedMesh, make_curves
@@ -192,20 +192,26 @@ def _lookup(sorted_keys: np.ndarray, keys: np.ndarray) -> np.ndarray:
     return np.where(sorted_keys[at] == keys, at, -1)
 
 
-def _directed_edges(tris: np.ndarray) -> np.ndarray:
-    return np.stack([tris[:, [1, 2, 0]], tris[:, [2, 0, 1]]], axis=-1).reshape(-1, 2)
-
-
 def _boundary_edges(tris: np.ndarray, n: int) -> np.ndarray:
-    """Directed edges of CCW ``tris`` with no reversed twin (pinches allowed)."""
+    """Directed edges of CCW ``tris`` used by one cell only (pinches allowed), sorted.
+
+    One sort of :func:`~pvcurveinsert.core.meshcheck.edge_keys`, as the serial check
+    makes it: an edge used twice has the same key but for the direction bit.
+    """
     if len(tris) == 0:
         return np.zeros((0, 2), dtype=np.int64)
-    e = _directed_edges(tris)
-    key = e[:, 0] * n + e[:, 1]
-    rev = np.sort(e[:, 1] * n + e[:, 0])
-    at = np.minimum(np.searchsorted(rev, key), len(rev) - 1)
-    b = e[rev[at] != key]
-    return b[np.lexsort((b[:, 1], b[:, 0]))]
+    key = edge_keys(np.asarray(tris, dtype=np.int64), n)
+    key.sort()
+    edge = key >> 1
+    single = np.ones(len(key), dtype=bool)
+    same = edge[1:] == edge[:-1]
+    single[1:] &= ~same
+    single[:-1] &= ~same
+    k = key[single]
+    a, b = np.divmod(k >> 1, n)
+    flipped = (k & 1).astype(bool)  # the edge runs from the larger id
+    out = np.column_stack([np.where(flipped, b, a), np.where(flipped, a, b)])
+    return out[np.lexsort((out[:, 1], out[:, 0]))]
 
 
 # --------------------------------------------------------------------------- the piece
