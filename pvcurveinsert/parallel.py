@@ -321,12 +321,15 @@ def _check_pieces(summaries: list[dict]) -> dict:
 
 
 class Interfaces:
-    """The interface points of one rank's piece and the cells around them elsewhere.
+    """What one rank learns about its piece's boundary from the others (see :func:`_interfaces`).
 
-    ``serial_key`` orders the own points as a serial run on the pieces
-    appended in rank order numbers them (rank of first appearance, id there);
-    ``ghost_*`` are the other ranks' cells at this rank's interface points in
-    serial order (coordinates, keys, rank).
+    ``serial_key`` (n, 2): each own point's (rank, id) in the rank that holds it
+    first -- the order in which a serial run on the pieces appended in rank order
+    numbers the points; ``before`` / ``after``: the other ranks' cells touching
+    this rank's boundary points, from lower / higher ranks in serial order, as
+    (corner coordinates (k, 3, 3), corner ids here or -1); ``boundary_ids`` and
+    ``boundary_cells``: this piece's boundary points and the cells touching them;
+    ``true_boundary``: this piece's boundary edges on the whole mesh's boundary.
     """
 
 
@@ -589,10 +592,6 @@ class Gathered:
         return CheckedMesh(
             xy, self.z0, self.ccw, measures, self.boundary, (len(xy), len(self.tris))
         )
-
-
-def _gather_rank(counts: list[int]) -> int:
-    return int(np.argmax(counts))
 
 
 # --------------------------------------------------------------------------- back to the ranks

@@ -251,7 +251,27 @@ def check_case(pieces, curves_per_rank, curve_points, options=None):
         assert not isinstance(o, Exception), repr(o)
     serial_mesh, serial = serial_run(pieces, curve_points, options)
     same_as_serial([o[:3] for o in outs], serial_mesh, serial[:3])
+    for piece, o in zip(pieces, outs, strict=True):
+        ids_point_into_the_own_piece(piece, o[0])
     return outs
+
+
+def ids_point_into_the_own_piece(piece, out):
+    """Under MPI the Original*Id arrays are ids in the rank's own input piece."""
+    if out.GetNumberOfCells() == 0:
+        return
+    pts, tris, _, _ = as_arrays(piece)
+    opts, otris, _, _ = as_arrays(out)
+    pd, cd = out.GetPointData(), out.GetCellData()
+    opid = vtk_to_numpy(pd.GetArray(names.ORIGINAL_POINT_ID))
+    status = vtk_to_numpy(pd.GetArray(names.POINT_STATUS))
+    ocid = vtk_to_numpy(cd.GetArray(names.ORIGINAL_CELL_ID))
+    cstat = vtk_to_numpy(cd.GetArray(names.CELL_STATUS))
+    kept = (opid >= 0) & (status != names.MOVED)
+    assert np.array_equal(opts[kept], pts[opid[kept]])
+    same = (ocid >= 0) & (cstat == 0)
+    assert same.sum() > 0.5 * len(ocid)
+    assert np.array_equal(opts[otris[same]], pts[tris[ocid[same]]])
 
 
 def same_as_serial(outs, serial_mesh, serial):
@@ -533,6 +553,15 @@ def test_a_curve_leaving_the_mesh_is_clipped_as_in_serial(medium):
     long = np.array([[-0.2, 0.45, 0.0], [0.3, 0.4, 0.0], [0.7, 0.6, 0.0], [1.3, 0.5, 0.0]])
     with pytest.warns(errors.CurveClippedWarning, match="leaves the mesh"):
         check_case(pieces, [None, curve_polydata(long), None], long)
+
+
+def test_polydata_pieces_stay_polydata(medium):
+    pieces = []
+    for p in split(medium, labels_by_x(medium, [0.5])):
+        pts, tris, pd, cd = mesh_to_arrays(p)
+        pieces.append(arrays_to_polydata(pts, tris, pd, cd))
+    outs = check_case(pieces, [curve_polydata(CURVE), None], CURVE)
+    assert all(o[0].IsA("vtkPolyData") and o[1].IsA("vtkPolyData") for o in outs)
 
 
 def test_clockwise_cells_match_serial(medium):
