@@ -517,7 +517,9 @@ def _free_port() -> int:
 
 def test_pvserver_two_ranks_with_a_pvpython_client(pv_env, tmp_path):
     port = _free_port()
-    server_cmd = [*mpirun(2), _tool("pvserver"), f"--server-port={port}", "--hostname=localhost"]
+    # pvserver listens on every interface: only a client with this id may connect.
+    connect_id = f"--connect-id={int.from_bytes(os.urandom(3), 'little') + 1}"
+    server_cmd = [*mpirun(2), _tool("pvserver"), f"--server-port={port}", connect_id]
     server = subprocess.Popen(
         server_cmd, env=pv_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
@@ -532,7 +534,7 @@ def test_pvserver_two_ranks_with_a_pvpython_client(pv_env, tmp_path):
             _case("bad", "redistribute", file, "spline", mpi_common.CROSSING),
         ]
         client = run_cases(
-            pv_env, [_tool("pvpython")], tmp_path, cases, extra=[f"localhost:{port}"]
+            pv_env, [_tool("pvpython"), connect_id], tmp_path, cases, extra=[f"localhost:{port}"]
         )
         _, server_err = server.communicate(timeout=TIMEOUT)
     finally:
