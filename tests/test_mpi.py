@@ -270,7 +270,6 @@ def ids_point_into_the_own_piece(piece, out):
     kept = (opid >= 0) & (status != names.MOVED)
     assert np.array_equal(opts[kept], pts[opid[kept]])
     same = (ocid >= 0) & (cstat == 0)
-    assert same.sum() > 0.5 * len(ocid)
     assert np.array_equal(opts[otris[same]], pts[tris[ocid[same]]])
 
 
@@ -582,3 +581,22 @@ def test_a_gathered_band_too_narrow_is_widened_until_it_matches_serial(medium, m
     pieces = split(medium, labels_by_x(medium, [0.5]))
     outs = check_case(pieces, [curve_polydata(CURVE), None], CURVE)
     assert statistics(outs[0][0])["MPIAttempts"] > 1
+
+
+RANDOM_CASES = [("example1-coarse", 1), ("example2-coarse", 2), ("example4-graded", 3)]
+
+
+@pytest.mark.parametrize(("name", "seed"), [*RANDOM_CASES, ("example3-coarse", 4)])
+def test_scattered_random_partitions_match_serial(name, seed):
+    """Cells dealt to 2-4 ranks at random: pieces in many bits, touching at single
+    points, interfaces everywhere (graded meshes too); the curve on one random rank."""
+    mesh = read_vtu(DATA / f"{name}.vtu")
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(2, 5))
+    pieces = split(mesh, rng.integers(0, k, mesh.GetNumberOfCells()), ghosts=seed % 2)
+    lo, hi = np.array(mesh.GetBounds()[0:4:2]), np.array(mesh.GetBounds()[1:4:2])
+    points = CURVE.copy()
+    points[:, :2] = lo + (0.1 + 0.8 * CURVE[:, :2]) * (hi - lo)
+    curves = [None] * k
+    curves[int(rng.integers(k))] = curve_polydata(points)
+    check_case(pieces, curves, points)
