@@ -283,6 +283,14 @@ def same_as_serial(outs, serial_mesh, serial):
     assert all(o[2].GetNumberOfPoints() == 0 for o in outs[1:])
     got = vtk_to_numpy(outs[0][2].GetPoints().GetData())
     assert np.array_equal(got, vtk_to_numpy(s2.GetPoints().GetData()))
+    for data, ref in (
+        (outs[0][2].GetPointData(), s2.GetPointData()),
+        (outs[0][2].GetCellData(), s2.GetCellData()),
+    ):
+        assert data.GetNumberOfArrays() == ref.GetNumberOfArrays() > 0
+        for i in range(ref.GetNumberOfArrays()):
+            name = ref.GetArrayName(i)
+            assert np.array_equal(vtk_to_numpy(data.GetArray(name)), vtk_to_numpy(ref.GetArray(i)))
     # Port 1: the pieces annotated as the serial input is.
     ls = {}
     for o in outs:
@@ -600,3 +608,26 @@ def test_scattered_random_partitions_match_serial(name, seed):
     curves = [None] * k
     curves[int(rng.integers(k))] = curve_polydata(points)
     check_case(pieces, curves, points)
+
+
+def test_a_curve_outside_the_mesh_is_an_error_on_every_rank(medium):
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    far = np.array([[5.0, 5.0, 0.0], [6.0, 5.5, 0.0]])
+    outs = run_ranks(pieces, [None, curve_polydata(far)])
+    assert all(isinstance(o, errors.InvalidCurveError) for o in outs), outs
+    assert len({str(o) for o in outs}) == 1 and "outside the mesh" in str(outs[0])
+
+
+def test_an_engine_failure_on_the_gathering_rank_is_an_internal_error_everywhere(
+    medium, monkeypatch
+):
+    import pvcurveinsert.parallel as parallel
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(parallel, "run", broken)
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    outs = run_ranks(pieces, [curve_polydata(CURVE), None])
+    assert all(isinstance(o, errors.InternalError) for o in outs), outs
+    assert len({str(o) for o in outs}) == 1 and "a bug" in str(outs[0])
