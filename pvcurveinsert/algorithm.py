@@ -25,7 +25,7 @@ from vtkmodules.vtkCommonDataModel import (
     vtkPolyData,
     vtkUnstructuredGrid,
 )
-from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
+from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm, vtkStreamingDemandDrivenPipeline
 
 from .core.errors import CurveInsertError
 from .core.options import Options
@@ -37,6 +37,21 @@ _DEFAULTS = Options()
 
 class _Aborted(Exception):
     """Raised from the progress callback when VTK asks the filter to abort."""
+
+
+def _distributed(info):
+    """The MPI controller when this update is one piece of a mesh split over its ranks.
+
+    ParaView under MPI asks each of its N ranks for piece k of N; a plain
+    ``Update()`` (one piece), even inside an MPI pvbatch, runs serially on the
+    process that asked -- the other ranks are not there to talk to.
+    """
+    key = vtkStreamingDemandDrivenPipeline.UPDATE_NUMBER_OF_PIECES()
+    pieces = info.Get(key) if info is not None and info.Has(key) else 1
+    controller = global_controller() if pieces > 1 else None
+    if controller is None or controller.GetNumberOfProcesses() != pieces:
+        return None
+    return controller
 
 
 def _closed_value(value):
@@ -181,7 +196,7 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
             output.Initialize()
         self.LastResult = None
         self._progress_floor = 0.0
-        controller = global_controller()
+        controller = _distributed(outInfo.GetInformationObject(0))
         if controller is not None:  # pvbatch/pvserver under MPI: every rank is here
             return self._request_data_mpi(Comm(controller), mesh, curve, outputs)
         state = mesh_state(mesh)

@@ -491,6 +491,14 @@ def test_pvbatch_two_ranks_redistributed_matches_serial(redistributed, name):
     same_as_serial(outs, mesh, serial)
 
 
+def test_pvbatch_plain_vtk_filter_on_rank0_runs_serially(redistributed):
+    """A CurveInsertFilter updated by the script itself (one piece) does not wait for the
+    other ranks, which never execute it."""
+    out, done = redistributed
+    report = json.loads((out / "report.json").read_text())
+    assert report["local"] > 288, done.stderr[-3000:]
+
+
 def test_pvbatch_bad_curve_is_an_error_on_every_rank_without_a_hang(redistributed):
     out, done = redistributed
     assert done.returncode == 0, done.stderr[-3000:]

@@ -77,8 +77,31 @@ def run_case(case):
     return cells
 
 
+def local_filter():
+    """The filter as a plain VTK algorithm on this rank alone (one piece): it must run
+    serially here, not wait for ranks that never execute it."""
+    from vtkmodules.vtkFiltersCore import vtkTriangleFilter
+    from vtkmodules.vtkFiltersSources import vtkLineSource, vtkPlaneSource
+
+    from pvcurveinsert.algorithm import CurveInsertFilter
+
+    plane = vtkPlaneSource()
+    plane.SetResolution(12, 12)
+    triangles = vtkTriangleFilter()
+    triangles.SetInputConnection(plane.GetOutputPort())
+    line = vtkLineSource()
+    line.SetPoint1(-0.4, -0.1, 0.0)
+    line.SetPoint2(0.4, 0.2, 0.0)
+    f = CurveInsertFilter()
+    f.SetInputConnection(0, triangles.GetOutputPort())
+    f.SetInputConnection(1, line.GetOutputPort())
+    f.Update()
+    return f.GetOutputDataObject(0).GetNumberOfCells()
+
+
 def main():
     report = {case["name"]: run_case(case) for case in cases}
+    report["local"] = local_filter()
     with open(os.path.join(out_dir, "report.json"), "w") as stream:
         json.dump(report, stream)
 
