@@ -482,6 +482,7 @@ def load_case(folder: Path, ranks: int):
     return outs, mpi_common.read(folder / "serial_input.vtu"), serial
 
 
+@pytest.mark.paraview
 @pytest.mark.parametrize("name", ["spline", "every"])
 def test_pvbatch_two_ranks_redistributed_matches_serial(redistributed, name):
     out, done = redistributed
@@ -491,6 +492,7 @@ def test_pvbatch_two_ranks_redistributed_matches_serial(redistributed, name):
     same_as_serial(outs, mesh, serial)
 
 
+@pytest.mark.paraview
 def test_pvbatch_plain_vtk_filter_on_rank0_runs_serially(redistributed):
     """A CurveInsertFilter updated by the script itself (one piece) does not wait for the
     other ranks, which never execute it."""
@@ -499,6 +501,7 @@ def test_pvbatch_plain_vtk_filter_on_rank0_runs_serially(redistributed):
     assert report["local"] > 288, done.stderr[-3000:]
 
 
+@pytest.mark.paraview
 def test_pvbatch_bad_curve_is_an_error_on_every_rank_without_a_hang(redistributed):
     out, done = redistributed
     assert done.returncode == 0, done.stderr[-3000:]
@@ -508,6 +511,7 @@ def test_pvbatch_bad_curve_is_an_error_on_every_rank_without_a_hang(redistribute
     assert sum(o.GetNumberOfCells() for o in outs) == 0  # no partial output
 
 
+@pytest.mark.paraview
 @pytest.mark.parametrize("name", ["cross", "inner"])
 def test_pvbatch_three_ranks_from_pvtu_matches_serial(from_pvtu, name):
     out, done = from_pvtu
@@ -530,6 +534,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.paraview
 def test_pvserver_two_ranks_with_a_pvpython_client(pv_env, tmp_path):
     port = _free_port()
     # pvserver listens on every interface: only a client with this id may connect.
