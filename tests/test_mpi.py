@@ -596,9 +596,9 @@ def test_clockwise_cells_match_serial(medium):
 def test_a_gathered_band_too_narrow_is_widened_until_it_matches_serial(medium, monkeypatch):
     """With a first radius of half an edge the band reaches cells that were not gathered:
     the run is redone wider (MPIAttempts > 1), never accepted as it was."""
-    import pvcurveinsert.parallel as parallel
+    from pvcurveinsert.parallel import driver
 
-    monkeypatch.setattr(parallel, "_FIRST_RADIUS", 0.5)
+    monkeypatch.setattr(driver, "_FIRST_RADIUS", 0.5)
     pieces = split(medium, labels_by_x(medium, [0.5]))
     outs = check_case(pieces, [curve_polydata(CURVE), None], CURVE)
     assert statistics(outs[0][0])["MPIAttempts"] > 1
@@ -623,6 +623,15 @@ def test_scattered_random_partitions_match_serial(name, seed):
     check_case(pieces, curves, points)
 
 
+@pytest.mark.parametrize("path", sorted((ROOT / "pvcurveinsert" / "parallel").glob("*.py")))
+def test_the_parallel_layer_imports_only_vtkmodules(path):
+    """It runs inside ParaView's Python on every rank: vtkmodules, numpy and the core."""
+    from test_layers import STDLIB, imported_roots
+
+    extra = imported_roots(path) - STDLIB - {"numpy", "vtkmodules", "__future__"}
+    assert not extra, f"{path.name} imports {sorted(extra)}"
+
+
 def test_a_curve_outside_the_mesh_is_an_error_on_every_rank(medium):
     pieces = split(medium, labels_by_x(medium, [0.5]))
     far = np.array([[5.0, 5.0, 0.0], [6.0, 5.5, 0.0]])
@@ -634,12 +643,12 @@ def test_a_curve_outside_the_mesh_is_an_error_on_every_rank(medium):
 def test_an_engine_failure_on_the_gathering_rank_is_an_internal_error_everywhere(
     medium, monkeypatch
 ):
-    import pvcurveinsert.parallel as parallel
+    from pvcurveinsert.parallel import gather
 
     def broken(*args, **kwargs):
         raise ZeroDivisionError("a bug")
 
-    monkeypatch.setattr(parallel, "run", broken)
+    monkeypatch.setattr(gather, "run", broken)
     pieces = split(medium, labels_by_x(medium, [0.5]))
     outs = run_ranks(pieces, [curve_polydata(CURVE), None])
     assert all(isinstance(o, errors.InternalError) for o in outs), outs
