@@ -607,6 +607,7 @@ def test_a_gathered_band_too_narrow_is_widened_until_it_matches_serial(medium, m
 RANDOM_CASES = [("example1-coarse", 1), ("example2-coarse", 2), ("example4-graded", 3)]
 
 
+@pytest.mark.filterwarnings("ignore::pvcurveinsert.core.errors.QualityWarning")  # as serial
 @pytest.mark.parametrize(("name", "seed"), [*RANDOM_CASES, ("example3-coarse", 4)])
 def test_scattered_random_partitions_match_serial(name, seed):
     """Cells dealt to 2-4 ranks at random: pieces in many bits, touching at single
