@@ -654,3 +654,32 @@ def test_an_engine_failure_on_the_gathering_rank_is_an_internal_error_everywhere
     outs = run_ranks(pieces, [curve_polydata(CURVE), None])
     assert all(isinstance(o, errors.InternalError) for o in outs), outs
     assert len({str(o) for o in outs}) == 1 and "a bug" in str(outs[0])
+
+
+def test_a_crack_inside_a_piece_is_refused_on_every_rank(medium):
+    """The whole mesh's boundary gets the serial checks on the gathering rank: here two
+    points at one place (a crack) inside rank 0's piece."""
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    pts, tris, pd, cd = mesh_to_arrays(pieces[0])
+    v = int(np.argmin(np.sum((pts[:, :2] - [0.25, 0.5]) ** 2, axis=1)))  # an inner point
+    star = np.flatnonzero((tris == v).any(axis=1))
+    east = star[pts[tris[star]][:, :, 0].mean(axis=1) > pts[v, 0]]
+    tris = tris.copy()
+    tris[east] = np.where(tris[east] == v, len(pts), tris[east])
+    pts = np.vstack([pts, pts[v]])
+    pd = {k: np.concatenate([np.asarray(a), np.asarray(a)[v : v + 1]]) for k, a in pd.items()}
+    pieces[0] = arrays_to_unstructured_grid(pts, tris, pd, cd)
+    outs = run_ranks(pieces, [curve_polydata(CURVE), None])
+    assert all(isinstance(o, errors.InvalidMeshError) for o in outs), outs
+    assert len({str(o) for o in outs}) == 1 and "Clean to Grid" in str(outs[0])
+
+
+def test_cells_overlapping_in_a_piece_are_refused_on_every_rank(medium):
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    pts, tris, pd, cd = mesh_to_arrays(pieces[1])
+    tris = np.vstack([tris, tris[:1]])  # one cell twice
+    cd = {k: np.concatenate([np.asarray(a), np.asarray(a)[:1]]) for k, a in cd.items()}
+    pieces[1] = arrays_to_unstructured_grid(pts, tris, pd, cd)
+    outs = run_ranks(pieces, [curve_polydata(CURVE), None])
+    assert all(isinstance(o, errors.InvalidMeshError) for o in outs), outs
+    assert "used twice on the same side" in str(outs[0]) and "[MPI rank 1 of 2]" in str(outs[0])

@@ -17,6 +17,7 @@ from ..core import errors, names
 from ..core.band import points_near
 from ..core.lengthscale import TriangleLocator
 from ..core.measure import MeshMeasures
+from ..core.meshcheck import _check_boundary_loops as check_boundary_loops
 from ..core.options import Options
 from ..core.pipeline import run
 from ..core.prepare import CheckedMesh
@@ -151,6 +152,15 @@ def _engine(shares: list[dict], common: dict, curves: list, options: Options) ->
     """
     try:
         gat = Gathered(shares, common, common["orientation"], common["z0"])
+        # The serial checks of the whole mesh's boundary, on the whole boundary
+        # (pinches, T-junctions, cracks, overlaps, nesting): the ranks sent all of it.
+        if len(gat.boundary):
+            check_boundary_loops(np.ascontiguousarray(gat.points[:, :2]), gat.boundary)
+    except errors.CurveInsertError as exc:
+        return {"status": "error", "error": (type(exc).__name__, str(exc))}
+    except Exception as exc:  # noqa: BLE001 - reported on every rank
+        return {"status": "error", "error": ("InternalError", f"internal error {exc!r}")}
+    try:
         everything = len(gat.tris) == common["cells"]
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")

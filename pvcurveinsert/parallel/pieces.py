@@ -46,6 +46,14 @@ def _boundary_edges(tris: np.ndarray, n: int) -> np.ndarray:
         return np.zeros((0, 2), dtype=np.int64)
     key = edge_keys(np.asarray(tris, dtype=np.int64), n)
     key.sort()
+    twice = np.flatnonzero(key[1:] == key[:-1])
+    if len(twice):  # the same directed edge in two cells: they overlap there
+        a, b = np.divmod(int(key[twice[0]]) >> 1, n)
+        msg = (
+            f"the edge between points {a} and {b} is used twice on the same side: cells "
+            "overlap there, or some turn the wrong way"
+        )
+        raise errors.InvalidMeshError(msg)
     edge = key >> 1
     single = np.ones(len(key), dtype=bool)
     same = edge[1:] == edge[:-1]
