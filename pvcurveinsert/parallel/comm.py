@@ -52,6 +52,13 @@ class Comm:
     """Python objects over a ``vtkMultiProcessController`` (pickled into byte arrays).
 
     Every rank must make the same collective calls in the same order.
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkParallelCore import vtkDummyController  # one process
+    >>> comm = Comm(vtkDummyController())
+    >>> comm.rank, comm.size, comm.allgather({"a": 1})
+    (0, 1, [{'a': 1}])
     """
 
     def __init__(self, controller) -> None:
@@ -94,6 +101,14 @@ def agree(comm: Comm, exc: BaseException | None) -> None:
 
     The exception keeps its class (one of :mod:`pvcurveinsert.core.errors`; anything
     else becomes an ``InternalError``) and its message names the rank it came from.
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkParallelCore import vtkDummyController
+    >>> agree(Comm(vtkDummyController()), errors.InvalidCurveError("no curve"))
+    Traceback (most recent call last):
+    ...
+    pvcurveinsert.core.errors.InvalidCurveError: no curve [MPI rank 0 of 1]
     """
     every = comm.allgather(None if exc is None else (type(exc).__name__, str(exc)))
     for rank, item in enumerate(every):

@@ -40,8 +40,33 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     """The parallel insertion: every rank calls it with its pieces; returns this rank's
     ``(mesh_out, annotated, curve_out, result)`` or raises the same error on every rank.
 
-    See the module docstring for the method.  Warnings of the engine (run on
-    the gathering rank) are issued on every rank.
+    See :mod:`pvcurveinsert.parallel` for the method.  Warnings of the engine
+    (run on the gathering rank) are issued on every rank.
+
+    Parameters
+    ----------
+    comm : Comm
+        Over ParaView's controller (``Comm(global_controller())``).
+    mesh : vtkUnstructuredGrid or vtkPolyData
+        This rank's piece of the triangle mesh (may be empty).
+    curve : vtkPolyData or None
+        This rank's curve input (may be empty: the curve is gathered from all ranks).
+    options : Options
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from vtkmodules.vtkParallelCore import vtkDummyController  # one rank
+    >>> from vtkmodules.vtkFiltersCore import vtkTriangleFilter
+    >>> from vtkmodules.vtkFiltersSources import vtkPlaneSource
+    >>> plane = vtkPlaneSource(); plane.SetResolution(8, 8)
+    >>> tri = vtkTriangleFilter(); tri.SetInputConnection(plane.GetOutputPort()); _ = tri.Update()
+    >>> curve = arrays_to_polydata(np.array([[-0.5, 0.1, 0], [0, -0.1, 0], [0.5, 0.1, 0]]),
+    ...                            lines=[np.arange(3)])
+    >>> out, annotated, line, result = insert_curve_mpi(
+    ...     Comm(vtkDummyController()), tri.GetOutput(), curve, Options())
+    >>> out.GetNumberOfCells(), result.statistics["MPIRanks"]
+    (134, 1)
     """
     t0 = time.perf_counter()
     phase = _Phases(comm)
