@@ -79,7 +79,6 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     published = comm.allgather(phase(_published_boundary, piece))
     inter = phase(_interfaces, comm, piece, published)
     ls = phase(exact_length_scale, piece, inter)
-    gather = int(np.argmax(common["counts"]))  # the rank holding most cells
     typical = _typical(comm, piece, common)
     near = phase(_longest_near_edge, piece, _curve_samples(objs, typical), 2.0 * typical)
     h = max(comm.allgather(near)) or typical
@@ -89,8 +88,10 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
         radius = _FIRST_RADIUS * h * (2.0**attempt) if attempt < _ATTEMPTS else None
         samples = _curve_samples(objs, 0.5 * radius) if radius is not None else None
         share = phase(_band_share, piece, inter, ls, samples, radius)
-        if sum(comm.allgather(len(share["cells"]))) == 0:
+        counts = comm.allgather(len(share["cells"]))
+        if sum(counts) == 0:
             phase(_raise_outside)
+        gather = int(np.argmax(counts))  # the rank holding most of them: the least to send
         verdict = None
         t = time.perf_counter()
         if comm.rank == gather:
