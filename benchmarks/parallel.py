@@ -68,13 +68,15 @@ inp = self.GetInputDataObject(0, 0)
 fd = inp.GetFieldData()
 t = fd.GetArray("Time_mpi_total") or fd.GetArray("Time_total")
 g = fd.GetArray("MPIGatheredCells")
+who = fd.GetArray("MPIGatherRank")
 for k in range(fd.GetNumberOfArrays()):
     name = fd.GetArrayName(k)
     if name.startswith("Time_mpi_") and rank == 0:
         print(f"PHASE {name[9:]} {fd.GetArray(k).GetTuple1(0):.3f} s", file=sys.stderr, flush=True)
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 print(f"RANK {rank} done cells {inp.GetNumberOfCells()} rss {rss:.0f} MB"
-      f" time {t.GetTuple1(0) if t else -1:.2f} s gathered {g.GetTuple1(0) if g else -1:.0f}",
+      f" time {t.GetTuple1(0) if t else -1:.2f} s gathered {g.GetTuple1(0) if g else -1:.0f}"
+      f" on rank {who.GetTuple1(0) if who else -1:.0f}",
       file=sys.stderr, flush=True)
 self.GetOutputDataObject(0).ShallowCopy(inp)
 """
