@@ -25,10 +25,11 @@ from vtkmodules.vtkCommonDataModel import (
     vtkPolyData,
     vtkUnstructuredGrid,
 )
-from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm
+from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm, vtkStreamingDemandDrivenPipeline
 
 from .core.errors import CurveInsertError, InternalError
 from .core.options import OPTIONS, Options, OptionSpec
+from .parallel import Comm, global_controller, insert_curve_mpi
 from .vtkio import insert_curve_vtk, mesh_state
 
 _DEFAULTS = Options()
@@ -36,6 +37,21 @@ _DEFAULTS = Options()
 
 class _Aborted(Exception):
     """Raised from the progress callback when VTK asks the filter to abort."""
+
+
+def _distributed(info):
+    """The MPI controller when this update is one piece of a mesh split over its ranks.
+
+    ParaView under MPI asks each of its N ranks for piece k of N; a plain
+    ``Update()`` (one piece), even inside an MPI pvbatch, runs serially on the
+    process that asked -- the other ranks are not there to talk to.
+    """
+    key = vtkStreamingDemandDrivenPipeline.UPDATE_NUMBER_OF_PIECES()
+    pieces = info.Get(key) if info is not None and info.Has(key) else 1
+    controller = global_controller() if pieces > 1 else None
+    if controller is None or controller.GetNumberOfProcesses() != pieces:
+        return None
+    return controller
 
 
 def _closed_value(value):
@@ -177,6 +193,9 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
             output.Initialize()
         self.LastResult = None
         self._progress_floor = 0.0
+        controller = _distributed(outInfo.GetInformationObject(0))
+        if controller is not None:  # pvbatch/pvserver under MPI: every rank is here
+            return self._request_data_mpi(Comm(controller), mesh, curve, outputs)
         state = mesh_state(mesh)
         if self._checked is not None and self._checked[0] != state:
             self._checked = None  # another or a modified mesh: let the old checks go
@@ -190,22 +209,43 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
         except _Aborted:
             self._report(vtkCommand.WarningEvent, "aborted; the outputs are empty")
             return 0
-        except (CurveInsertError, ValueError) as exc:  # the caller's to fix: the message says how
-            self._report(vtkCommand.ErrorEvent, str(exc))
-            return 0
-        except InternalError as exc:  # an engine invariant failed: a bug of ours
-            detail = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
-            self._report(vtkCommand.ErrorEvent, f"internal error {exc!r}; please report:\n{detail}")
-            return 0
         except Exception as exc:  # VTK would swallow it: report it ourselves
-            detail = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
-            self._report(vtkCommand.ErrorEvent, f"{type(exc).__name__}: {exc}\n{detail}")
-            return 0
+            return self._fail(exc)
         self._forward(caught)
         for output, data in zip(outputs, produced, strict=True):
             output.ShallowCopy(data)
         self.LastResult = result
         self._checked = (state, result.checked_mesh)
+        return 1
+
+    def _fail(self, exc: Exception) -> int:
+        """Report a failed run on VTK's error output (ParaView's Output Messages); 0."""
+        if isinstance(exc, (CurveInsertError, ValueError)):  # the caller's to fix: says how
+            self._report(vtkCommand.ErrorEvent, str(exc))
+            return 0
+        detail = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+        if isinstance(exc, InternalError):  # an engine invariant failed: a bug of ours
+            self._report(vtkCommand.ErrorEvent, f"internal error {exc!r}; please report:\n{detail}")
+        else:
+            self._report(vtkCommand.ErrorEvent, f"{type(exc).__name__}: {exc}\n{detail}")
+        return 0
+
+    def _request_data_mpi(self, comm: Comm, mesh, curve, outputs) -> int:
+        """RequestData on one MPI rank (see :mod:`pvcurveinsert.parallel`).
+
+        Every rank gets the same outcome: its share of the outputs, or the same
+        error message on each rank's error output and empty outputs everywhere.
+        """
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                *produced, result = insert_curve_mpi(comm, mesh, curve, self.GetOptions())
+        except Exception as exc:  # the same class and message on every rank
+            return self._fail(exc)
+        self._forward(caught)
+        for output, data in zip(outputs, produced, strict=True):
+            output.ShallowCopy(data)
+        self.LastResult = result
         return 1
 
     def GetOutput(self, port: int = 0):

@@ -342,6 +342,7 @@ def run(
             reused=prepared.reused,
         )
         result.checked_mesh = prepared.mesh
+        result.band_vertices = band.vertices  # the input points the band held
         timings["stitching"] = time.perf_counter() - t
         result.timings = dict(timings)
         result.timings["total"] = time.perf_counter() - t0
