@@ -33,39 +33,14 @@ from types import SimpleNamespace
 import numpy as np
 
 from .errors import InvalidCurveError, InvalidOptionError
-from .network import REL_TOL, Network, box_pairs, find_intersections
+from .network import REL_TOL, Network, _geometry, box_pairs, find_intersections
 
 K_PATH = 2.0  # a part counts when the path to it is longer than K_PATH times its distance
 C_DEFAULT = 0.5  # spacing = min(LS, c * lfs): two parts at distance d get about 2 points across
 _QUERY_CHUNK = 16384
 
 
-# ------------------------------------------------------------------ adapter
-def _geometry(curve) -> SimpleNamespace:
-    """The one place that reads the :class:`~.curve.Curve` API (a rename is fixed here).
-
-    Also takes a clipped piece (:class:`~.clip.SubCurve`), which has no
-    ``control_points``: its corner points are then evaluated.
-    """
-    lo, hi = curve.bbox
-    corner_s = np.asarray(curve.corner_s, dtype=np.float64)
-    ctrl = getattr(curve, "control_points", None)
-    if curve.kind == "polyline" and ctrl is not None:
-        corner_xy = np.asarray(ctrl, dtype=np.float64)  # the input points, bit for bit
-    else:
-        corner_xy = np.asarray(curve.xy(corner_s), dtype=np.float64)
-    return SimpleNamespace(
-        kind=curve.kind,
-        closed=bool(curve.closed),
-        length=float(curve.length),
-        corner_s=corner_s,
-        points=corner_xy,
-        n_control=0 if ctrl is None else len(ctrl),
-        lo=np.asarray(lo, dtype=np.float64),
-        hi=np.asarray(hi, dtype=np.float64),
-        xy=curve.xy,
-        samples=curve.polyline,
-    )
+# The Curve API is read in one place, network._geometry.
 
 
 # --------------------------------------------------------------- public API
