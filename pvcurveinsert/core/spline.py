@@ -142,12 +142,18 @@ def drop_straight_points(pts: np.ndarray, closed: bool) -> np.ndarray:
     A VTK Line Source samples its segment at 1000 points; keeping them all
     as corners would put 1000 vertices on a line a few cells long.  A point
     is dropped when the turn there is below 1e-9 rad (and the line goes on
-    forwards, not back).
+    forwards, not back), or when it lies within the rounding of its own
+    coordinates of the line through the corners either side of it
+    (:func:`drop_rounding_kinks`): a line sampled in float32 kinks by
+    ulps at every sample, by turns far above 1e-9 rad.
 
     Examples
     --------
     >>> drop_straight_points(np.array([[0.0, 0], [0.5, 0], [1, 0], [1, 1]]), False).tolist()
     [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+    >>> line = np.linspace([0.1, 0.2], [0.7, 0.5], 101).astype(np.float32).astype(float)
+    >>> len(drop_straight_points(line, False))  # float32 rounding kinks are no corners
+    2
     """
     if len(pts) < 3:
         return pts
@@ -163,7 +169,110 @@ def drop_straight_points(pts: np.ndarray, closed: bool) -> np.ndarray:
     keep = ~straight
     if closed and keep.sum() < 3:
         return pts
+    keep = drop_rounding_kinks(pts, closed, keep)
+    if closed and keep.sum() < 3:
+        return pts
     return pts[keep]
+
+
+# Rounding of a coordinate, relative to its magnitude: half an ulp of float32
+# when every coordinate is a float32 number (the curve was sampled or stored
+# in single precision, or is small integers or binary fractions, where the
+# bound is still far below any corner meant), of float64 otherwise.
+ROUNDING_FLOAT32 = 2.0**-24
+ROUNDING_FLOAT64 = 2.0**-53
+# A kink is rounding when the point lies within this many roundings (of the
+# largest coordinate of it and the corners either side) of the line between
+# those corners: each of the three points is off its true place by up to
+# sqrt(2) roundings; a few more cover sources that compute in single precision.
+KINK_ROUNDINGS = 8.0
+
+
+def coordinate_rounding(pts: np.ndarray) -> float:
+    """The relative rounding of the coordinates: :data:`ROUNDING_FLOAT32` when all are
+    float32 numbers, else :data:`ROUNDING_FLOAT64`.
+
+    The engine reads every curve as float64 (:mod:`.curveinput`), so the
+    precision the points were made in is known from their values alone.
+
+    Examples
+    --------
+    >>> coordinate_rounding(np.array([[0.1, 0.2]])) == ROUNDING_FLOAT64
+    True
+    >>> coordinate_rounding(np.float32([[0.1, 0.2]]).astype(float)) == ROUNDING_FLOAT32
+    True
+    """
+    with np.errstate(over="ignore"):
+        single = pts.astype(np.float32).astype(np.float64)
+    return ROUNDING_FLOAT32 if np.array_equal(single, pts) else ROUNDING_FLOAT64
+
+
+def drop_rounding_kinks(pts: np.ndarray, closed: bool, keep: np.ndarray) -> np.ndarray:
+    """``keep`` without the points whose kink is only the rounding of the coordinates.
+
+    A candidate lies within :data:`KINK_ROUNDINGS` roundings
+    (:func:`coordinate_rounding`) of the line through its neighbours, between
+    them.  Dropping candidates side by side could straighten a gentle arc
+    sampled finely, so the result is checked as Douglas–Peucker does: each
+    dropped candidate must lie within the bound of the chord between the
+    kept points either side of it, strictly between them; in each chord
+    that fails, the worst point is kept, until none fails (each round is one
+    vectorised pass).  Points ``keep`` already drops stay dropped; a real
+    corner (a turn of 1 degree over pieces longer than about 1e-4 of the
+    coordinates' magnitude in float32) is never within the bound.
+
+    Examples
+    --------
+    >>> p = np.array([[0.0, 0.0], [1.0, 1e-9], [2.0, 0.0]])
+    >>> drop_rounding_kinks(p, False, np.ones(3, bool)).tolist()  # 1e-9 is not float64 rounding
+    [True, True, True]
+    """
+    unit = KINK_ROUNDINGS * coordinate_rounding(pts)
+    n = len(pts)
+    mag = np.abs(pts).max(axis=1)
+    prev = np.roll(np.arange(n), 1)
+    nxt = np.roll(np.arange(n), -1)
+    near, inside = _chord_offsets(pts, prev, np.arange(n), nxt)
+    tol = unit * np.maximum(mag, np.maximum(mag[prev], mag[nxt]))
+    cand = keep & (near <= tol) & inside
+    if not closed:
+        cand[[0, -1]] = False
+    if not cand.any():
+        return keep
+    out = keep & ~cand
+    if not out.any():  # a closed curve of candidates only: start from two far points
+        far = int(np.argmax(np.sum((pts - pts[0]) ** 2, axis=1)))
+        out[[0, far]] = True
+    cand_idx = np.flatnonzero(cand & ~out)
+    while len(cand_idx):
+        kept = np.flatnonzero(out)
+        ring = np.concatenate([kept[-1:] - n, kept, kept[:1] + n]) if closed else kept
+        pos = np.searchsorted(ring, cand_idx)  # cand_idx is never a kept index
+        lo, hi = ring[pos - 1] % n, ring[pos] % n
+        near, inside = _chord_offsets(pts, lo, cand_idx, hi)
+        tol = unit * np.maximum(mag[cand_idx], np.maximum(mag[lo], mag[hi]))
+        score = np.where(inside, near / tol, np.inf)
+        bad = score > 1.0
+        if not bad.any():
+            break
+        order = np.lexsort((score[bad], pos[bad]))  # by chord, worst last
+        chord = pos[bad][order]
+        last = np.concatenate([chord[1:] != chord[:-1], [True]])
+        out[cand_idx[bad][order][last]] = True
+        cand_idx = cand_idx[~out[cand_idx]]
+    return out
+
+
+def _chord_offsets(pts, lo, mid, hi) -> tuple[np.ndarray, np.ndarray]:
+    """Distance of ``pts[mid]`` from the line ``pts[lo]`` -> ``pts[hi]``, and whether it
+    projects strictly between them."""
+    a, p, b = pts[lo], pts[mid], pts[hi]
+    d, q = b - a, p - a
+    length2 = np.sum(d * d, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        near = np.abs(d[:, 0] * q[:, 1] - d[:, 1] * q[:, 0]) / np.sqrt(length2)
+        t = np.sum(d * q, axis=1) / length2
+    return np.where(length2 > 0.0, near, np.inf), (t > 0.0) & (t < 1.0)
 
 
 def as_points(pts, what: str) -> np.ndarray:
