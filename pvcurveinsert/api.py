@@ -25,6 +25,7 @@ def insert_curve(
     kind: str = "spline",
     closed: bool | None = None,
     length_scale_factor: float = 1.0,
+    max_chord_error: float = 0.0,
     removal_factor: float = 0.5,
     equidistribution: str = "gauss-seidel",
     equidistribution_tolerance: float = 0.01,

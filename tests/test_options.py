@@ -327,13 +327,13 @@ def _changed(name: str, **changes) -> tuple[OptionSpec, ...]:
 
 
 NEW_OPTION = OptionSpec(
-    "max_chord_error",
+    "max_normal_error",
     float,
     0.0,
     "A new option nobody added to the fronts.",
-    cli=("--max-chord-error",),
-    vtk="MaxChordError",
-    label="Max Chord Error",
+    cli=("--max-normal-error",),
+    vtk="MaxNormalError",
+    label="Max Normal Error",
     low=0.0,
     high=1.0,
 )

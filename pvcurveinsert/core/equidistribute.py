@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .chorderror import spacing_cap
 from .curve import Curve
 from .errors import CurveInsertError, InvalidCurveError, InvalidOptionError
 
@@ -71,6 +72,25 @@ class CurveLengthScale:
                 f"({xy[k, 0]:.6g}, {xy[k, 1]:.6g}), is {ls[k]}; it must be positive"
             )
             raise CurveInsertError(msg)
+        self._set(s, ls)
+
+    @classmethod
+    def from_table(cls, curve: Curve, s: np.ndarray, ls: np.ndarray) -> CurveLengthScale:
+        """A table of given rows: LS ``ls`` (positive) at the ascending arc lengths ``s``.
+
+        Examples
+        --------
+        >>> c = Curve([[0, 0], [2, 0]], kind="polyline")
+        >>> t = CurveLengthScale.from_table(c, np.array([0.0, 2.0]), np.array([1.0, 3.0]))
+        >>> round(t.at(1.0), 12)
+        2.0
+        """
+        table = cls.__new__(cls)
+        table.curve = curve
+        table._set(np.asarray(s, dtype=np.float64), np.asarray(ls, dtype=np.float64))
+        return table
+
+    def _set(self, s: np.ndarray, ls: np.ndarray) -> None:
         self.s, self.ls = np.ascontiguousarray(s), np.ascontiguousarray(ls)
         # The loops on Python floats read the table through memoryviews: the
         # same numbers, and no list of ~10^5 floats to make (bisect takes them too).
@@ -191,6 +211,33 @@ class PlacementResult:
     piece_sweeps: tuple = ()
     corner_index: np.ndarray = None
     closed: bool = False
+    spacing: CurveLengthScale | None = None  # the capped table when max_chord_error is on
+
+
+def chord_capped(table: CurveLengthScale, field, bound: float) -> CurveLengthScale:
+    """``table`` with its LS capped where a chord of that length would leave the curve
+    by more than ``bound`` times the LS (see :mod:`.chorderror`).
+
+    The rows are made finer first when the cap is below 32 rows' spacing (as
+    the default table resolves the LS itself), unless ``field`` is itself a
+    table; the LS of the rows stays the field's.
+
+    Examples
+    --------
+    >>> t = np.linspace(0, np.pi, 9)
+    >>> c = Curve(np.c_[np.cos(t), np.sin(t)])
+    >>> flat = CurveLengthScale(c, lambda p: np.full(len(p), 0.5))
+    >>> capped = chord_capped(flat, lambda p: np.full(len(p), 0.5), 0.01)
+    >>> bool(capped.at(1.5) < 0.25), round(flat.at(1.5), 12)
+    (True, 0.5)
+    """
+    curve = table.curve
+    cap = spacing_cap(curve, table.s, table.ls, bound)
+    fine = float(np.min(cap)) / 32.0
+    if fine < float(np.max(np.diff(table.s))) and not isinstance(field, CurveLengthScale):
+        table = CurveLengthScale(curve, field, spacing=max(fine, curve.length / 200_000.0))
+        cap = spacing_cap(curve, table.s, table.ls, bound)
+    return CurveLengthScale.from_table(curve, table.s, np.minimum(table.ls, cap))
 
 
 def _table(curve: Curve, field) -> CurveLengthScale:
@@ -451,6 +498,7 @@ def place_curve_points(
     method: str = "gauss-seidel",
     tol: float = 0.01,
     max_sweeps: int = 10_000,
+    max_chord_error: float = 0.0,
 ) -> PlacementResult:
     """Initial placement then equidistribution, piece by piece between corners.
 
@@ -468,6 +516,10 @@ def place_curve_points(
     tol : float, default: 0.01
         Gauss–Seidel stopping tolerance (relative total movement per sweep).
     max_sweeps : int, default: 10000
+    max_chord_error : float, default: 0.0
+        When positive, the LS is capped where a chord would deviate from the
+        curve by more than this many LS (:func:`chord_capped`); the capped
+        table is returned as ``spacing``.  0: the paper's spacing.
 
     Examples
     --------
@@ -480,6 +532,9 @@ def place_curve_points(
         msg = f"method must be one of {METHODS}, got {method!r}"
         raise InvalidOptionError(msg)
     table = _table(curve, field)
+    capped = None
+    if max_chord_error > 0.0:
+        table = capped = chord_capped(table, field, max_chord_error)
     bounds = curve.corner_s.tolist()
     if curve.closed:
         bounds.append(curve.length)
@@ -508,6 +563,7 @@ def place_curve_points(
         piece_sweeps=tuple(sweeps),
         corner_index=corner_index.astype(np.int64),
         closed=curve.closed,
+        spacing=capped,
     )
 
 
@@ -527,6 +583,7 @@ __all__ = [
     "METHODS",
     "CurveLengthScale",
     "PlacementResult",
+    "chord_capped",
     "exact",
     "gauss_seidel",
     "initial_placement",

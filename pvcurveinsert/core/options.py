@@ -163,6 +163,20 @@ OPTIONS: tuple[OptionSpec, ...] = (
         metavar="F",
     ),
     OptionSpec(
+        "max_chord_error",
+        float,
+        0.0,
+        "Largest deviation of a chord between consecutive curve vertices from the curve, in "
+        "local length scales: where the curve bends tighter, the spacing shrinks (graded back "
+        "to the length scale); 0: the paper's spacing from the mesh alone.",
+        cli=("--max-chord-error",),
+        vtk="MaxChordError",
+        label="Max Chord Error",
+        low=0.0,
+        high=1.0,
+        metavar="E",
+    ),
+    OptionSpec(
         "removal_factor",
         float,
         0.5,

@@ -61,6 +61,7 @@ class CurveRun:
     sweeps: int
     points: np.ndarray
     chain: list = field(default_factory=list)
+    spacing: np.ndarray | None = None  # the capped spacing at the points (max_chord_error)
 
 
 @dataclass
@@ -100,10 +101,12 @@ def place(state: BandState) -> None:
             method=opt.equidistribution,
             tol=opt.equidistribution_tolerance,
             max_sweeps=opt.max_sweeps,
+            max_chord_error=opt.max_chord_error,
         )
         # Extra points where a chord would cut through a hole or a concave corner.
         s0, s1, points = chords_inside(c, placed.s_initial, placed.s_final, state.domain)
-        state.curves.append(CurveRun(c, s0, s1, placed.sweeps, points))
+        spacing = None if placed.spacing is None else placed.spacing(s1)
+        state.curves.append(CurveRun(c, s0, s1, placed.sweeps, points, spacing=spacing))
         state.sweeps += int(placed.sweeps)
 
 
@@ -126,6 +129,8 @@ def insert(state: BandState) -> None:
     for k, run_ in enumerate(state.curves):
         pts = run_.points
         ls = state.field(pts)
+        if run_.spacing is not None:  # points closer than LS: tolerances of their spacing
+            ls = np.minimum(ls, run_.spacing)
         run_.chain = insert_curve_points(state.mesh, pts, ls, closed=run_.curve.closed)
         check_chain(run_.chain, pts, ls, closed=run_.curve.closed, curve=k)  # not all on 1 vertex
 
