@@ -153,3 +153,19 @@ def test_example2_coarse_chords_within_the_bound():
     out2, _ = _insert(mesh, ec, max_chord_error=0.0)
     assert np.array_equal(out0.points, out2.points)
     assert np.array_equal(out0.cells, out2.cells)
+
+
+def test_the_chord_error_example_reports_both(tmp_path, capsys):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "chord_error.py"
+    spec = importlib.util.spec_from_file_location("chord_error_example", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    runs = module.run(0.01)
+    assert runs[0.0]["deviation"].max() > 5 * runs[0.01]["deviation"].max()
+    assert np.all(runs[0.01]["deviation"] <= runs[0.01]["allowed"])
+    assert module.main(["--screenshot", str(tmp_path / "c.png")]) == 0
+    assert (tmp_path / "c.png").stat().st_size > 10_000
+    assert "max chord deviation" in capsys.readouterr().out
