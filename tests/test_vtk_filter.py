@@ -466,6 +466,7 @@ def test_every_option_has_a_setter_and_getter_with_modified_only_on_change():
         "Kind": "polyline",
         "Closed": 1,
         "LengthScaleFactor": 2.0,
+        "MaxChordError": 0.05,
         "RemovalFactor": 0.25,
         "Equidistribution": "exact",
         "EquidistributionTolerance": 1e-4,
