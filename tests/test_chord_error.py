@@ -6,6 +6,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 import pvcurveinsert as pci
 from pvcurveinsert import datasets
@@ -169,3 +171,28 @@ def test_the_chord_error_example_reports_both(tmp_path, capsys):
     assert module.main(["--screenshot", str(tmp_path / "c.png")]) == 0
     assert (tmp_path / "c.png").stat().st_size > 10_000
     assert "max chord deviation" in capsys.readouterr().out
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 10_000),
+    n=st.integers(3, 7),
+    closed=st.booleans(),
+    bound=st.sampled_from([0.05, 0.01, 0.003]),
+    method=st.sampled_from(["gauss-seidel", "exact"]),
+)
+def test_random_splines_keep_every_chord_within_the_bound(seed, n, closed, bound, method):
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(0.0, 1.0, (n, 2))
+    closed = closed and n >= 4
+    if closed:
+        pts = np.vstack([pts, pts[:1]])
+    c = Curve(pts)
+    assume(not c.self_intersects())
+    lo, hi = rng.uniform(0.02, 0.2, 2)
+    field = lambda p: lo + (hi - lo) * np.clip(p[:, 0], 0.0, 1.0)  # noqa: E731
+    s = place_curve_points(c, field, method=method, max_chord_error=bound).s_final
+    if c.closed:
+        s = np.append(s, c.length)
+    mid = c.xy(0.5 * (s[1:] + s[:-1]))
+    assert np.all(chord_deviations(c, s, 200) <= bound * field(mid))
