@@ -206,7 +206,7 @@ def float32_line(a, b, k: int) -> np.ndarray:
     return ((1.0 - w) * np.asarray(a) + w * np.asarray(b)).astype(np.float32).astype(np.float64)
 
 
-@bug("a short line sampled in float32 (57 pieces) loses its last piece: the chain stops short")
+# Fixed (rounding kinks of float32 samples are no longer corners): kept as a regression test.
 def test_a_float32_line_is_inserted_to_its_end():
     line = float32_line([0.5079, 0.2195], [0.4777, 0.1093], 57)
     insert_and_check(
@@ -214,10 +214,7 @@ def test_a_float32_line_is_inserted_to_its_end():
     )
 
 
-@bug(
-    "a line sampled in float32 across a two-island mesh: one of its (rounding-kink) corners "
-    "is not a chain vertex, the chain edge cuts across it"
-)
+# Fixed (rounding kinks of float32 samples are no longer corners): kept as a regression test.
 def test_a_float32_line_keeps_its_corners():
     case = Case("islands", 0.05, 531445782, "unit", "float32_line", ISLANDS_LINE_U)
     points, tris, line, opts = build(case)  # the fuzzer's exact mesh and line
