@@ -286,7 +286,8 @@ def assemble(
     cd[names.CELL_STATUS] = cell_status
     cd[names.ORIGINAL_CELL_ID] = ocid
     curve_edges = _curve_edge_table(ctx, local_to_out)
-    if previous is None and _one_region(ctx, flags):
+    connected = previous is None and _input_connected(ctx)
+    if connected and _closes_no_loop(ctx, flags):
         cd[names.REGION] = np.zeros(len(out_tris), dtype=np.int32)
     else:
         cd[names.REGION] = label_regions(
@@ -296,6 +297,8 @@ def assemble(
             previous=cd.get(names.REGION) if previous is not None else None,
             xy=out_points[:, :2],
             previous_max=int(previous.max()) if previous is not None and len(previous) else None,
+            connected=connected,  # then closed curves are labelled by geometry, band-sized
+            boundary_points=local_to_out[np.flatnonzero(flags & V_BOUNDARY)],
         )
 
     removed_flag = np.zeros(n, dtype=np.uint8)
@@ -463,15 +466,16 @@ def _cell_data(ctx, arrays: dict, crow: Slots, changed: _ChangedCells, lpts, new
     return cd
 
 
-def _one_region(ctx, flags: np.ndarray) -> bool:
-    """Whether the output is certainly one region, without a whole-mesh pass: the
-    input is connected (Euler's formula on its boundary) and this call's
-    curves close no loop (:func:`.regions.closes_no_loop`, band-sized)."""
+def _closes_no_loop(ctx, flags: np.ndarray) -> bool:
+    """Whether this call's curves close no loop (:func:`.regions.closes_no_loop`)."""
     chains = [np.asarray(r.chain, dtype=np.int64) for r in ctx.curves]
     parts = [np.column_stack([c[:-1], c[1:]]) for c in chains if len(c) > 1]
     edges = np.concatenate(parts) if parts else np.zeros((0, 2), dtype=np.int64)
-    if not closes_no_loop(edges, (flags & V_BOUNDARY) != 0):
-        return False
+    return closes_no_loop(edges, (flags & V_BOUNDARY) != 0)
+
+
+def _input_connected(ctx) -> bool:
+    """Whether the input mesh is one piece (Euler's formula on its boundary)."""
     boundary = ctx.boundary
     used = np.zeros(len(ctx.xy), dtype=bool)
     used[ctx.tris.reshape(-1)] = True
