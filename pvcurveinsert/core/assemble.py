@@ -298,7 +298,8 @@ def assemble(
             xy=out_points[:, :2],
             previous_max=int(previous.max()) if previous is not None and len(previous) else None,
             connected=connected,  # then closed curves are labelled by geometry, band-sized
-            boundary_points=local_to_out[np.flatnonzero(flags & V_BOUNDARY)],
+            boundary_points=_boundary_points(ctx, flags, prow, removed_global, local_to_out),
+            domain=(ctx.xy, ctx.boundary),
         )
 
     removed_flag = np.zeros(n, dtype=np.uint8)
@@ -472,6 +473,15 @@ def _closes_no_loop(ctx, flags: np.ndarray) -> bool:
     parts = [np.column_stack([c[:-1], c[1:]]) for c in chains if len(c) > 1]
     edges = np.concatenate(parts) if parts else np.zeros((0, 2), dtype=np.int64)
     return closes_no_loop(edges, (flags & V_BOUNDARY) != 0)
+
+
+def _boundary_points(ctx, flags, prow, removed_global, local_to_out) -> np.ndarray:
+    """Output ids of every boundary point: the input's that stay, and the band's
+    (boundary-sized)."""
+    kept = np.unique(ctx.boundary.reshape(-1))
+    kept = kept[~_in_sorted(removed_global, kept)]
+    band = local_to_out[np.flatnonzero(flags & V_BOUNDARY)]
+    return np.concatenate([prow.position(kept), band[band >= 0]])
 
 
 def _input_connected(ctx) -> bool:

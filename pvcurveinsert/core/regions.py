@@ -29,7 +29,6 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InternalError, InvalidMeshError
-from .predicates import orient2d_signs
 
 _MAX_ROUNDS = 200  # hooking rounds; each at least halves the roots in practice
 # numpy 1.25 made ufunc.at fast (it was a Python-speed loop per element before).
@@ -46,6 +45,7 @@ def label_regions(
     *,
     connected: bool = False,
     boundary_points: np.ndarray | None = None,
+    domain: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """The ``Region`` id of every cell.
 
@@ -65,12 +65,15 @@ def label_regions(
         The largest id in use before (default ``previous.max()``).
     connected : bool
         The caller knows that ``tris`` is one piece (e.g. by :func:`mesh_components`).
-        With ``boundary_points``, ``xy`` and no ``previous``, interfaces that are
-        vertex-disjoint simple closed loops off the boundary (plus edges that
-        close no loop) are then labelled by geometry, with no whole-mesh
-        union-find; any other case takes the union-find.  Same ids either way.
+        With ``boundary_points``, ``xy`` and no ``previous``, interfaces that
+        are loops and chords are then labelled by geometry
+        (:func:`.loopfaces.label_by_loops`), with no whole-mesh union-find;
+        any other case takes the union-find.  The ids are the same.
     boundary_points : int array, optional
-        The ids of the boundary points among the ends of ``cut_edges`` (more are fine).
+        Every boundary point of ``tris`` (for ``connected``).
+    domain : tuple of ((p, 2) float array, (b, 2) int array), optional
+        A polygon of the boundary, points and directed edges (for ``connected``:
+        chords are closed along it).
 
     Returns
     -------
@@ -90,7 +93,9 @@ def label_regions(
     m = len(tris)
     cut = np.asarray(cut_edges, dtype=np.int64).reshape(-1, 2)
     if previous is None and connected and boundary_points is not None and xy is not None:
-        fast = _loops_or_none(tris, xy, cut, boundary_points, n_points)
+        from .loopfaces import label_by_loops  # (it builds on this module)
+
+        fast = label_by_loops(tris, xy, cut, boundary_points, domain)
         if fast is not None:
             return fast
     dirty = np.zeros(n_points, dtype=bool)
@@ -353,230 +358,3 @@ def previous_regions(values: np.ndarray) -> np.ndarray:
         f"got a {values.dtype} array of shape {values.shape}"
     )
     raise InvalidMeshError(msg)
-
-
-# ------------------------------------------------------------------ closed loops, by geometry
-#
-# When the mesh is one piece, carries no earlier ids, and the interfaces are
-# vertex-disjoint simple closed loops off the boundary (plus curves that close
-# no loop), the regions are the faces of the loops: "inside loop k and inside
-# no loop nested in k", or "inside no loop".  Each face is one region: the
-# cells inside a simple loop (less the holes wholly inside it) are edge
-# connected, and so are those outside, because the input has no pinched vertex
-# (the mesh check) and a loop touches neither the boundary nor another loop;
-# curves that close no loop split no face.  So a cell's region is the
-# innermost loop around any of its corners that is not on a loop: a
-# point-in-polygon test, looked up in a grid for the points of grid cells no
-# loop edge comes near, decided exactly (orientation of the loop edges) for
-# the others -- no union-find over the mesh.
-
-_MAX_LOOPS = 62  # one bit of an int64 mask per loop
-_GRID = 1024  # grid cells along the longer side of the loops' box, at most
-
-
-def _simple_loops(cut: np.ndarray, boundary_points: np.ndarray):
-    """The interfaces as loops, if they are vertex-disjoint simple closed loops off
-    the boundary and the other interface edges close no loop (:func:`closes_no_loop`).
-
-    Returns ``(edges, loop)`` -- the loop edges (point ids) and the loop number
-    ``0, 1, ...`` of each -- or None when the interfaces are not of that kind.
-    """
-    cut = np.unique(np.sort(cut, axis=1), axis=0)
-    ids, inv = np.unique(cut.reshape(-1), return_inverse=True)
-    node = inv.reshape(-1, 2)
-    on_boundary = np.isin(ids, boundary_points)
-    comp = components(len(ids), node[:, 0], node[:, 1])
-    degree = np.bincount(node.reshape(-1), minlength=len(ids))
-    odd = np.bincount(comp, weights=(degree != 2) | on_boundary, minlength=len(ids))
-    n_v = np.bincount(comp, minlength=len(ids))
-    n_e = np.bincount(comp[node[:, 0]], minlength=len(ids))
-    is_loop = (n_v > 0) & (odd == 0) & (n_e == n_v)  # connected, all degree 2: a cycle
-    in_loop = is_loop[comp[node[:, 0]]]
-    if not closes_no_loop(node[~in_loop], on_boundary):
-        return None
-    loop_roots = np.flatnonzero(is_loop)
-    if len(loop_roots) > _MAX_LOOPS:
-        return None
-    number = np.full(len(ids), -1, dtype=np.int64)
-    number[loop_roots] = np.arange(len(loop_roots))
-    return ids[node[in_loop]], number[comp[node[in_loop, 0]]]
-
-
-def _crossing_masks(px, py, ax, ay, bx, by, bit, point) -> np.ndarray:
-    """XOR of ``bit`` over the (point, edge) pairs whose edge ``a-b`` a ray from the
-    point towards +x crosses (half-open in y, exact orientation), per point.
-
-    ``px, py`` are the points' coordinates, ``point`` the point of each pair and
-    the other arrays the pair's edge."""
-    x, y = px[point], py[point]
-    straddle = (ay > y) != (by > y)
-    up = by > ay  # orient the edge upwards: the crossing is right of the point iff
-    lx, ly = np.where(up, ax, bx), np.where(up, ay, by)  # the point is left of it
-    hx, hy = np.where(up, bx, ax), np.where(up, by, ay)
-    keep = np.flatnonzero(straddle)
-    left = orient2d_signs(lx[keep], ly[keep], hx[keep], hy[keep], x[keep], y[keep]) > 0
-    keep = keep[left]
-    mask = np.zeros(len(px), dtype=np.int64)
-    np.bitwise_xor.at(mask, point[keep], bit[keep])
-    return mask
-
-
-class _LoopGrid:
-    """Which loops contain a point, as a bit mask: a grid over the loops' box holds
-    the answer for every grid cell no loop edge comes near (decided at its
-    centre, which is far from every edge); the points in the other grid cells
-    are tested exactly against the loop edges through their grid row."""
-
-    def __init__(self, a: np.ndarray, b: np.ndarray, loop: np.ndarray) -> None:
-        self.a, self.b, self.bit = a, b, np.left_shift(np.int64(1), loop.astype(np.int64))
-        lo, hi = np.minimum(a, b).min(axis=0), np.maximum(a, b).max(axis=0)
-        mean_edge = float(np.mean(np.hypot(*(b - a).T)))
-        self.h = h = max(mean_edge, float((hi - lo).max()) / _GRID, 1e-300)
-        self.origin = lo - 2 * h  # a margin of untouched cells around the loops
-        self.shape = tuple(int(v) for v in np.floor((hi - self.origin) / h) + 3)
-        ny, nx = self.shape[1], self.shape[0]
-        # The grid cells each edge's box (widened by one cell) covers: "near".
-        i0, j0 = self._index(np.minimum(a, b))
-        i1, j1 = self._index(np.maximum(a, b))
-        i0, j0, i1, j1 = i0 - 1, j0 - 1, i1 + 1, j1 + 1
-        self.near = np.zeros((ny, nx), dtype=bool)
-        edge, jj, ii = _box_cells(i0, j0, i1, j1)
-        self.near[jj, ii] = True
-        # Rows of edges, for the exact tests: edge e is listed in rows j0[e]..j1[e].
-        rows = np.repeat(j0, j1 - j0 + 1) + _ramps(j1 - j0 + 1)
-        order = np.argsort(rows, kind="stable")
-        self.row_edges = np.repeat(np.arange(len(a)), j1 - j0 + 1)[order]
-        self.row_start = np.searchsorted(rows[order], np.arange(ny + 1))
-        self.state = self._centre_masks()
-
-    def _index(self, p: np.ndarray):
-        q = np.floor((p - self.origin) / self.h).astype(np.int64)
-        return q[:, 0], q[:, 1]
-
-    def _centre_masks(self) -> np.ndarray:
-        """The mask at every grid cell's centre (meaningful where not ``near``)."""
-        ny, nx = self.near.shape
-        cy = self.origin[1] + (np.arange(ny) + 0.5) * self.h
-        cx0 = self.origin[0] + 0.5 * self.h
-        a, b = self.a, self.b
-        counts = self.row_start[1:] - self.row_start[:-1]
-        row = np.repeat(np.arange(ny), counts)
-        e = self.row_edges
-        y = cy[row]
-        ay, by = a[e, 1], b[e, 1]
-        hit = (ay > y) != (by > y)
-        row, e, y = row[hit], e[hit], y[hit]
-        ax, ay, bx, by = a[e, 0], a[e, 1], b[e, 0], b[e, 1]
-        x = ax + (y - ay) * (bx - ax) / (by - ay)
-        # the centres left of the crossing, columns 0 .. c-1, are toggled
-        c = np.clip(np.ceil((x - cx0) / self.h), 0, nx).astype(np.int64)
-        events = np.zeros((ny, nx + 1), dtype=np.int64)
-        np.bitwise_xor.at(events, (row, c), self.bit[e])
-        rev = np.bitwise_xor.accumulate(events[:, ::-1], axis=1)[:, ::-1]
-        return rev[:, 1:]
-
-    def exact(self, xy: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """Masks of points in grid rows ``rows``, by the edges listed in those rows."""
-        start, count = self.row_start[rows], self.row_start[rows + 1] - self.row_start[rows]
-        point = np.repeat(np.arange(len(xy)), count)
-        e = self.row_edges[np.repeat(start, count) + _ramps(count)]
-        a, b = self.a[e], self.b[e]
-        return _crossing_masks(
-            xy[:, 0], xy[:, 1], a[:, 0], a[:, 1], b[:, 0], b[:, 1], self.bit[e], point
-        )
-
-
-def _ramps(count: np.ndarray) -> np.ndarray:
-    """``0, 1, ..., count[k] - 1`` for every k, concatenated."""
-    count = np.asarray(count, dtype=np.int64)
-    total = int(count.sum())
-    return np.arange(total) - np.repeat(np.cumsum(count) - count, count)
-
-
-def _box_cells(i0, j0, i1, j1):
-    """(box, row, column) of every grid cell of the boxes ``[i0, i1] x [j0, j1]``."""
-    w, hgt = i1 - i0 + 1, j1 - j0 + 1
-    box = np.repeat(np.arange(len(i0)), w * hgt)
-    k = _ramps(w * hgt)
-    return box, j0[box] + k // w[box], i0[box] + k % w[box]
-
-
-def _loop_faces(a, b, loop, n_loops: int):
-    """The grid, and the face number (``0``: inside no loop, ``k + 1``: innermost in
-    loop ``k``) of each mask, as a function of masks."""
-    grid = _LoopGrid(a, b, loop)
-    order = np.argsort(loop, kind="stable")
-    first = order[np.searchsorted(loop[order], np.arange(n_loops))]
-    probe = a[first]  # a vertex of each loop: inside exactly the loops around it
-    rows = np.floor((probe[:, 1] - grid.origin[1]) / grid.h).astype(np.int64)
-    around = grid.exact(probe, rows)
-    around &= ~grid.bit[first]  # (a loop's own vertex is on it, not inside)
-    depth = np.array([bin(int(v)).count("1") for v in around])
-
-    def face(mask: np.ndarray) -> np.ndarray:
-        out = np.zeros(mask.shape, dtype=np.int32)
-        for k in np.argsort(depth, kind="stable").tolist():  # outer loops first
-            out[(mask >> k) & 1 == 1] = k + 1
-        return out
-
-    return grid, face
-
-
-def _loops_or_none(tris, xy, cut, boundary_points, n_points: int):
-    """:func:`label_regions` of a connected mesh by its loops, or None if the
-    interfaces are not simple loops (then the union-find decides)."""
-    if not len(cut):
-        return np.zeros(len(tris), dtype=np.int32)
-    loops = _simple_loops(cut, np.asarray(boundary_points, dtype=np.int64))
-    if loops is None:
-        return None
-    edges, loop = loops
-    if not len(edges):  # nothing closes a loop: one region
-        return np.zeros(len(tris), dtype=np.int32)
-    return _label_by_loops(tris, xy, edges, loop, n_points)
-
-
-def _label_by_loops(tris, xy, a_ids, loop, n_points: int) -> np.ndarray:
-    """Region ids (numbered by smallest cell) when the interfaces are simple loops."""
-    m = len(tris)
-    n_loops = int(loop.max()) + 1
-    xy = np.asarray(xy, dtype=np.float64)[:, :2]
-    grid, face = _loop_faces(xy[a_ids[:, 0]], xy[a_ids[:, 1]], loop, n_loops)
-    grid.state = face(grid.state)  # faces instead of masks from here on
-    vface = _grid_faces(grid, face, xy)
-    vface[a_ids.reshape(-1)] = -1  # on a loop: no answer
-    cell_face = vface[tris[:, 0]]
-    for j in (1, 2):
-        bad = np.flatnonzero(cell_face < 0)
-        if not len(bad):
-            break
-        cell_face[bad] = vface[tris[bad, j]]
-    bad = np.flatnonzero(cell_face < 0)
-    if len(bad):  # every corner on a loop: the centroid, inside the cell, off the loops
-        centroid = xy[tris[bad]].mean(axis=1)
-        rows = np.floor((centroid[:, 1] - grid.origin[1]) / grid.h).astype(np.int64)
-        inside = (rows >= 0) & (rows < grid.near.shape[0])
-        masks = np.zeros(len(bad), dtype=np.int64)
-        masks[inside] = grid.exact(centroid[inside], rows[inside])
-        cell_face[bad] = face(masks)
-    first = np.full(n_loops + 1, m, dtype=np.int64)
-    scatter_min(first, cell_face, np.arange(m, dtype=np.int64))
-    rank = np.empty(n_loops + 1, dtype=np.int32)
-    rank[np.argsort(first, kind="stable")] = np.arange(n_loops + 1, dtype=np.int32)
-    return rank[cell_face]
-
-
-def _grid_faces(grid: _LoopGrid, face, xy: np.ndarray) -> np.ndarray:
-    """Face number of every point of ``xy``: grid lookup, exact near the loops."""
-    out = np.zeros(len(xy), dtype=np.int32)
-    ny, nx = grid.near.shape
-    fx = (xy[:, 0] - grid.origin[0]) / grid.h
-    fy = (xy[:, 1] - grid.origin[1]) / grid.h
-    box = np.flatnonzero((fx >= 0) & (fx < nx) & (fy >= 0) & (fy < ny))
-    i, j = fx[box].astype(np.int64), fy[box].astype(np.int64)
-    out[box] = grid.state[j, i]
-    close = grid.near[j, i]
-    if close.any():
-        pts = box[close]
-        out[pts] = face(grid.exact(xy[pts], j[close]))
-    return out
