@@ -343,3 +343,200 @@ def test_the_shortcut_is_taken_only_when_nothing_can_be_split(coarse_square, mon
     assert np.unique(region).tolist() == [0, 1]
     cent = res.points[res.triangles, 0].mean(axis=1)
     assert (region[cent < 1.5] == 0).all() and (region[cent > 1.5] == 1).all()
+
+
+# ------------------------------------------------------------------ the loops by geometry
+#
+# label_by_loops (closed curves and boundary-to-boundary chords of a connected
+# mesh, by point-in-polygon) must give exactly what the whole-mesh union-find
+# gives; label_regions without ``connected`` is that reference.
+
+
+def _pslg_mesh(curves, holes=(), switches="pqa0.002"):
+    """A Triangle mesh of the unit square (less square ``holes``: (x, y, side)) in
+    which each polyline of ``curves`` is a chain of edges; returns points (n, 2),
+    CCW triangles and the curve edges.  Curve ends on the square's or a hole's
+    sides become vertices of those sides (Triangle wants no vertex on a segment)."""
+    import triangle
+
+    index: dict = {}
+
+    def vid(p):
+        return index.setdefault((round(float(p[0]), 12), round(float(p[1]), 12)), len(index))
+
+    ends = [np.asarray(c, dtype=float)[[0, -1]] for c in curves]
+    ends = np.vstack(ends) if ends else np.zeros((0, 2))
+    squares = [(0.0, 0.0, 1.0)] + list(holes)
+    segs, marks = [], []
+    for x, y, s in squares:
+        corners = np.array([[x, y], [x + s, y], [x + s, y + s], [x, y + s], [x, y]])
+        for p, q in zip(corners[:-1], corners[1:], strict=True):
+            d = q - p
+            t = (ends - p) @ d / (d @ d)
+            off = np.abs((ends[:, 0] - p[0]) * d[1] - (ends[:, 1] - p[1]) * d[0])
+            on = (t > 0) & (t < 1) & (off < 1e-12)
+            chain = [p] + [p + tt * d for tt in np.sort(t[on])] + [q]
+            for u, w in zip(chain[:-1], chain[1:], strict=True):
+                segs.append([vid(u), vid(w)])
+                marks.append(1)
+    for k, c in enumerate(curves):
+        c = np.asarray(c, dtype=float)
+        ids = [vid(p) for p in c]
+        for u, w in zip(ids[:-1], ids[1:], strict=True):
+            segs.append([u, w])
+            marks.append(2 + k)
+    verts = np.array(list(index.keys()))
+    geo = {
+        "vertices": verts,
+        "segments": np.array(segs),
+        "segment_markers": np.array(marks, dtype=np.int32),
+    }
+    if holes:
+        geo["holes"] = np.array([[x + s / 2, y + s / 2] for x, y, s in holes])
+    t = triangle.triangulate(geo, switches)
+    xy, tris = t["vertices"], t["triangles"].astype(np.int64)
+    p = xy[tris]
+    d1, d2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    cw = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0] < 0
+    tris[cw] = tris[cw][:, ::-1]
+    cut = t["segments"][t["segment_markers"].reshape(-1) >= 2]
+    return xy, tris, cut
+
+
+def _directed_boundary(tris):
+    e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    key = {tuple(x) for x in e.tolist()}
+    return np.array([x for x in e.tolist() if (x[1], x[0]) not in key], dtype=np.int64)
+
+
+def _by_geometry(xy, tris, cut):
+    from pvcurveinsert.core.loopfaces import label_by_loops
+
+    bnd = _directed_boundary(tris)
+    return label_by_loops(tris, xy, cut, np.unique(bnd), (xy, bnd))
+
+
+def _agree(xy, tris, cut, taken=True):
+    fast = _by_geometry(xy, tris, cut)
+    plain = label_regions(tris, len(xy), cut)
+    assert plain.tolist() == reference_regions(tris, len(xy), cut).tolist()
+    if taken:
+        assert fast is not None and fast.dtype == np.int32
+        assert fast.tolist() == plain.tolist()
+    else:
+        assert fast is None
+    return plain
+
+
+def test_loops_and_chords_by_geometry_match_the_union_find():
+    c1, c2 = circle((0.3, 0.3), 0.15, 12), circle((0.3, 0.3), 0.07, 9)  # nested
+    c3 = circle((0.72, 0.7), 0.12, 10)
+    chord_low = [[0.0, 0.05], [0.5, 0.1], [1.0, 0.06]]  # under the circles
+    chord_high = [[0.0, 0.9], [0.5, 0.93], [1.0, 0.95]]
+    corner = [[0.92, 0.0], [0.96, 0.02], [1.0, 0.035]]  # under chord_low
+    for curves, count in [
+        ([c1], 2),
+        ([c1, c2], 3),
+        ([c1, c2, c3], 4),
+        ([chord_low], 2),
+        ([chord_low, chord_high], 3),  # their closures along the boundary overlap
+        ([chord_low, chord_high, c1, c2, c3, corner], 7),
+    ]:
+        xy, tris, cut = _pslg_mesh(curves)
+        assert len(np.unique(_agree(xy, tris, cut))) == count
+
+
+def test_an_open_curve_inside_adds_no_region_and_no_loop_means_region_0():
+    xy, tris, cut = _pslg_mesh([circle((0.5, 0.5), 0.2, 12), [[0.1, 0.1], [0.2, 0.15]]])
+    assert np.unique(_agree(xy, tris, cut)).tolist() == [0, 1]
+    xy, tris, cut = _pslg_mesh([[[0.1, 0.1], [0.2, 0.15]], [[0.0, 0.5], [0.3, 0.5]]])
+    assert np.unique(_agree(xy, tris, cut)).tolist() == [0]
+
+
+def test_loops_and_chords_in_a_mesh_with_holes():
+    holes = [(0.4, 0.4, 0.2), (0.1, 0.7, 0.1)]
+    around = circle((0.5, 0.5), 0.25, 16)  # around a hole: still two regions
+    chord = [[0.0, 0.15], [0.5, 0.18], [1.0, 0.15]]
+    to_hole = [[0.5, 0.4], [0.55, 0.2], [0.5, 0.0]]  # ends on a hole and the outside
+    on_hole = [[0.4, 0.45], [0.3, 0.5], [0.4, 0.55]]  # both ends on one hole
+    xy, tris, cut = _pslg_mesh([around, chord], holes)
+    assert len(np.unique(_agree(xy, tris, cut))) == 3
+    xy, tris, cut = _pslg_mesh([on_hole], holes)
+    assert len(np.unique(_agree(xy, tris, cut))) == 2
+    xy, tris, cut = _pslg_mesh([to_hole], holes)  # splits nothing, but the shortcut can't tell
+    assert len(np.unique(_agree(xy, tris, cut, taken=False))) == 1
+
+
+def test_interfaces_that_are_not_loops_or_chords_go_to_the_union_find():
+    # a chord of one edge (across a corner), two curves through one point, a T
+    xy, tris, cut = _pslg_mesh([[[0.9, 0.0], [1.0, 0.1]]], switches="pq")
+    _agree(xy, tris, cut, taken=False)
+    xy, tris, cut = _pslg_mesh([[[0.0, 0.5], [0.5, 0.5], [1.0, 0.5]], [[0.5, 0.5], [0.5, 1.0]]])
+    assert len(np.unique(_agree(xy, tris, cut, taken=False))) == 3
+
+
+def test_the_loop_path_is_taken_in_whole_insertions_and_agrees(coarse_square, monkeypatch):
+    from pvcurveinsert.core import loopfaces
+
+    pts, tris = coarse_square
+    got = []
+    real = loopfaces.label_by_loops
+    monkeypatch.setattr(loopfaces, "label_by_loops", lambda *a: got.append(real(*a)) or got[-1])
+    for curves, kind in [
+        ([circle(radius=0.25, n=24)], "spline"),
+        ([np.array([[0.0, 0.3], [1.0, 0.6]])], "polyline"),
+        ([EXAMPLE1_CUBIC], "spline"),
+        ([circle((0.3, 0.3), 0.12, 16), circle((0.7, 0.7), 0.12, 16)], "spline"),
+    ]:
+        got.clear()
+        res = _run(pts, tris, curves, kind=kind)
+        assert got and got[-1] is not None  # by geometry
+        _check_region_definition(res)
+
+
+def test_two_components_or_an_input_region_take_the_union_find(coarse_square, monkeypatch):
+    from pvcurveinsert.core import loopfaces
+
+    pts, tris = coarse_square
+    calls = []
+    monkeypatch.setattr(loopfaces, "label_by_loops", lambda *a: calls.append(1))
+    two_pts = np.vstack([pts, pts + [2.0, 0.0, 0.0]])
+    two_tris = np.vstack([tris, tris + len(pts)])
+    res = _run(two_pts, two_tris, [circle(radius=0.2)])
+    _check_region_definition(res)
+    assert calls == [] and len(np.unique(res.cell_data["Region"])) == 3
+    # an input Region whose id 4 the circle splits: the larger piece keeps 4
+    prev = np.where(pts[tris, 0].mean(axis=1) < 0.5, 4, 2)
+    res = _run(pts, tris, [circle((0.3, 0.5), 0.12, 16)], previous=prev)
+    assert calls == [] and np.unique(res.cell_data["Region"]).tolist() == [2, 4, 5]
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 10_000),
+    n_loops=st.integers(0, 3),
+    n_chords=st.integers(0, 3),
+    with_hole=st.booleans(),
+)
+def test_random_loops_and_chords_match_the_union_find(seed, n_loops, n_chords, with_hole):
+    rng = np.random.default_rng(seed)
+    holes = [(0.45, 0.45, 0.1)] if with_hole else []
+    curves, boxes = [], [(0.4, 0.4, 0.6, 0.6)] if with_hole else []
+    for _ in range(n_loops):  # disjoint circles (by their boxes), off the hole
+        r = rng.uniform(0.04, 0.15)
+        c = rng.uniform(r + 0.02, 1 - r - 0.02, size=2)
+        box = (c[0] - r, c[1] - r, c[0] + r, c[1] + r)
+        if all(box[2] < b[0] or box[0] > b[2] or box[3] < b[1] or box[1] > b[3] for b in boxes):
+            boxes.append(box)
+            curves.append(circle(tuple(c), r, int(rng.integers(6, 14))))
+    ys = np.sort(rng.uniform(0.05, 0.95, size=n_chords))
+    for y in ys:  # left to right, wavy, apart from each other
+        x = np.linspace(0, 1, 5)
+        wave = y + 0.01 * rng.uniform(-1, 1, 5)
+        line = np.column_stack([x, wave])
+        if all(abs(y - o) > 0.06 for o in ys if o != y) and not any(
+            b[1] - 0.03 < v < b[3] + 0.03 for b in boxes for v in wave
+        ):
+            curves.append(line)
+    xy, tris, cut = _pslg_mesh(curves, holes, switches="pqa0.004")
+    _agree(xy, tris, cut)
