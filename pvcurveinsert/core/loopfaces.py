@@ -203,7 +203,7 @@ def _nearest_edge(pts, edges, p):
     t = np.clip(along, 0.0, 1.0)
     gap = np.hypot(*(a + t[:, None] * d - p).T)
     e = int(np.argmin(gap))
-    scale = float(np.abs(pts).max()) + float(np.hypot(*d[e]))
+    scale = float(np.abs(a).max()) + float(np.hypot(*d[e]))
     return e if gap[e] <= 1e-9 * scale else None
 
 
@@ -227,9 +227,14 @@ class _CurveGrid:
         self.near = np.zeros((ny, nx), dtype=bool)
         jj, ii = _box_cells(i0, j0, i1, j1)
         self.near[jj, ii] = True
-        rows = np.repeat(j0, j1 - j0 + 1) + _ramps(j1 - j0 + 1)  # edge e in rows j0..j1
+        # Rows of the edges, for the crossing counts: an edge is listed in the rows its
+        # y-range meets, a level one in none (a ray never crosses it, half-open in y).
+        j0, j1 = j0 + 1, j1 - 1
+        j1 = np.where(a[:, 1] == b[:, 1], j0 - 1, j1)
+        span = j1 - j0 + 1
+        rows = np.repeat(j0, span) + _ramps(span)
         order = np.argsort(rows, kind="stable")
-        self.row_edges = np.repeat(np.arange(len(a)), j1 - j0 + 1)[order]
+        self.row_edges = np.repeat(np.arange(len(a)), span)[order]
         self.row_start = np.searchsorted(rows[order], np.arange(ny + 1))
         self.state = self._centre_masks()
 
@@ -258,9 +263,10 @@ class _CurveGrid:
         """The mask of every point of ``xy`` (none on a curve edge)."""
         return self.lookup(xy, self.state, lambda mask: mask)
 
-    def lookup(self, xy: np.ndarray, table: np.ndarray, convert) -> np.ndarray:
+    def lookup(self, xy: np.ndarray, table: np.ndarray, convert, skip=None) -> np.ndarray:
         """``convert(mask)`` of every point of ``xy``: from ``table`` (``convert`` of
-        the centre masks) in the far grid cells, exactly in the near ones."""
+        the centre masks) in the far grid cells, exactly in the near ones but for
+        the points ``skip`` (whose values are then meaningless)."""
         out = np.full(len(xy), convert(np.zeros(1, dtype=np.int64))[0], dtype=table.dtype)
         ny, nx = self.near.shape
         fx = (xy[:, 0] - self.origin[0]) / self.h
@@ -269,6 +275,8 @@ class _CurveGrid:
         i, j = fx[box].astype(np.int64), fy[box].astype(np.int64)
         out[box] = table[j, i]
         close = self.near[j, i]
+        if skip is not None and close.any():  # no answer wanted there
+            close[close] = ~np.isin(box[close], skip)
         if close.any():
             out[box[close]] = convert(self._exact(xy[box[close]], j[close]))
         return out
@@ -324,7 +332,7 @@ def _number(tris, xy, grid: _CurveGrid, probes, on, n_curves: int) -> np.ndarray
         return out
 
     table = face(grid.state)
-    vface = grid.lookup(xy, table, face)
+    vface = grid.lookup(xy, table, face, skip=on)
     vface[on] = -1  # on a curve or on the boundary: no answer
     cell_face = vface[tris[:, 0]]
     for j in (1, 2):
