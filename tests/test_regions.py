@@ -540,3 +540,18 @@ def test_random_loops_and_chords_match_the_union_find(seed, n_loops, n_chords, w
             curves.append(line)
     xy, tris, cut = _pslg_mesh(curves, holes, switches="pqa0.004")
     _agree(xy, tris, cut)
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    cx=st.floats(0.3, 0.7),
+    cy=st.floats(0.3, 0.7),
+    r=st.floats(0.05, 0.2),
+    y0=st.floats(0.05, 0.95),
+    y1=st.floats(0.05, 0.95),
+)
+def test_random_whole_insertions_by_geometry_match_the_definition(coarse_square, cx, cy, r, y0, y1):
+    pts, tris = coarse_square
+    _check_region_definition(_run(pts, tris, [circle((cx, cy), r, 16)]))
+    line = np.array([[0.0, y0], [1.0, y1]])
+    _check_region_definition(_run(pts, tris, [line], kind="polyline"))
