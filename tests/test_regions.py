@@ -555,3 +555,22 @@ def test_random_whole_insertions_by_geometry_match_the_definition(coarse_square,
     _check_region_definition(_run(pts, tris, [circle((cx, cy), r, 16)]))
     line = np.array([[0.0, y0], [1.0, y1]])
     _check_region_definition(_run(pts, tris, [line], kind="polyline"))
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000))
+def test_loops_by_geometry_on_non_delaunay_meshes(seed):
+    """Interior points jittered (the cells stay valid, the mesh is far from Delaunay)."""
+    rng = np.random.default_rng(seed)
+    curves = [circle((0.3, 0.6), 0.2, 11), [[0.0, 0.2], [0.4, 0.3], [1.0, 0.1]]]
+    xy, tris, cut = _pslg_mesh(curves, [(0.65, 0.55, 0.2)], switches="pqa0.003")
+    fixed = np.zeros(len(xy), dtype=bool)
+    fixed[cut.reshape(-1)] = True
+    fixed[_directed_boundary(tris).reshape(-1)] = True
+    moved = xy.copy()
+    moved[~fixed] += rng.uniform(-0.02, 0.02, size=(int((~fixed).sum()), 2))
+    p = moved[tris]
+    d1, d2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    if (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0] > 0).all():
+        xy = moved
+    assert len(np.unique(_agree(xy, tris, cut))) == 3
