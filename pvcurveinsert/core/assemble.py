@@ -297,8 +297,13 @@ def assemble(
             previous=cd.get(names.REGION) if previous is not None else None,
             xy=out_points[:, :2],
             previous_max=int(previous.max()) if previous is not None and len(previous) else None,
-            connected=connected,  # then closed curves are labelled by geometry, band-sized
-            boundary_points=_boundary_points(ctx, flags, prow, removed_global, local_to_out),
+            # connected: loops and chords are labelled by geometry (core/loopfaces.py)
+            connected=connected,
+            boundary_points=(
+                _boundary_points(ctx, flags, prow, removed_global, local_to_out)
+                if connected
+                else None
+            ),
             domain=(ctx.xy, ctx.boundary),
         )
 
