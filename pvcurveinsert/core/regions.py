@@ -42,6 +42,10 @@ def label_regions(
     previous: np.ndarray | None = None,
     xy: np.ndarray | None = None,
     previous_max: int | None = None,
+    *,
+    connected: bool = False,
+    boundary_points: np.ndarray | None = None,
+    domain: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """The ``Region`` id of every cell.
 
@@ -59,6 +63,17 @@ def label_regions(
         Point coordinates, needed with ``previous`` (the largest piece keeps the id).
     previous_max : int, optional
         The largest id in use before (default ``previous.max()``).
+    connected : bool
+        The caller knows that ``tris`` is one piece (e.g. by :func:`mesh_components`).
+        With ``boundary_points``, ``xy`` and no ``previous``, interfaces that
+        are loops and chords are then labelled by geometry
+        (:func:`.loopfaces.label_by_loops`), with no whole-mesh union-find;
+        any other case takes the union-find.  The ids are the same.
+    boundary_points : int array, optional
+        Every boundary point of ``tris`` (for ``connected``).
+    domain : tuple of ((p, 2) float array, (b, 2) int array), optional
+        A polygon of the boundary, points and directed edges (for ``connected``:
+        chords are closed along it).
 
     Returns
     -------
@@ -77,6 +92,12 @@ def label_regions(
     tris = np.asarray(tris, dtype=np.int64)
     m = len(tris)
     cut = np.asarray(cut_edges, dtype=np.int64).reshape(-1, 2)
+    if previous is None and connected and boundary_points is not None and xy is not None:
+        from .loopfaces import label_by_loops  # (it builds on this module)
+
+        fast = label_by_loops(tris, xy, cut, boundary_points, domain)
+        if fast is not None:
+            return fast
     dirty = np.zeros(n_points, dtype=bool)
     dirty[cut.reshape(-1)] = True
     if previous is not None:
