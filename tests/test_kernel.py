@@ -16,7 +16,7 @@ import meshes_small as ms
 import numpy as np
 import pytest
 
-from pvcurveinsert.core.errors import CurveInsertError, InternalError
+from pvcurveinsert.core.errors import InternalError
 from pvcurveinsert.core.predicates import orient2d
 from pvcurveinsert.core.recover import recover_chain
 from pvcurveinsert.core.refine import refine
@@ -335,10 +335,10 @@ def test_the_stages_on_a_checked_mesh():
         assert h >= 0 and m.cons[h] & CURVE and m.ecurve[h] == 3
 
 
-def test_a_plain_error_is_still_a_curve_insert_error():
+def test_a_kernel_misuse_is_an_internal_error_not_a_caller_error():
     m = ms.grid(3)
     p = m.add_point(0.5, 0.0)
-    with pytest.raises(CurveInsertError, match="no neighbour and no marks"):
+    with pytest.raises(InternalError, match="no neighbour and no marks"):
         m.replace([m.find_edge(0, 1) // 3], [(5, 0, p), (5, p, 1)])
 
 

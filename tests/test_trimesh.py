@@ -129,7 +129,7 @@ def test_flip_refuses_non_convex_quad():
     m.check_invariants()
     e = m.find_edge(2, 3)
     assert not m.flippable(e)
-    with pytest.raises(CurveInsertError, match="invert"):
+    with pytest.raises(InternalError, match="invert"):
         m.flip(e)
 
 
@@ -146,7 +146,7 @@ def test_replace_split_triangle_in_three():
 def test_replace_split_boundary_edge_needs_marks():
     m = TriMesh(*SQUARE)
     p = m.add_point(0.5, 0.0)
-    with pytest.raises(CurveInsertError, match="no neighbour and no marks"):
+    with pytest.raises(InternalError, match="no neighbour and no marks"):
         m.replace([0], [(0, p, 2), (p, 1, 2)])
 
 
@@ -162,12 +162,12 @@ def test_replace_split_boundary_edge_with_marks():
 def test_check_invariants_detects_corruption():
     m = TriMesh(*SQUARE)
     m.twin[1] = 4
-    with pytest.raises(CurveInsertError):
+    with pytest.raises(InternalError):
         m.check_invariants()
     m = TriMesh(*SQUARE)
     m.px[1], m.px[3] = m.px[3], m.px[1]
     m.py[1], m.py[3] = m.py[3], m.py[1]
-    with pytest.raises(CurveInsertError, match="CCW"):
+    with pytest.raises(InternalError, match="CCW"):
         m.check_invariants()
 
 
@@ -304,7 +304,7 @@ def test_split_edge_refuses_unmarked_rim_edge_like_replace():
     e = 0  # 1 -> 2, on the rim
     m.cons[e] = 0
     v = m.add_point(1.0, 0.5)
-    with pytest.raises(CurveInsertError, match="no neighbour and no marks"):
+    with pytest.raises(InternalError, match="no neighbour and no marks"):
         m.split_edge(e, v)
 
 

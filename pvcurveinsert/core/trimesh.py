@@ -36,7 +36,7 @@ from collections.abc import Iterable, Iterator, Sequence
 
 import numpy as np
 
-from .errors import CurveInsertError, InternalError
+from .errors import CurveInsertError, InternalError, InvalidMeshError
 from .predicates import orient2d
 
 # Edge marks (bits of ``cons``).
@@ -201,7 +201,7 @@ class TriMesh:
         if tv[b + 2] == v:
             return 2
         msg = f"vertex {v} is not in triangle {t}"
-        raise CurveInsertError(msg)
+        raise InternalError(msg)
 
     # --------------------------------------------------- walks round a vertex
     # _walk is the one walk round a vertex; fan, star, neighbors, find_edge
@@ -218,13 +218,13 @@ class TriMesh:
         start = self.vtri[v]
         if start < 0 or not self.alive[start]:
             msg = f"vertex {v} has no live triangle"
-            raise CurveInsertError(msg)
+            raise InternalError(msg)
         tv, twin = self.tv, self.twin
         s3 = 3 * start
         j = 0 if tv[s3] == v else 1 if tv[s3 + 1] == v else 2
         if tv[s3 + j] != v:
             msg = f"vertex {v} is not in triangle {start}, its hint"
-            raise CurveInsertError(msg)
+            raise InternalError(msg)
         # Going round a triangle: the edge previous -> v of the next triangle
         # counter-clockwise is twin f's successor-of-successor in its
         # triangle (f + _CCW_STEP[f % 3]); clockwise, the edge v -> next of
@@ -242,7 +242,7 @@ class TriMesh:
             ccw.append(e)
         else:  # pragma: no cover - corrupt mesh
             msg = f"corrupt star around vertex {v}"
-            raise CurveInsertError(msg)
+            raise InternalError(msg)
         cw: list[int] = []
         g = e0 + _CW_STEP[e0 % 3]  # the hint's edge v -> next vertex
         for _ in range(len(self.alive) + 1):
@@ -252,7 +252,7 @@ class TriMesh:
             g = f + _CW_STEP[f % 3]  # that edge of the next triangle clockwise
             cw.append(g + _CCW_STEP[g % 3])
         msg = f"corrupt star around vertex {v}"  # pragma: no cover
-        raise CurveInsertError(msg)  # pragma: no cover
+        raise InternalError(msg)  # pragma: no cover
 
     def fan(self, v: int) -> Iterator[int]:
         """Yield the half-edges (previous neighbour -> v) of v's triangles.
@@ -521,14 +521,14 @@ class TriMesh:
         for (a, b), pos in inner.items():
             if not opened.get(pos, (0,))[0]:
                 msg = f"replace: edge ({a}, {b}) has no neighbour and no marks"
-                raise CurveInsertError(msg)
+                raise InternalError(msg)
         # A cavity edge left uncovered is legal only on the rim of the mesh,
         # where split halves (marked through `marks`) take its place, and
         # only if it is not a kept edge.
         for (a, b), (f, c, _k) in rim.items():
             if f >= 0:
                 msg = f"replace: cavity edge ({a}, {b}) is not covered by the new triangles"
-                raise CurveInsertError(msg)
+                raise InternalError(msg)
             if c & KEPT and not _split_by(marks, a, b, c, _k):
                 msg = f"replace would delete the constrained rim edge ({a}, {b})"
                 raise InternalError(msg)
@@ -690,7 +690,7 @@ class TriMesh:
             ring.append(tv[e])  # q, the p of the next triangle
             e = f
         msg = f"corrupt star around vertex {v}"  # pragma: no cover
-        raise CurveInsertError(msg)  # pragma: no cover
+        raise InternalError(msg)  # pragma: no cover
 
     def _open_removal_star(self, v: int):
         """:meth:`removal_star` of a vertex on the rim of the mesh: removable only
@@ -802,7 +802,7 @@ class TriMesh:
         d = tv[f]
         if check and (self.orient(a, b, d) <= 0 or self.orient(a, d, c) <= 0):
             msg = f"flip of edge ({b}, {c}) would invert a triangle"
-            raise CurveInsertError(msg)
+            raise InternalError(msg)
         # The outer edges b->d, a->b, d->c, c->a move, with their neighbours
         # and marks, to (a, b, d) in slot u (edges b->d, d->a, a->b) and
         # (a, d, c) in slot t (edges d->c, c->a, a->d); d-a is the diagonal.
@@ -1072,7 +1072,7 @@ class TriMesh:
                 # Zero on two edges: at the vertex they share.
                 return t, 2, ({0, 1, 2} - set(zeros)).pop()
         msg = f"point location did not terminate at ({x}, {y})"
-        raise CurveInsertError(msg)
+        raise InternalError(msg)
 
     def _locate_off_rim(self, x: float, y: float) -> tuple[int, int, int]:
         """:meth:`_locate_scan`'s answer, mostly without the scan (for :meth:`locate`).
@@ -1155,7 +1155,7 @@ class TriMesh:
         for t, a in enumerate(self.alive):
             if a:
                 return t
-        raise CurveInsertError("mesh has no live triangle")
+        raise InternalError("mesh has no live triangle")
 
     # ------------------------------------------------------------- export
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -1177,7 +1177,7 @@ class TriMesh:
 
     # ------------------------------------------------------------ checking
     def check_invariants(self) -> None:
-        """Raise :class:`CurveInsertError` if the structure is inconsistent.
+        """Raise :class:`InternalError` if the structure is inconsistent.
 
         Checks: twins are involutive and reversed, marks symmetric, every
         live triangle strictly CCW (exact), vertex hints valid, and the
@@ -1191,29 +1191,29 @@ class TriMesh:
                 continue
             x, y, z = self.tri(t)
             if len({x, y, z}) != 3:
-                raise CurveInsertError(f"triangle {t} repeats a vertex: {(x, y, z)}")
+                raise InternalError(f"triangle {t} repeats a vertex: {(x, y, z)}")
             if self.orient(x, y, z) <= 0:
-                raise CurveInsertError(f"triangle {t} {(x, y, z)} is not strictly CCW")
+                raise InternalError(f"triangle {t} {(x, y, z)} is not strictly CCW")
             used.update((x, y, z))
             for i in (0, 1, 2):
                 e = 3 * t + i
                 f = twin[e]
                 if f < 0:
                     if not self.cons[e]:
-                        raise CurveInsertError(f"rim edge {e} carries no mark")
+                        raise InternalError(f"rim edge {e} carries no mark")
                     continue
                 if not self.alive[f // 3]:
-                    raise CurveInsertError(f"edge {e} points to dead triangle {f // 3}")
+                    raise InternalError(f"edge {e} points to dead triangle {f // 3}")
                 if twin[f] != e:
-                    raise CurveInsertError(f"twin of twin of edge {e} is {twin[f]}")
+                    raise InternalError(f"twin of twin of edge {e} is {twin[f]}")
                 if self.edge_vertices(e) != self.edge_vertices(f)[::-1]:
-                    raise CurveInsertError(f"edges {e} and {f} are not reversed")
+                    raise InternalError(f"edges {e} and {f} are not reversed")
                 if self.cons[e] != self.cons[f] or self.ecurve[e] != self.ecurve[f]:
-                    raise CurveInsertError(f"edges {e} and {f} carry different marks")
+                    raise InternalError(f"edges {e} and {f} carry different marks")
         for v in used:
             t = self.vtri[v]
             if t < 0 or not self.alive[t] or v not in self.tri(t):
-                raise CurveInsertError(f"vertex {v} has a stale triangle hint {t}")
+                raise InternalError(f"vertex {v} has a stale triangle hint {t}")
         # Every directed edge appears at most once (no non-manifold edges).
         seen = set()
         for t, a in enumerate(self.alive):
@@ -1222,7 +1222,7 @@ class TriMesh:
             for i in (0, 1, 2):
                 key = self.edge_vertices(3 * t + i)
                 if key in seen:
-                    raise CurveInsertError(f"directed edge {key} appears twice")
+                    raise InternalError(f"directed edge {key} appears twice")
                 seen.add(key)
         # Each used vertex has a single fan (manifold vertex).
         for v in used:
@@ -1233,7 +1233,7 @@ class TriMesh:
                 else count
             )
             if count != total:
-                raise CurveInsertError(f"vertex {v} is not manifold ({count} of {total})")
+                raise InternalError(f"vertex {v} is not manifold ({count} of {total})")
 
 
 def _split_by(marks, u: int, w: int, c: int, k: int) -> bool:
@@ -1297,4 +1297,4 @@ def _raise_repeated_edge(org: np.ndarray, dst: np.ndarray, n: int) -> None:
         f"edge ({int(org[e])}, {int(dst[e])}) is used twice in the same direction: "
         "the mesh is non-manifold or not consistently oriented"
     )
-    raise CurveInsertError(msg)
+    raise InvalidMeshError(msg)
