@@ -339,4 +339,15 @@ def test_no_cell_data_means_no_overlaps(monkeypatch, coarse_square):
     pipeline.run(pts, tris, [EXAMPLE1_CUBIC])
     assert calls == []
     pipeline.run(pts, tris, [EXAMPLE1_CUBIC], cell_data={"m": np.ones(len(tris))})
-    assert calls == [1]
+    assert calls == []  # one value over the changed cells: nothing to intersect
+    varying = {"m": np.ones(len(tris)), "rho": np.arange(len(tris), dtype=np.float64)}
+    pipeline.run(pts, tris, [EXAMPLE1_CUBIC], cell_data=varying)
+    assert calls == [1]  # once, for every array together
+
+
+def test_an_array_constant_over_the_changed_cells_keeps_its_value_exactly(coarse_square):
+    pts, tris = coarse_square
+    data = {"rho": np.full(len(tris), 0.1), "id": np.full(len(tris), 7, dtype=np.int32)}
+    res = pipeline.run(pts, tris, [EXAMPLE1_CUBIC], cell_data=data)
+    assert np.all(res.cell_data["rho"] == 0.1) and res.cell_data["rho"].dtype == np.float64
+    assert np.all(res.cell_data["id"] == 7) and res.cell_data["id"].dtype == np.int32

@@ -450,16 +450,28 @@ def _cell_data(ctx, arrays: dict, crow: Slots, changed: _ChangedCells, lpts, new
     if not arrays:
         return cd
     if ctx.options.cell_data_transfer == "conservative":
-        new, old, w = changed.overlaps()
+        # Every overlap of a new or touched cell is with one of changed.old: an
+        # array that holds one value there (a material id, say) keeps it, and
+        # the exact overlaps are computed only if some array varies.
+        constant = {key: _band_constant(arr, changed.old) for key, arr in arrays.items()}
+        overlaps = None
         winner = None
         for key, arr in arrays.items():
             out = crow.take(arr)
+            rows = changed.rows if is_density(arr) else crow.new
+            if constant[key] is not None:
+                out[rows] = constant[key]
+                cd[key] = out
+                continue
+            if overlaps is None:
+                overlaps = changed.overlaps()
+            new, old, w = overlaps
             if is_density(arr):  # new and touched cells: the overlap-weighted mean
-                out[changed.rows] = overlap_mean(arr, new, old, w, len(changed.rows))
+                out[rows] = overlap_mean(arr, new, old, w, len(changed.rows))
             else:  # new cells: the largest overlap; touched cells keep their own
                 if winner is None:
                     winner = largest_overlap(new, old, w, len(changed.rows))[: changed.n_new]
-                out[crow.new] = arr[winner]
+                out[rows] = arr[winner]
             cd[key] = out
         return cd
     new_values = {key: _band_constant(arr, ctx.band.cells) for key, arr in arrays.items()}
