@@ -159,15 +159,24 @@ def triangles_by_coordinates(datasets):
     return out
 
 
-def compare_with_serial(outputs, serial, skip_ids=True):
-    """Same triangles (as coordinates), same arrays on them, conforming across the pieces."""
+def compare_with_serial(outputs, serial, skip_ids=True, previous_max=None):
+    """Same triangles (as coordinates), same arrays on them, conforming across the pieces.
+
+    ``Region``: the same partition of the cells, ids mapped one to one; with an input
+    ``Region`` (largest id ``previous_max``) the ids the rule keeps are the serial ones.
+    """
     par = triangles_by_coordinates(outputs)
     ser = triangles_by_coordinates([serial])
     assert set(par) == set(ser)
+    region_pairs = set()
     for key, (rows, (_, c), pd, cd) in par.items():
         srows, (_, sc), spd, scd = ser[key]
         for name in scd:
             if name in (names.ORIGINAL_CELL_ID,) and skip_ids:
+                continue
+            if name == names.REGION:
+                assert np.asarray(cd[name]).dtype == np.int32
+                region_pairs.add((int(cd[name][c]), int(scd[name][sc])))
                 continue
             assert np.array_equal(np.asarray(cd[name])[c], np.asarray(scd[name])[sc]), name
         for xy, (_, i) in rows.items():
@@ -178,6 +187,12 @@ def compare_with_serial(outputs, serial, skip_ids=True):
                     continue
                 a, b = np.asarray(pd[name])[i], np.asarray(spd[name])[si]
                 assert np.array_equal(a, b, equal_nan=True), (name, xy, a, b)
+    if par:  # Region: one to one; the ids the rule keeps are the serial ones
+        assert len(region_pairs) == len({a for a, _ in region_pairs})
+        assert len(region_pairs) == len({b for _, b in region_pairs})
+        if previous_max is not None:  # new ids lie above the input's largest
+            assert all(a == b for a, b in region_pairs if min(a, b) <= previous_max)
+            assert all(a > previous_max for a, b in region_pairs if a != b)
     # Conforming across the cut: every interior edge has two cells, over all pieces.
     edges: dict = {}
     for key in par:
@@ -245,15 +260,47 @@ def labels_by_x(mesh, cuts):
     return np.searchsorted(np.asarray(cuts), cx)
 
 
-def check_case(pieces, curves_per_rank, curve_points, options=None):
+def check_case(pieces, curves_per_rank, curve_points, options=None, previous_max=None):
     outs = run_ranks(pieces, curves_per_rank, options)
     for o in outs:
         assert not isinstance(o, Exception), repr(o)
     serial_mesh, serial = serial_run(pieces, curve_points, options)
-    same_as_serial([o[:3] for o in outs], serial_mesh, serial[:3])
+    same_as_serial([o[:3] for o in outs], serial_mesh, serial[:3], previous_max)
     for piece, o in zip(pieces, outs, strict=True):
         ids_point_into_the_own_piece(piece, o[0])
+    curve_edges_of_the_pieces([o[0] for o in outs], serial[0])
     return outs
+
+
+def field_table(dataset, name):
+    a = dataset.GetFieldData().GetArray(name)
+    return None if a is None else vtk_to_numpy(a).reshape(-1, a.GetNumberOfComponents())
+
+
+def curve_edges_of_the_pieces(outs, serial):
+    """Each piece's CurveEdges: the serial run's curve edges that are edges of its cells,
+    in its own point ids, in curve order; together (by coordinates) all of the serial ones."""
+    spts = as_arrays(serial)[0]
+    stable = field_table(serial, names.CURVE_EDGES)
+    skeys = [(tuple(spts[a, :2]), tuple(spts[b, :2]), c) for a, b, c in stable.tolist()]
+    found = set()
+    for o in outs:
+        pts, tris, _, _ = as_arrays(o)
+        table = field_table(o, names.CURVE_EDGES)
+        if o.GetNumberOfCells() == 0:
+            assert table is None or len(table) == 0
+            continue
+        assert table.dtype == np.int64 and table.shape[1] == 3
+        edges = {
+            frozenset(e) for t in tris.tolist() for e in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))
+        }
+        assert all(frozenset((a, b)) in edges for a, b, _ in table.tolist())
+        keys = [(tuple(pts[a, :2]), tuple(pts[b, :2]), c) for a, b, c in table.tolist()]
+        assert keys == [k for k in skeys if k in set(keys)]  # the serial order
+        found |= set(keys)
+        mine = {frozenset((tuple(pts[a, :2]), tuple(pts[b, :2]))) for a, b in edges}
+        assert {k for k in skeys if frozenset(k[:2]) in mine} == set(keys)
+    assert found == set(skeys)
 
 
 def ids_point_into_the_own_piece(piece, out):
@@ -273,10 +320,10 @@ def ids_point_into_the_own_piece(piece, out):
     assert np.array_equal(opts[otris[same]], pts[tris[ocid[same]]])
 
 
-def same_as_serial(outs, serial_mesh, serial):
+def same_as_serial(outs, serial_mesh, serial, previous_max=None):
     """Per rank (port0, port1, port2) against the serial run's three outputs."""
     s0, s1, s2 = serial
-    compare_with_serial([o[0] for o in outs], s0)
+    compare_with_serial([o[0] for o in outs], s0, previous_max=previous_max)
     assert area([o[0] for o in outs]) == pytest.approx(area([serial_mesh]), rel=1e-12)
     # Port 2: the curve once, on rank 0.
     assert outs[0][2].GetNumberOfPoints() == s2.GetNumberOfPoints()
@@ -683,3 +730,104 @@ def test_cells_overlapping_in_a_piece_are_refused_on_every_rank(medium):
     outs = run_ranks(pieces, [curve_polydata(CURVE), None])
     assert all(isinstance(o, errors.InvalidMeshError) for o in outs), outs
     assert "used twice on the same side" in str(outs[0]) and "[MPI rank 1 of 2]" in str(outs[0])
+
+
+# --------------------------------------------------------------------------- Region under MPI
+
+
+def circle_points(center, radius, n=24):
+    a = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    pts = np.column_stack([center[0] + radius * np.cos(a), center[1] + radius * np.sin(a), 0 * a])
+    return np.vstack([pts, pts[:1]])
+
+
+def regions_by_coordinates(datasets) -> dict:
+    return {
+        k: int(cd[names.REGION][c])
+        for k, (_, (_, c), _, cd) in triangles_by_coordinates(datasets).items()
+    }
+
+
+def with_region(mesh, region):
+    pts, tris, pd, cd = mesh_to_arrays(mesh)
+    return arrays_to_unstructured_grid(pts, tris, pd, {**cd, names.REGION: region})
+
+
+def centroid_x(mesh):
+    pts, tris, _, _ = mesh_to_arrays(mesh)
+    return pts[tris][:, :, 0].mean(axis=1)
+
+
+@pytest.mark.parametrize("cuts", [[0.5], [0.35, 0.65]])
+def test_a_closed_curve_makes_two_regions_across_pieces(medium, cuts):
+    """A circle over the piece boundaries: the disc and the rest are one region each over
+    all pieces (joined across the piece interfaces), numbered as the serial run does."""
+    pieces = split(medium, labels_by_x(medium, cuts))
+    ring = circle_points((0.5, 0.5), 0.3)
+    curves = [None] * len(pieces)
+    curves[-1] = curve_polydata(ring)
+    outs = check_case(pieces, curves, ring)
+    for o in outs:  # every piece holds part of the disc and part of the rest
+        ids = vtk_to_numpy(o[0].GetCellData().GetArray(names.REGION))
+        assert set(ids.tolist()) == {0, 1}
+    _, serial = serial_run(pieces, ring)
+    assert regions_by_coordinates([o[0] for o in outs]) == regions_by_coordinates([serial[0]])
+
+
+def test_an_input_region_split_across_pieces_keeps_its_id(medium):
+    """Input Region 3 (left) and 8 (right); a circle over both and over the piece
+    boundaries cuts a lens out of each: the large parts keep 3 and 8, the lenses
+    (one of them over two pieces) take 9 and 10, as in the serial run."""
+    region = np.where(centroid_x(medium) < 0.5, 3, 8).astype(np.int32)
+    mesh = with_region(medium, region)
+    pieces = split(mesh, labels_by_x(mesh, [0.35, 0.65]))
+    ring = circle_points((0.62, 0.5), 0.25)
+    outs = check_case(pieces, [None, curve_polydata(ring), None], ring, previous_max=8)
+    got = regions_by_coordinates([o[0] for o in outs])
+    assert sorted(set(got.values())) == [3, 8, 9, 10]
+    _, serial = serial_run(pieces, ring)
+    assert got == regions_by_coordinates([serial[0]])
+
+
+def test_an_input_region_on_scattered_pieces_matches_serial():
+    """Pieces in many bits touching at single points: every region is joined across
+    many piece interfaces; the kept ids are the serial ones."""
+    mesh = read_vtu(DATA / "example2-coarse.vtu")
+    lo, hi = np.array(mesh.GetBounds()[0:4:2]), np.array(mesh.GetBounds()[1:4:2])
+    cx = centroid_x(mesh)
+    mesh = with_region(mesh, np.where(cx < 0.5 * (lo[0] + hi[0]), 0, 1).astype(np.int64))
+    rng = np.random.default_rng(7)
+    pieces = split(mesh, rng.integers(0, 3, mesh.GetNumberOfCells()))
+    ring = circle_points(0.5 * (lo + hi), 0.3 * float(np.min(hi - lo)))
+    check_case(pieces, [curve_polydata(ring), None, None], ring, previous_max=1)
+
+
+def test_a_region_array_without_ids_is_an_error_on_every_rank(medium):
+    """The serial check of the input Region, on every rank's piece (not only the band)."""
+    region = np.zeros(medium.GetNumberOfCells())
+    region[np.argmin(centroid_x(medium))] = 0.5  # far from the curve, in rank 0's piece
+    pieces = split(with_region(medium, region), labels_by_x(medium, [0.5]))
+    outs = run_ranks(pieces, [None, curve_polydata(CURVE)])
+    assert all(isinstance(o, errors.InvalidMeshError) for o in outs), outs
+    assert "integer region ids" in str(outs[0]) and "[MPI rank 0 of 2]" in str(outs[0])
+
+
+def test_one_piece_writes_as_gmsh_with_its_curve_edges(medium, tmp_path):
+    """A piece alone is a valid input of pvcurveinsert.io.write: its CurveEdges are in
+    its own point ids."""
+    pv = pytest.importorskip("pyvista")
+    meshio = pytest.importorskip("meshio")
+    from pvcurveinsert import io
+
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    outs = run_ranks(pieces, [curve_polydata(CURVE), None])
+    for rank, o in enumerate(outs):
+        path = tmp_path / f"piece{rank}.msh"
+        io.write(path, pv.wrap(o[0]))
+        back = meshio.read(path)
+        lines = back.cells_dict["line"]
+        table = field_table(o[0], names.CURVE_EDGES)
+        assert len(lines) == len(table) > 0
+        assert {frozenset(e) for e in lines.tolist()} == {
+            frozenset(e) for e in table[:, :2].tolist()
+        }

@@ -30,6 +30,7 @@ from .pieces import (
     _published_boundary,
     exact_length_scale,
 )
+from .regions import PREVIOUS, global_ids, input_regions, label_piece
 
 # Radius of the gathered band in largest edges near the curve, then doubled per retry.
 _FIRST_RADIUS = 4.0
@@ -73,6 +74,7 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     piece = phase(Piece, mesh)
     summaries = comm.allgather(phase(_piece_summary, piece))
     common = phase(_check_pieces, summaries)
+    previous_max = _previous_max(comm, phase(_input_regions, piece, common))
     curves = phase(_local_curves, curve)
     curves = phase(_unique_curves, comm.allgather(curves))
     objs = phase(make_curves, curves, options)
@@ -118,6 +120,9 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
         packet = comm.recv(gather)
     phase.add("scatter", time.perf_counter() - t)
     out = phase(_assemble_rank, piece, packet, ls, options.length_scale_factor, common)
+    part = phase(_label_piece, out, verdict["curve_edges"], previous_max is not None)
+    every = comm.allgather(part["share"])
+    phase(_set_regions, out, part, phase(global_ids, every, previous_max)[comm.rank])
     low = float(out[3][names.MIN_ANGLE].min()) if len(out[1]) else np.inf
     final_min = min(comm.allgather(low))
     n_unique = sum(comm.allgather(int(np.count_nonzero(inter.serial_key[:, 0] == comm.rank))))
@@ -127,7 +132,36 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     for category, text in verdict["warnings"]:
         warnings.warn(text, _warning_class(category), stacklevel=2)
     curve_out = verdict["curve"] if comm.rank == 0 else None
+    stats[names.CURVE_EDGES] = part["curve_edges"]
     return phase(_to_vtk, piece, mesh, out, stats, curve_out, time.perf_counter() - t0)
+
+
+def _input_regions(piece: Piece, common: dict):
+    """This rank's input ``Region`` checked (int64), if the ranks carry one; else None."""
+    if names.REGION not in common["cell_arrays"]:
+        return None
+    return input_regions(piece.cell_data)
+
+
+def _previous_max(comm: Comm, previous) -> int | None:
+    """The largest input ``Region`` over all ranks (None without one): new ids start above."""
+    highs = comm.allgather(None if previous is None else int(previous.max(initial=-(2**62))))
+    if all(h is None for h in highs):
+        return None
+    return max(h for h in highs if h is not None)
+
+
+def _label_piece(out, curve_edges: dict, carried: bool) -> dict:
+    """This rank's local components (see :mod:`.regions`); the carried ids leave ``cd``."""
+    points, tris, _, cd, _, _ = out
+    previous = cd.pop(PREVIOUS, None)
+    if carried and previous is None:  # an empty piece
+        previous = np.zeros(len(tris), dtype=np.int64)
+    return label_piece(points, tris, previous, curve_edges)
+
+
+def _set_regions(out, part: dict, component_ids: np.ndarray) -> None:
+    out[3][names.REGION] = component_ids[part["component"]].astype(np.int32)
 
 
 def _typical(comm: Comm, piece: Piece, common: dict) -> float:
@@ -238,6 +272,11 @@ def _assemble_rank(piece: Piece, packet: dict, ls: np.ndarray, factor: float, co
         if len(tris_in):
             arr[crow.new] = packet["cell_data"][key]
         cd[key] = arr
+    if names.REGION in common["cell_arrays"] and piece.m:  # the carried ids, for the labels
+        prev = crow.take(input_regions(piece.cell_data))
+        if len(tris_in):
+            prev[crow.new] = packet["cell_data"][PREVIOUS]
+        cd[PREVIOUS] = prev
     mins = crow.take(piece.min_angle)
     cstat = np.zeros(crow.n_out, dtype=np.uint8)
     ocid = crow.original_ids()
@@ -269,6 +308,7 @@ def _to_vtk(piece: Piece, mesh, out, stats: dict, curve: dict | None, seconds: f
         field_data=stats,
         input_point_data={names.LENGTH_SCALE: scaled, names.REMOVED: removed},
         input_cell_data={names.MIN_ANGLE: piece.min_angle},
+        curve_edges=stats[names.CURVE_EDGES][:, :2],
     )
     build = arrays_to_polydata if piece.polydata else arrays_to_unstructured_grid
     mesh_out = build(points, tris, pd, cd, field_data_from_dict(stats, mesh.GetFieldData()))

@@ -24,6 +24,7 @@ from ..core.pipeline import run
 from ..core.prepare import CheckedMesh
 from ..core.result import InsertionResult
 from .pieces import Interfaces, Piece
+from .regions import PREVIOUS, curve_edge_coordinates, input_regions
 
 
 def _curve_samples(curves: list, spacing: float) -> np.ndarray:
@@ -163,6 +164,9 @@ def _engine(shares: list[dict], common: dict, curves: list, options: Options) ->
         return {"status": "error", "error": ("InternalError", f"internal error {exc!r}")}
     try:
         everything = len(gat.tris) == common["cells"]
+        cell_data = dict(gat.cell_data)
+        if names.REGION in cell_data:  # carried as the serial run carries it, for the ranks
+            cell_data[PREVIOUS] = input_regions(cell_data)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             res = run(
@@ -171,7 +175,7 @@ def _engine(shares: list[dict], common: dict, curves: list, options: Options) ->
                 curves,
                 options,
                 point_data=gat.point_data,
-                cell_data=gat.cell_data,
+                cell_data=cell_data,
                 checked=gat.checked(),
             )
     except errors.CurveInsertError as exc:
@@ -193,6 +197,7 @@ def _engine(shares: list[dict], common: dict, curves: list, options: Options) ->
         "timings": res.timings,
         "gathered": len(gat.tris),
         "packets": packets,
+        "curve_edges": curve_edge_coordinates(res.points, res.field_data[names.CURVE_EDGES]),
         "warnings": [(w.category.__name__, str(w.message)) for w in caught],
         "curve": {
             "points": res.curve_points,
