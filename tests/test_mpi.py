@@ -268,7 +268,6 @@ def check_case(pieces, curves_per_rank, curve_points, options=None, previous_max
     same_as_serial([o[:3] for o in outs], serial_mesh, serial[:3], previous_max)
     for piece, o in zip(pieces, outs, strict=True):
         ids_point_into_the_own_piece(piece, o[0])
-    curve_edges_of_the_pieces([o[0] for o in outs], serial[0])
     return outs
 
 
@@ -324,6 +323,7 @@ def same_as_serial(outs, serial_mesh, serial, previous_max=None):
     """Per rank (port0, port1, port2) against the serial run's three outputs."""
     s0, s1, s2 = serial
     compare_with_serial([o[0] for o in outs], s0, previous_max=previous_max)
+    curve_edges_of_the_pieces([o[0] for o in outs], s0)
     assert area([o[0] for o in outs]) == pytest.approx(area([serial_mesh]), rel=1e-12)
     # Port 2: the curve once, on rank 0.
     assert outs[0][2].GetNumberOfPoints() == s2.GetNumberOfPoints()
@@ -831,3 +831,26 @@ def test_one_piece_writes_as_gmsh_with_its_curve_edges(medium, tmp_path):
         assert {frozenset(e) for e in lines.tolist()} == {
             frozenset(e) for e in table[:, :2].tolist()
         }
+
+
+@pytest.mark.parametrize("carried", [False, True])
+def test_region_numbering_over_ranks_follows_rank_then_cell_order(carried):
+    """Two unit squares on two ranks, each cut along a diagonal: the middle region
+    (area 1) spans both ranks. Without an input Region: ids by (rank, cell) of each
+    region's first cell; with one (all 5): the largest piece keeps 5, the others take
+    6, 7 in (rank, cell) order."""
+    from pvcurveinsert.parallel.regions import curve_edge_coordinates, global_ids, label_piece
+
+    squares = []
+    for x in (0.0, 1.0):
+        pts = np.array([[x, 0, 0], [x + 1, 0, 0], [x + 1, 1, 0], [x, 1, 0]], dtype=float)
+        squares.append((pts, np.array([[0, 1, 2], [0, 2, 3]])))
+    cut_pts = np.array([[0, 0, 0], [1, 1, 0], [1, 0, 0], [2, 1, 0]], dtype=float)
+    curve = curve_edge_coordinates(cut_pts, np.array([[0, 1, 0], [2, 3, 0]]))
+    previous = np.full(2, 5, dtype=np.int64) if carried else None
+    parts = [label_piece(p, t, previous, curve) for p, t in squares]
+    ids = global_ids([q["share"] for q in parts], 5 if carried else None)
+    cells = [ids[r][parts[r]["component"]].tolist() for r in range(2)]
+    # rank 0: cell 0 lower right (joins rank 1's cell 1 across x = 1), cell 1 upper left
+    assert cells == ([[5, 6], [7, 5]] if carried else [[0, 1], [2, 0]])
+    assert [q["curve_edges"].tolist() for q in parts] == [[[0, 2, 0]], [[0, 2, 0]]]

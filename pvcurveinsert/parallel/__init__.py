@@ -26,7 +26,11 @@ runs then.  The design (DESIGN.md §11):
    changed and new cells go to the rank that owned the input cell under their
    centroid (or the cell they modify).  Points shared by two ranks are copies
    of one computed point, so the pieces fit together bit for bit.
-5. **Errors.** Each phase ends with an exchange of every rank's error (all
+5. **Regions.** Each rank labels its own cells; the edges of the pieces'
+   boundaries, with their labels, go to every rank, which joins the labels
+   across matched non-interface edges and numbers the regions
+   (:mod:`.regions`); each piece's ``CurveEdges`` are its own curve edges.
+6. **Errors.** Each phase ends with an exchange of every rank's error (all
    ranks take part in every collective call, failed or not); the first error
    is raised on every rank, with the rank it came from.
 

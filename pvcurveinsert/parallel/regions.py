@@ -79,15 +79,9 @@ def label_piece(points: np.ndarray, tris: np.ndarray, previous, curve: dict) -> 
     xy = np.ascontiguousarray(np.asarray(points, dtype=np.float64)[:, :2])
     tris = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
     n, m = len(xy), len(tris)
-    # Curve edges of this call in own point ids (-1 where an end is not here).
     own_keys = _keys(xy)
-    order = np.argsort(own_keys, kind="stable")
-    ca = _lookup(own_keys[order], _keys(curve["a"]))
-    cb = _lookup(own_keys[order], _keys(curve["b"]))
+    ca, cb = _curve_ends_here(xy, own_keys, curve)
     here = (ca >= 0) & (cb >= 0)
-    if n:
-        ca = np.where(here, order[np.maximum(ca, 0)], -1)
-        cb = np.where(here, order[np.maximum(cb, 0)], -1)
     ckey = np.minimum(ca, cb) * n + np.maximum(ca, cb)
     # Half-edges sorted by their undirected key: twins are neighbours in the order.
     a, b = tris.reshape(-1), tris[:, [1, 2, 0]].reshape(-1)
@@ -97,22 +91,23 @@ def label_piece(points: np.ndarray, tris: np.ndarray, previous, curve: dict) -> 
     k = key[srt]
     same = k[1:] == k[:-1]
     h1, h2 = srt[:-1][same], srt[1:][same]
-    cut_keys = np.unique(ckey[here])
-    cut = np.isin(key[h1], cut_keys)
+    cut_keys = np.unique(ckey[here])  # curve-sized
+    cut = _in_sorted(cut_keys, key[h1])
     if previous is not None:
         cut |= previous[cell[h1]] != previous[cell[h2]]
     root = components(m, cell[h1][~cut], cell[h2][~cut])  # the smallest cell of each
-    roots, comp = np.unique(root, return_inverse=True)  # components by smallest cell
-    comp = comp.reshape(-1)
+    is_root = root == np.arange(m)
+    roots = np.flatnonzero(is_root)
+    comp = (np.cumsum(is_root) - 1)[root]  # components numbered by their smallest cell
     lone = np.ones(len(k), dtype=bool)
     lone[1:] &= ~same
     lone[:-1] &= ~same
     ho = srt[lone]  # half-edges of one own cell: the piece's boundary
-    table = np.column_stack([ca, cb, curve["curve"]])[here & np.isin(ckey, k)]
+    table = np.column_stack([ca, cb, curve["curve"]])[here & _in_sorted(k, ckey)]
     share = {
         "edges": _pair_keys(own_keys[a[ho]], own_keys[b[ho]]),
         "label": comp[cell[ho]],
-        "curve": np.isin(key[ho], cut_keys),
+        "curve": _in_sorted(cut_keys, key[ho]),
         "prev": previous[cell[ho]] if previous is not None else None,
         "components": len(roots),
         "comp_prev": previous[roots] if previous is not None else None,
@@ -123,6 +118,34 @@ def label_piece(points: np.ndarray, tris: np.ndarray, previous, curve: dict) -> 
         ),
     }
     return {"component": comp, "share": share, "curve_edges": table.astype(np.int64)}
+
+
+def _in_sorted(sorted_values: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``np.isin`` for a sorted first array, by binary search (no hashing, no sort)."""
+    if len(sorted_values) == 0:
+        return np.zeros(len(values), dtype=bool)
+    at = np.minimum(np.searchsorted(sorted_values, values), len(sorted_values) - 1)
+    return sorted_values[at] == values
+
+
+def _curve_ends_here(xy: np.ndarray, own_keys: np.ndarray, curve: dict):
+    """Own point ids of the curve edges' ends (-1 where not in this piece).
+
+    The curve is band-sized: its end x values, sorted, pick the few own points that
+    can match, and only those are compared by their full coordinate keys.
+    """
+    c = len(curve["a"])
+    ends = np.concatenate([curve["a"], curve["b"]]).reshape(-1, 2)
+    if c == 0 or len(xy) == 0:
+        return np.full(c, -1, dtype=np.int64), np.full(c, -1, dtype=np.int64)
+    ekeys = _keys(ends)
+    uniq, inv = np.unique(ekeys, return_inverse=True)
+    cand = np.flatnonzero(_in_sorted(np.unique(ends[:, 0]), xy[:, 0]))
+    at = _lookup(uniq, own_keys[cand])
+    where = np.full(len(uniq), -1, dtype=np.int64)
+    where[at[at >= 0]] = cand[at >= 0]
+    pid = where[inv.reshape(-1)]
+    return pid[:c], pid[c:]
 
 
 def global_ids(shares: list[dict], previous_max: int | None) -> list[np.ndarray]:
