@@ -854,3 +854,16 @@ def test_region_numbering_over_ranks_follows_rank_then_cell_order(carried):
     # rank 0: cell 0 lower right (joins rank 1's cell 1 across x = 1), cell 1 upper left
     assert cells == ([[5, 6], [7, 5]] if carried else [[0, 1], [2, 0]])
     assert [q["curve_edges"].tolist() for q in parts] == [[[0, 2, 0]], [[0, 2, 0]]]
+
+
+def test_an_empty_piece_beside_pieces_with_cell_arrays(medium):
+    """An empty piece has no arrays at all: it still outputs the common ones (empty),
+    and takes part in the Region labelling."""
+    region = np.where(centroid_x(medium) < 0.5, 3, 8).astype(np.int32)
+    mesh = with_region(medium, region)
+    empty = arrays_to_unstructured_grid(np.zeros((0, 3)), np.zeros((0, 3), int))
+    pieces = [*split(mesh, labels_by_x(mesh, [0.5])), empty]
+    ring = circle_points((0.62, 0.5), 0.25)
+    outs = check_case(pieces, [None, curve_polydata(ring), None], ring, previous_max=8)
+    assert outs[2][0].GetNumberOfCells() == 0
+    assert vtk_to_numpy(outs[2][0].GetCellData().GetArray(names.REGION)).dtype == np.int32

@@ -249,7 +249,7 @@ def _assemble_rank(piece: Piece, packet: dict, ls: np.ndarray, factor: float, co
         tris[crow.new] = pmap[tris_in]
     pd = {}
     for key in common["point_arrays"]:
-        arr = prow.take(np.asarray(piece.point_data[key]))
+        arr = prow.take(_column(piece.point_data, key, common["specs"]["points"][key]))
         if len(tris_in):
             arr[pmap] = packet["point_data"][key]
         pd[key] = arr
@@ -268,7 +268,7 @@ def _assemble_rank(piece: Piece, packet: dict, ls: np.ndarray, factor: float, co
     pd[names.ORIGINAL_POINT_ID] = opid
     cd = {}
     for key in common["cell_arrays"]:
-        arr = crow.take(np.asarray(piece.cell_data[key]))
+        arr = crow.take(_column(piece.cell_data, key, common["specs"]["cells"][key]))
         if len(tris_in):
             arr[crow.new] = packet["cell_data"][key]
         cd[key] = arr
@@ -293,6 +293,14 @@ def _assemble_rank(piece: Piece, packet: dict, ls: np.ndarray, factor: float, co
     removed = np.zeros(piece.n, dtype=np.uint8)
     removed[packet["removed"]] = 1
     return points, tris, pd, cd, removed, scaled
+
+
+def _column(data: dict, key: str, spec) -> np.ndarray:
+    """``data[key]``, or an empty array of the common dtype and shape (an empty piece)."""
+    if key in data:
+        return np.asarray(data[key])
+    dtype, shape = spec
+    return np.zeros((0, *shape), dtype=np.dtype(dtype))
 
 
 def _to_vtk(piece: Piece, mesh, out, stats: dict, curve: dict | None, seconds: float):

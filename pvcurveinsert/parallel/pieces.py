@@ -162,6 +162,8 @@ def _check_pieces(summaries: list[dict]) -> dict:
         "min_angle": min(s["min_angle"] for s in summaries),
         "point_arrays": common["points"],
         "cell_arrays": common["cells"],
+        # (dtype, shape) of each: an empty piece has no arrays but must make empty ones
+        "specs": {on: {k: full[0][1]["arrays"][on][k] for k in common[on]} for on in common},
         "counts": [s["m"] for s in summaries],
     }
 
