@@ -746,10 +746,6 @@ class Outcome:
 #: message).  Each has a strict xfail reproducer in tests/test_known_bugs.py and
 #: an entry under "Known failures (open)" in docs/robustness.md.
 KNOWN_BUGS = (
-    (
-        "crossing point off the curve",  # clip bisects to 1e-12 of the length, not to rounding
-        r"\(chain end, on the boundary, new point\) is (\S+) from the curve \(limit (\S+),",
-    ),
     ("curve vertex moved onto the boundary", r"on the boundary, .*\) is \S+ from the curve"),
     ("curve vertex moved onto an input vertex", r"input point \d+\) is \S+ from the curve"),
     ("curve vertex off the curve", r"new point\) is \S+ from the curve"),
@@ -762,19 +758,13 @@ KNOWN_BUGS = (
     ("degenerate cell", r"is degenerate: smallest angle"),
     ("earlier curve lost", r"^the second insertion lost"),
 )
-_CROSSING_SLACK = 1e4  # a crossing point this many times the rounding limit off: bisection
 
 
 def known_bug(message: str) -> str:
     """The name of the known bug an invalid result's message shows, or ``""``."""
     for name, pattern in KNOWN_BUGS:
-        m = re.search(pattern, message)
-        if m is None:
-            continue
-        if name == "crossing point off the curve":
-            if float(m.group(1)) > _CROSSING_SLACK * float(m.group(2)):
-                continue  # much farther than a bisection tolerance: moved, not rounded
-        return name
+        if re.search(pattern, message) is not None:
+            return name
     return ""
 
 

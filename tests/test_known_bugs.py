@@ -79,18 +79,6 @@ def bug(reason: str):
     return pytest.mark.xfail(strict=True, raises=InvalidResultError, reason=f"issue 17: {reason}")
 
 
-@bug(
-    "a boundary crossing is found by bisection to 1e-12 of the curve length (clip._REL_TOL), "
-    "so the chain's end on the boundary is ~1e-13 off the curve, not on it to rounding"
-)
-def test_a_crossing_point_lies_on_the_curve():
-    insert_and_check(
-        *grid(16),
-        np.array([[-0.2, 0.3], [0.5, 0.55], [1.2, 0.4]]),
-        breaks=r"\(chain end, on the boundary, new point\) is \d\.\d+e-13 from the curve",
-    )
-
-
 @bug("a closed circle tangent to the boundary gets a curve vertex moved onto the boundary")
 def test_a_circle_tangent_to_the_boundary_keeps_its_vertices_on_it():
     insert_and_check(*grid(16), circle(0.3, 0.5, 0.3), closed=True, breaks=ON_BOUNDARY)

@@ -50,12 +50,6 @@ from pvcurveinsert.vtkio import arrays_to_polydata, arrays_to_unstructured_grid,
 
 # Open engine bugs the strict contract check exposes (issue 17); each has a
 # minimal reproducer in tests/test_known_bugs.py.  Strict: a fix fails these.
-CROSSING_OFF_CURVE = pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="issue 17: boundary crossing points ~1e-13 off the curve (bisection to 1e-12 L), "
-    "see test_known_bugs.py::test_a_crossing_point_lies_on_the_curve",
-)
 MOVED_ONTO_BOUNDARY = pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
@@ -207,7 +201,6 @@ def test_end_points_exactly_on_mesh_entities(grid8, where, start):
     assert np.array_equal(res.curve_points[0, :2], start)
 
 
-@CROSSING_OFF_CURVE
 def test_curve_partly_outside_is_clipped_with_a_warning(square):
     points, tris = square
     control = np.array([[-0.3, 0.4], [0.5, 0.55], [1.4, 0.45]])
@@ -220,7 +213,6 @@ def test_curve_partly_outside_is_clipped_with_a_warning(square):
     assert ends.tolist() == [0.0, 1.0]  # the piece's ends were put on the boundary
 
 
-@CROSSING_OFF_CURVE
 def test_curve_leaving_and_reentering_gives_several_pieces(square):
     points, tris = square
     control = np.array([[0.2, 0.5], [0.5, 1.3], [0.8, 0.5]])  # out through y = 1 and back
@@ -233,7 +225,6 @@ def test_curve_leaving_and_reentering_gives_several_pieces(square):
     assert tops == [1.0, 1.0]
 
 
-@CROSSING_OFF_CURVE
 def test_closed_curve_partly_outside_becomes_open_pieces(square):
     points, tris = square
     res, _ = insert_ok(
@@ -245,7 +236,6 @@ def test_closed_curve_partly_outside_becomes_open_pieces(square):
     assert res.curve_points[line[[0, -1]], 0].tolist() == [1.0, 1.0]
 
 
-@CROSSING_OFF_CURVE
 def test_curve_through_a_hole_is_split_around_it():
     xy, tris = make_mesh("annulus", 0.08, 0)
     points = transform(xy, "unit")
@@ -307,10 +297,10 @@ def test_duplicated_consecutive_control_points(square):
         "anisotropic",
         "perturbed",
         "non_delaunay",
-        pytest.param("holes", marks=CROSSING_OFF_CURVE),
-        pytest.param("l_shape", marks=CROSSING_OFF_CURVE),
-        pytest.param("annulus", marks=CROSSING_OFF_CURVE),
-        pytest.param("islands", marks=CROSSING_OFF_CURVE),
+        "holes",
+        "l_shape",
+        "annulus",
+        "islands",
     ],
 )
 def test_mesh_kinds(kind):
@@ -638,7 +628,7 @@ THROUGH_HOLE_VERTEX = Case(
 @pytest.mark.parametrize(
     "case",
     [
-        pytest.param(HOLE_CLOSE_PASS, marks=CROSSING_OFF_CURVE),
+        HOLE_CLOSE_PASS,
         pytest.param(THROUGH_HOLE_VERTEX, marks=MOVED_ONTO_BOUNDARY),
     ],
     ids=["closed", "spline"],
@@ -692,7 +682,6 @@ WIGGLES_POKING_OUT = Case(
 )
 
 
-@CROSSING_OFF_CURVE
 def test_tight_bends_poking_out_of_the_domain_are_clipped():
     """Wiggles whose tips leave the domain between evenly spaced samples are found."""
     points, tris, control, opts = build(WIGGLES_POKING_OUT)

@@ -10,15 +10,19 @@ orientation tests), so holes, concave outlines and several components need
 no special case, and no point location in the cells is needed.  The curve is
 sampled densely; a sample interval is bisected while its two ends disagree
 (inside/outside) or its chord properly crosses a boundary edge (the curve may
-leave and come back between the samples).  A piece ends at the last sample
-inside, within a relative ``1e-12`` of the boundary; the insertion then
-snaps it onto the boundary edge.  Points *on* the boundary count as inside,
-so a curve that runs along the boundary or ends exactly on it is kept whole.
+leave and come back between the samples), down to a relative ``1e-12``.  At
+each crossing so bracketed, :func:`crossing` then finds the boundary edge
+crossed and the crossing point to rounding: on the curve (the checker's
+16 ulps) and on that edge's line, never on its outside.  The piece ends
+there, and returns exactly that point at its end (the insertion splits the
+boundary edge with it).  Points *on* the boundary count as inside, so a
+curve that runs along the boundary or ends exactly on it is kept whole.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import numpy as np
 
@@ -56,7 +60,9 @@ class SubCurve:
     (2.0, [0.0, 1.0, 2.0], [[1.0, 0.0], [2.0, 1.0]])
     """
 
-    def __init__(self, parent: Curve, s_start: float, s_end: float) -> None:
+    def __init__(
+        self, parent: Curve, s_start: float, s_end: float, start_xy=None, end_xy=None
+    ) -> None:
         total = parent.length
         s0, s1 = float(s_start), float(s_end)
         if parent.closed:
@@ -78,6 +84,12 @@ class SubCurve:
             cs = np.concatenate([cs, cs + total])
         inner = cs[(cs > s0 + margin) & (cs < s1 - margin)] - s0
         self._corners = np.concatenate([[0.0], inner, [self._len]])
+        # A crossing end is the crossing point computed to rounding, not the
+        # parent's point at the rounded arc length (which is off the boundary).
+        self._ends = [
+            None if q is None else np.asarray(q, dtype=np.float64).reshape(2).copy()
+            for q in (start_xy, end_xy)
+        ]
 
     # ------------------------------------------------------------ properties
     @property
@@ -127,8 +139,18 @@ class SubCurve:
         return np.where(s >= self._len, self._s1, self._s0 + s)
 
     def xy(self, s) -> np.ndarray:
-        """Points at arc lengths ``s`` of the piece (clipped to ``[0, length]``); (k, 2)."""
-        return self._parent.xy(self._to_parent(s))
+        """Points at arc lengths ``s`` of the piece (clipped to ``[0, length]``); (k, 2).
+
+        At a crossing end (``s <= 0`` or ``s >= length``) the crossing point itself.
+        """
+        s = np.atleast_1d(np.asarray(s, dtype=np.float64))
+        out = self._parent.xy(self._to_parent(s))
+        start, end = self._ends
+        if start is not None:
+            out[s <= 0.0] = start
+        if end is not None:
+            out[s >= self._len] = end
+        return out
 
     def tangent(self, s) -> np.ndarray:
         """Unit tangents at arc lengths ``s`` of the piece; (k, 2)."""
@@ -336,15 +358,18 @@ def clip_curve(curve: Curve, domain: Domain) -> ClipResult:
     runs = _inside_runs(s, st, curve.closed, total)
     pieces, ends = [], []
     inside = 0.0
-    for a, b, a_cut, b_cut in runs:
+    for a, b, a_out, b_out in runs:
+        # A cut end moves from its last inside sample to the crossing itself.
+        a, pa = (a, None) if a_out is None else crossing(curve, domain, a, a_out)
+        b, pb = (b, None) if b_out is None else crossing(curve, domain, b, b_out)
         length = (b - a) % total if curve.closed else b - a
         if length <= 0.0:
             continue
         inside += length
-        pieces.append(SubCurve(curve, a, b))
-        pa, pb = curve.xy([a, b])
+        piece = SubCurve(curve, a, b, start_xy=pa, end_xy=pb)
+        pieces.append(piece)
         nan = np.full(2, np.nan)
-        ends.append([pa if a_cut else nan, pb if b_cut else nan])
+        ends.append([nan if pa is None else pa, nan if pb is None else pb])
     ends_arr = np.asarray(ends, dtype=np.float64).reshape(-1, 2, 2)
     return ClipResult(pieces, max(total - inside, 0.0), ends_arr)
 
@@ -403,7 +428,11 @@ def _refine_crossings(curve, domain, s, st):
 
 
 def _inside_runs(s, st, closed: bool, total: float):
-    """(s_start, s_end, start is a crossing, end is a crossing) of each run of inside samples."""
+    """(s_start, s_end, s_before, s_after) of each run of inside samples.
+
+    ``s_before``/``s_after``: the outside sample next to the run's start/end
+    (the other side of the crossing), or None where the run ends with the curve.
+    """
     n = len(s)
     idx = np.arange(n)
     if closed:
@@ -416,10 +445,156 @@ def _inside_runs(s, st, closed: bool, total: float):
     runs = []
     for i0, i1 in zip(starts.tolist(), stops.tolist(), strict=True):
         a, b = float(s[idx[i0]]), float(s[idx[i1]])
-        a_cut = closed or i0 > 0
-        b_cut = closed or i1 < n - 1
-        runs.append((a, b, a_cut, b_cut))
+        before = float(s[idx[i0 - 1]]) if closed or i0 > 0 else None
+        after = float(s[idx[(i1 + 1) % n]]) if closed or i1 < n - 1 else None
+        runs.append((a, b, before, after))
     return runs
+
+
+def crossing(curve, domain: Domain, s_in: float, s_out: float) -> tuple[float, np.ndarray]:
+    """Where the curve crosses the boundary between arc lengths ``s_in`` (inside)
+    and ``s_out`` (outside): ``(s, point)``, the point on the curve to rounding
+    and on a boundary edge's line to rounding.
+
+    The boundary edge is the one the chord ``s_in``-``s_out`` meets (the
+    bracket grows backwards while none does: ``s_in`` may be a rounding
+    outside, counted inside).  The sign of the exact orientation of the
+    curve point against that edge is bisected to adjacent arc lengths; a
+    polyline's point is then the exact intersection of its segment with the
+    edge's line, rounded once (or moved to the next float, as little as
+    needed, to be on the line or inside it), a spline's the inside end of the
+    last bracket.  So the point is never outside the edge: its chord to the
+    next curve point stays inside the domain.  Where no edge is found (a
+    pathological bracket) the inside sample is kept as it is.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> d = Domain(xy, np.array([[0, 1], [1, 2], [2, 3], [3, 0]]))
+    >>> c = Curve([[0.25, 0.25], [1.25, 0.75]], kind="polyline")
+    >>> s, p = crossing(c, d, 0.8, 0.9)
+    >>> p.tolist()
+    [1.0, 0.625]
+    """
+    total = curve.length
+    if curve.closed:  # the outside sample may lie across s = 0: unwrap it
+        s_out = s_in + ((s_out - s_in + 0.5 * total) % total - 0.5 * total)
+    found = _crossed_edge(curve, domain, s_in, s_out)
+    if found is None:
+        return s_in, _xy(curve, s_in)
+    lo, hi, a, b = found
+    p_lo, p_hi = _xy(curve, lo), _xy(curve, hi)
+    side = _side(a, b, p_hi)  # the outside's sign; the inside's is the other or 0
+    while True:
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        pm = _xy(curve, mid)
+        o = _side(a, b, pm)
+        if o == 0:
+            lo, hi, p_lo, p_hi = mid, mid, pm, pm
+            break
+        if o == side:
+            hi, p_hi = mid, pm
+        else:
+            lo, p_lo = mid, pm
+    exact = _polyline_crossing(curve, lo, hi, a, b) if curve.kind == "polyline" else None
+    p = p_lo if exact is None else _on_inside(a, b, exact, side, p_lo)
+    s = lo
+    return (float(s % total) if curve.closed else float(np.clip(s, 0.0, total))), p
+
+
+def _xy(curve, s: float) -> np.ndarray:
+    total = curve.length
+    return curve.xy([s % total if curve.closed else min(max(s, 0.0), total)])[0]
+
+
+def _side(a, b, p) -> int:
+    return int(orient2d_array(a[None], b[None], p[None])[0])
+
+
+def _on_inside(a, b, p, side: int, fallback) -> np.ndarray:
+    """``p``, or the nearest point of the float grid round it that is not on the
+    outside (sign ``side``) of the line ``a``-``b``: a point an ulp outside
+    would make its chord to the next curve point cross the boundary edge."""
+    if _side(a, b, p) != side:
+        return p
+    best, best_d = None, np.inf
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            q = np.array([_step(p[0], dx), _step(p[1], dy)])
+            if _side(a, b, q) == side:
+                continue
+            d = float(np.hypot(q[0] - p[0], q[1] - p[1]))
+            if d < best_d:
+                best, best_d = q, d
+    return fallback if best is None else best
+
+
+def _step(x: float, k: int) -> float:
+    return float(np.nextafter(x, np.inf * k)) if k else float(x)
+
+
+def _crossed_edge(curve, domain: Domain, s_in: float, s_out: float):
+    """``(lo, hi, a, b)``: a bracket ``[lo, hi]`` (``hi = s_out``) whose chord
+    meets boundary edge ``a``-``b`` with the ends on opposite sides of its line
+    (or ``lo`` on it); None if none is found."""
+    if len(domain.edges) == 0:
+        return None
+    p_out = _xy(curve, s_out)
+    step = s_out - s_in
+    for k in range(24):  # the bracket doubles backwards
+        lo = s_in - (2.0**k - 1.0) * step
+        p_lo = _xy(curve, lo)
+        box_lo = np.minimum(p_lo, p_out)[None]
+        box_hi = np.maximum(p_lo, p_out)[None]
+        pairs = _near_pairs(domain, box_lo, box_hi)
+        cand = np.unique(pairs[1]) if pairs is not None else np.arange(len(domain.edges))
+        if len(cand):
+            a, b = domain.a[cand], domain.b[cand]
+            n = len(cand)
+            pl, po = np.repeat(p_lo[None], n, axis=0), np.repeat(p_out[None], n, axis=0)
+            o_lo = orient2d_array(a, b, pl).astype(np.int64)
+            o_out = orient2d_array(a, b, po).astype(np.int64)
+            o_a = orient2d_array(pl, po, a).astype(np.int64)
+            o_b = orient2d_array(pl, po, b).astype(np.int64)
+            ok = (o_out != 0) & (o_lo * o_out <= 0) & (o_a * o_b <= 0)
+            if ok.any():
+                j = int(np.flatnonzero(ok)[0])
+                return lo, s_out, a[j].copy(), b[j].copy()
+        if abs(2.0**k * step) > 0.25 * curve.length:
+            break
+    return None
+
+
+def _polyline_crossing(curve, lo: float, hi: float, a, b):
+    """The exact intersection of the polyline's segment at ``[lo, hi]`` with
+    the line ``a``-``b``, rounded once (None if it is not a single point of
+    that segment)."""
+    total = curve.length
+    ks = curve.control_s
+    pts = curve.control_points
+    if curve.closed:
+        pts = np.vstack([pts, pts[:1]])
+    mid = 0.5 * (lo + hi)
+    mid = mid % total if curve.closed else mid
+    k = int(np.clip(np.searchsorted(ks, mid, side="right") - 1, 0, len(ks) - 2))
+    p, q = pts[k], pts[k + 1]
+    fa = [Fraction(float(x)) for x in a]
+    fb = [Fraction(float(x)) for x in b]
+    fp = [Fraction(float(x)) for x in p]
+    fq = [Fraction(float(x)) for x in q]
+
+    def orient(r):
+        return (fb[0] - fa[0]) * (r[1] - fa[1]) - (fb[1] - fa[1]) * (r[0] - fa[0])
+
+    op, oq = orient(fp), orient(fq)
+    if op == oq:
+        return None
+    t = op / (op - oq)
+    if not 0 <= t <= 1:
+        return None
+    return np.array([float(fp[0] + t * (fq[0] - fp[0])), float(fp[1] + t * (fq[1] - fp[1]))])
 
 
 def keep_chords_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 24):
