@@ -37,6 +37,8 @@ _REL_TOL = 1e-12  # bisection stops at chords this long, relative to the curve l
 _MAX_LEVELS = 64  # bisection levels (from the initial spacing down to the tolerance)
 _PAIR_CHUNK = 1 << 18  # (point, edge) pairs per batch of the inside test
 _ROUND = 32 * 2.0**-53  # "on the boundary": within this many ulps of the coordinates
+_MAX_GROW = 24  # doublings of a crossing's bracket backwards, looking for the edge crossed
+_MAX_BISECT = 2200  # bisection steps of a crossing (adjacent floats are reached long before)
 
 
 class SubCurve:
@@ -356,18 +358,25 @@ def clip_curve(curve: Curve, domain: Domain) -> ClipResult:
     if st.all():
         return ClipResult([curve], 0.0)
     runs = _inside_runs(s, st, curve.closed, total)
+    # Each cut end moves from its last inside sample to the crossing itself
+    # (all of the curve's crossings refined together).
+    cut = [(i, j, r[j], r[j + 2]) for i, r in enumerate(runs) for j in (0, 1)]
+    cut = [c for c in cut if c[3] is not None]
+    s_cut, p_cut = crossings_at(
+        curve, domain, np.array([c[2] for c in cut]), np.array([c[3] for c in cut])
+    )
+    at = {(c[0], c[1]): k for k, c in enumerate(cut)}
     pieces, ends = [], []
     inside = 0.0
-    for a, b, a_out, b_out in runs:
-        # A cut end moves from its last inside sample to the crossing itself.
-        a, pa = (a, None) if a_out is None else crossing(curve, domain, a, a_out)
-        b, pb = (b, None) if b_out is None else crossing(curve, domain, b, b_out)
+    for i, (a, b, _, _) in enumerate(runs):
+        ka, kb = at.get((i, 0)), at.get((i, 1))
+        a, pa = (a, None) if ka is None else (float(s_cut[ka]), p_cut[ka])
+        b, pb = (b, None) if kb is None else (float(s_cut[kb]), p_cut[kb])
         length = (b - a) % total if curve.closed else b - a
         if length <= 0.0:
             continue
         inside += length
-        piece = SubCurve(curve, a, b, start_xy=pa, end_xy=pb)
-        pieces.append(piece)
+        pieces.append(SubCurve(curve, a, b, start_xy=pa, end_xy=pb))
         nan = np.full(2, np.nan)
         ends.append([nan if pa is None else pa, nan if pb is None else pb])
     ends_arr = np.asarray(ends, dtype=np.float64).reshape(-1, 2, 2)
@@ -454,18 +463,7 @@ def _inside_runs(s, st, closed: bool, total: float):
 def crossing(curve, domain: Domain, s_in: float, s_out: float) -> tuple[float, np.ndarray]:
     """Where the curve crosses the boundary between arc lengths ``s_in`` (inside)
     and ``s_out`` (outside): ``(s, point)``, the point on the curve to rounding
-    and on a boundary edge's line to rounding.
-
-    The boundary edge is the one the chord ``s_in``-``s_out`` meets (the
-    bracket grows backwards while none does: ``s_in`` may be a rounding
-    outside, counted inside).  The sign of the exact orientation of the
-    curve point against that edge is bisected to adjacent arc lengths; a
-    polyline's point is then the exact intersection of its segment with the
-    edge's line, rounded once (or moved to the next float, as little as
-    needed, to be on the line or inside it), a spline's the inside end of the
-    last bracket.  So the point is never outside the edge: its chord to the
-    next curve point stays inside the domain.  Where no edge is found (a
-    pathological bracket) the inside sample is kept as it is.
+    and on a boundary edge's line to rounding; one of :func:`crossings_at`.
 
     Examples
     --------
@@ -476,37 +474,71 @@ def crossing(curve, domain: Domain, s_in: float, s_out: float) -> tuple[float, n
     >>> p.tolist()
     [1.0, 0.625]
     """
+    s, p = crossings_at(curve, domain, np.array([s_in]), np.array([s_out]))
+    return float(s[0]), p[0]
+
+
+def crossings_at(curve, domain: Domain, s_in, s_out) -> tuple[np.ndarray, np.ndarray]:
+    """The crossings of the brackets ``s_in[k]`` (inside) .. ``s_out[k]`` (outside):
+    ``(s, points)``, (k,) and (k, 2).
+
+    The boundary edge is one the chord ``s_in``-``s_out`` meets (the bracket
+    grows backwards while none does: ``s_in`` may be a rounding outside,
+    counted inside).  The sign of the exact orientation of the curve point
+    against that edge is bisected to adjacent arc lengths; a polyline's point
+    is then the exact intersection of its segment with the edge's line,
+    rounded once (or moved to the next float, as little as needed, to be on
+    the line or inside it), a spline's the inside end of the last bracket.
+    So the point is never outside the edge: its chord to the next curve
+    point stays inside the domain.  Where no edge is found (a pathological
+    bracket) the inside sample is kept as it is.  All brackets are refined
+    together: one curve evaluation per bisection step.
+    """
     total = curve.length
+    s_in = np.asarray(s_in, dtype=np.float64).reshape(-1)
+    s_out = np.asarray(s_out, dtype=np.float64).reshape(-1)
+    if len(s_in) == 0:
+        return s_in.copy(), np.zeros((0, 2))
     if curve.closed:  # the outside sample may lie across s = 0: unwrap it
         s_out = s_in + ((s_out - s_in + 0.5 * total) % total - 0.5 * total)
-    found = _crossed_edge(curve, domain, s_in, s_out)
-    if found is None:
-        return s_in, _xy(curve, s_in)
-    lo, hi, a, b = found
+    s_res, p_res = s_in.copy(), _xy(curve, s_in)
+    lo, a, b, ok = _crossed_edges(curve, domain, s_in, s_out)
+    if not ok.any():
+        return _wrap(curve, s_res), p_res
+    k = np.flatnonzero(ok)
+    lo, hi, a, b = lo[k], s_out[k], a[k], b[k]
     p_lo, p_hi = _xy(curve, lo), _xy(curve, hi)
-    side = _side(a, b, p_hi)  # the outside's sign; the inside's is the other or 0
-    while True:
+    side = orient2d_array(a, b, p_hi)  # the outside's sign; the inside's is the other or 0
+    live = np.ones(len(k), dtype=bool)
+    for _ in range(_MAX_BISECT):
         mid = 0.5 * (lo + hi)
-        if mid in (lo, hi):
+        live &= (mid != lo) & (mid != hi)
+        if not live.any():
             break
-        pm = _xy(curve, mid)
-        o = _side(a, b, pm)
-        if o == 0:
-            lo, hi, p_lo, p_hi = mid, mid, pm, pm
-            break
-        if o == side:
-            hi, p_hi = mid, pm
-        else:
-            lo, p_lo = mid, pm
-    exact = _polyline_crossing(curve, lo, hi, a, b) if curve.kind == "polyline" else None
-    p = p_lo if exact is None else _on_inside(a, b, exact, side, p_lo)
-    s = lo
-    return (float(s % total) if curve.closed else float(np.clip(s, 0.0, total))), p
+        j = np.flatnonzero(live)
+        pm = _xy(curve, mid[j])
+        o = orient2d_array(a[j], b[j], pm)
+        on, out = o == 0, o == side[j]
+        inn = ~on & ~out
+        hi[j[out | on]], p_hi[j[out | on]] = mid[j[out | on]], pm[out | on]
+        lo[j[inn | on]], p_lo[j[inn | on]] = mid[j[inn | on]], pm[inn | on]
+        live[j[on]] = False
+    p = p_lo
+    if curve.kind == "polyline":
+        for r in range(len(k)):
+            exact = _polyline_crossing(curve, lo[r], hi[r], a[r], b[r])
+            if exact is not None:
+                p[r] = _on_inside(a[r], b[r], exact, int(side[r]), p_lo[r])
+    s_res[k], p_res[k] = lo, p
+    return _wrap(curve, s_res), p_res
 
 
-def _xy(curve, s: float) -> np.ndarray:
-    total = curve.length
-    return curve.xy([s % total if curve.closed else min(max(s, 0.0), total)])[0]
+def _wrap(curve, s: np.ndarray) -> np.ndarray:
+    return np.mod(s, curve.length) if curve.closed else np.clip(s, 0.0, curve.length)
+
+
+def _xy(curve, s) -> np.ndarray:
+    return curve.xy(_wrap(curve, np.asarray(s, dtype=np.float64)))
 
 
 def _side(a, b, p) -> int:
@@ -535,36 +567,54 @@ def _step(x: float, k: int) -> float:
     return float(np.nextafter(x, np.inf * k)) if k else float(x)
 
 
-def _crossed_edge(curve, domain: Domain, s_in: float, s_out: float):
-    """``(lo, hi, a, b)``: a bracket ``[lo, hi]`` (``hi = s_out``) whose chord
-    meets boundary edge ``a``-``b`` with the ends on opposite sides of its line
-    (or ``lo`` on it); None if none is found."""
-    if len(domain.edges) == 0:
-        return None
+def _crossed_edges(curve, domain: Domain, s_in: np.ndarray, s_out: np.ndarray):
+    """``(lo, a, b, found)``: for each bracket, a start ``lo`` (from ``s_in``
+    backwards) whose chord to ``s_out`` meets boundary edge ``a``-``b`` with the
+    ends on opposite sides of its line (or ``lo`` on it).  A proper crossing
+    is preferred to a touch (at a corner, the edge the curve really crosses)."""
+    n = len(s_in)
+    lo = s_in.copy()
+    a, b = np.zeros((n, 2)), np.zeros((n, 2))
+    found = np.zeros(n, dtype=bool)
+    if len(domain.edges) == 0 or n == 0:
+        return lo, a, b, found
     p_out = _xy(curve, s_out)
     step = s_out - s_in
-    for k in range(24):  # the bracket doubles backwards
-        lo = s_in - (2.0**k - 1.0) * step
-        p_lo = _xy(curve, lo)
-        box_lo = np.minimum(p_lo, p_out)[None]
-        box_hi = np.maximum(p_lo, p_out)[None]
-        pairs = _near_pairs(domain, box_lo, box_hi)
-        cand = np.unique(pairs[1]) if pairs is not None else np.arange(len(domain.edges))
-        if len(cand):
-            a, b = domain.a[cand], domain.b[cand]
-            n = len(cand)
-            pl, po = np.repeat(p_lo[None], n, axis=0), np.repeat(p_out[None], n, axis=0)
-            o_lo = orient2d_array(a, b, pl).astype(np.int64)
-            o_out = orient2d_array(a, b, po).astype(np.int64)
-            o_a = orient2d_array(pl, po, a).astype(np.int64)
-            o_b = orient2d_array(pl, po, b).astype(np.int64)
-            ok = (o_out != 0) & (o_lo * o_out <= 0) & (o_a * o_b <= 0)
-            if ok.any():
-                j = int(np.flatnonzero(ok)[0])
-                return lo, s_out, a[j].copy(), b[j].copy()
-        if abs(2.0**k * step) > 0.25 * curve.length:
+    todo = np.arange(n)
+    for level in range(_MAX_GROW):  # the bracket doubles backwards
+        lo[todo] = s_in[todo] - (2.0**level - 1.0) * step[todo]
+        p_lo = _xy(curve, lo[todo])
+        po = p_out[todo]
+        pairs = _near_pairs(domain, np.minimum(p_lo, po), np.maximum(p_lo, po))
+        if pairs is None:  # every edge a candidate
+            i = np.repeat(np.arange(len(todo)), len(domain.edges))
+            e = np.tile(np.arange(len(domain.edges)), len(todo))
+        else:
+            i, e = pairs
+        ea, eb, pl, pq = domain.a[e], domain.b[e], p_lo[i], po[i]
+        o_lo = orient2d_array(ea, eb, pl).astype(np.int64)
+        o_out = orient2d_array(ea, eb, pq).astype(np.int64)
+        o_a = orient2d_array(pl, pq, ea).astype(np.int64)
+        o_b = orient2d_array(pl, pq, eb).astype(np.int64)
+        meets = (o_out != 0) & (o_lo * o_out <= 0) & (o_a * o_b <= 0)
+        proper = meets & (o_lo != 0) & (o_a * o_b < 0)
+        # The best pair per bracket: proper first, then any that meets.
+        score = np.where(proper, 2, np.where(meets, 1, 0))
+        best = np.zeros(len(todo), dtype=np.int64)
+        pick = np.full(len(todo), -1, dtype=np.int64)
+        order = np.lexsort((-score, i))  # by bracket, best score first
+        first = order[np.r_[True, i[order][1:] != i[order][:-1]]] if len(i) else order
+        best[i[first]] = score[first]
+        pick[i[first]] = first
+        got = best > 0
+        hit = todo[got]
+        a[hit], b[hit] = ea[pick[got]], eb[pick[got]]
+        found[hit] = True
+        todo = todo[~got]
+        if not len(todo) or np.all(np.abs(2.0**level * step[todo]) > 0.25 * curve.length):
             break
-    return None
+    lo[~found] = s_in[~found]
+    return lo, a, b, found
 
 
 def _polyline_crossing(curve, lo: float, hi: float, a, b):
