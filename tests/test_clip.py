@@ -206,3 +206,17 @@ def test_a_crossing_point_lies_on_the_curve(kind, scale, shift):
     xy, _, work, _ = prepare_mesh(points, tris)
     clipped = clip_curve(curve, domain(xy, work))
     assert np.array_equal(ends, cut_ends(clipped))
+
+
+@pytest.mark.parametrize("kind", ["polyline", "spline"])
+@pytest.mark.parametrize("shift", [(0.0, 0.0), (1e6, -3e5)])
+def test_crossings_of_sloped_boundary_edges_are_on_the_curve(kind, shift):
+    """A rotated square: the crossing points are not floats on the sloped sides; the
+    vertices the insertion makes of them are on the curve and the boundary to rounding."""
+    points, tris = grid(12)
+    c, s = np.cos(0.5), np.sin(0.5)
+    xy = (points[:, :2] - 0.5) @ np.array([[c, s], [-s, c]]) + 0.5 + np.asarray(shift)
+    points = np.column_stack([xy, np.zeros(len(xy))])
+    control = np.array([[-0.3, 0.35], [0.5, 0.6], [1.3, 0.45]]) + np.asarray(shift)
+    res = insert_checked(points, tris, control, kind=kind)  # check_result: on curve, same domain
+    assert len(res.curve_lines) == 1
