@@ -220,3 +220,18 @@ def test_crossings_of_sloped_boundary_edges_are_on_the_curve(kind, shift):
     control = np.array([[-0.3, 0.35], [0.5, 0.6], [1.3, 0.45]]) + np.asarray(shift)
     res = insert_checked(points, tris, control, kind=kind)  # check_result: on curve, same domain
     assert len(res.curve_lines) == 1
+
+
+@pytest.mark.parametrize("kind", ["polyline", "spline"])
+def test_a_closed_curve_touching_the_boundary_from_outside_has_no_piece(kind):
+    """Its one sample on the boundary is a run whose two crossings meet: not a piece
+    (taken the long way round, it would be almost the whole curve)."""
+    if kind == "polyline":
+        ring = np.array([[1.0, 0.5], [1.5, 0.2], [1.5, 0.8], [1.0, 0.5]])
+    else:
+        t = np.linspace(0.0, 2 * np.pi, 13)
+        ring = np.column_stack([1.25 - 0.25 * np.cos(t), 0.5 - 0.25 * np.sin(t)])
+    curve = Curve(ring, kind=kind, closed=True)
+    res = clip_curve(curve, square_domain())
+    assert sum(p.length for p in res.pieces) < 1e-6 * curve.length  # a sliver at most
+    assert res.outside > 0.999 * curve.length

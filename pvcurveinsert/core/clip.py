@@ -368,12 +368,12 @@ def clip_curve(curve: Curve, domain: Domain) -> ClipResult:
     at = {(c[0], c[1]): k for k, c in enumerate(cut)}
     pieces, ends = [], []
     inside = 0.0
-    for i, (a, b, _, _) in enumerate(runs):
+    for i, (a0, b0, _, _) in enumerate(runs):
         ka, kb = at.get((i, 0)), at.get((i, 1))
-        a, pa = (a, None) if ka is None else (float(s_cut[ka]), p_cut[ka])
-        b, pb = (b, None) if kb is None else (float(s_cut[kb]), p_cut[kb])
-        length = (b - a) % total if curve.closed else b - a
-        if length <= 0.0:
+        a, pa = (a0, None) if ka is None else (float(s_cut[ka]), p_cut[ka])
+        b, pb = (b0, None) if kb is None else (float(s_cut[kb]), p_cut[kb])
+        length = _moved_length(a0, b0, a, b, total, curve.closed)
+        if length <= 0.0:  # a touch: its two crossings met (or passed each other)
             continue
         inside += length
         pieces.append(SubCurve(curve, a, b, start_xy=pa, end_xy=pb))
@@ -381,6 +381,29 @@ def clip_curve(curve: Curve, domain: Domain) -> ClipResult:
         ends.append([nan if pa is None else pa, nan if pb is None else pb])
     ends_arr = np.asarray(ends, dtype=np.float64).reshape(-1, 2, 2)
     return ClipResult(pieces, max(total - inside, 0.0), ends_arr)
+
+
+def _moved_length(a0, b0, a, b, total: float, closed: bool) -> float:
+    """The length of the run ``a0``..``b0`` once its ends moved to ``a``, ``b``.
+
+    On a closed curve each move is taken the short way round, so ends that
+    pass each other give a negative length, not almost a whole turn.
+
+    Examples
+    --------
+    >>> round(_moved_length(0.5, 0.5, 0.625, 0.375, 1.0, True), 9)  # they passed each other
+    -0.25
+    >>> round(_moved_length(0.875, 0.125, 0.75, 0.25, 1.0, True), 9)  # through the start
+    0.5
+    """
+    if not closed:
+        return b - a
+    half = 0.5 * total
+
+    def move(x, x0):
+        return (x - x0 + half) % total - half
+
+    return (b0 - a0) % total + move(b, b0) - move(a, a0)
 
 
 def _initial_samples(curve, domain: Domain) -> tuple[np.ndarray, np.ndarray]:
