@@ -10,15 +10,19 @@ orientation tests), so holes, concave outlines and several components need
 no special case, and no point location in the cells is needed.  The curve is
 sampled densely; a sample interval is bisected while its two ends disagree
 (inside/outside) or its chord properly crosses a boundary edge (the curve may
-leave and come back between the samples).  A piece ends at the last sample
-inside, within a relative ``1e-12`` of the boundary; the insertion then
-snaps it onto the boundary edge.  Points *on* the boundary count as inside,
-so a curve that runs along the boundary or ends exactly on it is kept whole.
+leave and come back between the samples), down to a relative ``1e-12``.  At
+each crossing so bracketed, :func:`crossing` then finds the boundary edge
+crossed and the crossing point to rounding: on the curve (the checker's
+16 ulps) and on that edge's line, never on its outside.  The piece ends
+there, and returns exactly that point at its end (the insertion splits the
+boundary edge with it).  Points *on* the boundary count as inside, so a
+curve that runs along the boundary or ends exactly on it is kept whole.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import numpy as np
 
@@ -33,6 +37,8 @@ _REL_TOL = 1e-12  # bisection stops at chords this long, relative to the curve l
 _MAX_LEVELS = 64  # bisection levels (from the initial spacing down to the tolerance)
 _PAIR_CHUNK = 1 << 18  # (point, edge) pairs per batch of the inside test
 _ROUND = 32 * 2.0**-53  # "on the boundary": within this many ulps of the coordinates
+_MAX_GROW = 24  # doublings of a crossing's bracket backwards, looking for the edge crossed
+_MAX_BISECT = 2200  # bisection steps of a crossing (adjacent floats are reached long before)
 
 
 class SubCurve:
@@ -56,7 +62,9 @@ class SubCurve:
     (2.0, [0.0, 1.0, 2.0], [[1.0, 0.0], [2.0, 1.0]])
     """
 
-    def __init__(self, parent: Curve, s_start: float, s_end: float) -> None:
+    def __init__(
+        self, parent: Curve, s_start: float, s_end: float, start_xy=None, end_xy=None
+    ) -> None:
         total = parent.length
         s0, s1 = float(s_start), float(s_end)
         if parent.closed:
@@ -78,6 +86,12 @@ class SubCurve:
             cs = np.concatenate([cs, cs + total])
         inner = cs[(cs > s0 + margin) & (cs < s1 - margin)] - s0
         self._corners = np.concatenate([[0.0], inner, [self._len]])
+        # A crossing end is the crossing point computed to rounding, not the
+        # parent's point at the rounded arc length (which is off the boundary).
+        self._ends = [
+            None if q is None else np.asarray(q, dtype=np.float64).reshape(2).copy()
+            for q in (start_xy, end_xy)
+        ]
 
     # ------------------------------------------------------------ properties
     @property
@@ -127,8 +141,18 @@ class SubCurve:
         return np.where(s >= self._len, self._s1, self._s0 + s)
 
     def xy(self, s) -> np.ndarray:
-        """Points at arc lengths ``s`` of the piece (clipped to ``[0, length]``); (k, 2)."""
-        return self._parent.xy(self._to_parent(s))
+        """Points at arc lengths ``s`` of the piece (clipped to ``[0, length]``); (k, 2).
+
+        At a crossing end (``s <= 0`` or ``s >= length``) the crossing point itself.
+        """
+        s = np.atleast_1d(np.asarray(s, dtype=np.float64))
+        out = self._parent.xy(self._to_parent(s))
+        start, end = self._ends
+        if start is not None:
+            out[s <= 0.0] = start
+        if end is not None:
+            out[s >= self._len] = end
+        return out
 
     def tangent(self, s) -> np.ndarray:
         """Unit tangents at arc lengths ``s`` of the piece; (k, 2)."""
@@ -334,19 +358,52 @@ def clip_curve(curve: Curve, domain: Domain) -> ClipResult:
     if st.all():
         return ClipResult([curve], 0.0)
     runs = _inside_runs(s, st, curve.closed, total)
+    # Each cut end moves from its last inside sample to the crossing itself
+    # (all of the curve's crossings refined together).
+    cut = [(i, j, r[j], r[j + 2]) for i, r in enumerate(runs) for j in (0, 1)]
+    cut = [c for c in cut if c[3] is not None]
+    s_cut, p_cut = crossings_at(
+        curve, domain, np.array([c[2] for c in cut]), np.array([c[3] for c in cut])
+    )
+    at = {(c[0], c[1]): k for k, c in enumerate(cut)}
     pieces, ends = [], []
     inside = 0.0
-    for a, b, a_cut, b_cut in runs:
-        length = (b - a) % total if curve.closed else b - a
-        if length <= 0.0:
+    for i, (a0, b0, _, _) in enumerate(runs):
+        ka, kb = at.get((i, 0)), at.get((i, 1))
+        a, pa = (a0, None) if ka is None else (float(s_cut[ka]), p_cut[ka])
+        b, pb = (b0, None) if kb is None else (float(s_cut[kb]), p_cut[kb])
+        length = _moved_length(a0, b0, a, b, total, curve.closed)
+        if length <= 0.0:  # a touch: its two crossings met (or passed each other)
             continue
         inside += length
-        pieces.append(SubCurve(curve, a, b))
-        pa, pb = curve.xy([a, b])
+        pieces.append(SubCurve(curve, a, b, start_xy=pa, end_xy=pb))
         nan = np.full(2, np.nan)
-        ends.append([pa if a_cut else nan, pb if b_cut else nan])
+        ends.append([nan if pa is None else pa, nan if pb is None else pb])
     ends_arr = np.asarray(ends, dtype=np.float64).reshape(-1, 2, 2)
     return ClipResult(pieces, max(total - inside, 0.0), ends_arr)
+
+
+def _moved_length(a0, b0, a, b, total: float, closed: bool) -> float:
+    """The length of the run ``a0``..``b0`` once its ends moved to ``a``, ``b``.
+
+    On a closed curve each move is taken the short way round, so ends that
+    pass each other give a negative length, not almost a whole turn.
+
+    Examples
+    --------
+    >>> round(_moved_length(0.5, 0.5, 0.625, 0.375, 1.0, True), 9)  # they passed each other
+    -0.25
+    >>> round(_moved_length(0.875, 0.125, 0.75, 0.25, 1.0, True), 9)  # through the start
+    0.5
+    """
+    if not closed:
+        return b - a
+    half = 0.5 * total
+
+    def move(x, x0):
+        return (x - x0 + half) % total - half
+
+    return (b0 - a0) % total + move(b, b0) - move(a, a0)
 
 
 def _initial_samples(curve, domain: Domain) -> tuple[np.ndarray, np.ndarray]:
@@ -403,7 +460,11 @@ def _refine_crossings(curve, domain, s, st):
 
 
 def _inside_runs(s, st, closed: bool, total: float):
-    """(s_start, s_end, start is a crossing, end is a crossing) of each run of inside samples."""
+    """(s_start, s_end, s_before, s_after) of each run of inside samples.
+
+    ``s_before``/``s_after``: the outside sample next to the run's start/end
+    (the other side of the crossing), or None where the run ends with the curve.
+    """
     n = len(s)
     idx = np.arange(n)
     if closed:
@@ -416,10 +477,197 @@ def _inside_runs(s, st, closed: bool, total: float):
     runs = []
     for i0, i1 in zip(starts.tolist(), stops.tolist(), strict=True):
         a, b = float(s[idx[i0]]), float(s[idx[i1]])
-        a_cut = closed or i0 > 0
-        b_cut = closed or i1 < n - 1
-        runs.append((a, b, a_cut, b_cut))
+        before = float(s[idx[i0 - 1]]) if closed or i0 > 0 else None
+        after = float(s[idx[(i1 + 1) % n]]) if closed or i1 < n - 1 else None
+        runs.append((a, b, before, after))
     return runs
+
+
+def crossing(curve, domain: Domain, s_in: float, s_out: float) -> tuple[float, np.ndarray]:
+    """Where the curve crosses the boundary between arc lengths ``s_in`` (inside)
+    and ``s_out`` (outside): ``(s, point)``, the point on the curve to rounding
+    and on a boundary edge's line to rounding; one of :func:`crossings_at`.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> d = Domain(xy, np.array([[0, 1], [1, 2], [2, 3], [3, 0]]))
+    >>> c = Curve([[0.25, 0.25], [1.25, 0.75]], kind="polyline")
+    >>> s, p = crossing(c, d, 0.8, 0.9)
+    >>> p.tolist()
+    [1.0, 0.625]
+    """
+    s, p = crossings_at(curve, domain, np.array([s_in]), np.array([s_out]))
+    return float(s[0]), p[0]
+
+
+def crossings_at(curve, domain: Domain, s_in, s_out) -> tuple[np.ndarray, np.ndarray]:
+    """The crossings of the brackets ``s_in[k]`` (inside) .. ``s_out[k]`` (outside):
+    ``(s, points)``, (k,) and (k, 2).
+
+    The boundary edge is one the chord ``s_in``-``s_out`` meets (the bracket
+    grows backwards while none does: ``s_in`` may be a rounding outside,
+    counted inside).  The sign of the exact orientation of the curve point
+    against that edge is bisected to adjacent arc lengths; a polyline's point
+    is then the exact intersection of its segment with the edge's line,
+    rounded once (or moved to the next float, as little as needed, to be on
+    the line or inside it), a spline's the inside end of the last bracket.
+    So the point is never outside the edge: its chord to the next curve
+    point stays inside the domain.  Where no edge is found (a pathological
+    bracket) the inside sample is kept as it is.  All brackets are refined
+    together: one curve evaluation per bisection step.
+    """
+    total = curve.length
+    s_in = np.asarray(s_in, dtype=np.float64).reshape(-1)
+    s_out = np.asarray(s_out, dtype=np.float64).reshape(-1)
+    if len(s_in) == 0:
+        return s_in.copy(), np.zeros((0, 2))
+    if curve.closed:  # the outside sample may lie across s = 0: unwrap it
+        s_out = s_in + ((s_out - s_in + 0.5 * total) % total - 0.5 * total)
+    s_res, p_res = s_in.copy(), _xy(curve, s_in)
+    lo, a, b, ok = _crossed_edges(curve, domain, s_in, s_out)
+    if not ok.any():
+        return _wrap(curve, s_res), p_res
+    k = np.flatnonzero(ok)
+    lo, hi, a, b = lo[k], s_out[k], a[k], b[k]
+    p_lo, p_hi = _xy(curve, lo), _xy(curve, hi)
+    side = orient2d_array(a, b, p_hi)  # the outside's sign; the inside's is the other or 0
+    live = np.ones(len(k), dtype=bool)
+    for _ in range(_MAX_BISECT):
+        mid = 0.5 * (lo + hi)
+        live &= (mid != lo) & (mid != hi)
+        if not live.any():
+            break
+        j = np.flatnonzero(live)
+        pm = _xy(curve, mid[j])
+        o = orient2d_array(a[j], b[j], pm)
+        on, out = o == 0, o == side[j]
+        inn = ~on & ~out
+        hi[j[out | on]], p_hi[j[out | on]] = mid[j[out | on]], pm[out | on]
+        lo[j[inn | on]], p_lo[j[inn | on]] = mid[j[inn | on]], pm[inn | on]
+        live[j[on]] = False
+    p = p_lo
+    if curve.kind == "polyline":
+        for r in range(len(k)):
+            exact = _polyline_crossing(curve, lo[r], hi[r], a[r], b[r])
+            if exact is not None:
+                p[r] = _on_inside(a[r], b[r], exact, int(side[r]), p_lo[r])
+    s_res[k], p_res[k] = lo, p
+    return _wrap(curve, s_res), p_res
+
+
+def _wrap(curve, s: np.ndarray) -> np.ndarray:
+    return np.mod(s, curve.length) if curve.closed else np.clip(s, 0.0, curve.length)
+
+
+def _xy(curve, s) -> np.ndarray:
+    return curve.xy(_wrap(curve, np.asarray(s, dtype=np.float64)))
+
+
+def _side(a, b, p) -> int:
+    return int(orient2d_array(a[None], b[None], p[None])[0])
+
+
+def _on_inside(a, b, p, side: int, fallback) -> np.ndarray:
+    """``p``, or the nearest point of the float grid round it that is not on the
+    outside (sign ``side``) of the line ``a``-``b``: a point an ulp outside
+    would make its chord to the next curve point cross the boundary edge."""
+    if _side(a, b, p) != side:
+        return p
+    best, best_d = None, np.inf
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            q = np.array([_step(p[0], dx), _step(p[1], dy)])
+            if _side(a, b, q) == side:
+                continue
+            d = float(np.hypot(q[0] - p[0], q[1] - p[1]))
+            if d < best_d:
+                best, best_d = q, d
+    return fallback if best is None else best
+
+
+def _step(x: float, k: int) -> float:
+    return float(np.nextafter(x, np.inf * k)) if k else float(x)
+
+
+def _crossed_edges(curve, domain: Domain, s_in: np.ndarray, s_out: np.ndarray):
+    """``(lo, a, b, found)``: for each bracket, a start ``lo`` (from ``s_in``
+    backwards) whose chord to ``s_out`` meets boundary edge ``a``-``b`` with the
+    ends on opposite sides of its line (or ``lo`` on it).  A proper crossing
+    is preferred to a touch (at a corner, the edge the curve really crosses)."""
+    n = len(s_in)
+    lo = s_in.copy()
+    a, b = np.zeros((n, 2)), np.zeros((n, 2))
+    found = np.zeros(n, dtype=bool)
+    if len(domain.edges) == 0 or n == 0:
+        return lo, a, b, found
+    p_out = _xy(curve, s_out)
+    step = s_out - s_in
+    todo = np.arange(n)
+    for level in range(_MAX_GROW):  # the bracket doubles backwards
+        lo[todo] = s_in[todo] - (2.0**level - 1.0) * step[todo]
+        p_lo = _xy(curve, lo[todo])
+        po = p_out[todo]
+        pairs = _near_pairs(domain, np.minimum(p_lo, po), np.maximum(p_lo, po))
+        if pairs is None:  # every edge a candidate
+            i = np.repeat(np.arange(len(todo)), len(domain.edges))
+            e = np.tile(np.arange(len(domain.edges)), len(todo))
+        else:
+            i, e = pairs
+        ea, eb, pl, pq = domain.a[e], domain.b[e], p_lo[i], po[i]
+        o_lo = orient2d_array(ea, eb, pl).astype(np.int64)
+        o_out = orient2d_array(ea, eb, pq).astype(np.int64)
+        o_a = orient2d_array(pl, pq, ea).astype(np.int64)
+        o_b = orient2d_array(pl, pq, eb).astype(np.int64)
+        meets = (o_out != 0) & (o_lo * o_out <= 0) & (o_a * o_b <= 0)
+        proper = meets & (o_lo != 0) & (o_a * o_b < 0)
+        # The best pair per bracket: proper first, then any that meets.
+        score = np.where(proper, 2, np.where(meets, 1, 0))
+        best = np.zeros(len(todo), dtype=np.int64)
+        pick = np.full(len(todo), -1, dtype=np.int64)
+        order = np.lexsort((-score, i))  # by bracket, best score first
+        first = order[np.r_[True, i[order][1:] != i[order][:-1]]] if len(i) else order
+        best[i[first]] = score[first]
+        pick[i[first]] = first
+        got = best > 0
+        hit = todo[got]
+        a[hit], b[hit] = ea[pick[got]], eb[pick[got]]
+        found[hit] = True
+        todo = todo[~got]
+        if not len(todo) or np.all(np.abs(2.0**level * step[todo]) > 0.25 * curve.length):
+            break
+    lo[~found] = s_in[~found]
+    return lo, a, b, found
+
+
+def _polyline_crossing(curve, lo: float, hi: float, a, b):
+    """The exact intersection of the polyline's segment at ``[lo, hi]`` with
+    the line ``a``-``b``, rounded once (None if it is not a single point of
+    that segment)."""
+    total = curve.length
+    ks = curve.control_s
+    pts = curve.control_points
+    if curve.closed:
+        pts = np.vstack([pts, pts[:1]])
+    mid = 0.5 * (lo + hi)
+    mid = mid % total if curve.closed else mid
+    k = int(np.clip(np.searchsorted(ks, mid, side="right") - 1, 0, len(ks) - 2))
+    p, q = pts[k], pts[k + 1]
+    fa = [Fraction(float(x)) for x in a]
+    fb = [Fraction(float(x)) for x in b]
+    fp = [Fraction(float(x)) for x in p]
+    fq = [Fraction(float(x)) for x in q]
+
+    def orient(r):
+        return (fb[0] - fa[0]) * (r[1] - fa[1]) - (fb[1] - fa[1]) * (r[0] - fa[0])
+
+    op, oq = orient(fp), orient(fq)
+    if op == oq:
+        return None
+    t = op / (op - oq)
+    if not 0 <= t <= 1:
+        return None
+    return np.array([float(fp[0] + t * (fq[0] - fp[0])), float(fp[1] + t * (fq[1] - fp[1]))])
 
 
 def keep_chords_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 24):
