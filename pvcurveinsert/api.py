@@ -12,7 +12,7 @@ from .core.options import OPTIONS, Options, numpydoc_parameters
 from .core.pipeline import run
 from .core.result import InsertionResult
 from .progress import ProgressBar
-from .vtkio import curve_arrays, mesh_to_arrays, result_to_vtk
+from .vtkio import curve_arrays, interface_record, mesh_to_arrays, result_to_vtk
 
 # Where insert_curve's docstring lists the options, made from the schema.
 _OPTIONS_MARK = "    (the options: filled in from pvcurveinsert.core.options.OPTIONS on import)\n"
@@ -22,6 +22,7 @@ def insert_curve(
     mesh: pv.DataSet,
     curve,
     *,
+    constraints=None,
     kind: str = "spline",
     closed: bool | None = None,
     length_scale_factor: float = 1.0,
@@ -51,6 +52,13 @@ def insert_curve(
         per curve), or a polyline dataset (one curve per line cell).  Given z,
         a curve must be planar; one off the mesh's plane is projected onto it
         (with a ``CurveOffPlaneWarning`` that gives the distance).
+    constraints : array_like or pyvista.PolyData, optional
+        Interfaces to keep: polylines (the same forms as ``curve``: port 2
+        of an earlier run, or edges from another mesher) whose segments are
+        edges of the mesh, matched by exact coordinates.  They are never
+        flipped, their points never removed or moved, and the output's
+        ``CurveEdges`` records them.  The interfaces an earlier run recorded
+        in the mesh's field data ``CurveEdges`` are kept without this.
     (the options: filled in from pvcurveinsert.core.options.OPTIONS on import)
     progress_bar : bool, default: False
         Show a progress bar on stderr.
@@ -90,6 +98,7 @@ def insert_curve(
     given = locals()  # the keywords are the schema's (tests/test_options.py checks them)
     options = Options(**{spec.name: given[spec.name] for spec in OPTIONS})
     curves = curve_arrays(curve)
+    kept = curve_arrays(constraints) if constraints is not None else None
     points, triangles, point_data, cell_data = mesh_to_arrays(mesh)
     with ProgressBar(enabled=progress_bar) as bar:
         result = run(
@@ -100,6 +109,8 @@ def insert_curve(
             point_data=point_data,
             cell_data=cell_data,
             progress=bar,
+            interfaces=interface_record(mesh),
+            constraints=kept,
         )
     # Conversion costs matter on large meshes: the output shares the result's
     # arrays instead of copying them (deep=False), and the annotated input and

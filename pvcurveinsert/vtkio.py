@@ -231,6 +231,27 @@ def _engine_names(on: str) -> set[str]:
     return {spec.name for spec in specs if spec.on == on} - set(names.CARRIED_INPUT_ARRAYS)
 
 
+def interface_record(mesh) -> np.ndarray | None:
+    """The interface record of an earlier run: the field data ``CurveEdges``
+    of ``mesh`` as an array (None without one); the engine re-validates it.
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkCommonDataModel import vtkPolyData
+    >>> interface_record(vtkPolyData()) is None
+    True
+    """
+    getter = getattr(mesh, "GetFieldData", None)
+    fd = getter() if getter is not None else None
+    arr = fd.GetAbstractArray(names.CURVE_EDGES) if fd is not None else None
+    if arr is None or not hasattr(arr, "GetNumberOfComponents"):
+        return None
+    if arr.IsA("vtkStringArray"):
+        raise InvalidMeshError("the input's field data 'CurveEdges' must be numbers, not strings")
+    values = vtk_to_numpy(arr)
+    return values.reshape(-1, 3) if values.size % 3 == 0 else values
+
+
 def mesh_to_arrays(
     mesh: vtkDataSet,
 ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray]]:

@@ -21,7 +21,7 @@ searched only if some cell array varies over the band.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -153,6 +153,9 @@ class StitchInput:
     options: Options
     sweeps: int
     boundary: np.ndarray  # the input's boundary edges (from the mesh checks)
+    # kept interfaces: (point, point, curve id) in input ids; this run's first curve id
+    kept: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))
+    first_id: int = 0
 
     @property
     def mesh(self):
@@ -225,7 +228,7 @@ def assemble(
     # ---- result arrays
     status = np.zeros(prow.n_out, dtype=np.uint8)
     status[moved_out] = names.MOVED
-    cur = local_to_out[np.flatnonzero(flags & V_CURVE)]
+    cur = local_to_out[_curve_vertices(flags, band.kept_vertices, chains)]
     status[cur[cur >= 0]] = names.ON_CURVE
     ref = local_to_out[np.flatnonzero(flags & V_REFINED)]
     status[ref[ref >= 0]] = names.REFINED
@@ -285,8 +288,8 @@ def assemble(
     cd[names.MIN_ANGLE] = min_ang
     cd[names.CELL_STATUS] = cell_status
     cd[names.ORIGINAL_CELL_ID] = ocid
-    curve_edges = _curve_edge_table(ctx, local_to_out)
-    if previous is None and _one_region(ctx, flags):
+    curve_edges = _curve_edge_table(ctx, local_to_out, prow)
+    if previous is None and not len(ctx.kept) and _one_region(ctx, flags):
         cd[names.REGION] = np.zeros(len(out_tris), dtype=np.int32)
     else:
         cd[names.REGION] = label_regions(
@@ -331,6 +334,8 @@ def assemble(
         ctx, local_to_out, lpts, out_points, q_ls[q_row[np.concatenate(chains)]]
     )
     ce = _curve_edges(bm)
+    if len(band.kept_vertices):
+        ce = _without_kept(ce, band, ctx.kept)
     return InsertionResult(
         points=out_points,
         triangles=out_tris,
@@ -480,14 +485,20 @@ def _one_region(ctx, flags: np.ndarray) -> bool:
     return c == 1
 
 
-def _curve_edge_table(ctx, local_to_out: np.ndarray) -> np.ndarray:
-    """Every curve edge of this call as (point, point, curve id) output ids, int64,
-    in curve order (the field-data array ``CurveEdges``)."""
+def _curve_edge_table(ctx, local_to_out: np.ndarray, prow: Slots) -> np.ndarray:
+    """Every interface of the output as (point, point, curve id) output ids, int64
+    (the field-data array ``CurveEdges``): the kept ones first, with their ids
+    (their points are never removed, so only the movers change index), then
+    this call's curve edges in curve order, numbered from ``ctx.first_id``."""
     parts = []
+    if len(ctx.kept):
+        kept = ctx.kept.copy()
+        kept[:, :2] = prow.position(kept[:, :2].reshape(-1)).reshape(-1, 2)
+        parts.append(kept)
     for k, run_ in enumerate(ctx.curves):
         chain = local_to_out[np.asarray(run_.chain, dtype=np.int64)]
         part = np.empty((max(len(chain) - 1, 0), 3), dtype=np.int64)
-        part[:, 0], part[:, 1], part[:, 2] = chain[:-1], chain[1:], k
+        part[:, 0], part[:, 1], part[:, 2] = chain[:-1], chain[1:], ctx.first_id + k
         parts.append(part)
     return np.concatenate(parts) if parts else np.zeros((0, 3), dtype=np.int64)
 
@@ -609,7 +620,7 @@ def _curve_output(ctx, local_to_out, lpts, out_points, chain_ls):
         if closed:
             ids = np.append(ids, offset)
         lines.append(ids.astype(np.int64))
-        cid.append(k)
+        cid.append(ctx.first_id + k)
         offset += len(verts)
     cpd = {
         names.LENGTH_SCALE: np.concatenate(lsv),
@@ -635,3 +646,31 @@ def _curve_edges(bm: _BandArrays) -> np.ndarray:
     twin = np.fromiter(map(bm.twin.__getitem__, e[down].tolist()), dtype=np.int64, count=len(down))
     once[down[twin < 0]] = True
     return np.column_stack([a[once], b[once]])
+
+
+def _curve_vertices(flags: np.ndarray, kept_vertices: np.ndarray, chains) -> np.ndarray:
+    """Band vertices on this call's curves: the curve-flagged ones, less the
+    vertices of kept interfaces that no new chain passes through (those stay
+    unchanged input points)."""
+    on = (flags & V_CURVE) != 0
+    if len(kept_vertices):
+        on[kept_vertices] = False
+        if chains:
+            on[np.concatenate(chains)] = True
+    return np.flatnonzero(on)
+
+
+def _without_kept(ce: np.ndarray, band, kept: np.ndarray) -> np.ndarray:
+    """The band's curve edges ``ce`` (local ids) less the kept interfaces' edges:
+    ``InsertionResult.curve_edges`` holds this call's curves only."""
+    g = band.vertices
+    out_of_band = ce >= len(g)  # new vertices: never on a kept edge
+    ga = np.where(out_of_band, -1, g[np.minimum(ce, len(g) - 1)])
+    lo, hi = np.minimum(ga[:, 0], ga[:, 1]), np.maximum(ga[:, 0], ga[:, 1])
+    klo, khi = kept[:, :2].min(axis=1), kept[:, :2].max(axis=1)
+    m = int(max(g.max(initial=0), kept[:, :2].max(initial=0))) + 2
+    keys = np.sort(klo * m + khi)
+    want = lo * m + hi
+    at = np.minimum(np.searchsorted(keys, want), len(keys) - 1)
+    is_kept = (keys[at] == want) & (lo >= 0)
+    return ce[~is_kept]

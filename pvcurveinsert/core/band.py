@@ -12,7 +12,7 @@ grow the crossed cells by a few vertex rings.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,9 +22,11 @@ from .lengthscale import TriangleLocator
 from .predicates import orient2d
 from .trimesh import (
     BOUNDARY,
+    CURVE,
     RIM,
     V_BOUNDARY,
     V_CORNER,
+    V_CURVE,
     V_FROZEN,
     TriMesh,
     build_twins,
@@ -49,6 +51,8 @@ class Band:
     crossed: np.ndarray  # global ids of the cells the curves pass through
     # (len(cells), 3): the cells in local vertex ids, tris[cells] == vertices[local]
     local: np.ndarray
+    # band-local vertices of the kept interfaces (see :func:`mark_kept`)
+    kept_vertices: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
 
 @dataclass
@@ -309,6 +313,7 @@ def build_band(
     crossed: np.ndarray,
     rings: int = DEFAULT_RINGS,
     tube: Tube | None = None,
+    kept: np.ndarray | None = None,
 ) -> Band:
     """Band = crossed cells grown by ``rings`` vertex rings, as a TriMesh.
 
@@ -316,7 +321,8 @@ def build_band(
     the crossed ones (found by one pass over the points and one over the
     cells).  Growth inside a set of cells is exact as long as every vertex of
     the band is one whose cells are all in the set; otherwise the search
-    widens (to the whole mesh in the end).
+    widens (to the whole mesh in the end).  ``kept`` (rows of global point,
+    point, curve id) are the kept interfaces: see :func:`mark_kept`.
     """
     crossed = np.asarray(crossed, dtype=np.int64)
     grown = _grown_in_tube(tube, crossed, rings) if tube is not None else None
@@ -331,7 +337,49 @@ def build_band(
     twin = build_twins(band_local)
     mesh = TriMesh(_rows(xy, verts[used]), band_local, twin=twin)
     _mark_walls(mesh, twin, band_tris, np.compress(outer_mask, local, axis=0), used, pos)
-    return Band(cells=ids[rows], vertices=verts[used], mesh=mesh, crossed=crossed, local=band_local)
+    band = Band(cells=ids[rows], vertices=verts[used], mesh=mesh, crossed=crossed, local=band_local)
+    if kept is not None and len(kept):
+        band.kept_vertices = mark_kept(band, kept)
+    return band
+
+
+def mark_kept(band: Band, kept: np.ndarray) -> np.ndarray:
+    """Mark the kept interface edges inside the band as curve edges (with their
+    curve ids) and their vertices as curve vertices, through the kernel.
+
+    The kernel then never flips, removes or moves them: the stages work around
+    them.  A kept edge with an end outside the band is not a band edge (its
+    other end is on the rim, frozen anyway).  Returns the band-local ids of the
+    marked vertices.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> b = build_band(xy, np.array([[0, 1, 2], [0, 2, 3]]), np.array([0]), 1)
+    >>> mark_kept(b, np.array([[0, 2, 7]])).tolist()
+    [0, 2]
+    >>> b.mesh.ecurve[b.mesh.find_edge(0, 2)]
+    7
+    """
+    verts = band.vertices
+    n = len(verts)
+    a = np.minimum(np.searchsorted(verts, kept[:, 0]), n - 1)
+    b = np.minimum(np.searchsorted(verts, kept[:, 1]), n - 1)
+    inside = (verts[a] == kept[:, 0]) & (verts[b] == kept[:, 1])
+    mesh = band.mesh
+    marked: set[int] = set()
+    for la, lb, cid in zip(a[inside].tolist(), b[inside].tolist(), kept[inside, 2].tolist(), strict=True):
+        e = mesh.find_edge(la, lb)
+        if e < 0:
+            e = mesh.find_edge(lb, la)
+        if e < 0:
+            continue  # both ends on the rim, the edge's cells outside the band
+        mesh.mark_edge(e, CURVE, cid)
+        for v in (la, lb):
+            if v not in marked:
+                marked.add(v)
+                mesh.flag_vertex(v, V_CURVE)
+    return np.array(sorted(marked), dtype=np.int64)
 
 
 def _grown_in_tube(tube: Tube, crossed: np.ndarray, rings: int):

@@ -32,7 +32,7 @@ from .errors import BandTooSmallError, CurveInsertError, QualityWarning
 from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
-from .prepare import CheckedMesh, PreparedRun, chords_inside, prepare_run
+from .prepare import CheckedMesh, PreparedRun, chords_inside, keep_interfaces, prepare_run
 from .quality import tri_min_angle
 from .recover import recover_chain
 from .refine import refine
@@ -80,6 +80,7 @@ class BandState:
     n_input: int  # the band's input vertices: mesh vertices 0 .. n_input - 1
     input_min_angle: float  # smallest angle of the band's input cells
     domain: Domain  # inside/outside tests of the mesh's domain (for the placement's chords)
+    first_id: int = 0  # curve id of the first curve (after the kept interfaces' ids)
     curves: list[CurveRun] = field(default_factory=list)  # filled by the placement
     sweeps: int = 0  # Gauss-Seidel sweeps of the placement, over all curves
     removed: list[int] = field(default_factory=list)  # band vertices, in removal order
@@ -133,7 +134,7 @@ def insert(state: BandState) -> None:
 def recover(state: BandState) -> None:
     """Flips until each pair of consecutive curve vertices is joined by an edge."""
     for k, run_ in enumerate(state.curves):
-        run_.chain = recover_chain(state.mesh, run_.chain, curve_id=k)
+        run_.chain = recover_chain(state.mesh, run_.chain, curve_id=state.first_id + k)
 
 
 def swap(state: BandState) -> None:
@@ -265,6 +266,8 @@ def run(
     progress: Progress | None = None,
     keep_stages: bool = False,
     checked: CheckedMesh | None = None,
+    interfaces=None,
+    constraints=None,
 ) -> InsertionResult:
     """Insert ``curves`` into a planar triangle mesh.
 
@@ -290,6 +293,14 @@ def run(
         and triangles: the whole-mesh checks and measures are not repeated
         (the ``ReusedMeshChecks`` statistic says so).  Only the sizes are
         compared; that nothing else changed is the caller's to guarantee.
+    interfaces : (k, 3) int array, optional
+        The interface record of an earlier run on this mesh (its field data
+        ``CurveEdges``: point, point, curve id).  Each pair must still be a
+        mesh edge; the edges are kept (never flipped, their vertices never
+        removed or moved), and the output's record holds them with their ids.
+    constraints : sequence of (k, 2) or (k, 3) arrays, optional
+        Polylines whose segments are mesh edges (matched by exact
+        coordinates), kept the same way, numbered after the recorded ids.
 
     Returns
     -------
@@ -319,6 +330,7 @@ def run(
     _report(progress, "validation and length scale")
     # Validation, eq. (1), every cell's min angle, the curves: see prepare_run.
     prepared = prepare_run(points, triangles, curves, options, RING_SCHEDULE[0], checked)
+    keep_interfaces(prepared, interfaces, constraints)
     prep = time.perf_counter() - t0
     last_error: Exception | None = None
     for rings in RING_SCHEDULE:
@@ -383,7 +395,7 @@ def _run_stages(prepared: PreparedRun, options: Options, rings: int, progress, k
     if tube is None or rings != prepared.tube_rings:
         tube = curve_tube(xy, tris, curves, rings)  # the only whole-mesh passes of the band
     crossed = np.unique(np.concatenate([curve_cells(xy, tris, c, tube) for c in curves]))
-    band = build_band(xy, tris, crossed, rings, tube)
+    band = build_band(xy, tris, crossed, rings, tube, kept=prepared.kept)
     state = _band_state(prepared, band, options)
     timings["band"] = time.perf_counter() - t
     if keep_stages:
@@ -415,6 +427,7 @@ def _band_state(prepared: PreparedRun, band: Band, options: Options) -> BandStat
         n_input=len(band.vertices),
         input_min_angle=float(input_min[band.cells].min()),
         domain=prepared.domain,
+        first_id=prepared.first_id,
     )
     return state
 
@@ -432,6 +445,8 @@ def _stitch_input(prepared: PreparedRun, band: Band, state: BandState) -> Stitch
         options=state.options,
         sweeps=state.sweeps,
         boundary=prepared.mesh.boundary,
+        kept=prepared.kept,
+        first_id=prepared.first_id,
     )
 
 

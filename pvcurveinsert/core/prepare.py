@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -31,6 +31,7 @@ from .errors import (
     InvalidCurveError,
     InvalidMeshError,
 )
+from .interfaces import check_recorded, match_constraints, refuse_crossings
 from .lengthscale import vertex_length_scale
 from .measure import MeshMeasures, conforming_length_scale, measure_mesh
 from .meshcheck import boundary_from_keys, check_conforming, edge_keys, planar_coordinates
@@ -113,6 +114,10 @@ class PreparedRun:
     tube_rings: int  # the ring count the tube was made for
     mesh: CheckedMesh  # what a later run on the same arrays may reuse
     reused: bool = False  # the checks came from an earlier run's CheckedMesh
+    # Kept interfaces (see :mod:`.interfaces`): rows of (point, point, curve id)
+    # in input ids, and the id of this run's first curve (after theirs).
+    kept: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))
+    first_id: int = 0
 
     @property
     def domain(self) -> Domain:
@@ -462,3 +467,41 @@ def _end_length_scale(ends: np.ndarray, dom: Domain, xy, tris) -> np.ndarray:
     if not np.all(np.isfinite(out)):  # pragma: no cover - boundary vertices have cells
         raise InternalError("the length scale at a boundary point is not finite")
     return out.reshape(-1, 2).max(axis=1)
+
+
+def keep_interfaces(prepared: PreparedRun, record, constraints) -> None:
+    """Read the kept interfaces into ``prepared`` (``kept``, ``first_id``).
+
+    ``record`` is the input's ``CurveEdges`` (an earlier run's interfaces, re-
+    validated: each pair must still be a mesh edge), ``constraints`` the
+    polylines given explicitly (matched by exact coordinates, numbered after
+    the recorded curve ids).  This run's curves are numbered after both.  A
+    new curve that crosses or touches a kept interface is refused for now.
+
+    Raises
+    ------
+    InvalidMeshError
+        A recorded pair that is not an edge of the mesh.
+    InvalidCurveError
+        A constraint segment that is not a mesh edge; a curve crossing a
+        kept interface.
+
+    Examples
+    --------
+    >>> pts = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    >>> run = prepare_run(pts, [[0, 1, 2], [0, 2, 3]], [[[0.1, 0.6], [0.4, 0.9]]], Options(), 3)
+    >>> keep_interfaces(run, [[0, 2, 4]], [[[0, 0], [1, 0]]])
+    >>> run.kept.tolist(), run.first_id
+    ([[0, 2, 4], [0, 1, 5]], 6)
+    """
+    recorded = check_recorded(prepared.xy, prepared.tris, record)
+    after = int(recorded[:, 2].max()) + 1 if len(recorded) else 0
+    given = match_constraints(prepared.xy, prepared.tris, constraints, after)
+    table = np.concatenate([recorded, given])
+    if len(given) and len(recorded):  # a constraint along a recorded edge: once
+        lo, hi = table[:, :2].min(axis=1), table[:, :2].max(axis=1)
+        _, first = np.unique(np.column_stack([lo, hi]), axis=0, return_index=True)
+        table = table[np.sort(first)]
+    prepared.kept = table
+    prepared.first_id = int(table[:, 2].max()) + 1 if len(table) else 0
+    refuse_crossings(prepared.curves, prepared.xy, table)

@@ -1,0 +1,295 @@
+"""Kept interfaces: the interface record of an earlier run, and ``constraints=``.
+
+An output records its interfaces in the field-data array ``CurveEdges``:
+rows of (point id, point id, curve id).  A later insertion on that output
+reads the record back, and with ``constraints=`` takes polylines whose
+segments are edges of the mesh, matched by exact coordinates.  Both become
+one table of *kept* edges, (point, point, curve id) in input point ids:
+
+* :func:`check_recorded` re-validates the record (every pair still an edge);
+* :func:`match_constraints` turns polylines into rows of the table;
+* :func:`refuse_crossings` refuses a new curve that crosses or touches a
+  kept interface (the crossing as a vertex of both is not built yet).
+
+The band marks the kept edges inside it :data:`~.trimesh.CURVE` (see
+:func:`.band.mark_kept`): the kernel then never flips, removes or moves
+them, and every stage works around them.  Every pass here is vectorised
+over the kept edges, plus one pass over the cells to find those at their
+vertices.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .curve import Curve
+from .curveinput import as_curve_list
+from .errors import InvalidCurveError, InvalidMeshError
+from .network import find_intersections
+
+EMPTY = np.zeros((0, 3), dtype=np.int64)
+
+
+def _edge_keys_at(tris: np.ndarray, n: int, verts: np.ndarray) -> np.ndarray:
+    """Sorted undirected edge keys ``min * n + max`` of the cells touching ``verts``."""
+    mark = np.zeros(n, dtype=bool)
+    mark[verts] = True
+    g = mark[tris]
+    near = tris[g[:, 0] | g[:, 1] | g[:, 2]]
+    und = np.sort(np.concatenate([near[:, [0, 1]], near[:, [1, 2]], near[:, [2, 0]]]), axis=1)
+    return np.unique(und[:, 0] * n + und[:, 1])
+
+
+def _missing(tris: np.ndarray, n: int, pairs: np.ndarray) -> np.ndarray:
+    """Rows of ``pairs`` (k, 2), all ids valid, that are not edges of ``tris``."""
+    if not len(pairs):
+        return np.zeros(0, dtype=np.int64)
+    keys = _edge_keys_at(tris, n, pairs.reshape(-1))
+    lo, hi = pairs.min(axis=1), pairs.max(axis=1)
+    want = lo * n + hi
+    at = np.minimum(np.searchsorted(keys, want), max(len(keys) - 1, 0))
+    found = (keys[at] == want) if len(keys) else np.zeros(len(want), dtype=bool)
+    return np.flatnonzero(~found | (lo == hi))
+
+
+def check_recorded(xy: np.ndarray, tris: np.ndarray, record) -> np.ndarray:
+    """The recorded interfaces of an earlier run, re-validated: (k, 3) int64.
+
+    Parameters
+    ----------
+    xy : (n, 2) float array
+    tris : (m, 3) int array
+    record : (k, 3) array_like of int or None
+        The input's ``CurveEdges`` field data (point, point, curve id).
+
+    Raises
+    ------
+    InvalidMeshError
+        A malformed record, or a recorded pair that is no longer an edge of
+        the mesh (naming the pair and its coordinates).
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> check_recorded(xy, tris, [[0, 2, 5]]).tolist()
+    [[0, 2, 5]]
+    >>> check_recorded(xy, tris, [[1, 3, 0]])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    pvcurveinsert.core.errors.InvalidMeshError: the recorded interface edge (1, 3) of curve 0 ...
+    """
+    if record is None:
+        return EMPTY
+    arr = np.asarray(record)
+    if arr.size == 0:
+        return EMPTY
+    if arr.ndim != 2 or arr.shape[1] != 3 or arr.dtype.kind not in "iuf":
+        msg = (
+            f"the input's field data 'CurveEdges' must be rows of (point id, point id, curve id), "
+            f"got shape {arr.shape} of {arr.dtype}"
+        )
+        raise InvalidMeshError(msg)
+    if arr.dtype.kind == "f" and not np.array_equal(arr, np.round(arr)):
+        raise InvalidMeshError("the input's field data 'CurveEdges' holds non-integer ids")
+    table = arr.astype(np.int64)
+    n = len(xy)
+    bad = np.flatnonzero((table[:, :2] < 0).any(axis=1) | (table[:, :2] >= n).any(axis=1))
+    if len(bad) or (table[:, 2] < 0).any():
+        row = table[bad[0]] if len(bad) else table[np.flatnonzero(table[:, 2] < 0)[0]]
+        msg = (
+            f"the input's 'CurveEdges' row {row.tolist()} names a point outside 0..{n - 1} or a "
+            "negative curve id: the record does not belong to this mesh"
+        )
+        raise InvalidMeshError(msg)
+    gone = _missing(tris, n, table[:, :2])
+    if len(gone):
+        a, b, c = (int(v) for v in table[gone[0]])
+        msg = (
+            f"the recorded interface edge ({a}, {b}) of curve {c}, from ({xy[a, 0]:.10g}, "
+            f"{xy[a, 1]:.10g}) to ({xy[b, 0]:.10g}, {xy[b, 1]:.10g}), is not an edge of the mesh "
+            f"({len(gone)} of {len(table)} recorded edges are not): the mesh was changed since "
+            "the run that recorded it (remove the field data 'CurveEdges' to drop the record)"
+        )
+        raise InvalidMeshError(msg)
+    return _unique_pairs(table)
+
+
+def _unique_pairs(table: np.ndarray) -> np.ndarray:
+    """The table with each undirected pair once (its first row)."""
+    if not len(table):
+        return table
+    lo, hi = table[:, :2].min(axis=1), table[:, :2].max(axis=1)
+    pairs = np.column_stack([lo, hi])
+    _, first = np.unique(pairs, axis=0, return_index=True)
+    return table[np.sort(first)]
+
+
+def match_constraints(xy: np.ndarray, tris: np.ndarray, constraints, first_id: int) -> np.ndarray:
+    """The segments of the ``constraints`` polylines as kept edges (k, 3) int64.
+
+    Each polyline's points are matched to mesh points by exact coordinates (x
+    and y); its segments must be mesh edges.  Constraint ``j`` gets curve id
+    ``first_id + j``.
+
+    Raises
+    ------
+    InvalidCurveError
+        Naming the constraint, the segment and its coordinates, when an end
+        point is no mesh point or the segment is no mesh edge.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> match_constraints(xy, tris, [[[0, 0], [1, 1], [0, 1]]], 3).tolist()
+    [[0, 2, 3], [2, 3, 3]]
+    """
+    if constraints is None:
+        return EMPTY
+    arrays = _constraint_arrays(constraints)
+    if not arrays:
+        return EMPTY
+    parts = []
+    finder = _PointFinder(xy, np.concatenate(arrays)[:, :2])
+    for j, pts in enumerate(arrays):
+        ids = finder(pts[:, :2])
+        segs = np.column_stack([ids[:-1], ids[1:]])
+        for k in np.flatnonzero((segs < 0).any(axis=1))[:1]:
+            p, q = pts[k], pts[k + 1]
+            which = "start" if segs[k, 0] < 0 else "end"
+            msg = (
+                f"constraint {j}, segment {k} from ({p[0]:.10g}, {p[1]:.10g}) to ({q[0]:.10g}, "
+                f"{q[1]:.10g}): its {which} point is not a point of the mesh (constraints are "
+                "matched by exact coordinates)"
+            )
+            raise InvalidCurveError(msg)
+        keep = segs[:, 0] != segs[:, 1]  # a repeated point is no segment
+        gone = _missing(tris, len(xy), segs[keep])
+        if len(gone):
+            k = int(np.flatnonzero(keep)[gone[0]])
+            p, q = pts[k], pts[k + 1]
+            msg = (
+                f"constraint {j}, segment {k} from ({p[0]:.10g}, {p[1]:.10g}) to ({q[0]:.10g}, "
+                f"{q[1]:.10g}) is not an edge of the mesh (points {int(segs[k, 0])} and "
+                f"{int(segs[k, 1])} are not joined): a constraint must run along mesh edges"
+            )
+            raise InvalidCurveError(msg)
+        part = np.empty((int(keep.sum()), 3), dtype=np.int64)
+        part[:, :2] = segs[keep]
+        part[:, 2] = first_id + j
+        parts.append(part)
+    return _unique_pairs(np.concatenate(parts))
+
+
+def _constraint_arrays(constraints) -> list[np.ndarray]:
+    """The constraints as (n, 2|3) float arrays (the VTK layer turns a polyline
+    dataset into one array per line cell first)."""
+    try:
+        arrays = as_curve_list(constraints)
+    except InvalidCurveError as exc:
+        raise InvalidCurveError(f"constraints: {exc}") from None
+    return [np.asarray(a, dtype=np.float64) for a in arrays]
+
+
+class _PointFinder:
+    """Exact (x, y) lookup among the mesh points inside the queries' box: one
+    pass over the points, then a sort of the few inside it."""
+
+    def __init__(self, xy: np.ndarray, queries: np.ndarray) -> None:
+        lo, hi = queries.min(axis=0), queries.max(axis=0)
+        x, y = xy[:, 0], xy[:, 1]
+        inside = np.flatnonzero((x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1]))
+        z = xy[inside, 0] + 1j * xy[inside, 1]
+        order = np.argsort(z, kind="stable")
+        self.ids, self.z = inside[order], z[order]
+
+    def __call__(self, pts: np.ndarray) -> np.ndarray:
+        q = pts[:, 0] + 1j * pts[:, 1]
+        if not len(self.z):
+            return np.full(len(q), -1, dtype=np.int64)
+        at = np.minimum(np.searchsorted(self.z, q), len(self.z) - 1)
+        return np.where(self.z[at] == q, self.ids[at], -1)
+
+
+def kept_chains(xy: np.ndarray, table: np.ndarray) -> list[tuple[int, np.ndarray]]:
+    """The kept edges as polylines: (curve id, (k, 2) points) per simple chain.
+
+    Edges are chained through vertices of degree 2 of the same curve id;
+    every other vertex ends a chain.
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0], [1, 0], [2, 0], [3, 1]])
+    >>> [(c, p[:, 0].tolist()) for c, p in kept_chains(xy, np.array([[0, 1, 4], [2, 1, 4]]))]
+    [(4, [0.0, 1.0, 2.0])]
+    """
+    out = []
+    for cid in np.unique(table[:, 2]).tolist():
+        rows = table[table[:, 2] == cid, :2].tolist()
+        adj: dict[int, list[int]] = {}
+        for a, b in rows:
+            adj.setdefault(a, []).append(b)
+            adj.setdefault(b, []).append(a)
+        used: set[tuple[int, int]] = set()
+        starts = [v for v, nb in adj.items() if len(nb) != 2] + list(adj)
+        for s in starts:
+            for w in adj[s]:
+                if (min(s, w), max(s, w)) in used:
+                    continue
+                chain = [s]
+                prev, cur = s, w
+                while True:
+                    used.add((min(prev, cur), max(prev, cur)))
+                    chain.append(cur)
+                    nb = adj[cur]
+                    if len(nb) != 2 or cur == s:
+                        break
+                    nxt = nb[0] if nb[1] == prev else nb[1]
+                    if (min(cur, nxt), max(cur, nxt)) in used:
+                        break
+                    prev, cur = cur, nxt
+                out.append((cid, xy[np.asarray(chain)]))
+    return out
+
+
+def refuse_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> None:
+    """Raise if a new curve crosses or touches a kept interface near it.
+
+    The curves' meeting points are found exactly (:func:`.network.find_intersections`,
+    each kept chain a polyline); only chains whose box overlaps a new curve's
+    are tested.
+
+    Raises
+    ------
+    InvalidCurveError
+        ``curve 0 crosses the kept interface 3 at (x, y); crossing kept
+        interfaces is not supported yet``.
+    """
+    if not len(table) or not curves:
+        return
+    boxes = [c.bbox for c in curves]
+    lo = np.min([b[0] for b in boxes], axis=0)
+    hi = np.max([b[1] for b in boxes], axis=0)
+    kept = []
+    for cid, pts in kept_chains(xy, table):
+        plo, phi = pts.min(axis=0), pts.max(axis=0)
+        if (phi >= lo).all() and (plo <= hi).all():
+            closed = len(pts) > 3 and bool((pts[0] == pts[-1]).all())
+            kept.append((cid, Curve(pts, kind="polyline", closed=closed)))
+    if not kept:
+        return
+    for k, c in enumerate(curves):
+        net = find_intersections([c] + [kc for _, kc in kept])
+        for j in net.junctions:
+            others = [i for i in j.curves if i > 0]
+            if 0 in j.curves and others:
+                cid = kept[others[0] - 1][0]
+                x, y = j.xy
+                msg = (
+                    f"curve {k} crosses the kept interface {cid} at ({x:.10g}, {y:.10g}); "
+                    "crossing kept interfaces is not supported yet"
+                )
+                raise InvalidCurveError(msg)
