@@ -368,7 +368,9 @@ def mark_kept(band: Band, kept: np.ndarray) -> np.ndarray:
     inside = (verts[a] == kept[:, 0]) & (verts[b] == kept[:, 1])
     mesh = band.mesh
     marked: set[int] = set()
-    for la, lb, cid in zip(a[inside].tolist(), b[inside].tolist(), kept[inside, 2].tolist(), strict=True):
+    for la, lb, cid in zip(
+        a[inside].tolist(), b[inside].tolist(), kept[inside, 2].tolist(), strict=True
+    ):
         e = mesh.find_edge(la, lb)
         if e < 0:
             e = mesh.find_edge(lb, la)

@@ -154,6 +154,7 @@ def check_result(
     in_cell_data: dict | None = None,
     curve=None,
     curve_tolerance: float | None = None,
+    in_interfaces=None,
 ) -> None:
     """Raise :class:`InvalidResultError` if ``result`` breaks the output contract.
 
@@ -174,6 +175,11 @@ def check_result(
     curve_tolerance : float, optional
         Ignored (accepted for older callers): curve vertices must lie on the
         curve to rounding, ``ON_CURVE_ULPS`` ulps of the coordinates.
+    in_interfaces : (k, 3) int array, optional
+        The interfaces the input carried (its ``CurveEdges`` plus any
+        ``constraints``, as rows of input point, input point, curve id): each
+        must survive, as an output edge or a chain of output edges along the
+        same segment, and be in the output's ``CurveEdges`` with its id.
 
     Raises
     ------
@@ -222,6 +228,8 @@ def check_result(
     _check_boundary(in_xy, be_in, out_xy, ccw_out, opid, tol)
     _check_locality(in_points, in_tris, result, in_point_data or {}, in_cell_data or {})
     chains = _check_chains(result)
+    if in_interfaces is not None and len(in_interfaces):
+        _check_interfaces(in_xy, result, np.asarray(in_interfaces, dtype=np.int64), tol)
     if curve is not None:
         curves = [curve] if not isinstance(curve, Sequence) else list(curve)
         boundary = (in_xy[be_in], tol)
@@ -465,6 +473,77 @@ def _check_array(what, key, arr, outs, count, rows, src) -> None:
 
 
 # ----------------------------------------------------------------------------- chains
+def _check_interfaces(in_xy, result, table: np.ndarray, tol: float) -> None:
+    """Every input interface edge survives: the same two points (unmoved) joined by
+    an output edge, or by a chain of output edges through new points on the
+    segment; and the output's ``CurveEdges`` records it with its curve id."""
+    out_xy = np.asarray(result.points, dtype=np.float64)[:, :2]
+    tris = np.asarray(result.triangles, dtype=np.int64)
+    n = len(out_xy)
+    opid = np.asarray(result.point_data[names.ORIGINAL_POINT_ID], dtype=np.int64)
+    back = np.full(len(in_xy), -1, dtype=np.int64)
+    kept = np.flatnonzero(opid >= 0)
+    back[opid[kept]] = kept
+    ends = back[table[:, :2]]
+    lost = np.flatnonzero((ends < 0).any(axis=1))
+    if len(lost):
+        a, b, c = (int(v) for v in table[lost[0]])
+        _fail(f"interface {c}: the end of its input edge ({a}, {b}) is gone from the output")
+    moved = np.flatnonzero((out_xy[ends.reshape(-1)] != in_xy[table[:, :2].reshape(-1)]).any(1))
+    if len(moved):
+        a, b, c = (int(v) for v in table[moved[0] // 2])
+        _fail(f"interface {c}: a point of its input edge ({a}, {b}) moved")
+    und = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+    mesh_keys = np.unique(und[:, 0] * n + und[:, 1])
+    rec = np.asarray(result.field_data.get(names.CURVE_EDGES, np.zeros((0, 3))), dtype=np.int64)
+    rec = rec.reshape(-1, 3)
+    top = int(max(rec[:, 2].max(initial=0), table[:, 2].max(initial=0))) + 1
+    rs = np.sort(rec[:, :2], axis=1)
+    rec_keys = np.unique((rs[:, 0] * n + rs[:, 1]) * top + rec[:, 2])
+    es = np.sort(ends, axis=1)
+    direct = np.isin(es[:, 0] * n + es[:, 1], mesh_keys)
+    pieces, ids = [es[direct]], [table[direct, 2]]
+    for row in np.flatnonzero(~direct).tolist():  # split edges: few, one at a time
+        oa, ob = (int(v) for v in ends[row])
+        found = _interface_pieces(out_xy, opid, mesh_keys, oa, ob, tol)
+        if found is None:
+            a, b, c = (int(v) for v in table[row])
+            _fail(
+                f"interface {c}: its input edge ({a}, {b}) from {in_xy[a].tolist()} to "
+                f"{in_xy[b].tolist()} is neither an output edge nor split into output edges "
+                "along it"
+            )
+        pieces.append(np.sort(np.asarray(found, dtype=np.int64), axis=1))
+        ids.append(np.full(len(found), table[row, 2]))
+    pp, cc = np.concatenate(pieces), np.concatenate(ids)
+    missing = np.flatnonzero(~np.isin((pp[:, 0] * n + pp[:, 1]) * top + cc, rec_keys))
+    if len(missing):
+        p, q = (int(v) for v in pp[missing[0]])
+        _fail(
+            f"interface {int(cc[missing[0]])}: the output edge ({p}, {q}) is not in its CurveEdges"
+        )
+
+
+def _interface_pieces(xy, opid, mesh_keys, a: int, b: int, tol: float):
+    """The output edges joining a to b along the segment (None if there are none):
+    the edge itself, or the chain through the new points on the segment in order."""
+    n = len(xy)
+    key = min(a, b) * n + max(a, b)
+    at = min(int(np.searchsorted(mesh_keys, key)), len(mesh_keys) - 1)
+    if len(mesh_keys) and mesh_keys[at] == key:
+        return [(a, b)]
+    new = np.flatnonzero(opid < 0)
+    on = new[within(xy[new], xy[[a]].repeat(len(new), 0), xy[[b]].repeat(len(new), 0), tol)]
+    d = xy[b] - xy[a]
+    t = (xy[on] - xy[a]) @ d / float(d @ d)
+    on = on[(t > 0.0) & (t < 1.0)]
+    path = [a, *on[np.argsort(t[(t > 0.0) & (t < 1.0)])].tolist(), b]
+    pieces = list(zip(path[:-1], path[1:], strict=True))
+    keys = np.array([min(p, q) * n + max(p, q) for p, q in pieces])
+    found = mesh_keys[np.minimum(np.searchsorted(mesh_keys, keys), len(mesh_keys) - 1)] == keys
+    return pieces if len(on) and found.all() else None
+
+
 def _check_chains(result) -> list[np.ndarray]:
     """Each curve line is a simple chain of mesh edges; they are the curve edges.
 
