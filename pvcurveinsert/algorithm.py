@@ -1,7 +1,9 @@
-"""``CurveInsertFilter``: the curve insertion as a VTK algorithm with two inputs, three outputs.
+"""``CurveInsertFilter``: the curve insertion as a VTK algorithm with three inputs, three outputs.
 
 Input port 0 is the triangle mesh (vtkUnstructuredGrid or vtkPolyData), input
-port 1 the curve (vtkPolyData lines, or just points). Output port 0 is the new
+port 1 the curve (vtkPolyData lines, or just points), optional input port 2
+the "Constraints": polylines along mesh edges to keep (port 2 of an earlier
+run, or edges from another mesher; matched by exact coordinates). Output port 0 is the new
 mesh, port 1 the input mesh annotated with ``LengthScale``, ``Removed`` and
 ``MinAngle``, port 2 the inserted curve as polylines. Ports 0 and 1 have the
 type of the input mesh (a vtkPolyData stays a vtkPolyData).
@@ -27,7 +29,7 @@ from vtkmodules.vtkCommonDataModel import (
 )
 from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm, vtkStreamingDemandDrivenPipeline
 
-from .core.errors import CurveInsertError, InternalError
+from .core.errors import CurveInsertError, InternalError, InvalidOptionError
 from .core.options import OPTIONS, Options, OptionSpec
 from .parallel import Comm, global_controller, insert_curve_mpi
 from .vtkio import insert_curve_vtk, mesh_state
@@ -37,6 +39,16 @@ _DEFAULTS = Options()
 
 class _Aborted(Exception):
     """Raised from the progress callback when VTK asks the filter to abort."""
+
+
+CONSTRAINTS_PORT = 2  # the optional input of polylines to keep
+
+
+def _optional_input(port_info):
+    """The vtkPolyData on an optional input port, or None when nothing is connected."""
+    if port_info is None or port_info.GetNumberOfInformationObjects() == 0:
+        return None
+    return vtkPolyData.GetData(port_info)
 
 
 def _distributed(info):
@@ -128,12 +140,12 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
     >>> f.GetOptions().min_angle
     20.0
     >>> f.GetNumberOfInputPorts(), f.GetNumberOfOutputPorts()
-    (2, 3)
+    (3, 3)
     """
 
     def __init__(self) -> None:
         VTKPythonAlgorithmBase.__init__(
-            self, nInputPorts=2, inputType="vtkDataSet", nOutputPorts=3, outputType="vtkDataSet"
+            self, nInputPorts=3, inputType="vtkDataSet", nOutputPorts=3, outputType="vtkDataSet"
         )
         self._options = _DEFAULTS.as_dict()
         self._progress_floor = 0.0
@@ -166,6 +178,8 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
     def FillInputPortInformation(self, port: int, info) -> int:
         kind = "vtkDataSet" if port == 0 else "vtkPolyData"
         info.Set(vtkAlgorithm.INPUT_REQUIRED_DATA_TYPE(), kind)
+        if port == CONSTRAINTS_PORT:
+            info.Set(vtkAlgorithm.INPUT_IS_OPTIONAL(), 1)
         return 1
 
     def FillOutputPortInformation(self, port: int, info) -> int:
@@ -188,6 +202,7 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
     def RequestData(self, request, inInfo, outInfo) -> int:
         mesh = vtkDataSet.GetData(inInfo[0])
         curve = vtkPolyData.GetData(inInfo[1])
+        constraints = _optional_input(inInfo[CONSTRAINTS_PORT])
         outputs = [vtkDataSet.GetData(outInfo, port) for port in range(3)]
         for output in outputs:
             output.Initialize()
@@ -195,6 +210,12 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
         self._progress_floor = 0.0
         controller = _distributed(outInfo.GetInformationObject(0))
         if controller is not None:  # pvbatch/pvserver under MPI: every rank is here
+            if constraints is not None:
+                msg = (
+                    "the Constraints input is not supported under MPI yet: run the filter "
+                    "on one process (or insert without constraints)"
+                )
+                return self._fail(InvalidOptionError(msg))
             return self._request_data_mpi(Comm(controller), mesh, curve, outputs)
         state = mesh_state(mesh)
         if self._checked is not None and self._checked[0] != state:
@@ -204,7 +225,12 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 *produced, result = insert_curve_vtk(
-                    mesh, curve, self.GetOptions(), progress=self._progress, checked=checked
+                    mesh,
+                    curve,
+                    self.GetOptions(),
+                    progress=self._progress,
+                    checked=checked,
+                    constraints=constraints,
                 )
         except _Aborted:
             self._report(vtkCommand.WarningEvent, "aborted; the outputs are empty")

@@ -666,6 +666,7 @@ def insert_curve_vtk(
     *,
     progress: Callable[[float, str], None] | None = None,
     checked=None,
+    constraints=None,
 ) -> tuple[vtkDataSet, vtkDataSet, vtkPolyData, InsertionResult]:
     """Insert ``curve`` into a VTK triangle mesh; exceptions reach the caller.
 
@@ -682,6 +683,10 @@ def insert_curve_vtk(
     checked : CheckedMesh, optional
         ``result.checked_mesh`` of an earlier call on this mesh, unmodified
         since (see :func:`mesh_state`): its checks are not repeated.
+    constraints : vtkPolyData, (k, 2|3) array or list of such arrays, optional
+        Polylines along mesh edges to keep (matched by exact coordinates);
+        the mesh's own interface record (field data ``CurveEdges``) is kept
+        without them.
 
     Returns
     -------
@@ -705,6 +710,7 @@ def insert_curve_vtk(
     """
     points, triangles, point_data, cell_data = mesh_to_arrays(mesh)
     curves = curve_arrays(curve)
+    kept = curve_arrays(constraints) if constraints is not None else None
     result = run(
         points,
         triangles,
@@ -714,6 +720,8 @@ def insert_curve_vtk(
         cell_data=cell_data,
         progress=progress,
         checked=checked,
+        interfaces=interface_record(mesh),
+        constraints=kept,
     )
     return (
         result_to_vtk(result, mesh),
