@@ -142,6 +142,14 @@ def build_parser() -> argparse.ArgumentParser:
     insert.add_argument(
         "-o", "--output", type=Path, required=True, metavar="OUT", help="result mesh file"
     )
+    insert.add_argument(
+        "--constraints",
+        type=Path,
+        metavar="FILE",
+        help="interfaces to keep: polylines along mesh edges, matched by exact coordinates "
+        "(a VTK polyline file such as an earlier run's curve output, or a text file of one "
+        "polyline); the interfaces recorded in MESH (field data CurveEdges) are kept anyway",
+    )
     _add_insertion_options(insert)
     _add_common(insert)
     insert.set_defaults(run=_run_insert)
@@ -294,6 +302,8 @@ def _run_insert(args: argparse.Namespace) -> int:
     _check_output(args.output)
     mesh = read_mesh(args.mesh, quiet=args.quiet)
     curve = read_curve(args.curve)
+    if args.constraints is not None:
+        args.constraint_data = read_curve(args.constraints)
     out, line = _insert(mesh, curve, args)
     _finish(args, out, line, [(args.mesh.name, statistics(out))])
     _write_report(args, mesh, out, line)
@@ -340,7 +350,12 @@ def _insert(mesh, curve, args: argparse.Namespace):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         out, result = insert_curve(
-            mesh, curve, **option_values(args), progress_bar=progress, return_result=True
+            mesh,
+            curve,
+            **option_values(args),
+            constraints=getattr(args, "constraint_data", None),
+            progress_bar=progress,
+            return_result=True,
         )
     if not args.quiet:
         for warning in caught:

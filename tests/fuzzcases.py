@@ -760,7 +760,6 @@ KNOWN_BUGS = (
         r"is not a vertex of chain \d+: the edge \(\d+, \d+\) cuts across it$",
     ),
     ("degenerate cell", r"is degenerate: smallest angle"),
-    ("earlier curve lost", r"^the second insertion lost"),
 )
 _CROSSING_SLACK = 1e4  # a crossing point this many times the rounding limit off: bisection
 
@@ -821,7 +820,8 @@ def run_case(case: Case) -> Outcome:
     pd2 = {k: res.point_data[k] for k in pd}
     cd2 = {k: res.cell_data[k] for k in cd}
     opts2 = Options(kind="spline", **case.options)
-    outcome = _insert_and_check(pts2, tris2, second, opts2, pd2, cd2, t0)
+    record = res.field_data["CurveEdges"]  # what insert_curve reads from the mesh
+    outcome = _insert_and_check(pts2, tris2, second, opts2, pd2, cd2, t0, interfaces=record)
     if outcome.verdict == "valid":
         lost = lost_edges(first, outcome.result)
         if lost:
@@ -870,14 +870,16 @@ def _split_on_curve(ia, ib, res, constrained) -> bool:
     return False
 
 
-def _insert_and_check(points, tris, control, opts, pd, cd, t0) -> Outcome:
+def _insert_and_check(points, tris, control, opts, pd, cd, t0, interfaces=None) -> Outcome:
     before = (points.copy(), tris.copy(), {k: v.copy() for k, v in pd.items()})
     caught: list = []
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            res = run(points, tris, [control], opts, point_data=pd, cell_data=cd)
-            _check(points, tris, control, opts, res, pd, cd)
+            res = run(
+                points, tris, [control], opts, point_data=pd, cell_data=cd, interfaces=interfaces
+            )
+            _check(points, tris, control, opts, res, pd, cd, interfaces)
     except InvalidResultError as exc:
         out = Outcome("invalid", str(exc), type(exc).__name__, time.perf_counter() - t0)
         out.known = known_bug(str(exc))
@@ -904,10 +906,19 @@ def _insert_and_check(points, tris, control, opts, pd, cd, t0) -> Outcome:
     return Outcome("valid", "", "", seconds, kinds, result=res)
 
 
-def _check(points, tris, control, opts, res, pd, cd) -> None:
-    """The whole contract (every curve vertex on the curve to rounding), and the statistics."""
+def _check(points, tris, control, opts, res, pd, cd, interfaces=None) -> None:
+    """The whole contract (every curve vertex on the curve to rounding, every kept
+    interface intact), and the statistics."""
     curve = Curve(control, kind=opts.kind, closed=opts.closed)
-    check_result(points, tris, res, in_point_data=pd, in_cell_data=cd, curve=curve)
+    check_result(
+        points,
+        tris,
+        res,
+        in_point_data=pd,
+        in_cell_data=cd,
+        curve=curve,
+        in_interfaces=interfaces,
+    )
     if res.statistics["FinalVertices"] != len(res.points):
         raise InvalidResultError("FinalVertices differs from the number of output points")
 

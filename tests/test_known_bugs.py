@@ -46,7 +46,7 @@ def holed_grid(n: int = 20):
     return pts, tris[keep]
 
 
-def insert_and_check(points, tris, control, breaks: str = "", **opts):
+def insert_and_check(points, tris, control, breaks: str = "", interfaces=None, **opts):
     """Insert and run the contract check; the result.
 
     ``breaks``: the pattern the checker's message must match when it fails
@@ -56,10 +56,10 @@ def insert_and_check(points, tris, control, breaks: str = "", **opts):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", QualityWarning)
         warnings.simplefilter("ignore", CurveClippedWarning)
-        res = run(points, tris, [control], options)
+        res = run(points, tris, [control], options, interfaces=interfaces)
     curve = Curve(control, kind=options.kind, closed=options.closed)
     try:
-        check_result(points, tris, res, curve=curve)
+        check_result(points, tris, res, curve=curve, in_interfaces=interfaces)
     except InvalidResultError as exc:
         if not re.search(breaks, str(exc)):
             pytest.fail(f"fails otherwise than the known bug ({breaks!r}): {exc}")
@@ -229,15 +229,13 @@ ISLANDS_LINE_U += [0.443514, 0.291469, 0.948072, 0.342791, 0.18239, 0.998921, 0.
 ISLANDS_LINE_U += [0.586928, 0.826655, 0.931827, 0.880574, 0.582598, 0.400542, 0.670903, 0.15924]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="issue 13: a second curve 0.005 from the first erases the first one (all its edges)",
-)
 def test_a_second_curve_close_to_the_first_keeps_the_first():
+    # Fixed (issue 13 item 2): the first curve's record (the output's CurveEdges,
+    # which insert_curve reads from the mesh's field data) keeps its edges.
     points, tris = grid(16)
     first = np.array([[0.1, 0.3], [0.5, 0.6], [0.9, 0.4]])
     res1 = insert_and_check(points, tris, first)
-    res2 = insert_and_check(res1.points, res1.triangles, first + [0.0, 0.005])
+    record = res1.field_data["CurveEdges"]
+    res2 = insert_and_check(res1.points, res1.triangles, first + [0.0, 0.005], interfaces=record)
     lost = lost_edges(res1, res2)
     assert lost == 0, f"{lost} of the first curve's {len(res1.curve_edges)} edges lost"

@@ -137,6 +137,16 @@ _OUTPUT_PORTS = (
 @smhint.xml("<ShowProxyDocumentationInPanel/>")
 @smproperty.xml(_documentation(_HELP))
 @smproperty.xml(_OUTPUT_PORTS + _PROPERTIES)
+@smproperty.input(name="Constraints", port_index=2)
+@smdomain.datatype(dataTypes=["vtkPolyData"], composite_data_supported=False)
+@smhint.xml("<Optional/>")
+@smdomain.xml(
+    _doc(
+        "Optional: interfaces to keep, polylines along mesh edges matched by exact coordinates "
+        "(the Curve output of an earlier Curve Insert, or edges from another mesher). The "
+        "interfaces recorded in the mesh by earlier runs are kept without it."
+    )
+)
 @smproperty.input(name="Curve", port_index=1)
 @smdomain.datatype(dataTypes=["vtkPolyData"], composite_data_supported=False)
 @smdomain.xml(
