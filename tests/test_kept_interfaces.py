@@ -1,0 +1,263 @@
+"""Earlier interfaces are kept (issue 13 item 2): the interface record and ``constraints=``.
+
+An output records every interface in its field data ``CurveEdges`` (point,
+point, curve id); a later insertion on it keeps them with no extra argument,
+and ``constraints=`` keeps polylines along mesh edges given explicitly.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+import pyvista as pv
+import triangle
+
+import pvcurveinsert
+from pvcurveinsert.core.curve import Curve
+from pvcurveinsert.core.errors import InvalidCurveError, InvalidMeshError, QualityWarning
+from pvcurveinsert.core.interfaces import check_recorded, kept_chains, match_constraints
+from pvcurveinsert.core.options import Options
+from pvcurveinsert.core.pipeline import run
+from pvcurveinsert.core.validate import InvalidResultError, check_result
+
+
+def grid(n: int):
+    """The structured n x n mesh of the unit square."""
+    g = np.linspace(0.0, 1.0, n + 1)
+    x, y = np.meshgrid(g, g)
+    pts = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    i, j = np.meshgrid(np.arange(n), np.arange(n))
+    v = (j * (n + 1) + i).ravel()
+    tris = np.concatenate(
+        [np.column_stack([v, v + 1, v + n + 2]), np.column_stack([v, v + n + 2, v + n + 1])]
+    )
+    return pts, tris.astype(np.int64)
+
+
+def grid_mesh(n: int = 20) -> pv.PolyData:
+    pts, tris = grid(n)
+    return pv.PolyData.from_regular_faces(pts, tris)
+
+
+def circle(cx, cy, r, n=16):
+    a = np.linspace(0.0, 2 * np.pi, n + 1)
+    return np.column_stack([cx + r * np.cos(a), cy + r * np.sin(a)])
+
+
+def record_xy(mesh) -> dict[int, set]:
+    """Each curve id of the mesh's record: the set of its edges as coordinate pairs."""
+    ce = np.asarray(mesh.field_data["CurveEdges"]).reshape(-1, 3)
+    out: dict[int, set] = {}
+    for a, b, c in ce.tolist():
+        pa, pb = tuple(mesh.points[a, :2].tolist()), tuple(mesh.points[b, :2].tolist())
+        out.setdefault(c, set()).add(tuple(sorted((pa, pb))))
+    return out
+
+
+def insert_quietly(mesh, curve, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", QualityWarning)
+        return pvcurveinsert.insert_curve(mesh, curve, return_result=True, **kw)
+
+
+# LS on the 20 x 20 grid (h = 0.05) is 0.7425 h = 0.037: a quarter of it is 0.0093.
+QUARTER_LS = 0.25 * 0.7425 * 0.05
+SEQUENCE = (
+    # (curve, kind, regions after it)
+    (np.array([[0.08, 0.3], [0.5, 0.26], [0.92, 0.31]]), "spline", 1),
+    (np.array([[0.1, 0.3 + QUARTER_LS], [0.9, 0.3 + QUARTER_LS]]), "polyline", 1),
+    (circle(0.5, 0.7, 0.15), "spline", 2),
+    (circle(0.5, 0.7, 0.15 + 0.02), "spline", 3),
+    (np.array([[0.0, 0.5], [1.0, 0.5]]), "polyline", 4),
+)
+
+
+def test_five_curves_in_sequence_keep_every_earlier_interface_unmoved():
+    mesh = grid_mesh()
+    records = []
+    for step, (control, kind, n_regions) in enumerate(SEQUENCE):
+        before = record_xy(mesh) if step else {}
+        in_record = mesh.field_data["CurveEdges"] if step else None
+        old_region = np.asarray(mesh.cell_data["Region"]) if step else None
+        out, res = insert_quietly(mesh, control, kind=kind)
+        check_result(
+            mesh.points,
+            mesh.regular_faces,
+            res,
+            curve=Curve(control, kind=kind),
+            in_interfaces=in_record,
+        )
+        after = record_xy(out)
+        assert sorted(after) == list(range(step + 1)), "curve ids: earlier kept, new after"
+        for cid, edges in before.items():
+            assert after[cid] == edges, f"step {step}: interface {cid} changed"
+        region = np.asarray(out.cell_data["Region"])
+        assert len(np.unique(region)) == n_regions, f"step {step}"
+        if old_region is not None:  # unchanged cells keep their id, or a new one (split)
+            same = np.asarray(out.cell_data["CellStatus"]) == 0
+            src = np.asarray(out.cell_data["OriginalCellId"])[same]
+            kept = region[same] == old_region[src]
+            assert (kept | (region[same] > old_region.max())).all()
+        records.append(after)
+        mesh = out
+    assert len(records[-1][1]) > 0
+
+
+def test_the_second_of_two_parallel_curves_0005_apart_keeps_the_first():
+    mesh = grid_mesh(16)
+    first = np.array([[0.1, 0.3], [0.5, 0.6], [0.9, 0.4]])
+    out1, _ = insert_quietly(mesh, first)
+    out2, res = insert_quietly(out1, first + [0.0, 0.005])
+    check_result(
+        out1.points,
+        out1.regular_faces,
+        res,
+        curve=Curve(first + [0.0, 0.005]),
+        in_interfaces=out1.field_data["CurveEdges"],
+    )
+    assert record_xy(out2)[0] == record_xy(out1)[0]
+    status = np.asarray(out2.point_data["PointStatus"])
+    ce = out1.field_data["CurveEdges"]
+    # the kept vertices are not moved and not counted as this call's curve vertices
+    opid = np.asarray(out2.point_data["OriginalPointId"])
+    back = np.full(out1.n_points, -1)
+    back[opid[opid >= 0]] = np.flatnonzero(opid >= 0)
+    assert (status[back[ce[:, :2].reshape(-1)]] == 0).all()
+
+
+def test_a_curve_crossing_a_kept_interface_is_refused_with_the_place():
+    mesh = grid_mesh()
+    out, _ = insert_quietly(mesh, [[0.1, 0.5], [0.9, 0.5]], kind="polyline")
+    with pytest.raises(InvalidCurveError, match=r"curve 0 crosses the kept interface 0 at \(0\.3"):
+        insert_quietly(out, [[0.3, 0.2], [0.3, 0.8]], kind="polyline")
+
+
+def test_a_recorded_pair_that_is_no_edge_is_a_clear_error():
+    mesh = grid_mesh()
+    out, _ = insert_quietly(mesh, [[0.1, 0.5], [0.9, 0.5]], kind="polyline")
+    ce = out.field_data["CurveEdges"].copy()
+    ce[0, 1] = 0  # point 0 is the corner (0, 0): not joined to the curve
+    out.field_data["CurveEdges"] = ce
+    with pytest.raises(InvalidMeshError, match=r"recorded interface edge \(\d+, 0\) of curve 0"):
+        insert_quietly(out, [[0.1, 0.2], [0.9, 0.2]])
+
+
+def test_a_malformed_record_is_a_clear_error():
+    xy, tris = grid(2)
+    with pytest.raises(InvalidMeshError, match="rows of"):
+        check_recorded(xy[:, :2], tris, np.zeros((2, 2), dtype=int))
+    with pytest.raises(InvalidMeshError, match="outside"):
+        check_recorded(xy[:, :2], tris, [[0, 99, 0]])
+    with pytest.raises(InvalidMeshError, match="non-integer"):
+        check_recorded(xy[:, :2], tris, [[0.5, 1, 0]])
+
+
+def triangle_mesh_with_segments():
+    """A Triangle mesh of the unit square with an inner polyline as segments."""
+    inner = np.array([[0.2, 0.4], [0.5, 0.45], [0.8, 0.4]])
+    box = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    v = np.vstack([box, inner])
+    seg = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6]])
+    t = triangle.triangulate({"vertices": v, "segments": seg}, "pq30a0.004")
+    segs = t["segments"]
+    inner_segs = segs[~np.isin(segs, [0, 1, 2, 3]).all(axis=1)]  # not a box side piece
+    pts = np.column_stack([t["vertices"], np.zeros(len(t["vertices"]))])
+    on_box = (np.isclose(pts[:, 0], 0) | np.isclose(pts[:, 0], 1)) | (
+        np.isclose(pts[:, 1], 0) | np.isclose(pts[:, 1], 1)
+    )
+    inner_segs = inner_segs[~on_box[inner_segs].all(axis=1)]
+    return pts, t["triangles"].astype(np.int64), inner_segs
+
+
+def test_constraints_from_another_mesher_are_kept():
+    pts, tris, segs = triangle_mesh_with_segments()
+    polylines = [pts[s] for s in segs]  # each Triangle segment a 2-point polyline
+    mesh = pv.PolyData.from_regular_faces(pts, tris)
+    control = np.array([[0.2, 0.4 + 0.012], [0.5, 0.45 + 0.012], [0.8, 0.4 + 0.012]])
+    out, res = insert_quietly(mesh, control, constraints=polylines)
+    table = match_constraints(pts[:, :2], tris, polylines, 0)
+    check_result(pts, tris, res, curve=Curve(control), in_interfaces=table)
+    after = record_xy(out)
+    assert len(after) == len(segs) + 1  # one id per constraint, the curve after them
+    for k, s in enumerate(segs):
+        assert after[k] == {tuple(sorted(map(tuple, pts[s, :2].tolist())))}
+    # the constraints split the domain? no: an open polyline inside, one region
+    assert len(np.unique(out.cell_data["Region"])) == 1
+
+
+def test_constraints_across_the_domain_make_regions():
+    mesh = grid_mesh()
+    row = mesh.points[[21 * 10 + i for i in range(21)]]  # the grid row y = 0.5
+    out, _ = insert_quietly(mesh, [[0.2, 0.7], [0.8, 0.72]], constraints=row, kind="polyline")
+    assert len(np.unique(out.cell_data["Region"])) == 2
+    assert sorted(record_xy(out)) == [0, 1]
+
+
+def test_a_constraint_that_is_not_a_mesh_edge_names_constraint_segment_and_place():
+    mesh = grid_mesh()
+    bad = mesh.points[[0, 1, 43]]  # (0,0)-(0.05,0) is an edge; (0.05,0)-(0.05,0.1) is not
+    with pytest.raises(InvalidCurveError, match=r"constraint 1, segment 1 from \(0\.05, 0\)"):
+        insert_quietly(mesh, [[0.2, 0.7], [0.8, 0.72]], constraints=[mesh.points[[3, 4]], bad])
+
+
+def test_a_constraint_point_that_is_not_a_mesh_point_is_a_clear_error():
+    mesh = grid_mesh()
+    with pytest.raises(InvalidCurveError, match="end point is not a point of the mesh"):
+        insert_quietly(mesh, [[0.2, 0.7], [0.8, 0.72]], constraints=[[[0, 0], [0.0501, 0]]])
+
+
+def test_kept_chains_join_edges_of_one_curve():
+    xy = np.array([[0.0, 0], [1, 0], [2, 0], [2, 1], [5, 5]])
+    chains = kept_chains(xy, np.array([[0, 1, 0], [1, 2, 0], [2, 3, 0]]))
+    assert [(c, p.tolist()) for c, p in chains] == [(0, [[0, 0], [1, 0], [2, 0], [2, 1]])]
+
+
+def test_check_result_refuses_a_lost_input_interface():
+    pts, tris = grid(16)
+    res1 = run(pts, tris, [np.array([[0.1, 0.3], [0.9, 0.35]])])
+    rec = res1.field_data["CurveEdges"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", QualityWarning)
+        without = run(res1.points, res1.triangles, [np.array([[0.1, 0.305], [0.9, 0.355]])])
+        with_record = run(
+            res1.points, res1.triangles, [np.array([[0.1, 0.305], [0.9, 0.355]])], interfaces=rec
+        )
+    check_result(res1.points, res1.triangles, with_record, in_interfaces=rec)
+    with pytest.raises(InvalidResultError, match="interface 0"):
+        check_result(res1.points, res1.triangles, without, in_interfaces=rec)
+
+
+def test_check_result_refuses_an_interface_missing_from_the_record():
+    pts, tris = grid(8)
+    row = pts[[9 * 4 + i for i in range(9)], :2]
+    res = run(pts, tris, [np.array([[0.2, 0.8], [0.8, 0.8]])], constraints=[row])
+    table = match_constraints(pts[:, :2], tris, [row], 0)
+    check_result(pts, tris, res, in_interfaces=table)
+    res.field_data["CurveEdges"] = res.field_data["CurveEdges"][1:]
+    with pytest.raises(InvalidResultError, match="not in its CurveEdges"):
+        check_result(pts, tris, res, in_interfaces=table)
+
+
+def test_check_result_accepts_an_interface_split_along_its_segment():
+    from pvcurveinsert.core.validate import _interface_pieces
+
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1.0], [0.5, 0.0]])
+    n = 4
+    keys = np.array(sorted([0 * n + 3, 1 * n + 3, 0 * n + 2, 1 * n + 2, 2 * n + 3]))
+    opid = np.array([0, 1, 2, -1])
+    assert _interface_pieces(xy, opid, keys, 0, 1, 1e-12) == [(0, 3), (3, 1)]
+    xy_off = xy.copy()
+    xy_off[3, 1] = 1e-3  # the new point is off the segment: not a split of it
+    assert _interface_pieces(xy_off, opid, keys, 0, 1, 1e-12) is None
+
+
+def test_the_recorded_interfaces_reach_the_core_with_options_unchanged():
+    """constraints is data, not an option: no Option_constraints in the field data."""
+    mesh = grid_mesh(8)
+    out, _ = insert_quietly(mesh, [[0.2, 0.7], [0.8, 0.72]], constraints=mesh.points[[0, 1]])
+    assert "Option_constraints" not in out.field_data
+    assert Options().as_dict().keys() == {
+        k[len("Option_") :] for k in out.field_data if k.startswith("Option_")
+    }
