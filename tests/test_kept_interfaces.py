@@ -261,3 +261,86 @@ def test_the_recorded_interfaces_reach_the_core_with_options_unchanged():
     assert Options().as_dict().keys() == {
         k[len("Option_") :] for k in out.field_data if k.startswith("Option_")
     }
+
+
+# ---------------------------------------------------------------------------
+# The VTK filter's third input and the command line
+
+
+def test_vtk_filter_keeps_its_constraints_input_and_the_record_of_its_input():
+    from pvcurveinsert.algorithm import CurveInsertFilter
+
+    mesh = grid_mesh()
+    row = mesh.points[[21 * 10 + i for i in range(21)]]
+    f = CurveInsertFilter()
+    f.SetKind("polyline")
+    f.SetInputDataObject(0, mesh)
+    f.SetInputDataObject(1, pv.lines_from_points(np.array([[0.2, 0.7, 0], [0.8, 0.72, 0]])))
+    f.SetInputDataObject(2, pv.lines_from_points(row))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", QualityWarning)
+        f.Update()
+    out = pv.wrap(f.GetOutput())
+    assert sorted(record_xy(out)) == [0, 1]
+    assert len(np.unique(out.cell_data["Region"])) == 2
+    # a second filter on the first's output keeps both without a third input
+    g = CurveInsertFilter()
+    g.SetKind("polyline")
+    g.SetInputDataObject(0, out)
+    g.SetInputDataObject(1, pv.lines_from_points(np.array([[0.2, 0.3, 0], [0.8, 0.32, 0]])))
+    g.Update()
+    again = pv.wrap(g.GetOutput())
+    assert record_xy(again)[0] == record_xy(out)[0]
+    assert record_xy(again)[1] == record_xy(out)[1]
+    assert f.GetNumberOfInputPorts() == 3
+
+
+def test_vtk_filter_reports_a_bad_constraint_and_gives_empty_outputs():
+    from vtkmodules.util.misc import calldata_type
+    from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand
+
+    from pvcurveinsert.algorithm import CurveInsertFilter
+
+    mesh = grid_mesh()
+    f = CurveInsertFilter()
+    messages = []
+
+    @calldata_type(VTK_STRING)
+    def observe(_obj, _event, text):
+        messages.append(text)
+
+    f.AddObserver(vtkCommand.ErrorEvent, observe)
+    f.SetInputDataObject(0, mesh)
+    f.SetInputDataObject(1, pv.lines_from_points(np.array([[0.2, 0.7, 0], [0.8, 0.72, 0]])))
+    f.SetInputDataObject(2, pv.lines_from_points(mesh.points[[0, 43]]))
+    f.Update()
+    assert f.GetOutput().GetNumberOfCells() == 0
+    assert len(messages) == 1 and "constraint 0, segment 0" in messages[0]
+    assert "is not an edge of the mesh" in messages[0]
+
+
+def test_cli_constraints_file(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    mesh = grid_mesh()
+    mesh.save(tmp_path / "mesh.vtp")
+    row = mesh.points[[21 * 10 + i for i in range(21)]]
+    pv.lines_from_points(row).save(tmp_path / "row.vtp")
+    (tmp_path / "curve.csv").write_text("x,y\n0.2,0.7\n0.8,0.72\n")
+    command = [sys.executable, "-m", "pvcurveinsert.cli", "insert", "mesh.vtp", "curve.csv"]
+    command += ["-o", "out.vtu", "--constraints", "row.vtp", "--kind", "polyline", "-q"]
+    env = {"PYTHONPATH": str(root)}
+    import os
+
+    env = dict(os.environ, **env)
+    done = subprocess.run(command, cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    out = pv.read(tmp_path / "out.vtu")
+    assert sorted(record_xy(out)) == [0, 1]
+    bad = [*command[:6], "-o", "bad.vtu", "--constraints", "curve.csv", "-q"]
+    done = subprocess.run(bad, cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert done.returncode != 0
+    assert "constraint 0, segment 0" in done.stderr

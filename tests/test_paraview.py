@@ -377,3 +377,24 @@ def test_status_arrays_are_categorical_with_labels_and_min_angle_keeps_its_range
     assert luts["MinAngle"]["range"] == [20.0, 60.0]
     assert luts["MinAngle"]["categorical"] == 0
     assert "Never" in luts["MinAngle"]["rescale"]
+
+
+def test_constraints_input_is_kept_and_a_later_filter_keeps_the_record(
+    pvpython, package_path, tmp_path
+):
+    done = run_pvpython([pvpython], package_path, SCRIPTS / "constraints.py", PLUGIN, tmp_path)
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["loaded"], done.stderr
+    assert "ERROR" not in done.stderr, done.stderr
+    assert report["inputs"] == ["Mesh", "Curve", "Constraints"]
+    first, second = read_dataset(report["first"]), read_dataset(report["second"])
+    edges = [vtk_to_numpy(m.GetFieldData().GetArray("CurveEdges")) for m in (first, second)]
+    xyz = [vtk_to_numpy(m.GetPoints().GetData()) for m in (first, second)]
+    row = edges[0][edges[0][:, 2] == 0]  # the Constraints input: the row y = 0.5
+    assert len(row) == 4 and np.all(xyz[0][row[:, :2], 1] == 0.5)
+    assert sorted(set(edges[1][:, 2].tolist())) == [0, 1, 2]
+    for cid in (0, 1):  # both earlier interfaces unmoved in the second filter's output
+        a, b = (e[e[:, 2] == cid] for e in edges)
+        assert np.array_equal(xyz[0][a[:, :2]], xyz[1][b[:, :2]])
+    regions = vtk_to_numpy(first.GetCellData().GetArray("Region"))
+    assert len(np.unique(regions)) == 2
