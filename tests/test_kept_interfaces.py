@@ -127,11 +127,34 @@ def test_the_second_of_two_parallel_curves_0005_apart_keeps_the_first():
     assert (status[back[ce[:, :2].reshape(-1)]] == 0).all()
 
 
-def test_a_curve_crossing_a_kept_interface_is_refused_with_the_place():
+CROSSINGS = (
+    ([[0.3, 0.2], [0.3, 0.8]], "polyline", 1),  # across, near a kept vertex (0.2995, 0.5)
+    ([[0.2, 0.3], [0.5, 0.7], [0.8, 0.35]], "spline", 2),  # a spline crossing twice
+    ([[0.313, 0.2], [0.37, 0.5]], "polyline", 1),  # ending on it: a T-junction
+    ([[0.0, 0.3], [1.0, 0.7]], "polyline", 2),  # boundary to boundary, across
+)
+
+
+@pytest.mark.parametrize(("control", "kind", "n_regions"), CROSSINGS)
+def test_a_curve_crossing_a_kept_interface_shares_the_crossing_vertex(control, kind, n_regions):
     mesh = grid_mesh()
-    out, _ = insert_quietly(mesh, [[0.1, 0.5], [0.9, 0.5]], kind="polyline")
-    with pytest.raises(InvalidCurveError, match=r"curve 0 crosses the kept interface 0 at \(0\.3"):
-        insert_quietly(out, [[0.3, 0.2], [0.3, 0.8]], kind="polyline")
+    out1, _ = insert_quietly(mesh, [[0.1, 0.5], [0.9, 0.5]], kind="polyline")
+    out2, res = insert_quietly(out1, control, kind=kind)
+    rec = out1.field_data["CurveEdges"]
+    check_result(
+        out1.points, out1.regular_faces, res, curve=Curve(control, kind=kind), in_interfaces=rec
+    )
+    ce = out2.field_data["CurveEdges"]
+    kept_vertices = set(ce[ce[:, 2] == 0, :2].reshape(-1).tolist())
+    new_vertices = set(ce[ce[:, 2] == 1, :2].reshape(-1).tolist())
+    shared = kept_vertices & new_vertices
+    n_cross = 2 if kind == "spline" else 1
+    assert len(shared) == n_cross
+    for v in shared:  # on the kept segment y = 0.5, exactly
+        assert out2.points[v, 1] == 0.5
+    # the kept interface is now split there: one more edge per crossing
+    assert (ce[:, 2] == 0).sum() == (rec[:, 2] == 0).sum() + n_cross
+    assert len(np.unique(out2.cell_data["Region"])) == n_regions
 
 
 def test_a_recorded_pair_that_is_no_edge_is_a_clear_error():

@@ -288,7 +288,7 @@ def assemble(
     cd[names.MIN_ANGLE] = min_ang
     cd[names.CELL_STATUS] = cell_status
     cd[names.ORIGINAL_CELL_ID] = ocid
-    curve_edges = _curve_edge_table(ctx, local_to_out, prow)
+    curve_edges = _curve_edge_table(ctx, local_to_out, prow, bm)
     if previous is None and not len(ctx.kept) and _one_region(ctx, flags):
         cd[names.REGION] = np.zeros(len(out_tris), dtype=np.int32)
     else:
@@ -335,7 +335,7 @@ def assemble(
     )
     ce = _curve_edges(bm)
     if len(band.kept_vertices):
-        ce = _without_kept(ce, band, ctx.kept)
+        ce = _without_kept(ce, ctx)
     return InsertionResult(
         points=out_points,
         triangles=out_tris,
@@ -485,16 +485,26 @@ def _one_region(ctx, flags: np.ndarray) -> bool:
     return c == 1
 
 
-def _curve_edge_table(ctx, local_to_out: np.ndarray, prow: Slots) -> np.ndarray:
+def _curve_edge_table(ctx, local_to_out: np.ndarray, prow: Slots, bm) -> np.ndarray:
     """Every interface of the output as (point, point, curve id) output ids, int64
     (the field-data array ``CurveEdges``): the kept ones first, with their ids
-    (their points are never removed, so only the movers change index), then
+    (their points are never removed, so only the movers change index; those in
+    the band as the band now has them, split where a new curve crossed), then
     this call's curve edges in curve order, numbered from ``ctx.first_id``."""
     parts = []
     if len(ctx.kept):
-        kept = ctx.kept.copy()
+        band = ctx.band
+        rows = band.kept_rows if len(band.kept_rows) else np.zeros(len(ctx.kept), dtype=bool)
+        kept = ctx.kept[~rows].copy()
         kept[:, :2] = prow.position(kept[:, :2].reshape(-1)).reshape(-1, 2)
         parts.append(kept)
+        ce = _curve_edges(bm)
+        ids = _edge_curve_ids(ctx.mesh, ce)
+        mine = ids < ctx.first_id
+        inner = np.empty((int(mine.sum()), 3), dtype=np.int64)
+        inner[:, :2] = local_to_out[ce[mine]]
+        inner[:, 2] = ids[mine]
+        parts.append(inner)
     for k, run_ in enumerate(ctx.curves):
         chain = local_to_out[np.asarray(run_.chain, dtype=np.int64)]
         part = np.empty((max(len(chain) - 1, 0), 3), dtype=np.int64)
@@ -660,17 +670,17 @@ def _curve_vertices(flags: np.ndarray, kept_vertices: np.ndarray, chains) -> np.
     return np.flatnonzero(on)
 
 
-def _without_kept(ce: np.ndarray, band, kept: np.ndarray) -> np.ndarray:
-    """The band's curve edges ``ce`` (local ids) less the kept interfaces' edges:
-    ``InsertionResult.curve_edges`` holds this call's curves only."""
-    g = band.vertices
-    out_of_band = ce >= len(g)  # new vertices: never on a kept edge
-    ga = np.where(out_of_band, -1, g[np.minimum(ce, len(g) - 1)])
-    lo, hi = np.minimum(ga[:, 0], ga[:, 1]), np.maximum(ga[:, 0], ga[:, 1])
-    klo, khi = kept[:, :2].min(axis=1), kept[:, :2].max(axis=1)
-    m = int(max(g.max(initial=0), kept[:, :2].max(initial=0))) + 2
-    keys = np.sort(klo * m + khi)
-    want = lo * m + hi
-    at = np.minimum(np.searchsorted(keys, want), len(keys) - 1)
-    is_kept = (keys[at] == want) & (lo >= 0)
-    return ce[~is_kept]
+def _edge_curve_ids(mesh, ce: np.ndarray) -> np.ndarray:
+    """The curve id of each band edge ``ce`` (local ids; band-sized loop)."""
+    out = np.empty(len(ce), dtype=np.int64)
+    for k, (a, b) in enumerate(ce.tolist()):
+        e = mesh.find_edge(a, b)
+        out[k] = mesh.ecurve[e if e >= 0 else mesh.find_edge(b, a)]
+    return out
+
+
+def _without_kept(ce: np.ndarray, ctx) -> np.ndarray:
+    """The band's curve edges ``ce`` (local ids) less the kept interfaces' edges
+    (curve ids below ``first_id``): ``InsertionResult.curve_edges`` holds this
+    call's curves only."""
+    return ce[_edge_curve_ids(ctx.mesh, ce) >= ctx.first_id]

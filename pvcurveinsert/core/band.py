@@ -53,6 +53,8 @@ class Band:
     local: np.ndarray
     # band-local vertices of the kept interfaces (see :func:`mark_kept`)
     kept_vertices: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    # which rows of the kept table are band edges (marked in the band's mesh)
+    kept_rows: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
 
 @dataclass
@@ -368,14 +370,16 @@ def mark_kept(band: Band, kept: np.ndarray) -> np.ndarray:
     inside = (verts[a] == kept[:, 0]) & (verts[b] == kept[:, 1])
     mesh = band.mesh
     marked: set[int] = set()
-    for la, lb, cid in zip(
-        a[inside].tolist(), b[inside].tolist(), kept[inside, 2].tolist(), strict=True
-    ):
+    band.kept_rows = np.zeros(len(kept), dtype=bool)
+    rows = np.flatnonzero(inside).tolist()
+    ends = zip(rows, a[inside].tolist(), b[inside].tolist(), kept[inside, 2].tolist(), strict=True)
+    for row, la, lb, cid in ends:
         e = mesh.find_edge(la, lb)
         if e < 0:
             e = mesh.find_edge(lb, la)
         if e < 0:
             continue  # both ends on the rim, the edge's cells outside the band
+        band.kept_rows[row] = True
         mesh.mark_edge(e, CURVE, cid)
         for v in (la, lb):
             if v not in marked:

@@ -8,8 +8,9 @@ one table of *kept* edges, (point, point, curve id) in input point ids:
 
 * :func:`check_recorded` re-validates the record (every pair still an edge);
 * :func:`match_constraints` turns polylines into rows of the table;
-* :func:`refuse_crossings` refuses a new curve that crosses or touches a
-  kept interface (the crossing as a vertex of both is not built yet).
+* :func:`kept_crossings` finds where a new curve crosses, touches or ends on
+  a kept interface: each point becomes a fixed point of the new curve and,
+  split there by the kernel, a vertex of the kept edge too.
 
 The band marks the kept edges inside it :data:`~.trimesh.CURVE` (see
 :func:`.band.mark_kept`): the kernel then never flips, removes or moves
@@ -255,21 +256,32 @@ def kept_chains(xy: np.ndarray, table: np.ndarray) -> list[tuple[int, np.ndarray
     return out
 
 
-def refuse_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> None:
-    """Raise if a new curve crosses or touches a kept interface near it.
+def kept_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[list]:
+    """Where each new curve meets a kept interface: per curve, ``(s, (x, y))`` pairs.
 
-    The curves' meeting points are found exactly (:func:`.network.find_intersections`,
-    each kept chain a polyline); only chains whose box overlaps a new curve's
-    are tested.
+    The meeting points are found exactly (:func:`.network.find_intersections`,
+    each kept chain a polyline; only chains whose box overlaps the curves' box
+    are tested): proper crossings, a curve passing through a kept vertex, a
+    curve ending on a kept interface.  Each becomes a fixed point of its curve
+    (placed there exactly) and a vertex of both: the insertion splits the kept
+    edge there (its halves keep the marks and the id).
 
     Raises
     ------
     InvalidCurveError
-        ``curve 0 crosses the kept interface 3 at (x, y); crossing kept
-        interfaces is not supported yet``.
+        A curve overlapping a kept interface along a stretch, or touching it
+        tangentially (the message of :func:`.network.find_intersections`,
+        with the kept interface's id).
+
+    Examples
+    --------
+    >>> xy = np.array([[0.0, 0.5], [1.0, 0.5]])
+    >>> kept_crossings([Curve([[0.5, 0], [0.5, 1]], kind="polyline")], xy, np.array([[0, 1, 3]]))
+    [[(0.5, (0.5, 0.5))]]
     """
+    out: list[list] = [[] for _ in curves]
     if not len(table) or not curves:
-        return
+        return out
     boxes = [c.bbox for c in curves]
     lo = np.min([b[0] for b in boxes], axis=0)
     hi = np.max([b[1] for b in boxes], axis=0)
@@ -280,16 +292,15 @@ def refuse_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> Non
             closed = len(pts) > 3 and bool((pts[0] == pts[-1]).all())
             kept.append((cid, Curve(pts, kind="polyline", closed=closed)))
     if not kept:
-        return
+        return out
     for k, c in enumerate(curves):
-        net = find_intersections([c] + [kc for _, kc in kept])
+        try:
+            net = find_intersections([c] + [kc for _, kc in kept])
+        except InvalidCurveError as exc:
+            ids = ", ".join(f"{i + 1} is kept interface {c}" for i, (c, _) in enumerate(kept))
+            msg = f"curve {k} against the kept interfaces (here curve 0 is it, {ids}): {exc}"
+            raise InvalidCurveError(msg) from None
         for j in net.junctions:
-            others = [i for i in j.curves if i > 0]
-            if 0 in j.curves and others:
-                cid = kept[others[0] - 1][0]
-                x, y = j.xy
-                msg = (
-                    f"curve {k} crosses the kept interface {cid} at ({x:.10g}, {y:.10g}); "
-                    "crossing kept interfaces is not supported yet"
-                )
-                raise InvalidCurveError(msg)
+            if 0 in j.curves and any(i > 0 for i in j.curves):
+                out[k].append((float(j.s[j.curves.index(0)]), (float(j.xy[0]), float(j.xy[1]))))
+    return out

@@ -16,6 +16,7 @@ other -- nothing of the whole mesh.  ``run`` changes no state of the process
 
 from __future__ import annotations
 
+import math
 import time
 import warnings
 from collections.abc import Callable, Sequence
@@ -32,6 +33,7 @@ from .errors import BandTooSmallError, CurveInsertError, QualityWarning
 from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
+from .predicates import orient2d
 from .prepare import CheckedMesh, PreparedRun, chords_inside, keep_interfaces, prepare_run
 from .quality import tri_min_angle
 from .recover import recover_chain
@@ -40,7 +42,17 @@ from .remove import remove_near_curves
 from .result import InsertionResult
 from .smooth import smooth_vertices
 from .swap import delaunay_swap, modified_triangles
-from .trimesh import V_CURVE, V_FROZEN, V_REMOVED, TriMesh
+from .trimesh import (
+    BOUNDARY,
+    CURVE,
+    RIM,
+    V_BOUNDARY,
+    V_CURVE,
+    V_FROZEN,
+    V_INSERTED,
+    V_REMOVED,
+    TriMesh,
+)
 
 Progress = Callable[[float, str], None]
 
@@ -81,6 +93,7 @@ class BandState:
     input_min_angle: float  # smallest angle of the band's input cells
     domain: Domain  # inside/outside tests of the mesh's domain (for the placement's chords)
     first_id: int = 0  # curve id of the first curve (after the kept interfaces' ids)
+    crossings: list = field(default_factory=list)  # per curve: (s, xy) on kept interfaces
     curves: list[CurveRun] = field(default_factory=list)  # filled by the placement
     sweeps: int = 0  # Gauss-Seidel sweeps of the placement, over all curves
     removed: list[int] = field(default_factory=list)  # band vertices, in removal order
@@ -94,9 +107,10 @@ class BandState:
 def place(state: BandState) -> None:
     """Initial placement and equidistribution of each curve's points (eq. 4)."""
     opt = state.options
-    for c in state.inputs:
+    for k, c in enumerate(state.inputs):
+        fixed = state.crossings[k] if k < len(state.crossings) else []
         placed = place_curve_points(
-            c,
+            _WithFixedPoints(c, [s for s, _ in fixed]) if fixed else c,
             state.field,
             method=opt.equidistribution,
             tol=opt.equidistribution_tolerance,
@@ -104,8 +118,26 @@ def place(state: BandState) -> None:
         )
         # Extra points where a chord would cut through a hole or a concave corner.
         s0, s1, points = chords_inside(c, placed.s_initial, placed.s_final, state.domain)
+        for s, xy in fixed:  # exactly the crossing point, shared with the kept interface
+            points[int(np.argmin(np.abs(s1 - s)))] = xy
         state.curves.append(CurveRun(c, s0, s1, placed.sweeps, points))
         state.sweeps += int(placed.sweeps)
+
+
+class _WithFixedPoints:
+    """A curve whose corners, for the placement, include extra fixed points
+    (where it crosses a kept interface): each piece between them is placed and
+    equidistributed on its own, so each fixed point is a vertex."""
+
+    def __init__(self, curve, fixed_s) -> None:
+        self._curve = curve
+        s = np.concatenate([np.asarray(curve.corner_s, dtype=float), fixed_s])
+        if curve.closed:
+            s = s[s < curve.length]  # the end is the start again
+        self.corner_s = np.unique(s)
+
+    def __getattr__(self, name):
+        return getattr(self._curve, name)
 
 
 def remove(state: BandState) -> None:
@@ -123,12 +155,57 @@ def remove(state: BandState) -> None:
 
 
 def insert(state: BandState) -> None:
-    """Each placed point becomes a vertex (split a cell or an edge, or reuse a vertex)."""
+    """Each placed point becomes a vertex (split a cell or an edge, or reuse a vertex).
+
+    Where a curve crosses a kept interface, the kept edge is split at the
+    crossing point first, so that the point is one vertex of both exactly
+    (the insertion then finds it there).
+    """
+    for k in range(len(state.curves)):
+        for _, (x, y) in state.crossings[k] if k < len(state.crossings) else []:
+            _split_kept_at(state.mesh, x, y)
     for k, run_ in enumerate(state.curves):
         pts = run_.points
         ls = state.field(pts)
         run_.chain = insert_curve_points(state.mesh, pts, ls, closed=run_.curve.closed)
         check_chain(run_.chain, pts, ls, closed=run_.curve.closed, curve=k)  # not all on 1 vertex
+
+
+# A crossing point within this many ulps of the coordinates' magnitude of a kept
+# edge is on it (the crossing is exact, rounded once).
+_ON_KEPT_ULPS = 64.0
+
+
+def _split_kept_at(mesh: TriMesh, x: float, y: float) -> None:
+    """Split the kept interface edge through the crossing point (x, y) there
+    (through the kernel: its halves keep the marks and the curve id).  Nothing
+    to do when a vertex is there already or no kept edge passes (the point is
+    then inserted like any other)."""
+    t, kind, i = mesh.locate(x, y)
+    if t < 0 or kind == 2:
+        return
+    best, dist = -1, 0.0
+    for e in [3 * t + i] if kind == 1 else [3 * t, 3 * t + 1, 3 * t + 2]:
+        if not mesh.cons[e] & CURVE or mesh.cons[e] & RIM:
+            continue
+        a, b = mesh.edge_vertices(e)
+        ax, ay, bx, by = mesh.px[a], mesh.py[a], mesh.px[b], mesh.py[b]
+        d = abs((bx - ax) * (y - ay) - (by - ay) * (x - ax)) / math.hypot(bx - ax, by - ay)
+        if best < 0 or d < dist:
+            best, dist = e, d
+    scale = max(abs(x), abs(y), 1e-300)
+    if best < 0 or dist > _ON_KEPT_ULPS * 2.0**-52 * scale:
+        return
+    a, b = mesh.edge_vertices(best)
+    apexes = [mesh.tv[best]] + ([mesh.tv[mesh.twin[best]]] if mesh.twin[best] >= 0 else [])
+    for k, c in enumerate(apexes):  # the new cells must be strictly counter-clockwise
+        u, w = (a, b) if k == 0 else (b, a)
+        if orient2d(mesh.px[c], mesh.py[c], mesh.px[u], mesh.py[u], x, y) <= 0:
+            return
+        if orient2d(mesh.px[c], mesh.py[c], x, y, mesh.px[w], mesh.py[w]) <= 0:
+            return
+    flags = V_INSERTED | V_CURVE | (V_BOUNDARY if mesh.cons[best] & BOUNDARY else 0)
+    mesh.split_edge(best, mesh.add_point(x, y, flags))
 
 
 def recover(state: BandState) -> None:
@@ -428,6 +505,7 @@ def _band_state(prepared: PreparedRun, band: Band, options: Options) -> BandStat
         input_min_angle=float(input_min[band.cells].min()),
         domain=prepared.domain,
         first_id=prepared.first_id,
+        crossings=prepared.crossings,
     )
     return state
 

@@ -31,7 +31,7 @@ from .errors import (
     InvalidCurveError,
     InvalidMeshError,
 )
-from .interfaces import check_recorded, match_constraints, refuse_crossings
+from .interfaces import check_recorded, kept_crossings, match_constraints
 from .lengthscale import vertex_length_scale
 from .measure import MeshMeasures, conforming_length_scale, measure_mesh
 from .meshcheck import boundary_from_keys, check_conforming, edge_keys, planar_coordinates
@@ -118,6 +118,8 @@ class PreparedRun:
     # in input ids, and the id of this run's first curve (after theirs).
     kept: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))
     first_id: int = 0
+    # Per curve, where it meets a kept interface: (arc length, (x, y)) fixed points.
+    crossings: list = field(default_factory=list)
 
     @property
     def domain(self) -> Domain:
@@ -475,16 +477,17 @@ def keep_interfaces(prepared: PreparedRun, record, constraints) -> None:
     ``record`` is the input's ``CurveEdges`` (an earlier run's interfaces, re-
     validated: each pair must still be a mesh edge), ``constraints`` the
     polylines given explicitly (matched by exact coordinates, numbered after
-    the recorded curve ids).  This run's curves are numbered after both.  A
-    new curve that crosses or touches a kept interface is refused for now.
+    the recorded curve ids).  This run's curves are numbered after both.
+    Where a new curve crosses, touches or ends on a kept interface, the point
+    becomes a fixed point of the curve (``crossings``).
 
     Raises
     ------
     InvalidMeshError
         A recorded pair that is not an edge of the mesh.
     InvalidCurveError
-        A constraint segment that is not a mesh edge; a curve crossing a
-        kept interface.
+        A constraint segment that is not a mesh edge; a curve overlapping or
+        tangent to a kept interface.
 
     Examples
     --------
@@ -504,4 +507,4 @@ def keep_interfaces(prepared: PreparedRun, record, constraints) -> None:
         table = table[np.sort(first)]
     prepared.kept = table
     prepared.first_id = int(table[:, 2].max()) + 1 if len(table) else 0
-    refuse_crossings(prepared.curves, prepared.xy, table)
+    prepared.crossings = kept_crossings(prepared.curves, prepared.xy, table)
