@@ -70,11 +70,15 @@ SEQUENCE = (
     (np.array([[0.1, 0.3 + QUARTER_LS], [0.9, 0.3 + QUARTER_LS]]), "polyline", 1),
     (circle(0.5, 0.7, 0.15), "spline", 2),
     (circle(0.5, 0.7, 0.15 + 0.02), "spline", 3),
-    (np.array([[0.0, 0.5], [1.0, 0.5]]), "polyline", 4),
+    # boundary to boundary, crossing all four (the first two 0.25 LS apart): each crossing
+    # a vertex of both; the square's two halves, each circle's and the annulus' two halves
+    (np.array([[0.5, 0.0], [0.5, 1.0]]), "polyline", 6),
 )
 
 
 def test_five_curves_in_sequence_keep_every_earlier_interface_unmoved():
+    """Each earlier interface's edges stay, as coordinate pairs, or are split only
+    where a later curve crosses them (at a vertex on the edge, shared by both)."""
     mesh = grid_mesh()
     records = []
     for step, (control, kind, n_regions) in enumerate(SEQUENCE):
@@ -92,7 +96,13 @@ def test_five_curves_in_sequence_keep_every_earlier_interface_unmoved():
         after = record_xy(out)
         assert sorted(after) == list(range(step + 1)), "curve ids: earlier kept, new after"
         for cid, edges in before.items():
-            assert after[cid] == edges, f"step {step}: interface {cid} changed"
+            if step == len(SEQUENCE) - 1:  # split where crossed (check_result: along it)
+                extra = _points(after[cid]) - _points(edges)
+                assert _points(edges) <= _points(after[cid]), f"step {step}: {cid} moved"
+                assert len(extra) == (1 if cid < 2 else 2), f"{cid}: crossed once or twice"
+                assert all(p[0] == 0.5 for p in extra)
+            else:
+                assert after[cid] == edges, f"step {step}: interface {cid} changed"
         region = np.asarray(out.cell_data["Region"])
         assert len(np.unique(region)) == n_regions, f"step {step}"
         if old_region is not None:  # unchanged cells keep their id, or a new one (split)
@@ -103,6 +113,10 @@ def test_five_curves_in_sequence_keep_every_earlier_interface_unmoved():
         records.append(after)
         mesh = out
     assert len(records[-1][1]) > 0
+
+
+def _points(edges: set) -> set:
+    return {p for e in edges for p in e}
 
 
 def test_the_second_of_two_parallel_curves_0005_apart_keeps_the_first():
