@@ -56,7 +56,12 @@ from pvcurveinsert.core.pipeline import run
 from pvcurveinsert.core.predicates import orient2d_array
 from pvcurveinsert.core.quality import tri_min_angle
 from pvcurveinsert.core.trimesh import TriMesh
-from pvcurveinsert.core.validate import InvalidResultError, check_result
+from pvcurveinsert.core.validate import (
+    ON_BOUNDARY_ULPS,
+    InvalidResultError,
+    check_result,
+    within,
+)
 
 MESH_KINDS = (
     "uniform",
@@ -860,12 +865,17 @@ def lost_edges(first, second) -> int:
 
 
 def _split_on_curve(ia, ib, res, constrained) -> bool:
-    """Whether the segment ia-ib is split by a new curve vertex lying on it (a crossing)."""
+    """Whether the segment ia-ib is split by a new curve vertex lying on it (a crossing:
+    the exact crossing point rounded once, so on the segment to the checker's rounding)."""
     xy = res.points[:, :2]
+    tol = ON_BOUNDARY_ULPS * 2.0**-52 * float(np.abs(xy).max())
     for c in res.curve_point_ids.tolist():
         if (min(ia, c), max(ia, c)) in constrained or c in (ia, ib):
             continue
-        if orient2d_array(xy[[ia]], xy[[ib]], xy[[c]])[0] == 0:
+        if (
+            orient2d_array(xy[[ia]], xy[[ib]], xy[[c]])[0] == 0
+            or within(xy[[c]], xy[[ia]], xy[[ib]], tol)[0]
+        ):
             return True
     return False
 
