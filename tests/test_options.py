@@ -38,7 +38,7 @@ from pvcurveinsert.core.options import (
 
 ROOT = Path(__file__).resolve().parents[1]
 # insert_curve's keywords that are not options of the engine.
-NOT_OPTIONS = ("mesh", "curve", "progress_bar", "return_result")
+NOT_OPTIONS = ("mesh", "curve", "constraints", "progress_bar", "return_result")
 # The filter's Set/Get methods that are not one option's.
 FILTER_METHODS = {"SetOptions", "GetOptions", "GetOutput"}
 
