@@ -32,11 +32,13 @@ def _quiet(fn, *args, **kwargs):
 
 @pytest.fixture(scope="module")
 def two_runs():
-    """A plane with a circle, then a line across it: 4 regions, one earlier interface."""
+    """A plane with a circle, then a line across it: 4 regions, one earlier interface
+    known from ``Region`` only (the circle's record, ``CurveEdges``, is dropped first)."""
     mesh = pv.Plane(i_resolution=14, j_resolution=14).triangulate()
     mesh.cell_data["rho"] = np.linspace(0.0, 1.0, mesh.n_cells)
     mesh.cell_data["name"] = np.array(["steel", "oak"])[np.arange(mesh.n_cells) % 2]
     first = _quiet(pvcurveinsert.insert_curve, mesh, circle((0.0, 0.0), 0.25, 24))
+    first.field_data.remove("CurveEdges")
     out, res = _quiet(
         pvcurveinsert.insert_curve,
         first,
@@ -206,6 +208,15 @@ def test_an_insertion_result_tuple_and_a_mesh_without_curve_edges(two_runs, tmp_
     assert "curve0" in a.field_data and "curve0" not in b.field_data
     lines_b = set().union(*(_edge_set(c.data) for c in b.cells if c.type == "line"))
     assert lines_b == _interfaces(out)
+
+
+def test_recorded_interfaces_are_exported_as_curves_with_their_ids(tmp_path):
+    mesh = pv.Plane(i_resolution=14, j_resolution=14).triangulate()
+    first = _quiet(pvcurveinsert.insert_curve, mesh, circle((0.0, 0.0), 0.25, 24))
+    out = _quiet(pvcurveinsert.insert_curve, first, np.array([[-0.6, 0.03], [0.6, -0.04]]))
+    _quiet(export.write, tmp_path / "r.msh", out)
+    back = meshio.read(tmp_path / "r.msh")
+    assert set(back.field_data) == {"curve0", "curve1"} | {f"region{r}" for r in range(4)}
 
 
 def test_cli_checks_the_output_format_before_inserting(tmp_path):
