@@ -77,10 +77,11 @@ def check_recorded(xy: np.ndarray, tris: np.ndarray, record) -> np.ndarray:
     >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
     >>> check_recorded(xy, tris, [[0, 2, 5]]).tolist()
     [[0, 2, 5]]
-    >>> check_recorded(xy, tris, [[1, 3, 0]])  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    pvcurveinsert.core.errors.InvalidMeshError: the recorded interface edge (1, 3) of curve 0 ...
+    >>> try:
+    ...     check_recorded(xy, tris, [[1, 3, 0]])
+    ... except InvalidMeshError as exc:
+    ...     print(str(exc)[:46])
+    the recorded interface edge (1, 3) of curve 0,
     """
     if record is None:
         return EMPTY
