@@ -381,3 +381,20 @@ def test_cli_constraints_file(tmp_path):
     done = subprocess.run(bad, cwd=tmp_path, env=env, capture_output=True, text=True)
     assert done.returncode != 0
     assert "constraint 0, segment 0" in done.stderr
+
+
+def test_a_curve_put_onto_a_kept_edge_beside_a_crossing_is_a_clear_error():
+    """The fuzzer's case: next to the crossing, a point of the new curve is put on a
+    kept vertex (the insertion's 0.05 LS reuse), so one new edge would be a kept one."""
+    import fuzzcases
+
+    u = [0.183465, 0.171608, 0.436901, 0.780409, 0.096991, 0.721562, 0.347035, 0.163713]
+    u += [0.910601, 0.683875, 0.878431, 0.140789, 0.412577, 0.815037, 0.305114, 0.980851]
+    u += [0.791819, 0.656077, 0.704606, 0.901544, 0.438843, 0.04653, 0.740763, 0.4466]
+    case = fuzzcases.Case(
+        mesh="non_delaunay", h=0.14, mesh_seed=2120440215, transform="tiny", curve="corner",
+        u=u, options={}, reverse=False, then="cross",
+    )  # fmt: skip
+    out = fuzzcases.run_case(case)
+    assert out.verdict == "error", out.message
+    assert "runs along the kept interface 0 from (" in out.message

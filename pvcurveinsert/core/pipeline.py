@@ -29,7 +29,7 @@ from .band import Band, build_band, curve_cells, curve_tube
 from .clip import Domain
 from .curve import Curve
 from .equidistribute import place_curve_points
-from .errors import BandTooSmallError, CurveInsertError, QualityWarning
+from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError, QualityWarning
 from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
@@ -171,6 +171,26 @@ def insert(state: BandState) -> None:
         check_chain(run_.chain, pts, ls, closed=run_.curve.closed, curve=k)  # not all on 1 vertex
 
 
+def _refuse_kept_overlap(state: BandState, k: int, chain) -> None:
+    """A new chain edge that is a kept interface edge would merge the two
+    interfaces (a curve point put on a kept vertex by the insertion's reuse
+    tolerance, next to a crossing): a clear error, never a silent merge."""
+    mesh = state.mesh
+    for a, b in zip(chain[:-1], chain[1:], strict=True):
+        e = mesh.find_edge(a, b)
+        if e < 0:
+            e = mesh.find_edge(b, a)
+        if e >= 0 and mesh.cons[e] & CURVE and 0 <= mesh.ecurve[e] < state.first_id:
+            (ax, ay), (bx, by) = mesh.point(a), mesh.point(b)
+            msg = (
+                f"curve {k} runs along the kept interface {mesh.ecurve[e]} from ({ax:.10g}, "
+                f"{ay:.10g}) to ({bx:.10g}, {by:.10g}): its points there were put on the kept "
+                "interface's vertices (closer than 0.05 length scale); move the curve away "
+                "from it or make it cross it at a clear angle"
+            )
+            raise InvalidCurveError(msg)
+
+
 # A crossing point within this many ulps of the coordinates' magnitude of a kept
 # edge is on it (the crossing is exact, rounded once).
 _ON_KEPT_ULPS = 64.0
@@ -210,6 +230,8 @@ def _split_kept_at(mesh: TriMesh, x: float, y: float) -> None:
 
 def recover(state: BandState) -> None:
     """Flips until each pair of consecutive curve vertices is joined by an edge."""
+    for k, run_ in enumerate(state.curves):
+        _refuse_kept_overlap(state, k, run_.chain)
     for k, run_ in enumerate(state.curves):
         run_.chain = recover_chain(state.mesh, run_.chain, curve_id=state.first_id + k)
 
