@@ -231,6 +231,27 @@ def _engine_names(on: str) -> set[str]:
     return {spec.name for spec in specs if spec.on == on} - set(names.CARRIED_INPUT_ARRAYS)
 
 
+def interface_record(mesh) -> np.ndarray | None:
+    """The interface record of an earlier run: the field data ``CurveEdges``
+    of ``mesh`` as an array (None without one); the engine re-validates it.
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkCommonDataModel import vtkPolyData
+    >>> interface_record(vtkPolyData()) is None
+    True
+    """
+    getter = getattr(mesh, "GetFieldData", None)
+    fd = getter() if getter is not None else None
+    arr = fd.GetAbstractArray(names.CURVE_EDGES) if fd is not None else None
+    if arr is None or not hasattr(arr, "GetNumberOfComponents"):
+        return None
+    if arr.IsA("vtkStringArray"):
+        raise InvalidMeshError("the input's field data 'CurveEdges' must be numbers, not strings")
+    values = vtk_to_numpy(arr)
+    return values.reshape(-1, 3) if values.size % 3 == 0 else values
+
+
 def mesh_to_arrays(
     mesh: vtkDataSet,
 ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray]]:
@@ -645,6 +666,7 @@ def insert_curve_vtk(
     *,
     progress: Callable[[float, str], None] | None = None,
     checked=None,
+    constraints=None,
 ) -> tuple[vtkDataSet, vtkDataSet, vtkPolyData, InsertionResult]:
     """Insert ``curve`` into a VTK triangle mesh; exceptions reach the caller.
 
@@ -661,6 +683,10 @@ def insert_curve_vtk(
     checked : CheckedMesh, optional
         ``result.checked_mesh`` of an earlier call on this mesh, unmodified
         since (see :func:`mesh_state`): its checks are not repeated.
+    constraints : vtkPolyData, (k, 2|3) array or list of such arrays, optional
+        Polylines along mesh edges to keep (matched by exact coordinates);
+        the mesh's own interface record (field data ``CurveEdges``) is kept
+        without them.
 
     Returns
     -------
@@ -684,6 +710,7 @@ def insert_curve_vtk(
     """
     points, triangles, point_data, cell_data = mesh_to_arrays(mesh)
     curves = curve_arrays(curve)
+    kept = curve_arrays(constraints) if constraints is not None else None
     result = run(
         points,
         triangles,
@@ -693,6 +720,8 @@ def insert_curve_vtk(
         cell_data=cell_data,
         progress=progress,
         checked=checked,
+        interfaces=interface_record(mesh),
+        constraints=kept,
     )
     return (
         result_to_vtk(result, mesh),
