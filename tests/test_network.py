@@ -439,6 +439,12 @@ def dense_crossings(a: Curve, b: Curve, n: int = 1500):
 point = st.tuples(st.floats(0.0, 1.0), st.floats(0.0, 1.0))
 
 
+def controls_near(a: Curve, b: Curve, dist: float) -> bool:
+    _, d = b.closest(a.control_points)
+    _, e = a.closest(b.control_points)
+    return bool(min(d.min(), e.min()) < dist)
+
+
 def ends_near(a: Curve, b: Curve, dist: float) -> bool:
     _, d = b.closest(a.xy([0.0, a.length]))
     _, e = a.closest(b.xy([0.0, b.length]))
@@ -458,6 +464,10 @@ def test_random_splines_match_a_dense_sampling(pa, pb):
         assume(False)  # coincident control points
     assume(min(a.length, b.length) > 0.05 and not (a.self_intersects() or b.self_intersects()))
     assume(not ends_near(a, b, 1e-3))  # end points on or near the other curve: tested elsewhere
+    # A control point on the other curve puts sample points exactly on it, where the
+    # half-open segment test of the sampling can miss a crossing (a found example:
+    # b through (0, 0.6875) on the segment x = 0 of a).
+    assume(not controls_near(a, b, 1e-6))
     pts, ang = dense_crossings(a, b)
     try:
         net = find_intersections([a, b])
