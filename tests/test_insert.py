@@ -164,11 +164,11 @@ def test_insert_curve_points_chain_dedup_and_closed():
     xy = [(0.5, 0.5), (0.5, 0.5), (1.0, 1.0), (1.02, 1.0), (2.5, 1.5)]
     chain = insert_curve_points(m, xy, 1.0)
     m.check_invariants()
-    assert chain == [16, 5, 17]
+    assert chain == [16, 5, 17, 18]  # (1.02, 1) is off vertex 5: its own vertex
     assert insert_curve_points(m, [(0.5, 0.5), (2.5, 2.5), (0.5, 2.5)], 1.0, closed=True) == [
         16,
-        18,
         19,
+        20,
         16,
     ]
     # A closed chain whose last point repeats the first is not doubled.
@@ -180,11 +180,19 @@ def test_insert_curve_points_chain_dedup_and_closed():
         insert_curve_points(m, [(0.1, 0.1), (0.2, 0.1)], [1.0, 1.0, 1.0])
 
 
-def test_insert_curve_points_tolerances_follow_ls():
+def test_insert_curve_points_never_moves_a_point():
     m = ms.grid(3)
-    # 0.03 from vertex 5: reused with ls = 1 (tol 0.05), not with ls = 0.1.
-    assert insert_curve_points(m, [(1.03, 1.0)], 1.0) == [5]
-    assert insert_curve_points(m, [(1.0, 1.03)], 0.1) == [16]
+    # 0.03 from vertex 5 (well within any length-scale tolerance): its own vertex.
+    assert insert_curve_points(m, [(1.03, 1.0)], 1.0) == [16]
+    assert (m.px[16], m.py[16]) == (1.03, 1.0)
+    # A rounding error from vertex 5: on it to the checker's rule, reused.
+    assert insert_curve_points(m, [(1.0 + 2e-16, 1.0)], 1.0) == [5]
+    # A hair (1e-12) from a boundary edge, in the middle of the curve: kept off it.
+    v = insert_curve_points(m, [(0.5, 1.0), (1.5, 1e-12), (2.5, 1.0)], 1.0)[1]
+    assert (m.px[v], m.py[v]) == (1.5, 1e-12)
+    # The same at an open curve's end (a boundary crossing to a tolerance): on the wall.
+    v = insert_curve_points(m, [(2.5, 1e-12), (2.5, 1.5)], 1.0)[0]
+    assert (m.px[v], m.py[v]) == (2.5, 0.0)
     m.check_invariants()
 
 
@@ -344,7 +352,10 @@ def test_insert_curve_points_matches_the_plain_loop(seed, closed):
         xy[k] = (1 - s) * np.array(m.point(v)) + s * np.array(m.point(w)) + rng.normal(0, 1e-4, 2)
     ref = copy.deepcopy(m)
     want = _plain_insert_curve(ref, xy.tolist(), ls.tolist(), closed)
-    assert insert_curve_points(m, xy, ls, closed=closed) == want
+    got = insert_curve_points(
+        m, xy, ls, closed=closed, vertex_factor=0.05, edge_factor=1e-9, wall_factor=0.05
+    )
+    assert got == want
     for name in ("tv", "twin", "cons", "ecurve", "alive", "tsrc", "vtri", "free", "px", "py"):
         assert getattr(m, name) == getattr(ref, name), name
     assert m.vflag == ref.vflag and m.vsrc == ref.vsrc

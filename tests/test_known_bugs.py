@@ -91,34 +91,26 @@ def test_a_crossing_point_lies_on_the_curve():
     )
 
 
-@bug("a closed circle tangent to the boundary gets a curve vertex moved onto the boundary")
 def test_a_circle_tangent_to_the_boundary_keeps_its_vertices_on_it():
     insert_and_check(*grid(16), circle(0.3, 0.5, 0.3), closed=True, breaks=ON_BOUNDARY)
 
 
-@bug("a circle tangent to the bottom side: a vertex moved 0.0019 onto the boundary")
 def test_a_circle_tangent_to_the_bottom_side_keeps_its_vertices_on_it():
     insert_and_check(*grid(16), circle(0.5, 0.25, 0.25), closed=True, breaks=ON_BOUNDARY)
 
 
-@bug("a curve 0.001 outside a hole gets a vertex moved onto the hole's side")
 def test_a_curve_hugging_a_hole_keeps_its_vertices_on_it():
     insert_and_check(
         *holed_grid(), np.array([[0.2, 0.399], [0.5, 0.399], [0.8, 0.399]]), breaks=ON_BOUNDARY
     )
 
 
-@bug("a spline passing 0.001 from a hole's side: a vertex moved onto the side")
 def test_a_spline_touching_a_hole_keeps_its_vertices_on_it():
     insert_and_check(
         *holed_grid(), np.array([[0.2, 0.35], [0.5, 0.399], [0.8, 0.35]]), breaks=ON_BOUNDARY
     )
 
 
-@bug(
-    "with removal_factor=0 a curve end 0.001 from a mesh vertex is moved onto it "
-    "(the 5% reuse tolerance moves the curve)"
-)
 def test_a_curve_end_near_a_vertex_stays_where_it_is():
     insert_and_check(
         *grid(16),
@@ -128,17 +120,12 @@ def test_a_curve_end_near_a_vertex_stays_where_it_is():
     )
 
 
-@bug("a polyline corner of 1 degree: the two legs are merged, the chain visits a vertex twice")
 def test_a_one_degree_corner_keeps_both_legs():
     t = np.radians(1.0)
     corner = np.array([[0.8, 0.5], [0.2, 0.5], [0.8, 0.5 + 0.6 * np.tan(t)]])
     insert_and_check(*grid(16), corner, breaks="visits vertex .* more than once", kind="polyline")
 
 
-@bug(
-    "a 1-degree hairpin leaving one island of a two-island mesh: the piece coming back is "
-    "snapped onto the first piece's vertices, the two chains share an edge"
-)
 def test_a_hairpin_leaving_the_domain_keeps_its_two_pieces_apart():
     xy, tris = make_mesh("islands", 0.14, 0)  # two squares, x < 0.45 and x > 0.55
     points = np.column_stack([xy, np.zeros(len(xy))])
@@ -167,7 +154,6 @@ ROTATED_SIDE = [
 ]
 
 
-@bug("a polyline along the boundary of a rotated square (round its corner): a cell of area 6e-19")
 def test_a_polyline_along_a_rotated_boundary_leaves_no_zero_area_cell():
     xy, tris = make_mesh("rotated", 0.05, 348267117)  # Triangle pq30, the square turned
     points = np.column_stack([xy, np.zeros(len(xy))])
@@ -182,10 +168,6 @@ def test_a_spline_across_a_non_delaunay_mesh_leaves_no_zero_area_cell():
     insert_and_check(points, tris, spline, breaks="is degenerate")
 
 
-@bug(
-    "a 1-degree corner outside the domain: the piece re-entering 0.0018 from where the first "
-    "left starts at the first piece's last vertex, so its first edge cuts across the corner"
-)
 def test_a_curve_re_entering_beside_where_it_left_starts_on_itself():
     xy, tris = make_mesh("islands", 0.14, 0)
     points = np.column_stack([xy, np.zeros(len(xy))])
@@ -206,7 +188,6 @@ def float32_line(a, b, k: int) -> np.ndarray:
     return ((1.0 - w) * np.asarray(a) + w * np.asarray(b)).astype(np.float32).astype(np.float64)
 
 
-@bug("a short line sampled in float32 (57 pieces) loses its last piece: the chain stops short")
 def test_a_float32_line_is_inserted_to_its_end():
     line = float32_line([0.5079, 0.2195], [0.4777, 0.1093], 57)
     insert_and_check(
@@ -214,10 +195,6 @@ def test_a_float32_line_is_inserted_to_its_end():
     )
 
 
-@bug(
-    "a line sampled in float32 across a two-island mesh: one of its (rounding-kink) corners "
-    "is not a chain vertex, the chain edge cuts across it"
-)
 def test_a_float32_line_keeps_its_corners():
     case = Case("islands", 0.05, 531445782, "unit", "float32_line", ISLANDS_LINE_U)
     points, tris, line, opts = build(case)  # the fuzzer's exact mesh and line

@@ -56,10 +56,11 @@ CROSSING_OFF_CURVE = pytest.mark.xfail(
     reason="issue 17: boundary crossing points ~1e-13 off the curve (bisection to 1e-12 L), "
     "see test_known_bugs.py::test_a_crossing_point_lies_on_the_curve",
 )
-MOVED_ONTO_BOUNDARY = pytest.mark.xfail(
+THROUGH_A_HOLE_VERTEX = pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="issue 17: a curve vertex moved onto the boundary, see test_known_bugs.py",
+    reason="issue 17: a spline through a hole's vertex: its points 3e-9 either side of the "
+    "vertex are no longer merged onto it, and their chord crosses the hole's side by rounding",
 )
 
 
@@ -176,7 +177,7 @@ def test_polyline_along_the_boundary(grid8):
     assert (np.abs(res.curve_points[:3, 1]) == 0.0).all()
 
 
-@pytest.mark.parametrize("kind", ["polyline", pytest.param("spline", marks=MOVED_ONTO_BOUNDARY)])
+@pytest.mark.parametrize("kind", ["polyline", "spline"])
 def test_closed_curve_tangent_to_the_boundary(square, kind):
     """A circle touching y = 0 at one point, from inside."""
     points, tris = square
@@ -185,8 +186,9 @@ def test_closed_curve_tangent_to_the_boundary(square, kind):
     res, caught = insert_ok(
         points, tris, ring, kind=kind, allow=(QualityWarning, CurveClippedWarning)
     )
-    assert np.min(res.curve_points[:, 1]) == 0.0
-    if kind == "polyline":
+    assert np.min(res.curve_points[:, 1]) >= 0.0
+    if kind == "polyline":  # its vertex on y = 0 is a curve vertex; a spline's need not be
+        assert np.min(res.curve_points[:, 1]) == 0.0
         assert not [w for w in caught if w.category is CurveClippedWarning]
 
 
@@ -639,7 +641,7 @@ THROUGH_HOLE_VERTEX = Case(
     "case",
     [
         pytest.param(HOLE_CLOSE_PASS, marks=CROSSING_OFF_CURVE),
-        pytest.param(THROUGH_HOLE_VERTEX, marks=MOVED_ONTO_BOUNDARY),
+        pytest.param(THROUGH_HOLE_VERTEX, marks=THROUGH_A_HOLE_VERTEX),
     ],
     ids=["closed", "spline"],
 )
@@ -665,13 +667,15 @@ def test_curve_passing_a_hole_closer_than_its_spacing(case):
     assert run_case(case).verdict == "valid"
 
 
-def test_curve_smaller_than_the_vertex_tolerance_is_refused(square):
+def test_curve_much_smaller_than_the_mesh_is_inserted_where_it_is(square):
+    """A curve 1/30 of the spacing long: its two points are not moved onto a vertex."""
     points, tris = square
-    with pytest.raises(InvalidCurveError, match="too small for this mesh: its 2 points"):
-        run(points, tris, [np.array([[0.5, 0.5], [0.5005, 0.5]])])
+    control = np.array([[0.5, 0.5], [0.5005, 0.5]])
+    res = run(points, tris, [control])
+    check_result(points, tris, res, curve=Curve(control))
+    assert np.array_equal(res.curve_points[:, :2], control)
 
 
-@MOVED_ONTO_BOUNDARY
 def test_vertex_at_a_sloped_boundary_far_from_the_origin_keeps_the_area():
     """Points put on a sloped boundary edge at 1e6 are off it by an ulp; still valid."""
     xy, tris = make_mesh("annulus", 0.1, 0)

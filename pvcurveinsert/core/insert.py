@@ -29,6 +29,11 @@ from .trimesh import (
 
 # Squared-distance margin of the quick rejection in _near_edge.
 _FAR = 1.0 + 1e-6
+# A vertex or edge this many ulps (of the point's coordinates or length
+# scale) from a curve point is on the curve to rounding: the checker allows 16
+# ulps of the largest coordinate, so 4 of the point's own size is safely inside.
+_ON_ULPS = 4.0
+_EPS = float(np.finfo(np.float64).eps)
 # Flags of a curve point inserted inside a triangle.
 _NEW_INSIDE = V_INSERTED | V_CURVE
 
@@ -219,13 +224,17 @@ def _snap_from_outside(mesh: TriMesh, x: float, y: float, vertex_tol: float, wal
             dist = abs(dx * (y - ay) - dy * (x - ax)) / math.sqrt(len2)
             if 0.0 < s < 1.0 and dist <= wall_tol:
                 near.append((dist, e, ax + s * dx if dx else ax, ay + s * dy if dy else ay))
-    if best_v >= 0:
+    # The closest rim feature wins: a vertex only where it is nearer than
+    # every edge (beyond a convex corner), so the point moves as little as it can.
+    if best_v >= 0 and not any(d * d < best_vd for d, *_ in near):
         return _reuse(mesh, best_v)
     # Closest edge first; a projection that would invert a sliver tries the next.
     for _, e, qx, qy in sorted(near):
         _refuse_rim(mesh, e, x, y)
         if _edge_split_valid(mesh, e, qx, qy):
             return _split_edge(mesh, e, qx, qy), False
+    if best_v >= 0:
+        return _reuse(mesh, best_v)
     msg = f"curve point ({x:.10g}, {y:.10g}) is outside the mesh"
     raise CurveInsertError(msg)
 
@@ -330,9 +339,11 @@ def insert_curve_points(
     ls: float | Sequence[float],
     *,
     closed: bool = False,
-    vertex_factor: float = 0.05,
-    edge_factor: float = 1e-9,
-    wall_factor: float = 0.05,
+    vertex_factor: float = 0.0,
+    edge_factor: float = 0.0,
+    wall_factor: float = 0.0,
+    outside_factor: float = 0.05,
+    end_wall_factor: float = 1e-9,
 ) -> list[int]:
     """Insert the curve points in order; return the chain of vertex ids.
 
@@ -376,10 +387,23 @@ def insert_curve_points(
     chain: list[int] = []
     hint = last = -1
     vtri, locate, add_point, split = mesh.vtri, mesh.locate, mesh.add_point, mesh.split_triangle
-    for x, y, h in zip(xs, ys, scales, strict=True):
-        vertex_tol, edge_tol, wall_tol = vertex_factor * h, edge_factor * h, wall_factor * h
+    last_k = len(xs) - 1
+    for k, (x, y, h) in enumerate(zip(xs, ys, scales, strict=True)):
+        # A vertex or an edge within rounding of the point is on the curve to
+        # the checker's rule: reuse or split it.  Anything farther is not, and
+        # the point goes in as its own vertex (the curve is never moved).
+        r = _ON_ULPS * _EPS * max(abs(x), abs(y), h)
+        vertex_tol = max(vertex_factor * h, r)
+        edge_tol = max(edge_factor * h, r)
+        wall_tol = max(wall_factor * h, r)
+        if not closed and (k == 0 or k == last_k):
+            # An open curve's end may be a boundary crossing computed to a
+            # tolerance (clip), a hair inside the wall: it goes onto the wall.
+            wall_tol = max(wall_tol, end_wall_factor * h)
         t, kind, i = locate(x, y, hint)
-        if kind == 0 and t >= 0 and _clear_inside(mesh, t, x, y, vertex_tol, edge_tol, wall_tol):
+        if t < 0:  # rounding put a point computed on the boundary just outside it
+            v, _ = _snap_from_outside(mesh, x, y, outside_factor * h, outside_factor * h)
+        elif kind == 0 and _clear_inside(mesh, t, x, y, vertex_tol, edge_tol, wall_tol):
             v = add_point(x, y, _NEW_INSIDE)  # _split_triangle: what _insert_located would do
             split(t, v)
         else:
