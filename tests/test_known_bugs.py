@@ -160,7 +160,6 @@ def test_a_polyline_along_a_rotated_boundary_leaves_no_zero_area_cell():
     insert_and_check(points, tris, np.array(ROTATED_SIDE), breaks="is degenerate", kind="polyline")
 
 
-@bug("a spline from side to side of a non-Delaunay mesh: a cell of area 6e-20, angle 1e-11")
 def test_a_spline_across_a_non_delaunay_mesh_leaves_no_zero_area_cell():
     xy, tris = make_mesh("non_delaunay", 0.1, 1042839250)  # pq30 with a third of the quads flipped
     points = np.column_stack([xy, np.zeros(len(xy))])

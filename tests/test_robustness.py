@@ -59,8 +59,9 @@ CROSSING_OFF_CURVE = pytest.mark.xfail(
 THROUGH_A_HOLE_VERTEX = pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="issue 17: a spline through a hole's vertex: its points 3e-9 either side of the "
-    "vertex are no longer merged onto it, and their chord crosses the hole's side by rounding",
+    reason="issue 17: a spline through a hole's vertex: its point 1.5e-9 from the vertex is no "
+    "longer merged onto it; the chain now goes through the vertex, but the cell between the "
+    "short curve edge and the hole's side is degenerate (3.9e-7 degrees)",
 )
 
 

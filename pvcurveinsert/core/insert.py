@@ -1,10 +1,14 @@
 """Insertion of the curve points into the band mesh (paper §3.3).
 
 Each point goes in alone (the paper's choice): it splits its cell 1->3, or the
-two cells of an edge 2->4, or a boundary edge's cell 1->2; a point at (or very
-near) an existing vertex reuses that vertex.  "Near" is decided by explicit
-tolerances relative to the local length scale, before any topology change;
-"on" is decided exactly.
+two cells of an edge 2->4, or a boundary edge's cell 1->2; a point at an
+existing vertex reuses that vertex.  A curve point is never moved off the
+curve: a vertex is reused, or an edge split at the point, only when it lies
+within rounding of it (a few ulps); a point merely near a vertex or a wall
+is its own vertex, and the later stages deal with the small cells.  Only a
+point the walk finds outside the mesh (a boundary crossing rounded the
+wrong way) and an open curve's end (a crossing computed to a tolerance) go
+onto the wall.  "On" is decided exactly.
 """
 
 from __future__ import annotations
@@ -362,8 +366,15 @@ def insert_curve_points(
         Length scale at each point.
     closed : bool, default: False
         Close the chain.
-    vertex_factor, edge_factor, wall_factor : float
-        Tolerances of :func:`insert_point` relative to ``ls``.
+    vertex_factor, edge_factor, wall_factor : float, default: 0.0
+        Tolerances of :func:`insert_point` relative to ``ls``, on top of the
+        rounding tolerance (0: the curve is never moved).
+    outside_factor : float, default: 0.05
+        A point outside the mesh this close (relative to ``ls``) to the rim
+        goes onto it; farther is an error.
+    end_wall_factor : float, default: 1e-9
+        An open curve's first and last points this close to a wall go onto it
+        (boundary crossings are computed to a tolerance).
 
     Examples
     --------
@@ -424,13 +435,13 @@ def check_chain(
     *,
     closed: bool = False,
     curve: int = 0,
-    vertex_factor: float = 0.05,
+    vertex_factor: float = 0.0,
 ) -> None:
     """Refuse a curve whose points fell on too few vertices to make an edge.
 
-    Each point within ``vertex_factor * LS`` of a vertex is put on it, so the
-    points of a curve much smaller than the mesh can all land on one vertex
-    (on two, for a closed curve): nothing would be inserted.
+    Points within rounding (or ``vertex_factor * LS``) of a vertex are put on
+    it, so the points of a degenerate curve can all land on one vertex (on
+    two, for a closed curve): nothing would be inserted.
 
     Raises
     ------
@@ -454,8 +465,8 @@ def check_chain(
     span = max(math.dist(p, q) for p in pts for q in pts)
     msg = (
         f"curve {curve} is too small for this mesh: its {len(pts)} points, {span:.3g} apart at "
-        f"most, fall on {distinct} vertex(es) (a point within {vertex_factor:g} length scale, "
-        f"{vertex_factor * float(min(ls)):.3g} here, of a vertex is put on it)"
+        f"most, fall on {distinct} vertex(es) (a point within rounding or {vertex_factor:g} "
+        f"length scale, {vertex_factor * float(min(ls)):.3g} here, of a vertex is put on it)"
     )
     raise InvalidCurveError(msg)
 

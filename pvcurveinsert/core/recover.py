@@ -11,12 +11,19 @@ them walls for every later stage.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Sequence
 
 from .errors import BandTooSmallError, CurveInsertError
 from .predicates import orient2d
 from .trimesh import BOUNDARY, CURVE, NEXT, PREV, RIM, V_CURVE, TriMesh
+
+# A wall's vertex this many ulps (of the coordinates) from a curve segment is
+# on it to rounding (the checker allows 16 ulps of the largest coordinate).
+_ON_ULPS = 4.0
+_EPS = 2.0**-52
+_VIA = -2  # _walk's edge value: the stop is a wall vertex on the segment
 
 
 def recover_segment(mesh: TriMesh, a: int, b: int, curve_id: int = 0) -> list[int]:
@@ -72,6 +79,10 @@ def _recover_into(mesh: TriMesh, a: int, b: int, curve_id: int, out: list[int]) 
         if cur == b:
             return
         stop, crossing, e = _walk(mesh, cur, b, a)
+        if e == _VIA:  # a wall's vertex on the segment to rounding: go through it
+            _recover_into(mesh, cur, stop, curve_id, out)
+            cur = stop
+            continue
         if len(crossing) == 1:
             # The two triangles of the only crossing edge, (cur, p, q) and
             # (q, p, stop), are CCW with p and q strictly on either side of
@@ -166,6 +177,9 @@ def _walk(mesh: TriMesh, cur: int, b: int, a0: int) -> tuple[int, list[tuple[int
     rv, lv = p, q  # the ends of e right and left of the line
     for _ in range(len(mesh.alive) + 2):
         if cons[e]:
+            v = _vertex_on_segment(mesh, cur, b, e)
+            if v >= 0:
+                return v, crossing, _VIA
             _fail_crosses(mesh, a0, b, e)
         crossing.append((rv, lv, e))
         f = twin[e]
@@ -186,6 +200,32 @@ def _walk(mesh: TriMesh, cur: int, b: int, a0: int) -> tuple[int, list[tuple[int
             lv = r
     msg = f"walk from vertex {cur} to vertex {b} did not terminate"  # pragma: no cover
     raise CurveInsertError(msg)  # pragma: no cover
+
+
+def _vertex_on_segment(mesh: TriMesh, a: int, b: int, e: int) -> int:
+    """An end of the boundary edge e within rounding of the open segment a-b, or -1.
+
+    A curve through a hole's corner (or grazing the boundary at a vertex)
+    passes the vertex to rounding, and its chord there may cross the wall by
+    an ulp; the vertex is on the curve to the checker's rule and joins the
+    chain instead of failing.
+    """
+    if not mesh.kind(e) & BOUNDARY or mesh.kind(e) & (RIM | CURVE):
+        return -1
+    px, py = mesh.px, mesh.py
+    ax, ay, bx, by = px[a], py[a], px[b], py[b]
+    dx, dy = bx - ax, by - ay
+    len2 = dx * dx + dy * dy
+    tol = _ON_ULPS * _EPS * max(abs(ax), abs(ay), abs(bx), abs(by), math.sqrt(len2))
+    best, best_d = -1, tol
+    for v in mesh.edge_vertices(e):
+        s = ((px[v] - ax) * dx + (py[v] - ay) * dy) / len2
+        if not 0.0 < s < 1.0:
+            continue
+        d = abs(dx * (py[v] - ay) - dy * (px[v] - ax)) / math.sqrt(len2)
+        if d <= best_d:
+            best, best_d = v, d
+    return best
 
 
 def _flip_out(mesh: TriMesh, a: int, b: int, crossing: list[tuple[int, int, int]]) -> int:

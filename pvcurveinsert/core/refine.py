@@ -168,6 +168,10 @@ def refine(
 # differ by a few ulps, some 1e-14 degrees.
 _GOOD_MARGIN = 1e-6
 _VECTOR_FROM = 64  # seeds: below this, the plain loop is as fast
+# A point whose fan has a triangle below this angle (degrees, and worse than
+# the cavity's worst) is refused: a circumcentre within rounding of a vertex
+# or an edge would make a cell of area ~1e-20 (issue 17), never repaired.
+_FAN_FLOOR = 1e-3
 
 
 def _maybe_bad(mesh: TriMesh, seeds: Iterable[int], min_angle: float, size) -> list[int]:
@@ -221,7 +225,9 @@ class _Refiner:
                 self.rejected += 1
                 continue
             cavity, rim = plan
-            if self.never_worsen and _worsens(mesh, cavity, rim, x, y, self.min_angle):
+            if _worsens(mesh, cavity, rim, x, y, _FAN_FLOOR) or (
+                self.never_worsen and _worsens(mesh, cavity, rim, x, y, self.min_angle)
+            ):
                 self.rejected += 1
                 continue
             v = mesh.add_point(x, y, V_INSERTED | V_REFINED)
