@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from pvcurveinsert.core.errors import CurveInsertError
 from pvcurveinsert.core.insert import insert_curve_points, insert_point
 from pvcurveinsert.core.recover import recover_chain, recover_segment
-from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, NEXT, PREV, RIM, V_CURVE
+from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, NEXT, PREV, RIM, V_CURVE, TriMesh
 
 TOL = {"vertex_tol": 0.05, "edge_tol": 1e-9, "wall_edge_tol": 0.05}
 
@@ -344,3 +344,23 @@ def test_flippable_matches_the_orientations():
             assert m.flippable(e) == want
             answers.add(want)
     assert answers == {True, False}
+
+
+def _notch(y0: float) -> TriMesh:
+    """A domain above a V-shaped bottom whose top vertex 1 is at (1, y0)."""
+    pts = [[0, -1], [1, y0], [2, -1], [2, 1], [0, 1], [0, 0], [2, 0]]
+    return TriMesh(pts, [[0, 1, 5], [5, 1, 4], [1, 3, 4], [1, 6, 3], [1, 2, 6]])
+
+
+def test_a_boundary_vertex_on_the_segment_to_rounding_joins_the_chain():
+    """The segment (0, 0)-(2, 0) passes 1e-17 below the notch's tip: through it, not across."""
+    m = _notch(1e-17)
+    assert recover_segment(m, 5, 6) == [5, 1, 6]
+    assert m.vflag[1] & V_CURVE
+    m.check_invariants()
+
+
+def test_a_boundary_vertex_farther_than_rounding_still_refuses_the_segment():
+    m = _notch(1e-9)
+    with pytest.raises(CurveInsertError, match="crosses a boundary edge"):
+        recover_segment(m, 5, 6)

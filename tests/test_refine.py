@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from pvcurveinsert.core.quality import mesh_min_angle, tri_min_angle
 from pvcurveinsert.core.refine import RefineResult, refine
 from pvcurveinsert.core.swap import delaunay_swap
-from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, V_INSERTED, V_REFINED, TriMesh
+from pvcurveinsert.core.trimesh import BOUNDARY, CURVE, V_BOUNDARY, V_INSERTED, V_REFINED, TriMesh
 
 SQUARE = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
 
@@ -236,3 +236,31 @@ def test_seed_filter_keeps_every_triangle_at_or_below_the_target():
         assert {t for t in seeds if tri_min_angle(m, t) < target} <= kept
         assert all(tri_min_angle(m, t) <= target + 1e-6 for t in kept)
     assert _maybe_bad(m, [3, 3, -1, 10**6, 2], 25.0, lambda p: 1.0) == [3, 2]
+
+
+def _boundary_sliver(height: float) -> TriMesh:
+    """The unit square with vertex 4 at (0.5, height) over the bottom side: cell 3 a sliver."""
+    pts = [[0, 0], [1, 0], [1, 1], [0, 1], [0.5, height]]
+    return TriMesh(pts, [[0, 4, 3], [4, 1, 2], [4, 2, 3], [0, 1, 4]])
+
+
+def test_a_sliver_on_a_boundary_side_gets_the_side_split():
+    """A vertex 1e-9 over a boundary edge (a curve point kept where it is): the edge is
+    halved towards it until no cell is near-degenerate; the new points lie on the side."""
+    m = _boundary_sliver(1e-9)
+    assert mesh_min_angle(m) < 1e-6
+    assert refine(m, range(4)).new_vertices == []  # off by default: the walls stay whole
+    r = refine(m, range(4), split_slivers=True)
+    m.check_invariants()
+    assert mesh_min_angle(m) > 1.0
+    on_side = [v for v in r.new_vertices if m.py[v] == 0.0]
+    assert on_side and all(0.0 < m.px[v] < 1.0 for v in on_side)
+    assert all(m.vflag[v] & V_BOUNDARY for v in on_side)
+
+
+def test_an_ordinary_bad_cell_on_the_boundary_keeps_the_boundary_whole():
+    """A 5-degree cell is refined or reported; its boundary side is not split."""
+    m = _boundary_sliver(0.5 * math.tan(math.radians(5.0)))
+    r = refine(m, range(4), split_slivers=True)
+    m.check_invariants()
+    assert not [v for v in r.new_vertices if m.py[v] == 0.0]

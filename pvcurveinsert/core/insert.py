@@ -201,7 +201,9 @@ def _refuse_rim(mesh: TriMesh, e: int, x: float, y: float) -> None:
         raise BandTooSmallError(msg)  # the pipeline retries on a wider band
 
 
-def _snap_from_outside(mesh: TriMesh, x: float, y: float, vertex_tol: float, wall_tol: float):
+def _snap_from_outside(
+    mesh: TriMesh, x: float, y: float, vertex_tol: float, wall_tol: float, on_tol: float = 0.0
+):
     """Insert a point just outside the mesh onto the closest rim edge or vertex.
 
     Curve ends computed on the boundary are often a rounding error outside
@@ -230,7 +232,8 @@ def _snap_from_outside(mesh: TriMesh, x: float, y: float, vertex_tol: float, wal
                 near.append((dist, e, ax + s * dx if dx else ax, ay + s * dy if dy else ay))
     # The closest rim feature wins: a vertex only where it is nearer than
     # every edge (beyond a convex corner), so the point moves as little as it can.
-    if best_v >= 0 and not any(d * d < best_vd for d, *_ in near):
+    # A vertex within rounding (``on_tol``) of the point is the point.
+    if best_v >= 0 and (best_vd <= on_tol * on_tol or not any(d * d < best_vd for d, *_ in near)):
         return _reuse(mesh, best_v)
     # Closest edge first; a projection that would invert a sliver tries the next.
     for _, e, qx, qy in sorted(near):
@@ -413,7 +416,8 @@ def insert_curve_points(
             wall_tol = max(wall_tol, end_wall_factor * h)
         t, kind, i = locate(x, y, hint)
         if t < 0:  # rounding put a point computed on the boundary just outside it
-            v, _ = _snap_from_outside(mesh, x, y, outside_factor * h, outside_factor * h)
+            out_tol = max(outside_factor * h, r)
+            v, _ = _snap_from_outside(mesh, x, y, out_tol, out_tol, r)
         elif kind == 0 and _clear_inside(mesh, t, x, y, vertex_tol, edge_tol, wall_tol):
             v = add_point(x, y, _NEW_INSIDE)  # _split_triangle: what _insert_located would do
             split(t, v)

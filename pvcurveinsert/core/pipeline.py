@@ -481,6 +481,7 @@ def _refine_once(state: BandState, seeds):
         sorted(seeds),
         min_angle=state.options.min_angle,
         max_points=max(0, state.options.max_refinement_points - len(state.refined)),
+        split_slivers=True,  # curve points kept a hair from the boundary (issue 17)
     )
     state.refined.extend(res.new_vertices)
     state.unresolved = [t for t in res.unresolved_triangles if state.mesh.alive[t]]

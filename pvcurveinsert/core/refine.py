@@ -8,7 +8,9 @@ untouched mesh around the band:
 
 * Only the seed triangles and the triangles refinement itself creates are
   ever examined -- the queue is local.
-* Constrained edges (curve, domain boundary, band rim) are never split.  A
+* Constrained edges (curve, domain boundary, band rim) are never split
+  (except, with ``split_slivers``, a boundary edge under a near-degenerate
+  cell nothing else can fix).  A
   candidate point that lies beyond a wall as seen from its triangle, or that
   encroaches upon a wall (lies in the closed diametral circle of a
   constrained edge on or next to its cavity), is rejected.  The triangle then
@@ -34,7 +36,7 @@ import numpy as np
 
 from .predicates import incircle, orient2d
 from .quality import corner_min_angle, min_angles, smallest_angle_index, tri_min_angle
-from .trimesh import NEXT, PREV, V_INSERTED, V_REFINED, TriMesh
+from .trimesh import BOUNDARY, NEXT, PREV, V_BOUNDARY, V_INSERTED, V_REFINED, TriMesh
 
 SizeFunction = Callable[[tuple[float, float]], float]
 
@@ -75,6 +77,7 @@ def refine(
     max_points: int = 100_000,
     protect_input_angles: bool = True,
     never_worsen: bool = False,
+    split_slivers: bool = False,
 ) -> RefineResult:
     """Insert circumcentres (or off-centres) into the bad triangles near ``seeds``.
 
@@ -102,6 +105,12 @@ def refine(
         region's minimum angle never drops.  Classic refinement passes
         through such states and usually repairs them, so this inserts fewer
         points but leaves more cells unresolved next to walls.
+    split_slivers : bool, default: False
+        A cell below 1 degree that no candidate point improves gets the
+        domain-boundary edges its candidates (or its apex) encroach upon split
+        at their midpoints, as in Ruppert's algorithm (curve and rim edges
+        stay whole): the boundary is graded down to a curve point kept a hair
+        from it, instead of leaving a near-degenerate cell.
 
     Returns
     -------
@@ -126,7 +135,7 @@ def refine(
     ([], True)
     >>> m.check_invariants()
     """
-    state = _Refiner(mesh, min_angle, size, never_worsen)
+    state = _Refiner(mesh, min_angle, size, never_worsen, split_slivers)
     for t in _maybe_bad(mesh, seeds, state.min_angle, size):
         state.push(t)
     result = RefineResult()
@@ -172,6 +181,9 @@ _VECTOR_FROM = 64  # seeds: below this, the plain loop is as fast
 # the cavity's worst) is refused: a circumcentre within rounding of a vertex
 # or an edge would make a cell of area ~1e-20 (issue 17), never repaired.
 _FAN_FLOOR = 1e-3
+# A cell below this angle (degrees) that no point can improve gets its
+# encroached boundary edges split (:meth:`_Refiner.split_boundary`).
+_SLIVER = 1.0
 
 
 def _maybe_bad(mesh: TriMesh, seeds: Iterable[int], min_angle: float, size) -> list[int]:
@@ -197,8 +209,9 @@ def _maybe_bad(mesh: TriMesh, seeds: Iterable[int], min_angle: float, size) -> l
 class _Refiner:
     """The queue and the bookkeeping of one :func:`refine` call."""
 
-    def __init__(self, mesh, min_angle, size, never_worsen) -> None:
+    def __init__(self, mesh, min_angle, size, never_worsen, split_slivers=False) -> None:
         self.mesh = mesh
+        self.split_slivers = split_slivers
         self.min_angle = float(min_angle)
         self.size = size
         self.never_worsen = never_worsen
@@ -237,7 +250,83 @@ class _Refiner:
             for s in new:
                 self.push(s)
             return v
+        return self.split_boundary(t) if self.split_slivers else -1
+
+    def split_boundary(self, t: int) -> int:
+        """Split at its midpoint a boundary edge t's circumcentre encroaches upon; id or -1.
+
+        The last resort for a cell no candidate point could improve, as in
+        Ruppert's algorithm but for domain edges only (curve and rim edges stay
+        whole): a curve point kept (not moved) a hair from the boundary makes
+        slivers on the boundary edges there, and halving them grades the
+        boundary down to the short distance.  The midpoint of a sloped edge
+        is on it to rounding.  t, if it survives, is queued again.
+        """
+        mesh = self.mesh
+        if tri_min_angle(mesh, t) >= _SLIVER:
+            return -1  # an ordinary bad cell: reported, the boundary kept as it is
+        px, py = mesh.px, mesh.py
+        walls: list[int] = []
+        for x, y in _candidates(mesh, t, self.min_angle):  # the walls they were refused for
+            walls += [e for e in _encroached_walls(mesh, t, x, y) if e not in walls]
+        for e in (3 * t, 3 * t + 1, 3 * t + 2):  # t's own walls its apex encroaches upon
+            if e not in walls and _encroached_by(mesh, e, px[mesh.tv[e]], py[mesh.tv[e]]):
+                walls.append(e)
+        for e in sorted(walls, key=lambda f: -_length2(mesh, f)):
+            v = self._split_wall(e)
+            if v >= 0:
+                if mesh.alive[t]:
+                    self.push(t)
+                return v
         return -1
+
+    def _split_wall(self, e: int) -> int:
+        mesh = self.mesh
+        a, b = mesh.edge_vertices(e)
+        c = mesh.tv[e]
+        px, py = mesh.px, mesh.py
+        mx, my = 0.5 * (px[a] + px[b]), 0.5 * (py[a] + py[b])
+        if (mx, my) in ((px[a], py[a]), (px[b], py[b])):
+            return -1
+        if orient2d(px[c], py[c], px[a], py[a], mx, my) <= 0:
+            return -1
+        if orient2d(px[c], py[c], mx, my, px[b], py[b]) <= 0:
+            return -1
+        v = mesh.add_point(mx, my, V_INSERTED | V_REFINED | V_BOUNDARY)
+        dead = e // 3
+        new = mesh.split_edge(e, v)
+        self.created.discard(dead)
+        self.created.update(new)
+        for s in new:
+            self.push(s)
+        return v
+
+
+def _encroached_walls(mesh: TriMesh, t: int, x: float, y: float) -> list[int]:
+    """Boundary edges (not curve, not rim) near t whose closed diametral circle holds (x, y).
+
+    Looked at: the edges of t and of the triangles sharing an edge or a
+    vertex's fan with it (two rings), which is where a circumcentre refused
+    for encroachment finds its wall.
+    """
+    ring = {t}
+    for _ in range(2):
+        ring |= {u for s in list(ring) for v in mesh.tri(s) for u in mesh.star(v)}
+    return [e for s in ring for e in (3 * s, 3 * s + 1, 3 * s + 2) if _encroached_by(mesh, e, x, y)]
+
+
+def _encroached_by(mesh: TriMesh, e: int, x: float, y: float) -> bool:
+    """True when e is a boundary edge (not curve or rim) whose diametral circle holds (x, y)."""
+    if mesh.cons[e] != BOUNDARY or mesh.twin[e] >= 0:
+        return False
+    a, b = mesh.edge_vertices(e)
+    px, py = mesh.px, mesh.py
+    return (px[a] - x) * (px[b] - x) + (py[a] - y) * (py[b] - y) <= 0.0
+
+
+def _length2(mesh: TriMesh, e: int) -> float:
+    a, b = mesh.edge_vertices(e)
+    return (mesh.px[a] - mesh.px[b]) ** 2 + (mesh.py[a] - mesh.py[b]) ** 2
 
 
 def _worsens(mesh: TriMesh, cavity, rim, x: float, y: float, target: float) -> bool:
