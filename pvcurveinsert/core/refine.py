@@ -184,6 +184,10 @@ _FAN_FLOOR = 1e-3
 # A cell below this angle (degrees) that no point can improve gets its
 # encroached boundary edges split (:meth:`_Refiner.split_boundary`).
 _SLIVER = 1.0
+# Bounds on the boundary splits: per cell that survives them (halving from
+# a 1e-9 gap up to the spacing takes about 30), and per refine call.
+_WALL_TRIES = 64
+_MAX_WALL_SPLITS = 200
 
 
 def _maybe_bad(mesh: TriMesh, seeds: Iterable[int], min_angle: float, size) -> list[int]:
@@ -212,6 +216,8 @@ class _Refiner:
     def __init__(self, mesh, min_angle, size, never_worsen, split_slivers=False) -> None:
         self.mesh = mesh
         self.split_slivers = split_slivers
+        self.wall_splits = 0  # boundary edges split (bounded: _MAX_WALL_SPLITS)
+        self.wall_tries: dict[tuple[int, int, int], int] = {}  # per surviving cell
         self.min_angle = float(min_angle)
         self.size = size
         self.never_worsen = never_worsen
@@ -263,8 +269,13 @@ class _Refiner:
         is on it to rounding.  t, if it survives, is queued again.
         """
         mesh = self.mesh
-        if tri_min_angle(mesh, t) >= _SLIVER:
-            return -1  # an ordinary bad cell: reported, the boundary kept as it is
+        if tri_min_angle(mesh, t) >= _SLIVER or self.wall_splits >= _MAX_WALL_SPLITS:
+            return -1  # an ordinary bad cell (or enough tries): reported, the boundary kept
+        key = mesh.tri(t)
+        tries = self.wall_tries.get(key, 0)
+        if tries >= _WALL_TRIES:
+            return -1  # splits far from t did not free it: give up on t
+        self.wall_tries[key] = tries + 1
         px, py = mesh.px, mesh.py
         walls: list[int] = []
         for x, y in _candidates(mesh, t, self.min_angle):  # the walls they were refused for
@@ -275,6 +286,7 @@ class _Refiner:
         for e in sorted(walls, key=lambda f: -_length2(mesh, f)):
             v = self._split_wall(e)
             if v >= 0:
+                self.wall_splits += 1
                 if mesh.alive[t]:
                     self.push(t)
                 return v
