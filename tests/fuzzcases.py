@@ -750,16 +750,10 @@ KNOWN_BUGS = (
         "crossing point off the curve",  # clip bisects to 1e-12 of the length, not to rounding
         r"\(chain end, on the boundary, new point\) is (\S+) from the curve \(limit (\S+),",
     ),
-    ("curve vertex moved onto the boundary", r"on the boundary, .*\) is \S+ from the curve"),
-    ("curve vertex moved onto an input vertex", r"input point \d+\) is \S+ from the curve"),
     ("curve vertex off the curve", r"new point\) is \S+ from the curve"),
-    ("curve parts merged", r"visits vertex \d+ more than once|share the edge|parts merged\)"),
     ("curve end missing", r"neither an end of the curve nor on the domain boundary"),
-    (
-        "polyline corner lost",
-        r"is not a vertex of chain \d+: the edge \(\d+, \d+\) cuts across it$",
-    ),
     ("degenerate cell", r"is degenerate: smallest angle"),
+    ("chain out of order", r"its chain does not follow the curve in order"),
     ("earlier curve lost", r"^the second insertion lost"),
 )
 _CROSSING_SLACK = 1e4  # a crossing point this many times the rounding limit off: bisection

@@ -205,6 +205,56 @@ ISLANDS_LINE_U += [0.443514, 0.291469, 0.948072, 0.342791, 0.18239, 0.998921, 0.
 ISLANDS_LINE_U += [0.586928, 0.826655, 0.931827, 0.880574, 0.582598, 0.400542, 0.670903, 0.15924]
 
 
+WIGGLY_FAR_ANNULUS = Case(
+    "annulus",
+    0.05,
+    1946991080,
+    "far",
+    "wiggly",
+    [
+        0.121762,
+        0.234231,
+        0.610312,
+        0.900945,
+        0.010512,
+        0.307104,
+        0.09644,
+        0.017836,
+        0.591468,
+        0.728203,
+        0.256378,
+        0.045727,
+        0.130183,
+        0.73045,
+        0.662391,
+        0.902535,
+        0.131134,
+        0.639406,
+        0.342769,
+        0.992564,
+        0.81541,
+        0.447835,
+        0.327876,
+        0.014788,
+    ],
+    {"smooth": False},
+)
+
+
+@bug("a wiggly spline over an annulus at 1e6 from the origin: the chain is out of curve order")
+def test_a_wiggly_curve_far_from_the_origin_keeps_its_order():
+    points, tris, control, opts = build(WIGGLY_FAR_ANNULUS)
+    insert_and_check(
+        points,
+        tris,
+        control,
+        breaks="does not follow the curve in order",
+        kind=opts.kind,
+        closed=opts.closed,
+        smooth=False,
+    )
+
+
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
