@@ -751,16 +751,10 @@ class Outcome:
 #: message).  Each has a strict xfail reproducer in tests/test_known_bugs.py and
 #: an entry under "Known failures (open)" in docs/robustness.md.
 KNOWN_BUGS = (
-    ("curve vertex moved onto the boundary", r"on the boundary, .*\) is \S+ from the curve"),
-    ("curve vertex moved onto an input vertex", r"input point \d+\) is \S+ from the curve"),
     ("curve vertex off the curve", r"new point\) is \S+ from the curve"),
-    ("curve parts merged", r"visits vertex \d+ more than once|share the edge|parts merged\)"),
     ("curve end missing", r"neither an end of the curve nor on the domain boundary"),
-    (
-        "polyline corner lost",
-        r"is not a vertex of chain \d+: the edge \(\d+, \d+\) cuts across it$",
-    ),
     ("degenerate cell", r"is degenerate: smallest angle"),
+    ("chain out of order", r"its chain does not follow the curve in order"),
 )
 
 

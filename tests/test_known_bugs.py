@@ -79,34 +79,26 @@ def bug(reason: str):
     return pytest.mark.xfail(strict=True, raises=InvalidResultError, reason=f"issue 17: {reason}")
 
 
-@bug("a closed circle tangent to the boundary gets a curve vertex moved onto the boundary")
 def test_a_circle_tangent_to_the_boundary_keeps_its_vertices_on_it():
     insert_and_check(*grid(16), circle(0.3, 0.5, 0.3), closed=True, breaks=ON_BOUNDARY)
 
 
-@bug("a circle tangent to the bottom side: a vertex moved 0.0019 onto the boundary")
 def test_a_circle_tangent_to_the_bottom_side_keeps_its_vertices_on_it():
     insert_and_check(*grid(16), circle(0.5, 0.25, 0.25), closed=True, breaks=ON_BOUNDARY)
 
 
-@bug("a curve 0.001 outside a hole gets a vertex moved onto the hole's side")
 def test_a_curve_hugging_a_hole_keeps_its_vertices_on_it():
     insert_and_check(
         *holed_grid(), np.array([[0.2, 0.399], [0.5, 0.399], [0.8, 0.399]]), breaks=ON_BOUNDARY
     )
 
 
-@bug("a spline passing 0.001 from a hole's side: a vertex moved onto the side")
 def test_a_spline_touching_a_hole_keeps_its_vertices_on_it():
     insert_and_check(
         *holed_grid(), np.array([[0.2, 0.35], [0.5, 0.399], [0.8, 0.35]]), breaks=ON_BOUNDARY
     )
 
 
-@bug(
-    "with removal_factor=0 a curve end 0.001 from a mesh vertex is moved onto it "
-    "(the 5% reuse tolerance moves the curve)"
-)
 def test_a_curve_end_near_a_vertex_stays_where_it_is():
     insert_and_check(
         *grid(16),
@@ -116,17 +108,12 @@ def test_a_curve_end_near_a_vertex_stays_where_it_is():
     )
 
 
-@bug("a polyline corner of 1 degree: the two legs are merged, the chain visits a vertex twice")
 def test_a_one_degree_corner_keeps_both_legs():
     t = np.radians(1.0)
     corner = np.array([[0.8, 0.5], [0.2, 0.5], [0.8, 0.5 + 0.6 * np.tan(t)]])
     insert_and_check(*grid(16), corner, breaks="visits vertex .* more than once", kind="polyline")
 
 
-@bug(
-    "a 1-degree hairpin leaving one island of a two-island mesh: the piece coming back is "
-    "snapped onto the first piece's vertices, the two chains share an edge"
-)
 def test_a_hairpin_leaving_the_domain_keeps_its_two_pieces_apart():
     xy, tris = make_mesh("islands", 0.14, 0)  # two squares, x < 0.45 and x > 0.55
     points = np.column_stack([xy, np.zeros(len(xy))])
@@ -155,14 +142,12 @@ ROTATED_SIDE = [
 ]
 
 
-@bug("a polyline along the boundary of a rotated square (round its corner): a cell of area 6e-19")
 def test_a_polyline_along_a_rotated_boundary_leaves_no_zero_area_cell():
     xy, tris = make_mesh("rotated", 0.05, 348267117)  # Triangle pq30, the square turned
     points = np.column_stack([xy, np.zeros(len(xy))])
     insert_and_check(points, tris, np.array(ROTATED_SIDE), breaks="is degenerate", kind="polyline")
 
 
-@bug("a spline from side to side of a non-Delaunay mesh: a cell of area 6e-20, angle 1e-11")
 def test_a_spline_across_a_non_delaunay_mesh_leaves_no_zero_area_cell():
     xy, tris = make_mesh("non_delaunay", 0.1, 1042839250)  # pq30 with a third of the quads flipped
     points = np.column_stack([xy, np.zeros(len(xy))])
@@ -170,10 +155,6 @@ def test_a_spline_across_a_non_delaunay_mesh_leaves_no_zero_area_cell():
     insert_and_check(points, tris, spline, breaks="is degenerate")
 
 
-@bug(
-    "a 1-degree corner outside the domain: the piece re-entering 0.0018 from where the first "
-    "left starts at the first piece's last vertex, so its first edge cuts across the corner"
-)
 def test_a_curve_re_entering_beside_where_it_left_starts_on_itself():
     xy, tris = make_mesh("islands", 0.14, 0)
     points = np.column_stack([xy, np.zeros(len(xy))])
@@ -212,6 +193,56 @@ def test_a_float32_line_keeps_its_corners():
 ISLANDS_LINE_U = [0.969384, 0.284755, 0.801104, 0.272686, 0.828672, 0.79747, 0.444441, 0.819225]
 ISLANDS_LINE_U += [0.443514, 0.291469, 0.948072, 0.342791, 0.18239, 0.998921, 0.027967, 0.856742]
 ISLANDS_LINE_U += [0.586928, 0.826655, 0.931827, 0.880574, 0.582598, 0.400542, 0.670903, 0.15924]
+
+
+WIGGLY_FAR_ANNULUS = Case(
+    "annulus",
+    0.05,
+    1946991080,
+    "far",
+    "wiggly",
+    [
+        0.121762,
+        0.234231,
+        0.610312,
+        0.900945,
+        0.010512,
+        0.307104,
+        0.09644,
+        0.017836,
+        0.591468,
+        0.728203,
+        0.256378,
+        0.045727,
+        0.130183,
+        0.73045,
+        0.662391,
+        0.902535,
+        0.131134,
+        0.639406,
+        0.342769,
+        0.992564,
+        0.81541,
+        0.447835,
+        0.327876,
+        0.014788,
+    ],
+    {"smooth": False},
+)
+
+
+# Fixed once the crossing and insertion fixes met (it failed on each branch alone).
+def test_a_wiggly_curve_far_from_the_origin_keeps_its_order():
+    points, tris, control, opts = build(WIGGLY_FAR_ANNULUS)
+    insert_and_check(
+        points,
+        tris,
+        control,
+        breaks="does not follow the curve in order",
+        kind=opts.kind,
+        closed=opts.closed,
+        smooth=False,
+    )
 
 
 def test_a_second_curve_close_to_the_first_keeps_the_first():

@@ -1,10 +1,14 @@
 """Insertion of the curve points into the band mesh (paper §3.3).
 
 Each point goes in alone (the paper's choice): it splits its cell 1->3, or the
-two cells of an edge 2->4, or a boundary edge's cell 1->2; a point at (or very
-near) an existing vertex reuses that vertex.  "Near" is decided by explicit
-tolerances relative to the local length scale, before any topology change;
-"on" is decided exactly.
+two cells of an edge 2->4, or a boundary edge's cell 1->2; a point at an
+existing vertex reuses that vertex.  A curve point is never moved off the
+curve: a vertex is reused, or an edge split at the point, only when it lies
+within rounding of it (a few ulps); a point merely near a vertex or a wall
+is its own vertex, and the later stages deal with the small cells.  Only a
+point the walk finds outside the mesh (a boundary crossing rounded the
+wrong way) and an open curve's end (a crossing computed to a tolerance) go
+onto the wall.  "On" is decided exactly.
 """
 
 from __future__ import annotations
@@ -29,6 +33,11 @@ from .trimesh import (
 
 # Squared-distance margin of the quick rejection in _near_edge.
 _FAR = 1.0 + 1e-6
+# A vertex or edge this many ulps (of the point's coordinates or length
+# scale) from a curve point is on the curve to rounding: the checker allows 16
+# ulps of the largest coordinate, so 4 of the point's own size is safely inside.
+_ON_ULPS = 4.0
+_EPS = float(np.finfo(np.float64).eps)
 # Flags of a curve point inserted inside a triangle.
 _NEW_INSIDE = V_INSERTED | V_CURVE
 
@@ -192,7 +201,9 @@ def _refuse_rim(mesh: TriMesh, e: int, x: float, y: float) -> None:
         raise BandTooSmallError(msg)  # the pipeline retries on a wider band
 
 
-def _snap_from_outside(mesh: TriMesh, x: float, y: float, vertex_tol: float, wall_tol: float):
+def _snap_from_outside(
+    mesh: TriMesh, x: float, y: float, vertex_tol: float, wall_tol: float, on_tol: float = 0.0
+):
     """Insert a point just outside the mesh onto the closest rim edge or vertex.
 
     Curve ends computed on the boundary are often a rounding error outside
@@ -219,13 +230,18 @@ def _snap_from_outside(mesh: TriMesh, x: float, y: float, vertex_tol: float, wal
             dist = abs(dx * (y - ay) - dy * (x - ax)) / math.sqrt(len2)
             if 0.0 < s < 1.0 and dist <= wall_tol:
                 near.append((dist, e, ax + s * dx if dx else ax, ay + s * dy if dy else ay))
-    if best_v >= 0:
+    # The closest rim feature wins: a vertex only where it is nearer than
+    # every edge (beyond a convex corner), so the point moves as little as it can.
+    # A vertex within rounding (``on_tol``) of the point is the point.
+    if best_v >= 0 and (best_vd <= on_tol * on_tol or not any(d * d < best_vd for d, *_ in near)):
         return _reuse(mesh, best_v)
     # Closest edge first; a projection that would invert a sliver tries the next.
     for _, e, qx, qy in sorted(near):
         _refuse_rim(mesh, e, x, y)
         if _edge_split_valid(mesh, e, qx, qy):
             return _split_edge(mesh, e, qx, qy), False
+    if best_v >= 0:
+        return _reuse(mesh, best_v)
     msg = f"curve point ({x:.10g}, {y:.10g}) is outside the mesh"
     raise CurveInsertError(msg)
 
@@ -330,9 +346,11 @@ def insert_curve_points(
     ls: float | Sequence[float],
     *,
     closed: bool = False,
-    vertex_factor: float = 0.05,
-    edge_factor: float = 1e-9,
-    wall_factor: float = 0.05,
+    vertex_factor: float = 0.0,
+    edge_factor: float = 0.0,
+    wall_factor: float = 0.0,
+    outside_factor: float = 0.05,
+    end_wall_factor: float = 1e-9,
 ) -> list[int]:
     """Insert the curve points in order; return the chain of vertex ids.
 
@@ -351,8 +369,15 @@ def insert_curve_points(
         Length scale at each point.
     closed : bool, default: False
         Close the chain.
-    vertex_factor, edge_factor, wall_factor : float
-        Tolerances of :func:`insert_point` relative to ``ls``.
+    vertex_factor, edge_factor, wall_factor : float, default: 0.0
+        Tolerances of :func:`insert_point` relative to ``ls``, on top of the
+        rounding tolerance (0: the curve is never moved).
+    outside_factor : float, default: 0.05
+        A point outside the mesh this close (relative to ``ls``) to the rim
+        goes onto it; farther is an error.
+    end_wall_factor : float, default: 1e-9
+        An open curve's first and last points this close to a wall go onto it
+        (boundary crossings are computed to a tolerance).
 
     Examples
     --------
@@ -376,10 +401,24 @@ def insert_curve_points(
     chain: list[int] = []
     hint = last = -1
     vtri, locate, add_point, split = mesh.vtri, mesh.locate, mesh.add_point, mesh.split_triangle
-    for x, y, h in zip(xs, ys, scales, strict=True):
-        vertex_tol, edge_tol, wall_tol = vertex_factor * h, edge_factor * h, wall_factor * h
+    last_k = len(xs) - 1
+    for k, (x, y, h) in enumerate(zip(xs, ys, scales, strict=True)):
+        # A vertex or an edge within rounding of the point is on the curve to
+        # the checker's rule: reuse or split it.  Anything farther is not, and
+        # the point goes in as its own vertex (the curve is never moved).
+        r = _ON_ULPS * _EPS * max(abs(x), abs(y), h)
+        vertex_tol = max(vertex_factor * h, r)
+        edge_tol = max(edge_factor * h, r)
+        wall_tol = max(wall_factor * h, r)
+        if not closed and (k == 0 or k == last_k):
+            # An open curve's end may be a boundary crossing computed to a
+            # tolerance (clip), a hair inside the wall: it goes onto the wall.
+            wall_tol = max(wall_tol, end_wall_factor * h)
         t, kind, i = locate(x, y, hint)
-        if kind == 0 and t >= 0 and _clear_inside(mesh, t, x, y, vertex_tol, edge_tol, wall_tol):
+        if t < 0:  # rounding put a point computed on the boundary just outside it
+            out_tol = max(outside_factor * h, r)
+            v, _ = _snap_from_outside(mesh, x, y, out_tol, out_tol, r)
+        elif kind == 0 and _clear_inside(mesh, t, x, y, vertex_tol, edge_tol, wall_tol):
             v = add_point(x, y, _NEW_INSIDE)  # _split_triangle: what _insert_located would do
             split(t, v)
         else:
@@ -400,13 +439,13 @@ def check_chain(
     *,
     closed: bool = False,
     curve: int = 0,
-    vertex_factor: float = 0.05,
+    vertex_factor: float = 0.0,
 ) -> None:
     """Refuse a curve whose points fell on too few vertices to make an edge.
 
-    Each point within ``vertex_factor * LS`` of a vertex is put on it, so the
-    points of a curve much smaller than the mesh can all land on one vertex
-    (on two, for a closed curve): nothing would be inserted.
+    Points within rounding (or ``vertex_factor * LS``) of a vertex are put on
+    it, so the points of a degenerate curve can all land on one vertex (on
+    two, for a closed curve): nothing would be inserted.
 
     Raises
     ------
@@ -430,8 +469,8 @@ def check_chain(
     span = max(math.dist(p, q) for p in pts for q in pts)
     msg = (
         f"curve {curve} is too small for this mesh: its {len(pts)} points, {span:.3g} apart at "
-        f"most, fall on {distinct} vertex(es) (a point within {vertex_factor:g} length scale, "
-        f"{vertex_factor * float(min(ls)):.3g} here, of a vertex is put on it)"
+        f"most, fall on {distinct} vertex(es) (a point within rounding or {vertex_factor:g} "
+        f"length scale, {vertex_factor * float(min(ls)):.3g} here, of a vertex is put on it)"
     )
     raise InvalidCurveError(msg)
 

@@ -130,6 +130,9 @@ def triangle_overlaps(
         lo2, hi2 = second[j].min(axis=1), second[j].max(axis=1)
         touch = np.all((lo1 <= hi2) & (lo2 <= hi1), axis=1)
         i, j = i[touch], j[touch]
-    area = clip_areas(first[i], second[j])
+    # Clipped about the pair's own corner: far from the origin (1e6, say) the
+    # shoelace sums of absolute coordinates would lose the area of a small cell.
+    origin = first[i][:, :1, :]
+    area = clip_areas(first[i] - origin, second[j] - origin)
     keep = area > 0.0
     return i[keep], j[keep], area[keep]
