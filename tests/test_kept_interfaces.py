@@ -7,12 +7,14 @@ and ``constraints=`` keeps polylines along mesh edges given explicitly.
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
 import pytest
 import pyvista as pv
 import triangle
+from shapes import grid
 
 import pvcurveinsert
 from pvcurveinsert.core.curve import Curve
@@ -21,19 +23,6 @@ from pvcurveinsert.core.interfaces import check_recorded, kept_chains, match_con
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
 from pvcurveinsert.core.validate import InvalidResultError, check_result
-
-
-def grid(n: int):
-    """The structured n x n mesh of the unit square."""
-    g = np.linspace(0.0, 1.0, n + 1)
-    x, y = np.meshgrid(g, g)
-    pts = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
-    i, j = np.meshgrid(np.arange(n), np.arange(n))
-    v = (j * (n + 1) + i).ravel()
-    tris = np.concatenate(
-        [np.column_stack([v, v + 1, v + n + 2]), np.column_stack([v, v + n + 2, v + n + 1])]
-    )
-    return pts, tris.astype(np.int64)
 
 
 def grid_mesh(n: int = 20) -> pv.PolyData:
@@ -384,8 +373,12 @@ def test_cli_constraints_file(tmp_path):
 
 
 def test_a_curve_put_onto_a_kept_edge_beside_a_crossing_is_a_clear_error():
-    """The fuzzer's case: next to the crossing, a point of the new curve is put on a
-    kept vertex (the insertion's 0.05 LS reuse), so one new edge would be a kept one."""
+    """The fuzzer's case: next to the crossing, a point of the new curve lies a
+    rounding away from a kept vertex.  It was once put on that vertex (the old 0.05
+    LS reuse), so one new edge would have been a kept one; since the insertion
+    never moves a curve point, recovery meets the kept edge instead.  Either way it
+    is a clear error naming the curve edge, never a silent merge (a valid result
+    here needs the crossing handling of curve networks, issue 13 item 1)."""
     import fuzzcases
 
     u = [0.183465, 0.171608, 0.436901, 0.780409, 0.096991, 0.721562, 0.347035, 0.163713]
@@ -397,4 +390,6 @@ def test_a_curve_put_onto_a_kept_edge_beside_a_crossing_is_a_clear_error():
     )  # fmt: skip
     out = fuzzcases.run_case(case)
     assert out.verdict == "error", out.message
-    assert "runs along the kept interface 0 from (" in out.message
+    assert re.search(
+        r"runs along the kept interface 0 from \(|crosses a curve edge \(", out.message
+    )

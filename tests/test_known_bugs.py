@@ -17,33 +17,13 @@ import warnings
 import numpy as np
 import pytest
 from fuzzcases import Case, build, lost_edges, make_mesh
+from shapes import grid, holed_grid
 
 from pvcurveinsert.core.curve import Curve
 from pvcurveinsert.core.errors import CurveClippedWarning, QualityWarning
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
 from pvcurveinsert.core.validate import InvalidResultError, check_result
-
-
-def grid(n: int):
-    """The structured n x n mesh of the unit square (as in test_validate)."""
-    g = np.linspace(0.0, 1.0, n + 1)
-    x, y = np.meshgrid(g, g)
-    pts = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
-    i, j = np.meshgrid(np.arange(n), np.arange(n))
-    v = (j * (n + 1) + i).ravel()
-    tris = np.concatenate(
-        [np.column_stack([v, v + 1, v + n + 2]), np.column_stack([v, v + n + 2, v + n + 1])]
-    )
-    return pts, tris.astype(np.int64)
-
-
-def holed_grid(n: int = 20):
-    """The grid with the square (0.4, 0.6)^2 cut out."""
-    pts, tris = grid(n)
-    c = pts[tris, :2].mean(axis=1)
-    keep = ~((np.abs(c[:, 0] - 0.5) < 0.1) & (np.abs(c[:, 1] - 0.5) < 0.1))
-    return pts, tris[keep]
 
 
 def insert_and_check(points, tris, control, breaks: str = "", interfaces=None, **opts):

@@ -13,6 +13,7 @@ import copy
 
 import numpy as np
 import pytest
+from shapes import grid, holed_grid
 
 from pvcurveinsert.core import names
 from pvcurveinsert.core.curve import Curve
@@ -27,27 +28,7 @@ from pvcurveinsert.core.validate import (
     smallest_angles,
 )
 
-
 # ----------------------------------------------------------------------------- inputs
-def grid(n: int, size: float = 1.0):
-    """A structured n x n square mesh of [0, size]^2 (points (k, 3), triangles)."""
-    g = np.linspace(0.0, size, n + 1)
-    x, y = np.meshgrid(g, g)
-    pts = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
-    i, j = np.meshgrid(np.arange(n), np.arange(n))
-    v = (j * (n + 1) + i).ravel()
-    tris = np.concatenate(
-        [np.column_stack([v, v + 1, v + n + 2]), np.column_stack([v, v + n + 2, v + n + 1])]
-    )
-    return pts, tris.astype(np.int64)
-
-
-def holed_grid(n: int = 20):
-    """The grid with the square (0.4, 0.6)^2 cut out: a hole with axis-parallel sides."""
-    pts, tris = grid(n)
-    c = pts[tris, :2].mean(axis=1)
-    keep = ~((np.abs(c[:, 0] - 0.5) < 0.1) & (np.abs(c[:, 1] - 0.5) < 0.1))
-    return pts, tris[keep]
 
 
 def data(points, tris):
