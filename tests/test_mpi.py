@@ -16,7 +16,6 @@ import json
 import os
 import pickle
 import queue
-import shutil
 import socket
 import subprocess
 import sys
@@ -26,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_paraview import _tool as paraview_tool
 from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
 
@@ -428,13 +428,7 @@ TIMEOUT = 150  # seconds for one mpirun: a hang fails the test instead of the su
 
 
 def _tool(name: str) -> str:
-    path = shutil.which(name)
-    if path is None:
-        msg = f"{name} not found: apt-get install paraview python3-paraview openmpi-bin"
-        if os.environ.get("CI", "").lower() not in ("", "0", "false", "no"):
-            pytest.fail(msg)
-        pytest.skip(msg)
-    return path
+    return paraview_tool(name, "paraview python3-paraview openmpi-bin")
 
 
 def mpirun(n: int) -> list[str]:

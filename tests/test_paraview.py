@@ -35,10 +35,11 @@ SCREENSHOT = ROOT / "docs" / "images" / "paraview_curve_insert.png"
 TIMEOUT = 180
 
 
-def _tool(name: str) -> str:
+def _tool(name: str, packages: str = "paraview python3-paraview xvfb xauth") -> str:
+    """The path of a ParaView tool: missing, it fails the test under CI, else skips it."""
     path = shutil.which(name)
     if path is None:
-        msg = f"{name} not found: apt-get install paraview python3-paraview xvfb xauth"
+        msg = f"{name} not found: apt-get install {packages}"
         if os.environ.get("CI", "").lower() not in ("", "0", "false", "no"):
             pytest.fail(msg)
         pytest.skip(msg)
