@@ -30,6 +30,7 @@ Only :func:`_geometry` touches the :class:`~.curve.Curve` API.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from types import SimpleNamespace
@@ -156,13 +157,16 @@ def _geometry(curve) -> SimpleNamespace:
 
 
 # --------------------------------------------------------------- public API
-def find_intersections(curves: Sequence) -> Network:
+def find_intersections(curves: Sequence, names: Sequence[str] | None = None) -> Network:
     """All points where the curves of one call meet.
 
     Parameters
     ----------
     curves : sequence of Curve
         The curves of one insertion.  Each must be simple (not cross itself).
+    names : sequence of str, optional
+        What an error message calls each curve (default ``"curve <index>"``),
+        e.g. ``"kept interface 3"`` for a kept interface given as a curve.
 
     Returns
     -------
@@ -187,7 +191,33 @@ def find_intersections(curves: Sequence) -> Network:
     [((1.0, 1.0), (0, 1))]
     >>> net.fixed_s[0].round(6).tolist()
     [0.0, 1.414214, 2.828427]
+    >>> try:
+    ...     find_intersections([Curve([[0, 0], [2, 0]], kind="polyline"),
+    ...                         Curve([[1, 0], [3, 0]], kind="polyline")], names=["a", "b"])
+    ... except InvalidCurveError as exc:
+    ...     print(str(exc)[:19])
+    a and b overlap alo
     """
+    try:
+        return _find(curves)
+    except InvalidCurveError as exc:
+        if names is None:
+            raise
+        raise InvalidCurveError(_renamed(str(exc), list(names))) from None
+
+
+def _renamed(msg: str, names: list[str]) -> str:
+    """``msg`` with each "curve <i>" this module wrote replaced by ``names[i]``."""
+
+    def name(m: re.Match) -> str:
+        i = int(m.group(1))
+        return names[i] if i < len(names) else m.group(0)
+
+    return re.sub(r"\bcurve (\d+)\b", name, msg)
+
+
+def _find(curves: Sequence) -> Network:
+    """:func:`find_intersections` with the curves called by their index."""
     geoms = _checked(curves)
     if not geoms:
         return Network((), (), (), (), 0.0)

@@ -32,6 +32,7 @@ from .errors import (
     InvalidMeshError,
 )
 from .interfaces import check_recorded, kept_crossings, match_constraints
+from .junctions import call_fixed_points
 from .lengthscale import vertex_length_scale
 from .measure import MeshMeasures, conforming_length_scale, measure_mesh
 from .meshcheck import boundary_from_keys, check_conforming, edge_keys, planar_coordinates
@@ -118,7 +119,8 @@ class PreparedRun:
     # in input ids, and the id of this run's first curve (after theirs).
     kept: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))
     first_id: int = 0
-    # Per curve, where it meets a kept interface: (arc length, (x, y)) fixed points.
+    # Per curve, where it meets a kept interface or another curve of the call:
+    # (arc length, (x, y)) fixed points, the same (x, y) on every curve through it.
     crossings: list = field(default_factory=list)
 
     @property
@@ -478,8 +480,9 @@ def keep_interfaces(prepared: PreparedRun, record, constraints) -> None:
     validated: each pair must still be a mesh edge), ``constraints`` the
     polylines given explicitly (matched by exact coordinates, numbered after
     the recorded curve ids).  This run's curves are numbered after both.
-    Where a new curve crosses, touches or ends on a kept interface, the point
-    becomes a fixed point of the curve (``crossings``).
+    Where a new curve crosses, touches or ends on a kept interface or, with
+    two or more curves, on another curve of the call, the point becomes a
+    fixed point of the curve (``crossings``, see :mod:`.junctions`).
 
     Raises
     ------
@@ -507,4 +510,7 @@ def keep_interfaces(prepared: PreparedRun, record, constraints) -> None:
         table = table[np.sort(first)]
     prepared.kept = table
     prepared.first_id = int(table[:, 2].max()) + 1 if len(table) else 0
-    prepared.crossings = kept_crossings(prepared.curves, prepared.xy, table)
+    if len(prepared.curves) > 1:  # junctions among the curves too (see .junctions)
+        prepared.crossings = call_fixed_points(prepared.curves, prepared.xy, table)
+    else:
+        prepared.crossings = kept_crossings(prepared.curves, prepared.xy, table)
