@@ -176,24 +176,43 @@ def insert(state: BandState) -> None:
         check_chain(run_.chain, pts, ls, closed=run_.curve.closed, curve=k)  # not all on 1 vertex
 
 
-def _refuse_kept_overlap(state: BandState, k: int, chain) -> None:
-    """A new chain edge that is a kept interface edge would merge the two
-    interfaces (a curve point put on a kept vertex by the insertion's reuse
-    tolerance, next to a crossing): a clear error, never a silent merge."""
-    mesh = state.mesh
+def _refuse_overlap(state: BandState, k: int, chain) -> None:
+    """A chain edge of curve ``k`` that is already an edge of another interface
+    (a kept one, or a curve of this call recovered before it) would merge the
+    two (curve points put on the other's vertices by the insertion's reuse
+    tolerance, where they run close or cross at a small angle): a clear error,
+    never a silent merge."""
+    mesh, own = state.mesh, state.first_id + k
     for a, b in zip(chain[:-1], chain[1:], strict=True):
         e = mesh.find_edge(a, b)
         if e < 0:
             e = mesh.find_edge(b, a)
-        if e >= 0 and mesh.cons[e] & CURVE and 0 <= mesh.ecurve[e] < state.first_id:
-            (ax, ay), (bx, by) = mesh.point(a), mesh.point(b)
-            msg = (
-                f"curve {k} runs along the kept interface {mesh.ecurve[e]} from ({ax:.10g}, "
-                f"{ay:.10g}) to ({bx:.10g}, {by:.10g}): its points there were put on the kept "
-                "interface's vertices (closer than 0.05 length scale); move the curve away "
-                "from it or make it cross it at a clear angle"
-            )
-            raise InvalidCurveError(msg)
+        if e >= 0 and mesh.cons[e] & CURVE and 0 <= mesh.ecurve[e] != own:
+            _raise_overlap(state, k, int(mesh.ecurve[e]), a, b)
+
+
+def _raise_overlap(state: BandState, k: int, other: int, a: int, b: int) -> None:
+    (ax, ay), (bx, by) = state.mesh.point(a), state.mesh.point(b)
+    kept = other < state.first_id
+    what = f"the kept interface {other}" if kept else f"curve {other - state.first_id}"
+    msg = (
+        f"curve {k} runs along {what} from ({ax:.10g}, {ay:.10g}) to ({bx:.10g}, {by:.10g}): "
+        f"its points there were put on {what}'s vertices (closer than 0.05 length scale); "
+        f"move the curve away from it or make it cross it at a clear angle"
+    )
+    raise InvalidCurveError(msg)
+
+
+def _check_own_edges(state: BandState) -> None:
+    """Every chain edge still carries its own curve's id: a later chain that
+    ran along it (through vertices on its segment) would have taken it over."""
+    mesh = state.mesh
+    for k, run_ in enumerate(state.curves):
+        own = state.first_id + k
+        for a, b in zip(run_.chain[:-1], run_.chain[1:], strict=True):
+            e = mesh.edge_between(a, b)
+            if e >= 0 and mesh.ecurve[e] != own:
+                _raise_overlap(state, int(mesh.ecurve[e]) - state.first_id, own, a, b)
 
 
 # A crossing point within this many ulps of the coordinates' magnitude of a kept
@@ -236,9 +255,13 @@ def _split_kept_at(mesh: TriMesh, x: float, y: float) -> None:
 def recover(state: BandState) -> None:
     """Flips until each pair of consecutive curve vertices is joined by an edge."""
     for k, run_ in enumerate(state.curves):
-        _refuse_kept_overlap(state, k, run_.chain)
+        _refuse_overlap(state, k, run_.chain)  # against kept edges (and chains recovered)
     for k, run_ in enumerate(state.curves):
+        if k:
+            _refuse_overlap(state, k, run_.chain)
         run_.chain = recover_chain(state.mesh, run_.chain, curve_id=state.first_id + k)
+    if len(state.curves) > 1:
+        _check_own_edges(state)
 
 
 def swap(state: BandState) -> None:

@@ -17,7 +17,10 @@ result is
 * containing each curve as chains of edges: each chain simple, consecutive
   vertices joined by mesh edges, every vertex on its curve to rounding, in
   order along it, and the chains together covering every part of the curve
-  inside the domain (a polyline's corners included).
+  inside the domain (a polyline's corners included);
+* with several curves, every point where two of them meet (inside the domain
+  or on its boundary, from :func:`.network.find_intersections` on the given
+  curves) a vertex shared by the chains of all the curves through it.
 
 Every failure raises :class:`InvalidResultError` with a message naming the
 broken promise.  The whole-mesh parts are vectorised numpy; the per-chain and
@@ -31,7 +34,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import names
-from .errors import CurveInsertError
+from .errors import CurveInsertError, InvalidCurveError
+from .network import find_intersections
 from .predicates import orient2d_array
 from .trimesh import build_twins
 
@@ -629,6 +633,38 @@ def _check_curves(result, chains, curves, boundary) -> None:
         _check_coverage(j, c, spans, boundary, allowance, tol)
         if c.kind == "polyline":
             _check_corners(j, c, [(k, params[k], chains[k]) for k in mine], spans, tol, chains)
+    if len(curves) > 1:
+        _check_junctions(xy, chains, owner, curves, boundary, tol)
+
+
+def _check_junctions(xy, chains, owner, curves, boundary, tol) -> None:
+    """Each junction of the curves in the domain is one vertex of all their chains.
+
+    The junctions come from the given (unclipped) curves; curves that
+    :func:`.network.find_intersections` refuses (overlapping, tangent) are not
+    checked here -- the engine refuses them before any work.
+    """
+    try:
+        net = find_intersections(curves)
+    except InvalidCurveError:
+        return
+    verts = np.concatenate(chains)
+    who = np.repeat(np.asarray(owner), [len(c) for c in chains])
+    for jn in net.junctions:
+        through = sorted(set(jn.curves))
+        p = np.array([jn.xy], dtype=np.float64)
+        if len(through) < 2 or not (_inside(p, boundary) | _on_boundary(p, boundary))[0]:
+            continue
+        near = np.hypot(*(xy[verts] - p).T) <= 1e3 * tol  # a spline crossing: refined anew
+        common = None
+        for c in through:
+            mine = set(verts[near & (who == c)].tolist())
+            common = mine if common is None else common & mine
+        if not common:
+            _fail(
+                f"curves {through} meet at {p[0].tolist()}, but no vertex there is on all "
+                "their chains: a chain cuts past the junction"
+            )
 
 
 def _assign(result, chains, curves, tol, boundary):
