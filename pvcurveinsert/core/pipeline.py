@@ -94,7 +94,9 @@ class BandState:
     input_min_angle: float  # smallest angle of the band's input cells
     domain: Domain  # inside/outside tests of the mesh's domain (for the placement's chords)
     first_id: int = 0  # curve id of the first curve (after the kept interfaces' ids)
-    crossings: list = field(default_factory=list)  # per curve: (s, xy) on kept interfaces
+    # Per curve, its junctions: (s, xy) where it meets a kept interface or another
+    # curve of the call (see .junctions), each xy the same bits on every curve through it.
+    crossings: list = field(default_factory=list)
     curves: list[CurveRun] = field(default_factory=list)  # filled by the placement
     sweeps: int = 0  # Gauss-Seidel sweeps of the placement, over all curves
     removed: list[int] = field(default_factory=list)  # band vertices, in removal order
@@ -120,7 +122,7 @@ def place(state: BandState) -> None:
         )
         # Extra points where a chord would cut through a hole or a concave corner.
         s0, s1, points = chords_inside(c, placed.s_initial, placed.s_final, state.domain)
-        for s, xy in fixed:  # exactly the crossing point, shared with the kept interface
+        for s, xy in fixed:  # exactly the junction's point, shared with every curve through it
             points[int(np.argmin(np.abs(s1 - s)))] = xy
         spacing = None if placed.spacing is None else placed.spacing(s1)
         state.curves.append(CurveRun(c, s0, s1, placed.sweeps, points, spacing=spacing))
@@ -129,8 +131,9 @@ def place(state: BandState) -> None:
 
 class _WithFixedPoints:
     """A curve whose corners, for the placement, include extra fixed points
-    (where it crosses a kept interface): each piece between them is placed and
-    equidistributed on its own, so each fixed point is a vertex."""
+    (its junctions with kept interfaces and the call's other curves): each
+    piece between them is placed and equidistributed on its own, so each
+    fixed point is a vertex."""
 
     def __init__(self, curve, fixed_s) -> None:
         self._curve = curve
@@ -162,7 +165,9 @@ def insert(state: BandState) -> None:
 
     Where a curve crosses a kept interface, the kept edge is split at the
     crossing point first, so that the point is one vertex of both exactly
-    (the insertion then finds it there).
+    (the insertion then finds it there).  A junction of two curves of the
+    call is one vertex the same way: both place exactly the junction's
+    point, and the second insertion finds the first one's vertex there.
     """
     for k in range(len(state.curves)):
         for _, (x, y) in state.crossings[k] if k < len(state.crossings) else []:
