@@ -92,17 +92,19 @@ def test_hash_of_four_lines():
     assert _regions(res) == 9
 
 
-def test_star_of_five_lines_through_one_point():
+@pytest.mark.parametrize("rays", [False, True])
+def test_star_of_five_curves_through_one_point(rays):
+    """Five lines crossing at the centre, or five rays ending there (shared ends)."""
     lines = []
     for a in np.pi / 2 + 0.1 + 2.0 * np.pi * np.arange(5) / 5:
         d = np.array([np.cos(a), np.sin(a)])
         p = 0.5 + 0.5 / np.max(np.abs(d)) * d  # on the boundary
-        lines.append([p, 1.0 - p])  # through (0.5, 0.5) exactly
+        lines.append([p, [0.5, 0.5]] if rays else [p, 1.0 - p])  # through (0.5, 0.5) exactly
     res, objs = _insert(lines, kind="polyline")
     centre = {v for i in range(5) for j in range(i + 1, 5) for v in _shared(res, objs, i, j)}
     (v,) = centre  # all ten pairs share one vertex: the centre
     assert res.points[v, :2].tolist() == [0.5, 0.5]
-    assert _regions(res) == 10  # ten wedges round the centre
+    assert _regions(res) == (5 if rays else 10)  # the wedges round the centre
 
 
 def test_circle_crossed_by_a_line():
@@ -369,3 +371,17 @@ def test_an_edge_taken_by_two_chains_is_refused():
     m.mark_edge(m.edge_between(0, 2), CURVE, 6)  # taken over by curve 1
     with pytest.raises(InvalidCurveError, match=r"curve 1 runs along curve 0"):
         _check_own_edges(state)
+
+
+def test_check_result_finds_a_curve_of_the_network_missing():
+    """Negative test: a network result checked against one curve more than was
+    inserted; that curve is covered by no chain."""
+    lines = [np.array([[0.1, 0.2], [0.9, 0.8]]), np.array([[0.1, 0.8], [0.9, 0.2]])]
+    res = run(PTS, TRIS, lines, Options(kind="polyline"))
+    objs = [Curve(c, kind="polyline") for c in lines]
+    validate.check_result(PTS, TRIS, res, curve=objs)
+    extra = Curve([[0.2, 0.1], [0.3, 0.9]], kind="polyline")
+    with pytest.raises(
+        validate.InvalidResultError, match=r"^curve 2: its part .* not in any chain"
+    ):
+        validate.check_result(PTS, TRIS, res, curve=[*objs, extra])
