@@ -12,7 +12,7 @@ from .core.options import OPTIONS, Options, numpydoc_parameters
 from .core.pipeline import run
 from .core.result import InsertionResult
 from .progress import ProgressBar
-from .vtkio import curve_arrays, interface_record, mesh_to_arrays, result_to_vtk
+from .vtkio import crack_record, curve_arrays, interface_record, mesh_to_arrays, result_to_vtk
 
 # Where insert_curve's docstring lists the options, made from the schema.
 _OPTIONS_MARK = "    (the options: filled in from pvcurveinsert.core.options.OPTIONS on import)\n"
@@ -36,6 +36,7 @@ def insert_curve(
     min_angle: float = 25.65,
     max_refinement_points: int = 100_000,
     cell_data_transfer: str = "conservative",
+    crack: bool = False,
     progress_bar: bool = False,
     return_result: bool = False,
 ):
@@ -112,6 +113,7 @@ def insert_curve(
             progress=bar,
             interfaces=interface_record(mesh),
             constraints=kept,
+            cracks=crack_record(mesh),
         )
     # Conversion costs matter on large meshes: the output shares the result's
     # arrays instead of copying them (deep=False), and the annotated input and

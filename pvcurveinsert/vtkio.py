@@ -252,6 +252,26 @@ def interface_record(mesh) -> np.ndarray | None:
     return values.reshape(-1, 3) if values.size % 3 == 0 else values
 
 
+def crack_record(mesh) -> np.ndarray | None:
+    """The curve ids of the cracks of an earlier run (field data ``CrackIds``,
+    written with ``crack=True``; see docs/data.md), None without one.
+
+    Examples
+    --------
+    >>> from vtkmodules.vtkCommonDataModel import vtkPolyData
+    >>> crack_record(vtkPolyData()) is None
+    True
+    """
+    getter = getattr(mesh, "GetFieldData", None)
+    fd = getter() if getter is not None else None
+    arr = fd.GetAbstractArray(names.CRACK_IDS) if fd is not None else None
+    if arr is None or not hasattr(arr, "GetNumberOfComponents"):
+        return None
+    if arr.IsA("vtkStringArray"):
+        raise InvalidMeshError("the input's field data 'CrackIds' must be numbers, not strings")
+    return vtk_to_numpy(arr).reshape(-1)
+
+
 def mesh_to_arrays(
     mesh: vtkDataSet,
 ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray]]:
@@ -722,6 +742,7 @@ def insert_curve_vtk(
         checked=checked,
         interfaces=interface_record(mesh),
         constraints=kept,
+        cracks=crack_record(mesh),
     )
     return (
         result_to_vtk(result, mesh),

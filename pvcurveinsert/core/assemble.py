@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from . import names
+from .crack import open_cracks
 from .errors import InternalError
 from .meshcheck import _loops
 from .overlap import triangle_overlaps
@@ -156,6 +157,7 @@ class StitchInput:
     # kept interfaces: (point, point, curve id) in input ids; this run's first curve id
     kept: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))
     first_id: int = 0
+    crack_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
     def mesh(self):
@@ -311,6 +313,17 @@ def assemble(
             domain=(ctx.xy, ctx.boundary),
         )
 
+    opened = None
+    if ctx.options.crack and ctx.curves:  # after the regions: those see the closed mesh
+        band_rows = np.concatenate([crow.new, crow.position(band.cells[src[survive]])])
+        opened, out_points, curve_edges = _open_cracks(
+            ctx, out_tris, out_points, band_rows, chains, local_to_out, curve_edges, orientation
+        )
+        cd[names.CELL_STATUS][opened.changed] = names.CELL_MODIFIED
+        for key, arr in pd.items():
+            pd[key] = np.concatenate([arr, arr[opened.copied]])
+        pd[names.ORIGINAL_POINT_ID][len(pd[names.ORIGINAL_POINT_ID]) - len(opened.copied) :] = -1
+
     removed_flag = np.zeros(n, dtype=np.uint8)
     removed_flag[removed_global] = 1
     n_moved = len(moved_local)
@@ -335,6 +348,9 @@ def assemble(
     }
     field_data = {k: np.array([v]) for k, v in stats.items()}
     field_data[names.CURVE_EDGES] = curve_edges
+    cracks = _crack_ids(ctx)
+    if len(cracks):
+        field_data[names.CRACK_IDS] = cracks
     for k, v in ctx.options.as_dict().items():
         field_data[f"Option_{k}"] = np.array([str(v) if not isinstance(v, (int, float)) else v])
 
@@ -346,6 +362,11 @@ def assemble(
     ce = _curve_edges(bm)
     if len(band.kept_vertices):
         ce = _without_kept(ce, ctx)
+    ce = local_to_out[ce]
+    if opened is not None:  # port 2 and the curve edges: the faces on the chains' left
+        curve_ids = np.concatenate([_open_ends(c) for c in opened.chains_left])
+        curve_pts = out_points[curve_ids]
+        ce = _left_faces(opened)  # (with crack=True every curve of the call is a crack)
     return InsertionResult(
         points=out_points,
         triangles=out_tris,
@@ -358,9 +379,43 @@ def assemble(
         curve_lines=lines,
         curve_point_data=cpd,
         curve_cell_data=ccd,
-        curve_edges=local_to_out[ce],
+        curve_edges=ce,
         curve_point_ids=curve_ids,
     )
+
+
+def _open_cracks(ctx, out_tris, out_points, band_rows, chains, local_to_out, table, orientation):
+    """Open this call's curves as cracks (:mod:`.crack`): the cells change in place;
+    returns the opening, the points with the copies appended and the interface
+    record with every edge as it now is and both faces of each crack edge."""
+    out_chains = [local_to_out[c] for c in chains]
+    ids = [ctx.first_id + k for k in range(len(chains))]
+    opened = open_cracks(out_tris, len(out_points), band_rows, out_chains, ids, orientation)
+    points = np.concatenate([out_points, out_points[opened.copied]])
+    mine = np.isin(table[:, 2], ids)
+    table = np.concatenate([opened.remap_edges(table[~mine]), opened.faces])
+    return opened, points, table
+
+
+def _crack_ids(ctx) -> np.ndarray:
+    """The curve ids of the output's cracks (field data ``CrackIds``): the kept
+    ones of the input that are still recorded, and this call's if it cracked."""
+    kept = np.asarray(ctx.crack_ids, dtype=np.int64).reshape(-1)
+    kept = kept[np.isin(kept, ctx.kept[:, 2])] if len(kept) else kept
+    if ctx.options.crack and ctx.curves:
+        kept = np.concatenate([kept, ctx.first_id + np.arange(len(ctx.curves))])
+    return np.unique(kept).astype(np.int64)
+
+
+def _open_ends(chain: np.ndarray) -> np.ndarray:
+    """A chain's vertices without the repeated first one of a closed chain."""
+    return chain[:-1] if len(chain) > 2 and chain[0] == chain[-1] else chain
+
+
+def _left_faces(opened) -> np.ndarray:
+    """The crack edges on the chains' left faces, (k, 2) output ids."""
+    parts = [np.column_stack([c[:-1], c[1:]]) for c in opened.chains_left]
+    return np.concatenate(parts).astype(np.int64)
 
 
 def _renumber_movers(out_tris, input_tris, prow: Slots, crow: Slots, gone: np.ndarray) -> None:

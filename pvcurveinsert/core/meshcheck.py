@@ -134,7 +134,9 @@ def check_conforming(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return boundary_from_keys(xy, t, edge_keys(t, len(xy)))
 
 
-def boundary_from_keys(xy: np.ndarray, tris: np.ndarray, key: np.ndarray, chunk: int = 0):
+def boundary_from_keys(
+    xy: np.ndarray, tris: np.ndarray, key: np.ndarray, chunk: int = 0, crack_faces=None
+):
     """:func:`check_conforming` once the :func:`edge_keys` of ``tris`` are made.
 
     ``key`` is sorted in place.  The sort is one numpy call that releases the
@@ -142,6 +144,11 @@ def boundary_from_keys(xy: np.ndarray, tris: np.ndarray, key: np.ndarray, chunk:
     the cells; ``chunk`` (keys per numpy call in the pass after the sort)
     then should be large, since every call hands the GIL over between the
     threads (the default suits a single thread: the chunks stay in cache).
+
+    ``crack_faces`` ((k, 2) point ids, optional) are the recorded faces of
+    cracks (an earlier run with ``crack=True``): their points may coincide
+    and the two faces of a crack may lie on each other, which is otherwise
+    refused.
 
     Examples
     --------
@@ -164,7 +171,7 @@ def boundary_from_keys(xy: np.ndarray, tris: np.ndarray, key: np.ndarray, chunk:
     a, b = np.divmod(key, n)
     edges = np.column_stack([np.where(flipped, b, a), np.where(flipped, a, b)])
     if len(edges):
-        _check_boundary_loops(xy, edges)
+        _check_boundary_loops(xy, edges, _Cracks(crack_faces, n))
     # Sorted by origin, then destination: a deterministic order for callers.
     return edges[np.lexsort((edges[:, 1], edges[:, 0]))]
 
@@ -248,10 +255,37 @@ def _raise_same_side(xy, t, key: int, n: int) -> None:
     raise InvalidMeshError(msg)
 
 
-def _check_boundary_loops(xy: np.ndarray, edges: np.ndarray) -> None:
-    """Boundary edges must form disjoint simple loops (exact tests)."""
-    _check_duplicate_points(xy, np.unique(edges))
-    _check_touching(xy, edges)
+class _Cracks:
+    """The recorded crack faces (point pairs) that the boundary checks admit."""
+
+    def __init__(self, faces, n: int) -> None:
+        f = np.zeros((0, 2), dtype=np.int64) if faces is None else np.asarray(faces, np.int64)
+        f = f.reshape(-1, 2)
+        f = f[((f >= 0) & (f < n)).all(axis=1)]
+        self.n = n
+        self.vertices = np.unique(f)
+        s = np.sort(f, axis=1)
+        self.keys = np.unique(s[:, 0] * n + s[:, 1])
+
+    def __bool__(self) -> bool:
+        return bool(len(self.keys))
+
+    def is_vertex(self, ids: np.ndarray) -> np.ndarray:
+        return np.isin(ids, self.vertices)
+
+    def is_face(self, edges: np.ndarray) -> np.ndarray:
+        s = np.sort(edges, axis=1)
+        return np.isin(s[:, 0] * self.n + s[:, 1], self.keys)
+
+
+_NO_CRACKS = _Cracks(None, 0)
+
+
+def _check_boundary_loops(xy: np.ndarray, edges: np.ndarray, cracks: _Cracks = _NO_CRACKS):
+    """Boundary edges must form disjoint simple loops (exact tests); the two
+    faces of a recorded crack may lie on each other."""
+    _check_duplicate_points(xy, np.unique(edges), cracks)
+    _check_touching(xy, edges, cracks)
     org, cnt = np.unique(edges[:, 0], return_counts=True)
     if (cnt > 1).any():
         v = int(org[np.argmax(cnt > 1)])
@@ -260,10 +294,10 @@ def _check_boundary_loops(xy: np.ndarray, edges: np.ndarray) -> None:
             "boundary passes through it twice): the mesh is non-manifold there"
         )
         raise InvalidMeshError(msg)
-    _check_nesting(xy, edges)
+    _check_nesting(xy, edges, cracks)
 
 
-def _check_nesting(xy: np.ndarray, edges: np.ndarray) -> None:
+def _check_nesting(xy: np.ndarray, edges: np.ndarray, cracks: _Cracks = _NO_CRACKS) -> None:
     """The boundary loops must nest as the boundary of one cover of the plane.
 
     Disjoint simple loops do not yet make a valid domain: a part of the mesh
@@ -274,20 +308,31 @@ def _check_nesting(xy: np.ndarray, edges: np.ndarray) -> None:
     of every directed edge, the first kind turns one way and the second the
     other.  So ``sign(area) * (-1) ** (number of loops around it)`` must be
     the same for every loop.  The count is the parity of the crossings of a
-    ray from one vertex of the loop with the other loops (exact tests).
+    ray from one vertex of the loop with the other loops (exact tests).  A
+    crack's points lie on other loops, so the ray starts at a vertex of the
+    loop that is none (a loop of crack faces alone is not tested).
     """
     first, loop = _loops(edges)
     n_loops = len(first)
     if n_loops < 2:
         return
+    query = first
+    testable = np.ones(n_loops, dtype=bool)
+    if cracks:
+        k = len(edges)
+        cand = np.where(cracks.is_vertex(edges[:, 0]), k, np.arange(k))
+        query = np.full(n_loops, k, dtype=np.int64)
+        np.minimum.at(query, loop, cand)
+        testable = query < k
+        query = np.where(testable, query, first)
     a, b = xy[edges[:, 0], :2], xy[edges[:, 1], :2]
     origin = a[first[loop]]  # shoelace about a point of the loop: less cancellation
     u, w = a - origin, b - origin
     terms = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
     area2 = np.bincount(loop, weights=terms, minlength=n_loops)
     scale = np.bincount(loop, weights=np.abs(terms), minlength=n_loops)
-    sure = np.abs(area2) > 1e-12 * scale  # the sign is certain
-    parity = _crossings_of_others(a, b, loop, a[first]) % 2
+    sure = (np.abs(area2) > 1e-12 * scale) & testable  # the sign is certain
+    parity = _crossings_of_others(a, b, loop, a[query]) % 2
     side = np.where(area2 > 0, 1, -1) * np.where(parity == 1, -1, 1)
     if not sure.any() or np.all(side[sure] == side[sure][0]):
         return
@@ -295,7 +340,7 @@ def _check_nesting(xy: np.ndarray, edges: np.ndarray) -> None:
     kind = side[sure]
     minority = 1 if np.count_nonzero(kind == 1) < np.count_nonzero(kind == -1) else -1
     bad = int(np.flatnonzero(sure & (side == minority))[0])
-    v = int(edges[first[bad], 0])
+    v = int(edges[query[bad], 0])
     msg = (
         f"cells overlap: the boundary through point {v} {_fmt(xy[v])} lies inside another "
         "part of the mesh without bounding a hole of it, so two parts cover the same region "
@@ -343,8 +388,9 @@ def _crossings_of_others(a, b, loop, q) -> np.ndarray:
     return np.bincount(i[spans & right], minlength=len(q))
 
 
-def _check_touching(xy: np.ndarray, edges: np.ndarray) -> None:
-    """Boundary edges may meet only at a shared end point (exact tests)."""
+def _check_touching(xy: np.ndarray, edges: np.ndarray, cracks: _Cracks = _NO_CRACKS) -> None:
+    """Boundary edges may meet only at a shared end point (exact tests); the two
+    faces of a recorded crack lie on each other (the same two places)."""
     p, q = xy[edges[:, 0]], xy[edges[:, 1]]
     blo, bhi = np.minimum(p, q), np.maximum(p, q)
     i, j = box_pairs(blo, bhi)
@@ -365,6 +411,8 @@ def _check_touching(xy: np.ndarray, edges: np.ndarray) -> None:
     # With overlapping boxes, collinear segments do meet; others when they straddle.
     touch = k[((o1 * o2 <= 0) & (o3 * o4 <= 0)) | ((o1 == 0) & (o2 == 0))]
     bad = np.concatenate([touch, back])
+    if len(bad) and cracks:
+        bad = bad[~_crack_pair(p, q, edges, i[bad], j[bad], cracks)]
     if len(bad):
         r = int(bad.min())
         _raise_touching(xy, edges[i[r]], edges[j[r]])
@@ -374,11 +422,24 @@ def _fmt(p) -> str:
     return f"({float(p[0])!r}, {float(p[1])!r})"
 
 
-def _check_duplicate_points(xy: np.ndarray, ids: np.ndarray) -> None:
-    """Two boundary points at the same place: cells on either side share no edge."""
+def _crack_pair(p, q, edges, i, j, cracks: _Cracks) -> np.ndarray:
+    """Whether boundary edges i and j are two faces of a recorded crack: both
+    recorded, between the same two places (in either direction)."""
+    both = cracks.is_face(edges[i]) & cracks.is_face(edges[j])
+    same = (p[i] == p[j]).all(axis=1) & (q[i] == q[j]).all(axis=1)
+    swapped = (p[i] == q[j]).all(axis=1) & (q[i] == p[j]).all(axis=1)
+    return both & (same | swapped)
+
+
+def _check_duplicate_points(xy: np.ndarray, ids: np.ndarray, cracks: _Cracks = _NO_CRACKS):
+    """Two boundary points at the same place: cells on either side share no edge
+    (unless both are points of a recorded crack)."""
     order = np.lexsort((xy[ids, 1], xy[ids, 0]))
     p = xy[ids[order]]
     same = np.flatnonzero((p[1:] == p[:-1]).all(axis=1))
+    if len(same) and cracks:
+        crack = cracks.is_vertex(ids[order])
+        same = same[~(crack[same] & crack[same + 1])]
     if len(same):
         u, w = sorted((int(ids[order[same[0]]]), int(ids[order[same[0] + 1]])))
         msg = (

@@ -26,6 +26,7 @@ INITIAL_ARC_LENGTH = "InitialArcLength"
 CURVE_ID = "CurveId"
 REGION = "Region"
 CURVE_EDGES = "CurveEdges"
+CRACK_IDS = "CrackIds"
 
 # PointStatus values
 UNCHANGED = 0
@@ -46,6 +47,7 @@ RESULT_ARRAYS = (
     ArraySpec(ORIGINAL_CELL_ID, "cells", np.int64, "input cell id, -1 for new cells"),
     ArraySpec(REGION, "cells", np.int32, "cells connected without crossing an interface"),
     ArraySpec(CURVE_EDGES, "field", np.int64, "(point, point, curve id) of every curve edge"),
+    ArraySpec(CRACK_IDS, "field", np.int64, "curve ids of CurveEdges that are crack faces"),
 )
 
 # Output arrays an input may carry from an earlier run that the engine reads

@@ -283,6 +283,16 @@ OPTIONS: tuple[OptionSpec, ...] = (
         choices=TRANSFERS,
         advanced=True,
     ),
+    OptionSpec(
+        "crack",
+        bool,
+        False,
+        "Open the curves as cracks: their vertices are duplicated (except at tips inside the "
+        "domain) so that the cells on the two sides share no edge; both faces become boundary.",
+        cli=("--crack",),
+        vtk="Crack",
+        label="Crack",
+    ),
 )
 
 SPECS: dict[str, OptionSpec] = {spec.name: spec for spec in OPTIONS}

@@ -34,7 +34,14 @@ from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
 from .predicates import orient2d
-from .prepare import CheckedMesh, PreparedRun, chords_inside, keep_interfaces, prepare_run
+from .prepare import (
+    CheckedMesh,
+    PreparedRun,
+    chords_inside,
+    keep_interfaces,
+    prepare_run,
+    recorded_cracks,
+)
 from .quality import tri_min_angle
 from .recover import recover_chain
 from .refine import refine
@@ -372,6 +379,7 @@ def run(
     checked: CheckedMesh | None = None,
     interfaces=None,
     constraints=None,
+    cracks=None,
 ) -> InsertionResult:
     """Insert ``curves`` into a planar triangle mesh.
 
@@ -405,6 +413,11 @@ def run(
     constraints : sequence of (k, 2) or (k, 3) arrays, optional
         Polylines whose segments are mesh edges (matched by exact
         coordinates), kept the same way, numbered after the recorded ids.
+    cracks : (c,) int array, optional
+        The curve ids of ``interfaces`` that are cracks (the field data
+        ``CrackIds`` of an earlier run with ``crack=True``): their faces are
+        boundary edges, and their coincident points are not refused as a
+        crack in the mesh (see :mod:`.crack`).
 
     Returns
     -------
@@ -433,8 +446,11 @@ def run(
     t0 = time.perf_counter()
     _report(progress, "validation and length scale")
     # Validation, eq. (1), every cell's min angle, the curves: see prepare_run.
-    prepared = prepare_run(points, triangles, curves, options, RING_SCHEDULE[0], checked)
-    keep_interfaces(prepared, interfaces, constraints)
+    crack_faces = recorded_cracks(interfaces, cracks)
+    prepared = prepare_run(
+        points, triangles, curves, options, RING_SCHEDULE[0], checked, crack_faces=crack_faces
+    )
+    keep_interfaces(prepared, interfaces, constraints, cracks=cracks)
     prep = time.perf_counter() - t0
     last_error: Exception | None = None
     for rings in RING_SCHEDULE:
@@ -511,7 +527,18 @@ def _run_stages(prepared: PreparedRun, options: Options, rings: int, progress, k
         timings[stage.name] = time.perf_counter() - t
         if keep_stages:
             snapshots[stage.name] = _snapshot(prepared, band, state)
+    if options.crack:
+        _check_crack_star(state)
     return state, band, timings, snapshots
+
+
+def _check_crack_star(state: BandState) -> None:
+    """Every cell at a crack vertex must be a band cell (the opening works on
+    those alone): a crack vertex on the band's rim needs a wider band."""
+    flags = state.mesh.vflag
+    for run_ in state.curves:
+        if any(flags[v] & V_FROZEN for v in run_.chain):
+            raise BandTooSmallError("a crack vertex is on the rim of the band")
 
 
 def _band_state(prepared: PreparedRun, band: Band, options: Options) -> BandState:
@@ -552,6 +579,7 @@ def _stitch_input(prepared: PreparedRun, band: Band, state: BandState) -> Stitch
         boundary=prepared.mesh.boundary,
         kept=prepared.kept,
         first_id=prepared.first_id,
+        crack_ids=prepared.crack_ids,
     )
 
 

@@ -120,6 +120,8 @@ class PreparedRun:
     first_id: int = 0
     # Per curve, where it meets a kept interface: (arc length, (x, y)) fixed points.
     crossings: list = field(default_factory=list)
+    # The curve ids of the kept interfaces that are cracks (see :mod:`.crack`).
+    crack_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
     def domain(self) -> Domain:
@@ -134,6 +136,8 @@ def prepare_run(
     options: Options,
     rings: int,
     checked: CheckedMesh | None = None,
+    *,
+    crack_faces=None,
 ) -> PreparedRun:
     """Check the mesh and the curves, measure the mesh, find the tube around the curves.
 
@@ -150,6 +154,8 @@ def prepare_run(
 
     With ``checked`` (from an earlier run on the same, unchanged arrays) the
     mesh is not checked or measured again; only the curves are prepared.
+    ``crack_faces`` (point pairs, see :func:`recorded_cracks`) are the faces
+    of recorded cracks, which the topology check admits.
 
     Examples
     --------
@@ -174,7 +180,7 @@ def prepare_run(
     except CurveInsertError as exc:  # raised once the mesh has passed its checks
         arrays, objs, curve_error = [], [], exc
     small = _small(tris)
-    checks = Job(_topology, xy, tris, small, inline=small)
+    checks = Job(_topology, xy, tris, small, crack_faces, inline=small)
     try:
         measures = measure_mesh(xy, tris, length_scale=False, area_sums=True)
     except BaseException:
@@ -240,7 +246,7 @@ def _small(tris: np.ndarray) -> bool:
     return np.ndim(tris) != 2 or len(tris) < INLINE_BELOW
 
 
-def _topology(xy: np.ndarray, tris: np.ndarray, small: bool) -> np.ndarray | None:
+def _topology(xy: np.ndarray, tris: np.ndarray, small: bool, crack_faces=None):
     """The second core's share of :func:`prepare_run`: the conformity check.
 
     None for cells that the measuring pass refuses by their shape or type
@@ -251,7 +257,8 @@ def _topology(xy: np.ndarray, tris: np.ndarray, small: bool) -> np.ndarray | Non
     if tris.ndim != 2 or tris.shape[1] != 3 or not len(tris) or tris.dtype.kind not in "iu":
         return None
     keys = edge_keys(tris, len(xy), chunk=0 if small else _KEY_BLOCK)
-    return boundary_from_keys(xy, tris, keys, chunk=0 if small else 1 << 20)
+    chunk = 0 if small else 1 << 20
+    return boundary_from_keys(xy, tris, keys, chunk=chunk, crack_faces=crack_faces)
 
 
 def _mesh_arrays(points, triangles) -> tuple[np.ndarray, float, np.ndarray]:
@@ -471,7 +478,7 @@ def _end_length_scale(ends: np.ndarray, dom: Domain, xy, tris) -> np.ndarray:
     return out.reshape(-1, 2).max(axis=1)
 
 
-def keep_interfaces(prepared: PreparedRun, record, constraints) -> None:
+def keep_interfaces(prepared: PreparedRun, record, constraints, *, cracks=None) -> None:
     """Read the kept interfaces into ``prepared`` (``kept``, ``first_id``).
 
     ``record`` is the input's ``CurveEdges`` (an earlier run's interfaces, re-
@@ -479,7 +486,9 @@ def keep_interfaces(prepared: PreparedRun, record, constraints) -> None:
     polylines given explicitly (matched by exact coordinates, numbered after
     the recorded curve ids).  This run's curves are numbered after both.
     Where a new curve crosses, touches or ends on a kept interface, the point
-    becomes a fixed point of the curve (``crossings``).
+    becomes a fixed point of the curve (``crossings``).  ``cracks`` are the
+    recorded ids that are cracks (field data ``CrackIds``): a new curve may
+    meet a crack only at a tip (to extend it).
 
     Raises
     ------
@@ -487,7 +496,8 @@ def keep_interfaces(prepared: PreparedRun, record, constraints) -> None:
         A recorded pair that is not an edge of the mesh.
     InvalidCurveError
         A constraint segment that is not a mesh edge; a curve overlapping or
-        tangent to a kept interface.
+        tangent to a kept interface; a curve meeting a crack elsewhere than at
+        a tip.
 
     Examples
     --------
@@ -507,4 +517,83 @@ def keep_interfaces(prepared: PreparedRun, record, constraints) -> None:
         table = table[np.sort(first)]
     prepared.kept = table
     prepared.first_id = int(table[:, 2].max()) + 1 if len(table) else 0
-    prepared.crossings = kept_crossings(prepared.curves, prepared.xy, table)
+    ids = crack_id_array(cracks)
+    ids = ids[np.isin(ids, recorded[:, 2])]
+    prepared.crack_ids = ids
+    if not len(ids):
+        prepared.crossings = kept_crossings(prepared.curves, prepared.xy, table)
+        return
+    # The two faces of a crack lie on each other: the crossings see one of them.
+    crack = np.isin(table[:, 2], ids)
+    one_face = _one_face(prepared.xy, table[crack])
+    prepared.crossings = kept_crossings(
+        prepared.curves, prepared.xy, np.concatenate([table[~crack], one_face])
+    )
+    _refuse_crack_crossings(prepared, table[crack], one_face)
+
+
+def crack_id_array(cracks) -> np.ndarray:
+    """The ``CrackIds`` record as int64 curve ids (empty for None).
+
+    Raises
+    ------
+    InvalidMeshError
+        For anything but non-negative integers.
+    """
+    if cracks is None:
+        return np.zeros(0, dtype=np.int64)
+    arr = np.asarray(cracks).reshape(-1)
+    if arr.dtype.kind not in "iuf" or (arr.dtype.kind == "f" and not np.all(arr == np.round(arr))):
+        msg = f"the input's field data 'CrackIds' must be integer curve ids, got {arr.dtype}"
+        raise InvalidMeshError(msg)
+    if (arr < 0).any():
+        raise InvalidMeshError("the input's field data 'CrackIds' holds a negative curve id")
+    return np.unique(arr.astype(np.int64))
+
+
+def recorded_cracks(record, cracks) -> np.ndarray | None:
+    """The point pairs of the recorded crack faces: the rows of ``record``
+    (``CurveEdges``) whose curve id is in ``cracks`` (``CrackIds``); None if there
+    are none.  A malformed record gives None here (its own check names it).
+
+    Examples
+    --------
+    >>> recorded_cracks([[0, 1, 0], [2, 3, 1], [4, 5, 1]], [1]).tolist()
+    [[2, 3], [4, 5]]
+    """
+    ids = crack_id_array(cracks)
+    if record is None or not len(ids):
+        return None
+    arr = np.asarray(record)
+    if arr.ndim != 2 or arr.shape[1] != 3 or arr.dtype.kind not in "iuf":
+        return None
+    arr = arr.astype(np.int64)
+    return arr[np.isin(arr[:, 2], ids), :2]
+
+
+def _one_face(xy: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Of the crack face rows, one per pair of places (the first)."""
+    a, b = xy[rows[:, 0]], xy[rows[:, 1]]
+    swap = (a[:, 0] > b[:, 0]) | ((a[:, 0] == b[:, 0]) & (a[:, 1] > b[:, 1]))
+    lo, hi = np.where(swap[:, None], b, a), np.where(swap[:, None], a, b)
+    _, first = np.unique(np.column_stack([lo, hi, rows[:, 2]]), axis=0, return_index=True)
+    return rows[np.sort(first)]
+
+
+def _refuse_crack_crossings(prepared: PreparedRun, faces: np.ndarray, one_face) -> None:
+    """A new curve may meet a crack only at a tip (a crack vertex that is one
+    point: the open end inside the domain), where it extends the crack."""
+    xy = prepared.xy
+    places, count = np.unique(xy[np.unique(faces[:, :2])], axis=0, return_counts=True)
+    tips = places[count == 1]  # elsewhere on a crack two or more points coincide
+    met = kept_crossings(prepared.curves, xy, one_face)
+    for k, found in enumerate(met):
+        for _, (x, y) in found:
+            if ((tips[:, 0] == x) & (tips[:, 1] == y)).any():
+                continue
+            msg = (
+                f"curve {k} meets a crack at ({x:.10g}, {y:.10g}), which is not a tip of it: a "
+                "crack's faces are boundary, and a curve may start or end on a crack only at "
+                "its tip (to extend it); crossing a crack or ending on its face is not supported"
+            )
+            raise InvalidCurveError(msg)
