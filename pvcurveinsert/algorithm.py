@@ -216,6 +216,12 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
                     "on one process (or insert without constraints)"
                 )
                 return self._fail(InvalidOptionError(msg))
+            if self.GetCrack():
+                msg = (
+                    "Crack is not supported under MPI yet: run the filter on one process "
+                    "(or insert without Crack)"
+                )
+                return self._fail(InvalidOptionError(msg))
             return self._request_data_mpi(Comm(controller), mesh, curve, outputs)
         state = mesh_state(mesh)
         if self._checked is not None and self._checked[0] != state:

@@ -423,12 +423,27 @@ def _fmt(p) -> str:
 
 
 def _crack_pair(p, q, edges, i, j, cracks: _Cracks) -> np.ndarray:
-    """Whether boundary edges i and j are two faces of a recorded crack: both
-    recorded, between the same two places (in either direction)."""
+    """Whether boundary edges i and j meet only as a crack's faces may: both
+    recorded faces between the same two places (in either direction), or
+    meeting at one place only, where a point of each is a crack point (the
+    two copies of a crack vertex, each in its own fan)."""
     both = cracks.is_face(edges[i]) & cracks.is_face(edges[j])
     same = (p[i] == p[j]).all(axis=1) & (q[i] == q[j]).all(axis=1)
     swapped = (p[i] == q[j]).all(axis=1) & (q[i] == p[j]).all(axis=1)
-    return both & (same | swapped)
+    ok = both & (same | swapped)
+    ends_i, ends_j = (p[i], q[i]), (p[j], q[j])
+    ids_i, ids_j = (edges[i, 0], edges[i, 1]), (edges[j, 0], edges[j, 1])
+    collinear = (orient2d_array(p[i], q[i], p[j]) == 0) & (orient2d_array(p[i], q[i], q[j]) == 0)
+    for a in range(2):
+        for b in range(2):
+            at = (ends_i[a] == ends_j[b]).all(axis=1)
+            at &= cracks.is_vertex(ids_i[a]) & cracks.is_vertex(ids_j[b])
+            # From the place they share, collinear edges must run apart.
+            di = ends_i[1 - a] - ends_i[a]
+            dj = ends_j[1 - b] - ends_j[b]
+            apart = (di * dj).sum(axis=1) < 0
+            ok |= at & (~collinear | apart)
+    return ok
 
 
 def _check_duplicate_points(xy: np.ndarray, ids: np.ndarray, cracks: _Cracks = _NO_CRACKS):

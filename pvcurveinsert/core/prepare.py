@@ -582,10 +582,16 @@ def _one_face(xy: np.ndarray, rows: np.ndarray) -> np.ndarray:
 
 def _refuse_crack_crossings(prepared: PreparedRun, faces: np.ndarray, one_face) -> None:
     """A new curve may meet a crack only at a tip (a crack vertex that is one
-    point: the open end inside the domain), where it extends the crack."""
+    point: the open end inside the domain), where it extends the crack; and a
+    curve end a hair off a tip (rounded coordinates: a float32 mesh) would
+    start a second crack beside it, so it is refused with the tip's place."""
     xy = prepared.xy
-    places, count = np.unique(xy[np.unique(faces[:, :2])], axis=0, return_counts=True)
-    tips = places[count == 1]  # elsewhere on a crack two or more points coincide
+    ids = np.unique(faces[:, :2])
+    _, first, inverse, count = np.unique(
+        xy[ids], axis=0, return_index=True, return_inverse=True, return_counts=True
+    )
+    tip_ids = ids[first[count == 1]]  # elsewhere on a crack two or more points coincide
+    tips = xy[tip_ids]
     met = kept_crossings(prepared.curves, xy, one_face)
     for k, found in enumerate(met):
         for _, (x, y) in found:
@@ -597,3 +603,24 @@ def _refuse_crack_crossings(prepared: PreparedRun, faces: np.ndarray, one_face) 
                 "its tip (to extend it); crossing a crack or ending on its face is not supported"
             )
             raise InvalidCurveError(msg)
+    if not len(tips):
+        return
+    near = _NEAR_TIP * prepared.measures.length_scale[tip_ids]
+    for k, c in enumerate(prepared.curves):
+        if c.closed:
+            continue
+        for end in c.xy(np.array([0.0, c.length])):
+            d = np.hypot(tips[:, 0] - end[0], tips[:, 1] - end[1])
+            j = int(np.argmin(d))
+            if 0.0 < d[j] < near[j]:
+                msg = (
+                    f"curve {k} ends at ({end[0]:.17g}, {end[1]:.17g}), {d[j]:.3g} from the crack "
+                    f"tip at ({tips[j, 0]:.17g}, {tips[j, 1]:.17g}) but not on it: to extend the "
+                    "crack, start the curve exactly at the tip (a float32 mesh rounds it)"
+                )
+                raise InvalidCurveError(msg)
+
+
+# A curve end closer than this many length scales to a crack tip, but not on
+# it, is refused (the insertion's vertex reuse distance).
+_NEAR_TIP = 0.05

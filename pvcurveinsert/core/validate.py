@@ -155,6 +155,7 @@ def check_result(
     curve=None,
     curve_tolerance: float | None = None,
     in_interfaces=None,
+    crack: bool = False,
 ) -> None:
     """Raise :class:`InvalidResultError` if ``result`` breaks the output contract.
 
@@ -180,6 +181,14 @@ def check_result(
         ``constraints``, as rows of input point, input point, curve id): each
         must survive, as an output edge or a chain of output edges along the
         same segment, and be in the output's ``CurveEdges`` with its id.
+    crack : bool, default: False
+        The result was made with ``crack=True``: its boundary is the input's
+        plus the crack faces recorded in ``CurveEdges`` (the ids in
+        ``CrackIds``).  Every output boundary edge off the input boundary
+        must be such a face, every recorded face a boundary edge, and the
+        faces must come in pairs on each other (the two sides of the crack).
+        An input interface edge may end at a copy of its point made by the
+        opening (at the same place).
 
     Raises
     ------
@@ -225,11 +234,13 @@ def check_result(
     tol = ON_BOUNDARY_ULPS * _EPS * _magnitude(in_xy)
     be_in = boundary_edges(ccw_in)
     _check_area(in_xy - origin, ccw_in, out_xy - origin, ccw_out, be_in, tol)
-    _check_boundary(in_xy, be_in, out_xy, ccw_out, opid, tol)
+    faces = _crack_faces(result, out_xy, ccw_out) if crack else None
+    _check_boundary(in_xy, be_in, out_xy, ccw_out, opid, tol, faces)
     _check_locality(in_points, in_tris, result, in_point_data or {}, in_cell_data or {})
     chains = _check_chains(result)
     if in_interfaces is not None and len(in_interfaces):
-        _check_interfaces(in_xy, result, np.asarray(in_interfaces, dtype=np.int64), tol)
+        table = np.asarray(in_interfaces, dtype=np.int64)
+        _check_interfaces(in_xy, result, table, tol, crack=crack)
     if curve is not None:
         curves = [curve] if not isinstance(curve, Sequence) else list(curve)
         boundary = (in_xy[be_in], tol)
@@ -288,7 +299,38 @@ def _check_area(in_rel, in_tris, out_rel, tris, be, tol) -> None:
         _fail(f"total area changed from {a_in!r} to {a_out!r}")
 
 
-def _check_boundary(in_xy, be_in, out_xy, tris, opid, tol) -> None:
+def _crack_faces(result, xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """The output's crack faces as undirected keys ``min * n + max``, checked:
+    recorded, boundary edges, and in pairs lying on each other."""
+    n = len(xy)
+    rec = np.asarray(result.field_data.get(names.CURVE_EDGES, np.zeros((0, 3))), dtype=np.int64)
+    rec = rec.reshape(-1, 3)
+    ids = np.asarray(result.field_data.get(names.CRACK_IDS, np.zeros(0)), dtype=np.int64)
+    faces = rec[np.isin(rec[:, 2], ids.reshape(-1)), :2]
+    if not len(faces):
+        _fail(f"crack mode: the result records no crack faces ({names.CRACK_IDS} in CurveEdges)")
+    be = boundary_edges(tris)
+    bkeys = np.sort(be, axis=1)
+    bkeys = bkeys[:, 0] * n + bkeys[:, 1]
+    fs = np.sort(faces, axis=1)
+    fkeys = np.unique(fs[:, 0] * n + fs[:, 1])
+    inner = np.flatnonzero(~np.isin(fkeys, bkeys))
+    if len(inner):
+        e = [int(fkeys[inner[0]] // n), int(fkeys[inner[0]] % n)]
+        _fail(f"crack face {e} is not a boundary edge: the crack is not open there")
+    on = be[np.isin(bkeys, fkeys)]  # directed: each face's partner runs the other way
+    fwd = np.column_stack([xy[on[:, 0]], xy[on[:, 1]]])
+    back = np.column_stack([xy[on[:, 1]], xy[on[:, 0]]])
+    _, inv = np.unique(np.concatenate([fwd, back]), axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    found = np.isin(inv[len(on) :], inv[: len(on)])
+    if not found.all():
+        e = on[np.flatnonzero(~found)[0]].tolist()
+        _fail(f"crack face {e} has no face on the other side lying on it: the crack is one-sided")
+    return fkeys
+
+
+def _check_boundary(in_xy, be_in, out_xy, tris, opid, tol, faces=None) -> None:
     """The boundary is the same point set, up to points added on it.
 
     Each output boundary edge lies on the input boundary (its ends and its
@@ -297,9 +339,13 @@ def _check_boundary(in_xy, be_in, out_xy, tris, opid, tol) -> None:
     boundary vertex or lies on an output boundary edge (a vertex of a
     straight run may be removed).  With every cell positively oriented and
     manifold, the output then covers the input's domain once: its direction
-    and length need no check of their own.
+    and length need no check of their own.  ``faces`` (crack mode): the keys
+    of the checked crack faces, which are boundary off the input's boundary.
     """
-    be_out = boundary_edges(tris)
+    be_all = be_out = boundary_edges(tris)
+    if faces is not None:
+        s = np.sort(be_out, axis=1)
+        be_out = be_out[~np.isin(s[:, 0] * len(out_xy) + s[:, 1], faces)]
     a_in, b_in = in_xy[be_in[:, 0]], in_xy[be_in[:, 1]]
     a_out, b_out = out_xy[be_out[:, 0]], out_xy[be_out[:, 1]]
     vert = np.unique(be_out)
@@ -320,14 +366,15 @@ def _check_boundary(in_xy, be_in, out_xy, tris, opid, tol) -> None:
     kept = np.flatnonzero(opid >= 0)
     back[opid[kept]] = kept
     on_out = np.zeros(len(out_xy), dtype=bool)
-    on_out[vert] = True
+    on_out[np.unique(be_all)] = True  # (crack faces too: an input crack stays one)
     mine = back[in_vert]
     lost = in_vert[(mine < 0) | ~on_out[np.maximum(mine, 0)]]
     if len(lost):
-        far = np.flatnonzero(~within(in_xy[lost], a_out, b_out, tol))
+        a_all, b_all = out_xy[be_all[:, 0]], out_xy[be_all[:, 1]]
+        far = np.flatnonzero(~within(in_xy[lost], a_all, b_all, tol))
         if len(far):
             v = int(lost[far[0]])
-            d, _ = nearest_segment(in_xy[[v]], a_out, b_out)
+            d, _ = nearest_segment(in_xy[[v]], a_all, b_all)
             _fail(
                 f"input boundary point {v} {in_xy[v].tolist()} is not on the output boundary "
                 f"({d[0]:.3g} from it): the domain changed"
@@ -473,7 +520,7 @@ def _check_array(what, key, arr, outs, count, rows, src) -> None:
 
 
 # ----------------------------------------------------------------------------- chains
-def _check_interfaces(in_xy, result, table: np.ndarray, tol: float) -> None:
+def _check_interfaces(in_xy, result, table: np.ndarray, tol: float, crack: bool = False) -> None:
     """Every input interface edge survives: the same two points (unmoved) joined by
     an output edge, or by a chain of output edges through new points on the
     segment; and the output's ``CurveEdges`` records it with its curve id."""
@@ -503,9 +550,12 @@ def _check_interfaces(in_xy, result, table: np.ndarray, tol: float) -> None:
     es = np.sort(ends, axis=1)
     direct = np.isin(es[:, 0] * n + es[:, 1], mesh_keys)
     pieces, ids = [es[direct]], [table[direct, 2]]
+    copies = _copies(out_xy, opid) if crack else {}
     for row in np.flatnonzero(~direct).tolist():  # split edges: few, one at a time
         oa, ob = (int(v) for v in ends[row])
-        found = _interface_pieces(out_xy, opid, mesh_keys, oa, ob, tol)
+        found = _opened_edge(copies, mesh_keys, n, out_xy, oa, ob) if crack else None
+        if found is None:
+            found = _interface_pieces(out_xy, opid, mesh_keys, oa, ob, tol)
         if found is None:
             a, b, c = (int(v) for v in table[row])
             _fail(
@@ -522,6 +572,28 @@ def _check_interfaces(in_xy, result, table: np.ndarray, tol: float) -> None:
         _fail(
             f"interface {int(cc[missing[0]])}: the output edge ({p}, {q}) is not in its CurveEdges"
         )
+
+
+def _copies(xy: np.ndarray, opid: np.ndarray) -> dict:
+    """The new points (a crack's copies among them) by their exact place."""
+    out: dict = {}
+    for v in np.flatnonzero(opid < 0).tolist():
+        out.setdefault((float(xy[v, 0]), float(xy[v, 1])), []).append(v)
+    return out
+
+
+def _opened_edge(copies: dict, mesh_keys, n: int, xy, a: int, b: int):
+    """The edge a-b as an output edge between a or a copy of it and b or a copy
+    (an interface edge at a crack vertex that the opening duplicated)."""
+    alts_a = [a, *copies.get((float(xy[a, 0]), float(xy[a, 1])), [])]
+    alts_b = [b, *copies.get((float(xy[b, 0]), float(xy[b, 1])), [])]
+    for p in alts_a:
+        for q in alts_b:
+            key = min(p, q) * n + max(p, q)
+            at = min(int(np.searchsorted(mesh_keys, key)), len(mesh_keys) - 1)
+            if p != q and len(mesh_keys) and mesh_keys[at] == key:
+                return [(p, q)]
+    return None
 
 
 def _interface_pieces(xy, opid, mesh_keys, a: int, b: int, tol: float):

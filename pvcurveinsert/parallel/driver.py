@@ -69,6 +69,12 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     >>> out.GetNumberOfCells(), result.statistics["MPIRanks"]
     (134, 1)
     """
+    if options.crack:  # every rank has the same options: all raise, none waits
+        msg = (
+            "crack=True is not supported under MPI yet: run the insertion on one process "
+            "(the crack vertices' stars may span several pieces)"
+        )
+        raise errors.InvalidOptionError(msg)
     t0 = time.perf_counter()
     phase = _Phases(comm)
     piece = phase(Piece, mesh)
