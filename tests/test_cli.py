@@ -218,6 +218,7 @@ def test_every_insertion_flag_reaches_insert_curve(files, tmp_path, monkeypatch,
             "7",
             "--cell-data-transfer",
             "parent",
+            "--crack",
             "--no-progress",
         ]
     )
@@ -236,6 +237,7 @@ def test_every_insertion_flag_reaches_insert_curve(files, tmp_path, monkeypatch,
         "min_angle": 20.0,
         "max_refinement_points": 7,
         "cell_data_transfer": "parent",
+        "crack": True,
         "progress_bar": False,
     }
     assert {k: seen[k] for k in expected} == expected

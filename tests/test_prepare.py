@@ -144,9 +144,9 @@ def test_a_run_leaves_the_cyclic_collector_alone(square, enabled):
     seen = []
     real = pipeline.prepare_run
 
-    def spy(*args):
+    def spy(*args, **kwargs):
         seen.append(gc.isenabled())
-        return real(*args)
+        return real(*args, **kwargs)
 
     was = gc.isenabled()
     (gc.enable if enabled else gc.disable)()

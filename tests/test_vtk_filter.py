@@ -476,6 +476,7 @@ def test_every_option_has_a_setter_and_getter_with_modified_only_on_change():
         "MinAngle": 20.0,
         "MaxRefinementPoints": 10,
         "CellDataTransfer": "parent",
+        "Crack": 1,
     }
     assert len(new_values) == len(Options.names())
     for name, value in new_values.items():
