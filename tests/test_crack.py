@@ -8,13 +8,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 import pyvista as pv
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 from shapes import circle, square_mesh
 
 import pvcurveinsert
 from pvcurveinsert import cli
 from pvcurveinsert.core import names
 from pvcurveinsert.core.curve import Curve
-from pvcurveinsert.core.errors import InvalidCurveError, InvalidMeshError, InvalidOptionError
+from pvcurveinsert.core.errors import (
+    CurveInsertError,
+    InvalidCurveError,
+    InvalidMeshError,
+    InvalidOptionError,
+)
 from pvcurveinsert.core.meshcheck import boundary_from_keys, edge_keys
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
@@ -173,12 +180,52 @@ def test_a_one_edge_crack_between_two_tips_is_refused(square):
         crack_run(square, np.array([[0.5, 0.5], [0.52, 0.51]]))
 
 
+@pytest.mark.parametrize("line", [[[0.0, 0.0], [1.0, 0.0]], [[0.0, 0.0], [0.0, 1.0]]])
+def test_a_crack_along_the_boundary_is_refused(square, line):
+    with pytest.raises(InvalidCurveError, match="runs along the domain boundary"):
+        crack_run(square, np.array(line))
+
+
+def test_a_crack_touching_the_boundary_at_an_inner_vertex_is_refused(square):
+    with pytest.raises(InvalidCurveError, match="touches the domain boundary"):
+        crack_run(square, np.array([(0.0, 0.01), (0.01, 1.0), (0.0, 0.0)]))
+
+
 def test_crack_false_changes_nothing(square):
     pts, tris = square
     a = run(pts, tris, [B2B], Options(kind="polyline"))
     b = run(pts, tris, [B2B], Options(kind="polyline", crack=False))
     assert np.array_equal(a.triangles, b.triangles) and np.array_equal(a.points, b.points)
     assert names.CRACK_IDS not in a.field_data
+
+
+coordinate = st.integers(-10, 110).map(lambda k: k / 100.0)  # corners and sides hit too
+
+
+@pytest.mark.filterwarnings("ignore")  # clipped curves, quality: not what is tested
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(st.tuples(coordinate, coordinate), min_size=2, max_size=4),
+    st.sampled_from(["spline", "polyline"]),
+)
+def test_random_cracks_are_valid_and_grow_the_boundary_by_twice_their_length(square, control, kind):
+    """Random open curves, clipped where they leave the square: a valid cracked
+    mesh whose boundary grows by twice the chains' length, or a clear error."""
+    pts, tris = square
+    ctrl = np.array(control)
+    try:  # what the crack adds is tested: the plain insertion must be valid first
+        check_result(pts, tris, run(pts, tris, [ctrl], Options(kind=kind)), crack=False)
+    except CurveInsertError:
+        assume(False)
+    try:
+        res = run(pts, tris, [ctrl], Options(kind=kind, crack=True))
+    except CurveInsertError as exc:  # a self-crossing or degenerate curve: said so
+        assert not isinstance(exc, InvalidResultError)
+        return
+    check_result(pts, tris, res, curve=Curve(ctrl, kind=kind), crack=True)
+    chains = sum(length(res.curve_points[np.asarray(line)]) for line in res.curve_lines)
+    grown = boundary_length(res.points, res.triangles) - boundary_length(pts, tris)
+    assert grown == pytest.approx(2.0 * chains, rel=1e-9, abs=1e-12)
 
 
 # ----------------------------------------------------------------------------- sequential

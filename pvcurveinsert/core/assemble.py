@@ -390,7 +390,9 @@ def _open_cracks(ctx, out_tris, out_points, band_rows, chains, local_to_out, tab
     record with every edge as it now is and both faces of each crack edge."""
     out_chains = [local_to_out[c] for c in chains]
     ids = [ctx.first_id + k for k in range(len(chains))]
-    opened = open_cracks(out_tris, len(out_points), band_rows, out_chains, ids, orientation)
+    opened = open_cracks(
+        out_tris, len(out_points), band_rows, out_chains, ids, orientation, points=out_points
+    )
     points = np.concatenate([out_points, out_points[opened.copied]])
     mine = np.isin(table[:, 2], ids)
     table = np.concatenate([opened.remap_edges(table[~mine]), opened.faces])

@@ -131,6 +131,7 @@ def open_cracks(
     chains: Sequence[np.ndarray],
     curve_ids: Sequence[int],
     orientation: int = 1,
+    points: np.ndarray | None = None,
 ) -> OpenedCracks:
     """Duplicate the crack vertices so that the cells on the two sides share no edge.
 
@@ -148,6 +149,8 @@ def open_cracks(
         The curve id of each chain (the ``CurveEdges`` id).
     orientation : {1, -1}
         1 if the cells are counter-clockwise, -1 if clockwise.
+    points : (n, 2|3) float array, optional
+        The output points, for the messages.
 
     Returns
     -------
@@ -157,7 +160,8 @@ def open_cracks(
     ------
     InvalidCurveError
         A crack edge whose two ends both stay single points (a one-edge crack with
-        both tips inside the domain): nothing can open it.
+        both tips inside the domain): nothing can open it.  A crack along the
+        domain boundary, or touching it at an inner vertex.
     """
     tris = triangles
     rows = np.unique(np.asarray(band_rows, dtype=np.int64))
@@ -181,7 +185,7 @@ def open_cracks(
     new_vertex = sector_id[inverse]  # per node
     moved = np.flatnonzero(new_vertex != nodes.vertex)
     tris[rows[nodes.row[moved]], nodes.corner[moved]] = new_vertex[moved]
-    faces, lefts = _faces(nodes, rows, new_vertex, edges, chains)
+    faces, lefts = _faces(nodes, new_vertex, edges, chains, _Where(points))
     out = OpenedCracks(
         triangles=tris,
         copied=owner[extra],
@@ -203,30 +207,48 @@ def _chain_edges(chains, curve_ids) -> np.ndarray:
     return np.concatenate(parts) if parts else np.zeros((0, 3), dtype=np.int64)
 
 
-def _faces(nodes: _Nodes, rows, new_vertex, edges, chains):
+class _Where:
+    """A point's place for the messages: ``point 7 at (0.5, 0.25)``."""
+
+    def __init__(self, points) -> None:
+        self.points = points
+
+    def __call__(self, v: int) -> str:
+        if self.points is None:
+            return f"point {v}"
+        x, y = (float(c) for c in self.points[v][:2])
+        return f"point {v} at ({x:.10g}, {y:.10g})"
+
+
+def _faces(nodes: _Nodes, new_vertex, edges, chains, where: _Where):
     """Both faces of each crack edge, and each chain's vertices on its left face."""
     n = nodes.n
     a, b = edges[:, 0], edges[:, 1]
     # The node of a in the cell on the chain's left (a -> b counter-clockwise) and right.
     key_left = _lookup(nodes.vertex * n + nodes.after, a * n + b)
     key_right = _lookup(nodes.vertex * n + nodes.before, a * n + b)
-    if (key_left < 0).any():  # pragma: no cover - a chain edge is a band edge
-        raise AssertionError("a crack edge has no cell on its left")
+    one_sided = np.flatnonzero((key_left < 0) | (key_right < 0))
+    if len(one_sided):  # an edge of the domain's boundary: there is nothing to open
+        e = int(one_sided[0])
+        msg = (
+            f"crack curve {int(edges[e, 2])} runs along the domain boundary (its edge from "
+            f"{where(int(a[e]))} to {where(int(b[e]))} has cells on one side only): a crack "
+            "must run inside the domain; keep the curve off the boundary, or insert it without "
+            "crack"
+        )
+        raise InvalidCurveError(msg)
     la = new_vertex[key_left]
     lb = new_vertex[nodes.node_of(nodes.row[key_left], b)]
-    has_right = key_right >= 0
-    ra = la.copy()
-    rb = lb.copy()
-    ra[has_right] = new_vertex[key_right[has_right]]
-    rb[has_right] = new_vertex[nodes.node_of(nodes.row[key_right[has_right]], b[has_right])]
-    shut = np.flatnonzero(has_right & (la == ra) & (lb == rb))
+    ra = new_vertex[key_right]
+    rb = new_vertex[nodes.node_of(nodes.row[key_right], b)]
+    shut = np.flatnonzero((la == ra) & (lb == rb))
     if len(shut):
         e = int(shut[0])
         msg = (
-            f"crack curve {int(edges[e, 2])}: its edge ({int(a[e])}, {int(b[e])}) has both ends "
-            "inside the domain as tips, so duplicating its vertices cannot open it (a crack of "
-            "one edge between two interior tips); make the crack longer than the local length "
-            "scale, or reach the boundary"
+            f"crack curve {int(edges[e, 2])}: its edge from {where(int(a[e]))} to "
+            f"{where(int(b[e]))} has both ends inside the domain as tips, so duplicating its "
+            "vertices cannot open it (a crack of one edge between two interior tips); make the "
+            "crack longer than the local length scale, or reach the boundary"
         )
         raise InvalidCurveError(msg)
     faces = []
@@ -237,12 +259,32 @@ def _faces(nodes: _Nodes, rows, new_vertex, edges, chains):
         cid = edges[at, 2] if k else 0
         sl = slice(at, at + k)
         left = np.column_stack([la[sl], lb[sl], np.full(k, cid)])
-        right = np.column_stack([ra[sl], rb[sl], np.full(k, cid)])[has_right[sl]]
+        right = np.column_stack([ra[sl], rb[sl], np.full(k, cid)])
         faces += [left, right]
+        _check_one_face(la[sl], lb[sl], c, cid, where)
         lefts.append(np.append(la[sl], lb[sl][-1:]) if k else c.copy())
         at += k
     table = np.concatenate(faces) if faces else np.zeros((0, 3), dtype=np.int64)
     return table.astype(np.int64), lefts
+
+
+def _check_one_face(la, lb, chain: np.ndarray, cid, where: _Where) -> None:
+    """The chain's left face must be one chain of edges: at each inner vertex the
+    incoming edge's left copy is the outgoing one's.  It is not where the crack
+    touches the boundary (or another crack) at an inner vertex: the sides there
+    are split further, and no single polyline is the crack's face."""
+    closed = len(chain) > 2 and chain[0] == chain[-1]
+    inc = np.concatenate([lb[-1:], lb[:-1]]) if closed else lb[:-1]
+    out = la if closed else la[1:]
+    split = np.flatnonzero(inc != out)
+    if len(split):
+        v = int(chain[split[0] + (0 if closed else 1)])
+        msg = (
+            f"crack curve {int(cid)} touches the domain boundary or another crack at its inner "
+            f"{where(v)}, which splits its sides there: not supported, keep the crack off the "
+            "boundary but at its ends"
+        )
+        raise InvalidCurveError(msg)
 
 
 def _lookup(keys: np.ndarray, want: np.ndarray) -> np.ndarray:
