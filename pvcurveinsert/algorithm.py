@@ -32,7 +32,7 @@ from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm, vtkStreamingDemandD
 from .core.errors import CurveInsertError, InternalError, InvalidOptionError
 from .core.options import OPTIONS, Options, OptionSpec
 from .parallel import Comm, global_controller, insert_curve_mpi
-from .vtkio import insert_curve_vtk, mesh_state
+from .vtkio import insert_curve_vtk, mesh_state, with_curve_kinds
 
 _DEFAULTS = Options()
 
@@ -265,7 +265,9 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
         try:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                *produced, result = insert_curve_mpi(comm, mesh, curve, self.GetOptions())
+                *produced, result = insert_curve_mpi(
+                    comm, mesh, curve, with_curve_kinds(self.GetOptions(), curve)
+                )
         except Exception as exc:  # the same class and message on every rank
             return self._fail(exc)
         self._forward(caught)

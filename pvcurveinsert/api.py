@@ -12,7 +12,13 @@ from .core.options import OPTIONS, Options, numpydoc_parameters
 from .core.pipeline import run
 from .core.result import InsertionResult
 from .progress import ProgressBar
-from .vtkio import curve_arrays, interface_record, mesh_to_arrays, result_to_vtk
+from .vtkio import (
+    curve_arrays,
+    interface_record,
+    mesh_to_arrays,
+    result_to_vtk,
+    with_curve_kinds,
+)
 
 # Where insert_curve's docstring lists the options, made from the schema.
 _OPTIONS_MARK = "    (the options: filled in from pvcurveinsert.core.options.OPTIONS on import)\n"
@@ -23,8 +29,8 @@ def insert_curve(
     curve,
     *,
     constraints=None,
-    kind: str = "spline",
-    closed: bool | None = None,
+    kind: str | Sequence[str] = "spline",
+    closed: bool | None | Sequence[bool | None] = None,
     length_scale_factor: float = 1.0,
     max_chord_error: float = 0.0,
     removal_factor: float = 0.5,
@@ -98,6 +104,7 @@ def insert_curve(
     """
     given = locals()  # the keywords are the schema's (tests/test_options.py checks them)
     options = Options(**{spec.name: given[spec.name] for spec in OPTIONS})
+    options = with_curve_kinds(options, curve)  # a polyline's CurveKind cell array
     curves = curve_arrays(curve)
     kept = curve_arrays(constraints) if constraints is not None else None
     points, triangles, point_data, cell_data = mesh_to_arrays(mesh)

@@ -1,7 +1,7 @@
 """The ``pvcurveinsert`` command line.
 
     pvcurveinsert demo [--size coarse|medium|fine] [-o OUT] [--screenshot PNG] [--report PNG]
-    pvcurveinsert insert MESH CURVE -o OUT [options] [--screenshot PNG] [--report PNG]
+    pvcurveinsert insert MESH CURVE [CURVE ...] -o OUT [options] [--screenshot PNG] [--report PNG]
     pvcurveinsert paraview-setup [--pvpython PATH] [--uninstall]
 
 ``demo`` runs Example 1 of the paper (the cubic through (0, 0.5), (0.3, 0.4),
@@ -10,7 +10,10 @@ prints our Table 1 row beside the paper's.  ``insert`` reads any mesh PyVista
 or meshio reads and a curve given as a text/CSV file of control points (2 or 3
 columns, optional header line, comma or whitespace separated, ``#`` comments)
 or as a VTK polyline file (``.vtp``, ``.vtk``), and writes the result in the
-format of OUT's extension.  ``paraview-setup`` makes ParaView's own Python
+format of OUT's extension.  Several CURVE files, several blocks of a text file
+(separated by blank lines) and several lines of a VTK file are a curve network
+inserted in one call (see :func:`read_curves`); ``--kind`` is given once for
+every curve or once per curve, in that order.  ``paraview-setup`` makes ParaView's own Python
 import this package and load the plugin (:mod:`pvcurveinsert.paraview_setup`).
 Errors are one line on stderr and exit code 2.
 """
@@ -135,9 +138,11 @@ def build_parser() -> argparse.ArgumentParser:
     insert.add_argument(
         "curve",
         type=Path,
+        nargs="+",
         metavar="CURVE",
-        help="control points: text/CSV with 2 or 3 columns (optional header), or a VTK "
-        "polyline (.vtp .vtk)",
+        help="control points: text/CSV with 2 or 3 columns (optional header; blank lines "
+        "separate curves), or a VTK polyline (.vtp .vtk; one curve per line cell, an optional "
+        "cell array CurveKind gives each line's kind); several files are curves of one call",
     )
     insert.add_argument(
         "-o", "--output", type=Path, required=True, metavar="OUT", help="result mesh file"
@@ -204,8 +209,12 @@ def _add_option(group, spec: OptionSpec) -> None:
         group.add_argument(*spec.cli, dest=spec.name, action=action, help=doc)
     elif spec.choices:
         doc = f"{spec.doc} (default: {spec.default})"
+        extra = {}
+        if spec.per_curve:
+            doc += "; give it once for every curve, or once per curve in the curves' order"
+            extra["action"] = _OncePerCurve
         group.add_argument(
-            *spec.cli, dest=spec.name, choices=spec.choices, default=spec.default, help=doc
+            *spec.cli, dest=spec.name, choices=spec.choices, default=spec.default, help=doc, **extra
         )
     else:
         doc = f"{spec.doc} (range {spec.range_text()}, default: {spec.default})"
@@ -220,8 +229,30 @@ def _add_option(group, spec: OptionSpec) -> None:
 
 
 def option_values(args: argparse.Namespace) -> dict:
-    """The keywords of :func:`~pvcurveinsert.insert_curve` that the parsed flags give."""
-    return {spec.name: getattr(args, spec.name) for spec in OPTIONS}
+    """The keywords of :func:`~pvcurveinsert.insert_curve` that the parsed flags give.
+
+    A per-curve flag given once is the one value for every curve; given
+    several times, the tuple of its values, one per curve.
+    """
+    values = {spec.name: getattr(args, spec.name) for spec in OPTIONS}
+    for spec in OPTIONS:
+        value = values[spec.name]
+        if spec.per_curve and isinstance(value, tuple):
+            values[spec.name] = value[0] if len(value) == 1 else value
+    return values
+
+
+class _OncePerCurve(argparse.Action):
+    """``--kind A`` for every curve, or ``--kind A --kind B ...`` one per curve, in order.
+
+    Stores a tuple of the values given (the default stays as it is until the
+    flag is given); :func:`option_values` turns a one-value tuple into that value.
+    """
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        given = getattr(namespace, self.dest)
+        given = given if isinstance(given, tuple) else ()
+        setattr(namespace, self.dest, (*given, values))
 
 
 def _add_common(parser: argparse.ArgumentParser) -> None:
@@ -301,7 +332,7 @@ def _check_output(path: Path | None) -> None:
 def _run_insert(args: argparse.Namespace) -> int:
     _check_output(args.output)
     mesh = read_mesh(args.mesh, quiet=args.quiet)
-    curve = read_curve(args.curve)
+    curve = read_curves(args.curve, args)
     if args.constraints is not None:
         args.constraint_data = read_curve(args.constraints)
     out, line = _insert(mesh, curve, args)
@@ -403,12 +434,40 @@ def read_mesh(path: Path, *, quiet: bool = False):
     return _drop_lower_dimensional_cells(mesh, path, quiet)
 
 
+def read_curves(paths: Sequence[Path], args: argparse.Namespace | None = None):
+    """The curves of the ``insert`` command's CURVE files, as one curve input.
+
+    One file is :func:`read_curve`'s answer, as it is (a polyline dataset keeps
+    its ``CurveKind`` cell array).  Several files are their curves in order:
+    a list of ``(n, 2|3)`` arrays, file after file.  A ``CurveKind`` array of
+    a VTK file then still gives its lines' kinds, unless ``--kind`` was given
+    (the other files' curves take the default kind); ``args.kind`` is set to
+    the per-curve tuple.
+    """
+    if len(paths) == 1:
+        return read_curve(paths[0])
+    from .vtkio import curve_arrays, polydata_kinds
+
+    curves: list = []
+    kinds: list = []
+    for path in paths:
+        data = read_curve(path)
+        found = curve_arrays(data)
+        given = polydata_kinds(data, len(found)) if hasattr(data, "GetCellData") else None
+        kinds += given if given is not None else [None] * len(found)
+        curves += found
+    if args is not None and not isinstance(args.kind, tuple) and any(kinds):
+        args.kind = tuple(k if k is not None else args.kind for k in kinds)
+    return curves
+
+
 def read_curve(path: Path):
     """Read a curve file: ``(n, 2|3)`` control points, or a polyline ``PolyData``.
 
     Text files hold one point per line, 2 or 3 numbers separated by commas,
     semicolons or whitespace; an optional first header line and ``#`` comments
-    are skipped.
+    are skipped.  One or more blank lines separate curves: a file of several
+    blocks is a list of arrays, one per curve (see :func:`parse_curve_text`).
     """
     _require_file(path, "curve")
     if path.suffix.lower() in VTK_CURVE_SUFFIXES:
@@ -421,17 +480,47 @@ def read_curve(path: Path):
     return parse_curve_text(text, str(path))
 
 
-def parse_curve_text(text: str, source: str = "<text>") -> np.ndarray:
+def parse_curve_text(text: str, source: str = "<text>"):
     """Parse control points from text (see :func:`read_curve`).
+
+    One block of points is one ``(n, 2|3)`` array; blocks separated by blank
+    lines (a line with nothing, or only spaces; a ``#`` comment line is no
+    separator) are several curves, a list of arrays.  The optional header is
+    the file's first non-comment line.
 
     Examples
     --------
     >>> parse_curve_text("x,y\\n0,0.5\\n1,0.5\\n")
     array([[0. , 0.5],
            [1. , 0.5]])
+    >>> [c.tolist() for c in parse_curve_text("0 0\\n1 1\\n\\n0 1\\n1 0\\n")]
+    [[[0.0, 0.0], [1.0, 1.0]], [[0.0, 1.0], [1.0, 0.0]]]
     """
-    rows: list[list[float]] = []
+    blocks = _text_blocks(text)
+    curves = [_parse_block(block, source, k, len(blocks), k == 0) for k, block in enumerate(blocks)]
+    if not curves:
+        msg = f"curve file '{source}' has 0 points; a curve needs at least 2"
+        raise CommandLineError(msg)
+    return curves[0] if len(curves) == 1 else curves
+
+
+def _text_blocks(text: str) -> list[list[tuple[int, str]]]:
+    """The runs of non-blank lines, as (line number, line) pairs; comment lines kept."""
+    blocks: list[list[tuple[int, str]]] = [[]]
     for number, raw in enumerate(text.splitlines(), start=1):
+        if raw.strip():
+            blocks[-1].append((number, raw))
+        elif blocks[-1]:
+            blocks.append([])
+    blocks = [b for b in blocks if any(r.split("#", 1)[0].strip() for _, r in b)]
+    return blocks
+
+
+def _parse_block(block, source: str, k: int, n: int, first: bool) -> np.ndarray:
+    """One curve's points; a header is allowed in the file's first block only."""
+    where = f"curve file '{source}'" + (f" curve {k}" if n > 1 else "")
+    rows: list[list[float]] = []
+    for number, raw in block:
         line = raw.split("#", 1)[0].strip()
         if not line:
             continue
@@ -439,7 +528,7 @@ def parse_curve_text(text: str, source: str = "<text>") -> np.ndarray:
         try:
             values = [float(f) for f in fields]
         except ValueError:
-            if not rows and not any(_is_number(f) for f in fields):
+            if first and not rows and not any(_is_number(f) for f in fields):
                 continue  # the header line
             msg = f"curve file '{source}' line {number}: expected numbers, got {raw.strip()!r}"
             raise CommandLineError(msg) from None
@@ -452,7 +541,8 @@ def parse_curve_text(text: str, source: str = "<text>") -> np.ndarray:
             raise CommandLineError(msg)
         rows.append(values)
     if len(rows) < 2:
-        msg = f"curve file '{source}' has {len(rows)} points; a curve needs at least 2"
+        line = f" (line {block[0][0]})" if n > 1 else ""
+        msg = f"{where}{line} has {len(rows)} points; a curve needs at least 2"
         raise CommandLineError(msg)
     return np.array(rows, dtype=np.float64)
 

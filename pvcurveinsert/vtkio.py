@@ -11,6 +11,7 @@ buffer): on a million cells that saves ~170 MB of copies.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from collections.abc import Callable, Sequence
 
@@ -28,8 +29,8 @@ from vtkmodules.vtkCommonDataModel import (
 
 from .core import names
 from .core.curveinput import as_curve_list
-from .core.errors import DataWarning, InvalidCurveError, InvalidMeshError
-from .core.options import Options
+from .core.errors import DataWarning, InvalidCurveError, InvalidMeshError, InvalidOptionError
+from .core.options import KINDS, Options
 from .core.pipeline import run
 from .core.result import InsertionResult
 
@@ -311,26 +312,122 @@ def mesh_to_arrays(
     return points_to_numpy(mesh), _readonly(triangles), point_data, cell_data
 
 
-def _polyline_cells(curve: vtkPolyData) -> list[np.ndarray]:
-    """Point-id lists of the line cells of ``curve``; runs of 2-point segments are chained.
+# The optional cell array of a curve polydata that gives each line's kind.
+CURVE_KIND = "CurveKind"
+_KIND_CODES = {0: "spline", 1: "polyline"}
+
+
+def _polyline_chains(curve: vtkPolyData, labels=None) -> list[tuple[np.ndarray, int]]:
+    """Point-id lists of the line cells of ``curve``, each with its first line cell's index;
+    runs of 2-point segments are chained.
 
     Contour-like sources emit a curve as many consecutive VTK_LINE segments; a
-    segment that starts where the previous one ended continues it.
+    segment that starts where the previous one ended continues it -- unless
+    ``labels`` (one per line cell: its kind) differ, which makes them two curves.
     """
     lines = curve.GetLines()
     offsets = vtk_to_numpy(lines.GetOffsetsArray()).astype(np.int64)
     conn = vtk_to_numpy(lines.GetConnectivityArray()).astype(np.int64)
     cells = [conn[offsets[i] : offsets[i + 1]] for i in range(len(offsets) - 1)]
-    chains: list[list[int]] = []
+    chains: list[tuple[list[int], int]] = []
     previous_was_segment = False
-    for ids in cells:
+    for k, ids in enumerate(cells):
         is_segment = len(ids) == 2
-        if is_segment and previous_was_segment and chains[-1][-1] == ids[0]:
-            chains[-1].append(int(ids[1]))
+        same = labels is None or (k > 0 and labels[k] == labels[k - 1])
+        if is_segment and previous_was_segment and same and chains[-1][0][-1] == ids[0]:
+            chains[-1][0].append(int(ids[1]))
         else:
-            chains.append([int(i) for i in ids])
+            chains.append(([int(i) for i in ids], k))
         previous_was_segment = is_segment
-    return [np.asarray(c, dtype=np.int64) for c in chains if len(c) > 0]
+    return [(np.asarray(c, dtype=np.int64), k) for c, k in chains if len(c) > 0]
+
+
+def _polyline_cells(curve: vtkPolyData, labels=None) -> list[np.ndarray]:
+    """Point-id lists of the curves of ``curve`` (see :func:`_polyline_chains`)."""
+    return [ids for ids, _ in _polyline_chains(curve, labels)]
+
+
+def _line_kinds(curve: vtkPolyData) -> list[str] | None:
+    """The ``CurveKind`` of each line cell, or None without that cell array (or lines).
+
+    Numbers 0 (spline) and 1 (polyline), or the names themselves (a string
+    array); anything else is refused, naming the line cell.
+    """
+    array = curve.GetCellData().GetAbstractArray(CURVE_KIND)
+    n_lines = curve.GetNumberOfLines()
+    if array is None or n_lines == 0:
+        return None
+    if array.GetNumberOfComponents() != 1:
+        msg = (
+            f"the curve input's cell array {CURVE_KIND} has {array.GetNumberOfComponents()} "
+            "components; it needs one value per line: 0 (spline), 1 (polyline) or the name"
+        )
+        raise InvalidOptionError(msg)
+    first = curve.GetNumberOfVerts()  # cell data: vertices first, then the lines
+    values = [array.GetVariantValue(first + i) for i in range(n_lines)]
+    return [_kind_of(i, v) for i, v in enumerate(values)]
+
+
+def _kind_of(line: int, value) -> str:
+    if value.IsString():
+        text = value.ToString().strip().lower()
+        if text in KINDS:
+            return text
+    elif value.IsNumeric():
+        number = value.ToDouble()
+        if number in _KIND_CODES:
+            return _KIND_CODES[int(number)]
+    shown = value.ToString()
+    msg = (
+        f"{CURVE_KIND} of line cell {line} of the curve input is {shown!r}; give 0 (spline), "
+        "1 (polyline) or the name 'spline' or 'polyline'"
+    )
+    raise InvalidOptionError(msg)
+
+
+def polydata_kinds(curve: vtkPolyData) -> list[str] | None:
+    """Each curve's kind from the ``CurveKind`` cell array (None without it).
+
+    One entry per curve of :func:`curves_from_polydata`, in that order: the
+    kind of the curve's first line cell (consecutive segments of different
+    kinds are not joined into one curve).
+
+    Raises
+    ------
+    InvalidOptionError
+        A value that is no kind (0, 1, "spline", "polyline"), or more than
+        one component.
+
+    Examples
+    --------
+    >>> poly = arrays_to_polydata(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]),
+    ...                           cell_data={"CurveKind": np.array([1, 0])},
+    ...                           lines=[np.array([0, 1]), np.array([2, 3])])
+    >>> polydata_kinds(poly)
+    ['polyline', 'spline']
+    """
+    labels = _line_kinds(curve)
+    if labels is None:
+        return None
+    return [labels[k] for _, k in _polyline_chains(curve, labels)]
+
+
+def with_curve_kinds(options: Options, curve) -> Options:
+    """``options`` with the curve input's ``CurveKind`` array as the per-curve ``kind``.
+
+    The array overrides a single ``kind`` (the filter's Kind is then the
+    kind of nothing); a per-curve sequence given in Python wins over it.  A
+    curve that is no polydata, or has no such array, leaves ``options`` as
+    they are.
+    """
+    if not isinstance(curve, vtkObjectBase) or not curve.IsA("vtkPolyData"):
+        return options
+    if isinstance(options.kind, tuple):
+        return options
+    kinds = polydata_kinds(curve)
+    if kinds is None:
+        return options
+    return dataclasses.replace(options, kind=tuple(kinds))
 
 
 def curve_arrays(curve) -> list[np.ndarray]:
@@ -385,7 +482,7 @@ def curves_from_polydata(curve: vtkPolyData) -> list[np.ndarray]:
     if curve.GetNumberOfLines() == 0:
         curves = [points]
     else:
-        curves = [points[ids] for ids in _polyline_cells(curve)]
+        curves = [points[ids] for ids in _polyline_cells(curve, _line_kinds(curve))]
     return as_curve_list(curves)
 
 
@@ -715,7 +812,7 @@ def insert_curve_vtk(
         points,
         triangles,
         curves,
-        options if options is not None else Options(),
+        with_curve_kinds(options if options is not None else Options(), curve),
         point_data=point_data,
         cell_data=cell_data,
         progress=progress,

@@ -95,7 +95,8 @@ def options_drift(schema) -> list[str]:
 
 
 def _annotation(spec: OptionSpec) -> str:
-    return spec.type.__name__ + (" | None" if spec.optional else "")
+    one = spec.type.__name__ + (" | None" if spec.optional else "")
+    return f"{one} | Sequence[{one}]" if spec.per_curve else one
 
 
 def signature_drift(schema, func=insert_curve) -> list[str]:

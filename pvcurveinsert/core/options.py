@@ -29,7 +29,9 @@ Adding an option
 Types: ``str`` options need ``choices``; ``float`` and ``int`` options take
 an inclusive ``[low, high]`` (``high=None``: no upper bound); ``bool``
 options are on/off flags; ``optional=True`` (only for ``bool``) adds ``None``
-for "decide from the input" (``closed``).
+for "decide from the input" (``closed``).  ``per_curve=True`` (``kind``,
+``closed``) also accepts a sequence with one value per curve: ``Options``
+keeps it as a tuple and :func:`per_curve_value` gives curve ``k``'s value.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from __future__ import annotations
 import math
 import sys
 import textwrap
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields, make_dataclass
 
 from .errors import InvalidOptionError
@@ -74,9 +77,27 @@ class OptionSpec:
     optional: bool = False  # None is a value too ("decide from the input")
     advanced: bool = False  # ParaView: behind the gear button
     metavar: str | None = None  # the CLI's name for the value
+    per_curve: bool = False  # a sequence gives one value per curve (kind, closed)
 
     def check(self, value) -> None:
-        """Raise :class:`InvalidOptionError` unless ``value`` is valid for this option."""
+        """Raise :class:`InvalidOptionError` unless ``value`` is valid for this option.
+
+        A ``per_curve`` option also takes a non-empty sequence of valid values
+        (one per curve; how many curves there are is checked later, by
+        :func:`per_curve_value`).
+        """
+        if self.per_curve and _is_sequence(value):
+            if not len(value):
+                _fail(f"{self.name} is an empty sequence; give one value, or one per curve")
+            for k, item in enumerate(value):
+                try:
+                    self._check_one(item)
+                except InvalidOptionError as exc:
+                    _fail(f"{self.name}[{k}] (curve {k}): {exc}")
+            return
+        self._check_one(value)
+
+    def _check_one(self, value) -> None:
         if self.choices:
             if value not in self.choices:
                 _fail(f"{self.name} must be one of {_listing(self.choices)}, got {value!r}")
@@ -111,8 +132,12 @@ class OptionSpec:
     def type_text(self) -> str:
         """The numpydoc type: ``{"a", "b"}``, ``float``, ``bool, optional`` ..."""
         if self.choices:
-            return "{" + ", ".join(f'"{c}"' for c in self.choices) + "}"
-        return self.type.__name__ + (", optional" if self.optional else "")
+            text = "{" + ", ".join(f'"{c}"' for c in self.choices) + "}"
+        else:
+            text = self.type.__name__
+        if self.per_curve:
+            text += " or sequence of them"
+        return text + (", optional" if self.optional else "")
 
     def default_text(self) -> str:
         """The default as Python source (``"spline"``, ``None``, ``10000``)."""
@@ -121,6 +146,52 @@ class OptionSpec:
 
 def _fail(msg: str) -> None:
     raise InvalidOptionError(msg)
+
+
+def _is_sequence(value) -> bool:
+    """A list, tuple or array of values (a string is one value, not a sequence of letters)."""
+    if isinstance(value, (str, bytes)):
+        return False
+    return isinstance(value, Sequence) or type(value).__name__ == "ndarray"  # no numpy import
+
+
+def _normalised(value):
+    """A per-curve sequence as a tuple of plain values (hashable, like the frozen Options)."""
+    if type(value).__name__ == "ndarray":
+        return tuple(value.tolist())
+    return tuple(value)
+
+
+def per_curve_value(options, name: str, k: int, n: int):
+    """Option ``name`` for curve ``k`` of ``n``: the one value, or the sequence's ``k``-th.
+
+    Raises
+    ------
+    InvalidOptionError
+        If a per-curve sequence is not ``n`` long.
+
+    Examples
+    --------
+    >>> opt = Options(kind=["spline", "polyline"])
+    >>> per_curve_value(opt, "kind", 1, 2), per_curve_value(Options(), "kind", 1, 2)
+    ('polyline', 'spline')
+    >>> per_curve_value(opt, "kind", 0, 3)
+    Traceback (most recent call last):
+    ...
+    pvcurveinsert.core.errors.InvalidOptionError: kind has 2 values (one per curve) but 3 \
+curves were given; give one value for all, or exactly one per curve
+    """
+    value = getattr(options, name)
+    if not isinstance(value, tuple):
+        return value
+    if len(value) != n:
+        _fail(
+            f"{name} has {len(value)} value{'' if len(value) == 1 else 's'} (one per curve) "
+            f"but {n} curve"
+            f"{'' if n == 1 else 's'} {'was' if n == 1 else 'were'} given; give one value for "
+            "all, or exactly one per curve"
+        )
+    return value[k]
 
 
 def _listing(values) -> str:
@@ -138,6 +209,7 @@ OPTIONS: tuple[OptionSpec, ...] = (
         vtk="Kind",
         label="Kind",
         choices=KINDS,
+        per_curve=True,
     ),
     OptionSpec(
         "closed",
@@ -149,6 +221,7 @@ OPTIONS: tuple[OptionSpec, ...] = (
         vtk="Closed",
         label="Closed",
         optional=True,
+        per_curve=True,
     ),
     OptionSpec(
         "length_scale_factor",
@@ -290,7 +363,10 @@ SPECS: dict[str, OptionSpec] = {spec.name: spec for spec in OPTIONS}
 
 def _validate(self) -> None:
     for spec in OPTIONS:
-        spec.check(getattr(self, spec.name))
+        value = getattr(self, spec.name)
+        spec.check(value)
+        if spec.per_curve and _is_sequence(value):  # frozen: set through object
+            object.__setattr__(self, spec.name, _normalised(value))
 
 
 def _as_dict(self) -> dict:
@@ -320,7 +396,8 @@ _OPTIONS_DOC = """The options of :func:`pvcurveinsert.insert_curve`, one per :da
 
 
 def _annotation(spec: OptionSpec):
-    return spec.type | None if spec.optional else spec.type
+    one = spec.type | None if spec.optional else spec.type
+    return one | Sequence[one] if spec.per_curve else one
 
 
 Options = make_dataclass(
@@ -343,13 +420,18 @@ def numpydoc_parameters(indent: str = "    ", specs: tuple[OptionSpec, ...] = OP
     Examples
     --------
     >>> print(numpydoc_parameters("").splitlines()[0])
-    kind : {"spline", "polyline"}, default: "spline"
+    kind : {"spline", "polyline"} or sequence of them, default: "spline"
     """
     lines = []
     for spec in specs:
         default = "" if spec.optional else f", default: {spec.default_text()}"
         lines.append(f"{indent}{spec.name} : {spec.type_text()}{default}")
         extra = f" Range {spec.range_text()}." if spec.type in (int, float) else ""
+        if spec.per_curve:
+            extra += (
+                " One value for every curve, or a sequence with one value per curve (as long "
+                "as the curve list)."
+            )
         lines += textwrap.wrap(
             spec.doc + extra, 88, initial_indent=indent + "    ", subsequent_indent=indent + "    "
         )

@@ -36,7 +36,7 @@ from .junctions import call_fixed_points
 from .lengthscale import vertex_length_scale
 from .measure import MeshMeasures, conforming_length_scale, measure_mesh
 from .meshcheck import boundary_from_keys, check_conforming, edge_keys, planar_coordinates
-from .options import Options
+from .options import Options, per_curve_value
 
 # A piece of a clipped curve shorter than this many length scales (at its
 # ends on the boundary) is dropped: its end points would merge into one vertex.
@@ -375,7 +375,8 @@ def make_curves(curves: Sequence, options: Options) -> list:
     >>> [c.kind for c in make_curves([[[0.2, 0.2], [0.8, 0.7]]], Options())]
     ['spline']
     """
-    objs = [_make_curve(k, c, options) for k, c in enumerate(as_curve_list(curves))]
+    arrays = as_curve_list(curves)
+    objs = [_make_curve(k, c, options, len(arrays)) for k, c in enumerate(arrays)]
     for k, c in enumerate(objs):
         if c.self_intersects():
             msg = (
@@ -411,9 +412,13 @@ def clip_curves(
     return out
 
 
-def _make_curve(k: int, points, options: Options) -> Curve:
+def _make_curve(k: int, points, options: Options, n: int) -> Curve:
+    """Curve ``k`` of ``n``, with its own ``kind`` and ``closed`` (one value for all,
+    or the ``k``-th of a per-curve sequence, see :func:`.options.per_curve_value`)."""
+    kind = per_curve_value(options, "kind", k, n)
+    closed = per_curve_value(options, "closed", k, n)
     try:
-        return Curve(points, kind=options.kind, closed=options.closed)
+        return Curve(points, kind=kind, closed=closed)
     except InvalidCurveError as exc:
         raise InvalidCurveError(f"curve {k}: {exc}") from None
 
