@@ -168,8 +168,8 @@ def test_curves_meeting_at_end_points(kind):
 
 def test_spline_crossing_a_straight_line():
     """Spline with a straight curve (a 2-point spline: the spline search, not the
-    exact polyline one).  Polyline with spline *in one call* cannot be asked for:
-    ``kind`` is one per call (core/network.py is unit-tested on that pair)."""
+    exact polyline one).  A polyline with a spline in one call (per-curve
+    ``kind``): :func:`test_a_spline_wave_crossing_a_polyline_zigzag_in_one_call`."""
     res, objs = _insert([WAVE, [[0.2, 0.0], [0.45, 1.0]]])
     assert len(_shared(res, objs, 0, 1)) == 1
     assert _regions(res) == 4
@@ -385,3 +385,76 @@ def test_check_result_finds_a_curve_of_the_network_missing():
         validate.InvalidResultError, match=r"^curve 2: its part .* not in any chain"
     ):
         validate.check_result(PTS, TRIS, res, curve=[*objs, extra])
+
+
+# ----------------------------------------------------------------------------- per-curve kind
+ZIGZAG = [[0.2, 0.0], [0.45, 0.3], [0.3, 0.6], [0.5, 1.0]]  # a polyline with two corners
+SWELL = [[0.0, 0.5], [0.25, 0.4], [0.5, 0.6], [0.75, 0.4], [1.0, 0.5]]  # a spline wave
+
+
+def _insert_kinds(curves, kinds, pts=PTS, tris=TRIS):
+    """Like :func:`_insert`, with one kind per curve."""
+    arrays = [np.asarray(c, dtype=np.float64) for c in curves]
+    res = run(pts, tris, arrays, Options(kind=kinds))
+    objs = [Curve(c, kind=k) for c, k in zip(arrays, kinds, strict=True)]
+    validate.check_result(pts, tris, res, curve=objs)
+    assert len(res.curve_lines) == len(arrays)
+    return res, objs
+
+
+def test_a_spline_wave_crossing_a_polyline_zigzag_in_one_call():
+    """Issue 13 item 1, spline with polyline: each curve keeps its own kind (the
+    zig-zag's corners are vertices, the wave is no polyline through its points)."""
+    res, objs = _insert_kinds([SWELL, ZIGZAG], ["spline", "polyline"])
+    (v,) = _shared(res, objs, 0, 1)
+    assert _regions(res) == 4  # the wave cuts the square in two, the zig-zag both halves
+    zig = res.points[_chain(res, 1), :2]
+    for corner in ZIGZAG[1:3]:  # polyline corners are vertices of its chain exactly
+        assert (zig == corner).all(axis=1).any()
+    wave = res.points[_chain(res, 0), :2]
+    assert objs[0].closest(wave)[1].max() <= 1e-12  # on the spline ...
+    assert (
+        Curve(np.asarray(SWELL), kind="polyline").closest(wave)[1].max() > 1e-3
+    )  # ... not the polyline
+    # The same curves with the kinds the other way round are other curves: other vertices.
+    swapped, _ = _insert_kinds([SWELL, ZIGZAG], ["polyline", "spline"])
+    assert not np.array_equal(swapped.points, res.points)
+
+
+def test_one_kind_for_all_is_the_same_as_that_kind_per_curve():
+    curves = [np.asarray(c, dtype=np.float64) for c in ([[0.1, 0.2], [0.9, 0.8]], ZIGZAG)]
+    one = run(PTS, TRIS, curves, Options(kind="polyline"))
+    each = run(PTS, TRIS, curves, Options(kind=("polyline", "polyline")))
+    assert np.array_equal(one.points, each.points)
+    assert np.array_equal(one.triangles, each.triangles)
+
+
+def test_per_curve_closed_and_kind_through_insert_curve():
+    mesh = pv.PolyData.from_regular_faces(PTS, TRIS)
+    ring = circle((0.5, 0.5), 0.3, 24)
+    line = np.array([[0.0, 0.45], [0.4, 0.52], [1.0, 0.55]])
+    out = pvcurveinsert.insert_curve(
+        mesh, [ring, line], kind=["spline", "polyline"], closed=[True, False]
+    )
+    assert len(np.unique(out.cell_data["Region"])) == 4  # a disc and a line across it
+
+
+@pytest.mark.parametrize(
+    ("options", "pattern"),
+    [
+        ({"kind": ["spline"]}, r"kind has 1 value \(one per curve\) but 2 curves were given"),
+        ({"kind": ["spline"] * 3}, r"kind has 3 values \(one per curve\) but 2 curves"),
+        ({"closed": [False]}, r"closed has 1 value \(one per curve\) but 2 curves"),
+        ({"kind": ["spline", "bezier"]}, r"kind\[1\] \(curve 1\): kind must be one of"),
+        ({"kind": ["spline", None]}, r"kind\[1\] \(curve 1\)"),
+        ({"closed": [False, "yes"]}, r"closed\[1\] \(curve 1\): closed must be None, True"),
+        ({"kind": []}, "kind is an empty sequence"),
+    ],
+)
+def test_bad_per_curve_values_are_refused_naming_the_option(options, pattern):
+    from pvcurveinsert.core.errors import InvalidOptionError
+
+    mesh = pv.PolyData.from_regular_faces(PTS, TRIS)
+    curves = [np.array([[0.1, 0.2], [0.9, 0.8]]), np.array([[0.0, 0.8], [1.0, 0.2]])]
+    with pytest.raises(InvalidOptionError, match=pattern):
+        pvcurveinsert.insert_curve(mesh, curves, **options)

@@ -506,3 +506,25 @@ def test_paraview_loads_the_plugin_with_the_schemas_properties(pvpython, package
         if spec.type is bool and not spec.optional:
             wanted[spec.vtk] = bool(probe[spec.vtk])
     assert report["read_back"] == wanted
+
+
+def test_per_curve_options_take_a_sequence_kept_as_a_tuple():
+    import numpy as np
+
+    from pvcurveinsert.core.options import SPECS, per_curve_value
+
+    opt = Options(kind=["spline", "polyline"], closed=np.array([True, False]))
+    assert opt.kind == ("spline", "polyline") and opt.closed == (True, False)
+    assert hash(opt) == hash(Options(kind=("spline", "polyline"), closed=(True, False)))
+    assert [per_curve_value(opt, "kind", k, 2) for k in (0, 1)] == ["spline", "polyline"]
+    assert per_curve_value(Options(kind="polyline"), "kind", 5, 9) == "polyline"
+    with pytest.raises(InvalidOptionError, match="kind has 2 values"):
+        per_curve_value(opt, "kind", 0, 3)
+    assert [s.name for s in OPTIONS if s.per_curve] == ["kind", "closed"]
+    for name in ("min_angle", "smooth"):  # no other option takes a sequence
+        assert not SPECS[name].per_curve
+        with pytest.raises(InvalidOptionError, match=f"^{name} must be"):
+            Options(**{name: [SPECS[name].default]})
+    with pytest.raises(InvalidOptionError, match=r"^kind\[0\] \(curve 0\)"):
+        Options(kind=["Spline"])
+    assert Options(kind="spline").kind == "spline"  # a string is one value, not letters
