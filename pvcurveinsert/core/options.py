@@ -364,9 +364,10 @@ SPECS: dict[str, OptionSpec] = {spec.name: spec for spec in OPTIONS}
 def _validate(self) -> None:
     for spec in OPTIONS:
         value = getattr(self, spec.name)
+        if spec.per_curve and _is_sequence(value):  # a tuple of plain values; frozen: via object
+            value = _normalised(value)
+            object.__setattr__(self, spec.name, value)
         spec.check(value)
-        if spec.per_curve and _is_sequence(value):  # frozen: set through object
-            object.__setattr__(self, spec.name, _normalised(value))
 
 
 def _as_dict(self) -> dict:
