@@ -277,7 +277,7 @@ def test_invalid_option_value_is_a_one_line_error(files, tmp_path, capsys):
     "text",
     [
         "x,y\n0,0.5\n0.5,0.25\n1,0.5\n",
-        "# a comment\n0 0.5\n\n0.5\t0.25   # inline\n1 0.5\n",
+        "# a comment\n0 0.5\n# no blank: a new curve\n0.5\t0.25   # inline\n1 0.5\n",
         "0;0.5;0\n0.5;0.25;0\n1;0.5;0\n",
         "X Y Z\n0, 0.5, 0\n0.5, 0.25, 0\n1, 0.5, 0\n",
     ],
@@ -360,3 +360,100 @@ def test_format_table_aligns_columns_and_marks_missing_values():
     assert ours.split() == ["ours", "104", "34.14"] + ["-"] * 8
     assert paper.split() == ["paper"] + ["-"] * 10
     assert header.index("Initial Verts") + len("Initial Verts") == ours.index("104") + 3
+
+
+# ---------------------------------------------------------------------------
+# Several curves in one call (issue 13, item 6)
+
+PLUS = ([[0.0, 0.47], [1.0, 0.53]], [[0.52, 0.0], [0.46, 1.0]])  # a '+' across the unit square
+
+
+def _text(points) -> str:
+    return "".join(f"{x} {y}\n" for x, y in points)
+
+
+def _regions(path: Path) -> int:
+    return len(np.unique(pv.read(path).cell_data["Region"]))
+
+
+def _curve_ids(path: Path) -> list[int]:
+    edges = np.asarray(pv.read(path).field_data["CurveEdges"]).reshape(-1, 3)
+    return sorted(set(edges[:, 2].tolist()))
+
+
+def test_two_crossing_curves_from_two_files(files, tmp_path):
+    for k, points in enumerate(PLUS):
+        (tmp_path / f"c{k}.txt").write_text(_text(points))
+    out = tmp_path / "plus.vtu"
+    argv = ("insert", str(files["vtu"]), "c0.txt", "c1.txt", "-o", str(out), "--kind", "polyline")
+    proc = run_cli(*argv, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert _regions(out) == 4
+    assert _curve_ids(out) == [0, 1]
+
+
+def test_two_crossing_curves_from_one_text_file_of_two_blocks(files, tmp_path):
+    text = "x y\n" + _text(PLUS[0]) + "\n\n# the second curve\n" + _text(PLUS[1])
+    (tmp_path / "plus.txt").write_text(text)
+    out = tmp_path / "plus.vtu"
+    argv = ("insert", str(files["vtu"]), "plus.txt", "-o", str(out), "--kind", "polyline")
+    proc = run_cli(*argv, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert _regions(out) == 4
+    assert _curve_ids(out) == [0, 1]
+
+
+def test_kind_once_per_curve_reaches_insert_curve_in_order(files, tmp_path, monkeypatch, capsys):
+    import pvcurveinsert.api as api
+
+    seen = {}
+    real = api.insert_curve
+
+    def spy(mesh, curve, **kwargs):
+        seen["kind"], seen["curves"] = kwargs["kind"], len(curve)
+        return real(mesh, curve, **kwargs)
+
+    monkeypatch.setattr(api, "insert_curve", spy)
+    wave = [[0.0, 0.5], [0.3, 0.42], [0.6, 0.58], [1.0, 0.5]]
+    (tmp_path / "net.txt").write_text(_text(wave) + "\n" + _text(PLUS[1]))
+    argv = ["insert", str(files["vtu"]), str(tmp_path / "net.txt"), "-o", str(tmp_path / "o.vtu")]
+    assert cli.main([*argv, "--kind", "spline", "--kind", "polyline", "-q"]) == 0
+    assert seen == {"kind": ("spline", "polyline"), "curves": 2}
+    assert _regions(tmp_path / "o.vtu") == 4
+    capsys.readouterr()
+    assert cli.main([*argv, "--kind", "polyline", "-q"]) == 0  # once: for every curve
+    assert seen["kind"] == "polyline"
+    assert cli.main([*argv, "--kind", "spline", "--kind", "polyline", "--kind", "spline"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("pvcurveinsert: error: kind has 3 values (one per curve) but 2 curves")
+
+
+def test_a_multi_line_vtp_with_curve_kinds_is_several_curves(files, tmp_path):
+    zig = [[0.2, 0.0], [0.45, 0.3], [0.3, 0.6], [0.5, 1.0]]
+    wave = [[0.0, 0.5], [0.3, 0.42], [0.6, 0.58], [1.0, 0.5]]
+    points = np.array([(x, y, 0.0) for x, y in wave + zig])
+    lines = [4, 0, 1, 2, 3, 4, 4, 5, 6, 7]
+    net = pv.PolyData(points, lines=lines)
+    net.cell_data["CurveKind"] = np.array(["spline", "polyline"])
+    net.save(tmp_path / "net.vtp")
+    curve = cli.read_curve(tmp_path / "net.vtp")
+    assert isinstance(curve, pv.PolyData) and curve.n_lines == 2
+    out = tmp_path / "net.vtu"
+    proc = run_cli("insert", str(files["vtu"]), "net.vtp", "-o", str(out), "-q", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert _regions(out) == 4
+    result = pv.read(out)
+    xy = result.points[:, :2]
+    for corner in zig[1:3]:  # the zig-zag went in as a polyline: its corners are vertices
+        assert (np.abs(xy - corner).max(axis=1) < 1e-12).any()
+
+
+def test_curve_text_blocks_are_curves():
+    curves = cli.parse_curve_text("x,y\n0,0\n1,1\n\n \n\n0,1\n1,0\n2,0\n\n")
+    assert [c.shape for c in curves] == [(2, 2), (3, 2)]
+    one = cli.parse_curve_text("\n\n0 0\n1 1\n\n# only a comment\n\n")
+    assert isinstance(one, np.ndarray) and one.shape == (2, 2)
+    with pytest.raises(cli.CommandLineError, match=r"curve 1 \(line 4\) has 1 points"):
+        cli.parse_curve_text("0 0\n1 1\n\n0.5 0.5\n")
+    with pytest.raises(cli.CommandLineError, match="line 5: expected numbers"):
+        cli.parse_curve_text("x y\n0 0\n1 1\n\nx y\n0 1\n1 0\n")  # a header only at the top
