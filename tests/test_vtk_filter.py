@@ -710,3 +710,115 @@ def test_only_an_internal_error_is_labelled_as_one(monkeypatch, raised, internal
     assert f.GetExecutive().Update() == 0
     assert len(errors) == 1 and str(raised) in errors[0]
     assert ("internal error" in errors[0] and "please report" in errors[0]) == internal
+
+
+# ----------------------------------------------------------------------------- curve networks
+
+PLUS = ([(0.0, 0.47), (1.0, 0.53)], [(0.52, 0.0), (0.46, 1.0)])  # a '+' across the unit square
+WAVE = [(0.0, 0.5), (0.3, 0.42), (0.6, 0.58), (1.0, 0.5)]
+ZIGZAG = [(0.2, 0.0), (0.45, 0.3), (0.3, 0.6), (0.5, 1.0)]
+
+
+class _Source:
+    """A trivial producer of a fixed polydata (the filter's input 1 needs a port)."""
+
+    def __init__(self, data) -> None:
+        from vtkmodules.vtkFiltersCore import vtkPassThrough
+
+        self.algorithm = vtkPassThrough()
+        self.algorithm.SetInputDataObject(0, data)
+
+    def GetOutputPort(self):
+        return self.algorithm.GetOutputPort()
+
+
+def curve_network(curves, kinds=None) -> vtkPolyData:
+    """One polyline cell per curve; ``kinds``: a CurveKind cell array (numbers or strings)."""
+    points = np.array([(x, y, 0.0) for c in curves for x, y in c])
+    sizes = [len(c) for c in curves]
+    starts = np.cumsum([0, *sizes[:-1]])
+    lines = [np.arange(s, s + n) for s, n in zip(starts, sizes, strict=True)]
+    cell_data = {"CurveKind": np.asarray(kinds)} if kinds is not None else None
+    return vtkio.arrays_to_polydata(points, cell_data=cell_data, lines=lines)
+
+
+def _network_filter(mesh_file, network, errors=None) -> CurveInsertFilter:
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(mesh_file))
+    f = make_filter(reader, _Source(network))
+    if errors is not None:
+        f.AddObserver(vtkCommand.ErrorEvent, string_observer(errors))
+    return f
+
+
+def _assert_network_outputs(f, curves, kinds, n_regions: int) -> tuple:
+    """Port 0 valid (``check_result`` of the run) with ``n_regions`` regions; port 2 every
+    interface with its CurveId; the junction point shared by the two curves.  Returns
+    port 0 and port 2."""
+    from pvcurveinsert.core.curve import Curve
+    from pvcurveinsert.core.validate import check_result
+
+    points, tris, _, _ = mesh_to_arrays(f.upstream[0].GetOutput())
+    objs = [Curve(np.asarray(c, dtype=float), kind=k) for c, k in zip(curves, kinds, strict=True)]
+    check_result(points, tris, f.LastResult, curve=objs)
+    mesh, curve = f.GetOutputDataObject(0), f.GetOutputDataObject(2)
+    assert mesh.GetNumberOfCells() == len(f.LastResult.triangles)
+    assert len(np.unique(array(mesh.GetCellData(), "Region"))) == n_regions
+    assert curve.GetNumberOfLines() == 2
+    assert array(curve.GetCellData(), "CurveId").tolist() == [0, 1]
+    assert_curve_is_chain_of_edges(mesh, curve)
+    xyz = vtk_to_numpy(curve.GetPoints().GetData())
+    conn = vtk_to_numpy(curve.GetLines().GetConnectivityArray())
+    offsets = vtk_to_numpy(curve.GetLines().GetOffsetsArray())
+    chains = [{tuple(xyz[i]) for i in conn[a:b]} for a, b in pairwise(offsets)]
+    assert len(chains[0] & chains[1]) == 1  # the crossing: one point of both interfaces
+    return mesh, curve
+
+
+def test_two_crossing_curves_in_one_call_give_four_regions(mesh_file):
+    f = _network_filter(mesh_file, curve_network(PLUS))
+    f.SetKind("polyline")
+    assert f.GetExecutive().Update() == 1
+    _assert_network_outputs(f, PLUS, ["polyline"] * 2, 4)
+
+
+@pytest.mark.parametrize("kinds", [[0, 1], ["spline", "polyline"]], ids=["codes", "names"])
+def test_curve_kind_cell_array_gives_each_line_its_kind(mesh_file, kinds):
+    f = _network_filter(mesh_file, curve_network([WAVE, ZIGZAG], kinds))
+    f.SetKind("spline")  # the option is overridden by the array, line by line
+    assert f.GetExecutive().Update() == 1
+    mesh, _ = _assert_network_outputs(f, [WAVE, ZIGZAG], ["spline", "polyline"], 4)
+    xy = vtk_to_numpy(mesh.GetPoints().GetData())[:, :2]
+    for corner in ZIGZAG[1:3]:  # the zig-zag went in as a polyline: its corners are vertices
+        assert (np.abs(xy - corner).max(axis=1) < 1e-12).any()
+    plain = _network_filter(mesh_file, curve_network([WAVE, ZIGZAG]))  # no array: all splines
+    assert plain.GetExecutive().Update() == 1
+    other = vtk_to_numpy(plain.GetOutputDataObject(0).GetPoints().GetData())[:, :2]
+    assert not all((np.abs(other - c).max(axis=1) < 1e-12).any() for c in ZIGZAG[1:3])
+
+
+@pytest.mark.parametrize(
+    ("kinds", "message"),
+    [
+        ([0, 2], "CurveKind of line cell 1 of the curve input is '2'"),
+        (["spline", "bezier"], "CurveKind of line cell 1 of the curve input is 'bezier'"),
+    ],
+)
+def test_a_bad_curve_kind_fails_the_update_naming_the_line(mesh_file, kinds, message):
+    errors: list[str] = []
+    f = _network_filter(mesh_file, curve_network(PLUS, kinds), errors)
+    assert f.GetExecutive().Update() == 0
+    assert message in errors[0]
+    assert f.GetOutputDataObject(0).GetNumberOfCells() == 0
+
+
+def test_consecutive_segments_of_different_kinds_are_two_curves():
+    points = np.array([(0.0, 0.0, 0.0), (0.5, 0.1, 0.0), (1.0, 0.0, 0.0)])
+    poly = vtkio.arrays_to_polydata(
+        points, cell_data={"CurveKind": np.array([1, 0])}, lines=[[0, 1], [1, 2]]
+    )
+    assert [c.shape for c in curves_from_polydata(poly)] == [(2, 3), (2, 3)]
+    assert vtkio.polydata_kinds(poly) == ["polyline", "spline"]
+    poly.GetCellData().RemoveArray("CurveKind")
+    assert [c.shape for c in curves_from_polydata(poly)] == [(3, 3)]  # chained as before
+    assert vtkio.polydata_kinds(poly) is None
