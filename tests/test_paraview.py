@@ -399,3 +399,70 @@ def test_constraints_input_is_kept_and_a_later_filter_keeps_the_record(
         assert np.array_equal(xyz[0][a[:, :2]], xyz[1][b[:, :2]])
     regions = vtk_to_numpy(first.GetCellData().GetArray("Region"))
     assert len(np.unique(regions)) == 2
+
+
+# ----------------------------------------------------------------------------- curve networks
+
+
+@pytest.fixture(scope="module")
+def networks(pvpython, package_path, tmp_path_factory):
+    """Run networks.py once: two curves in one call, with and without CurveKind."""
+    out = tmp_path_factory.mktemp("networks")
+    done = run_pvpython([pvpython], package_path, SCRIPTS / "networks.py", PLUGIN, out)
+    report_file = out / "report.json"
+    assert report_file.exists(), f"pvpython wrote no report:\n{done.stdout}\n{done.stderr}"
+    report = json.loads(report_file.read_text())
+    assert report["loaded"], done.stderr
+    assert "ERROR" not in done.stderr, done.stderr
+    return report
+
+
+def _network_ports(files):
+    """Port 0 and port 2 read back, checked: port 0 triangles with 4 regions, port 2 two
+    interfaces with CurveId 0 and 1, each a chain of mesh edges, sharing one point."""
+    mesh, curve = read_dataset(files["0"]), read_dataset(files["2"])
+    cells = mesh.GetPolys() if mesh.IsA("vtkPolyData") else mesh.GetCells()
+    tris = vtk_to_numpy(cells.GetConnectivityArray()).reshape(-1, 3)
+    assert mesh.GetNumberOfCells() == len(tris) > 128
+    assert len(np.unique(tris, axis=0)) == len(tris)
+    assert len(np.unique(vtk_to_numpy(mesh.GetCellData().GetArray("Region")))) == 4
+    assert curve.GetNumberOfLines() == 2
+    assert vtk_to_numpy(curve.GetCellData().GetArray("CurveId")).tolist() == [0, 1]
+    assert _lines_off_the_mesh(mesh, curve, tris) == []
+    xyz = vtk_to_numpy(curve.GetPoints().GetData())
+    conn = vtk_to_numpy(curve.GetLines().GetConnectivityArray())
+    offsets = vtk_to_numpy(curve.GetLines().GetOffsetsArray())
+    chains = [
+        {tuple(xyz[i]) for i in conn[a:b]} for a, b in zip(offsets[:-1], offsets[1:], strict=True)
+    ]
+    assert len(chains[0] & chains[1]) == 1  # the crossing: one point of both interfaces
+    return mesh, curve
+
+
+def _lines_off_the_mesh(mesh, curve, tris) -> list[tuple[int, int]]:
+    """Consecutive points of each line of port 2 that are not an edge of port 0."""
+    lookup = {tuple(p): i for i, p in enumerate(vtk_to_numpy(mesh.GetPoints().GetData()).tolist())}
+    ids = [lookup[tuple(p)] for p in vtk_to_numpy(curve.GetPoints().GetData()).tolist()]
+    edges = {tuple(sorted(e)) for t in tris.tolist() for e in zip(t, t[1:] + t[:1], strict=True)}
+    conn = vtk_to_numpy(curve.GetLines().GetConnectivityArray())
+    offsets = vtk_to_numpy(curve.GetLines().GetOffsetsArray())
+    missing = []
+    for a, b in zip(offsets[:-1], offsets[1:], strict=True):
+        chain = [ids[k] for k in conn[a:b]]
+        missing += [
+            (u, w)
+            for u, w in zip(chain[:-1], chain[1:], strict=True)
+            if tuple(sorted((u, w))) not in edges
+        ]
+    return missing
+
+
+def test_two_crossing_curves_in_one_call_in_paraview(networks):
+    _network_ports(networks["plus"])
+
+
+def test_curve_kind_array_gives_each_line_its_kind_in_paraview(networks):
+    mesh, _ = _network_ports(networks["kinds"])
+    xy = vtk_to_numpy(mesh.GetPoints().GetData())[:, :2]
+    for corner in ([0.45, 0.3], [0.3, 0.6]):  # the zig-zag as a polyline: corners are vertices
+        assert (np.abs(xy - corner).max(axis=1) < 1e-6).any()
