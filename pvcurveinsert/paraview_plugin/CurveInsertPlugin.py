@@ -150,7 +150,12 @@ _OUTPUT_PORTS = (
 @smproperty.input(name="Curve", port_index=1)
 @smdomain.datatype(dataTypes=["vtkPolyData"], composite_data_supported=False)
 @smdomain.xml(
-    _doc("The curve: polylines (Spline Source, Poly Line Source, Line Source) or points.")
+    _doc(
+        "The curve: polylines (Spline Source, Poly Line Source, Line Source) or points. Each "
+        "line cell is one curve; several (Append Geometry) are inserted together as a network. "
+        "An optional cell array CurveKind (0 or spline, 1 or polyline) gives each line's kind "
+        "in place of Kind."
+    )
 )
 @smproperty.input(name="Mesh", port_index=0)
 @smdomain.datatype(dataTypes=["vtkUnstructuredGrid", "vtkPolyData"], composite_data_supported=False)
