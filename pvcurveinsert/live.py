@@ -36,7 +36,7 @@ import pyvista as pv
 
 from .core import names
 from .core.errors import CurveInsertError
-from .core.options import Options
+from .core.options import Options, per_curve_value
 from .core.pipeline import run
 from .core.result import InsertionResult
 from .panels import (
@@ -100,14 +100,14 @@ class LiveInsertion:
         **options,
     ) -> None:
         self.options = Options(**options)
+        closed = per_curve_value(self.options, "closed", 0, 1)  # one curve: a 1-sequence at most
+        per_curve_value(self.options, "kind", 0, 1)
         self.mesh = pv.wrap(mesh)
         self._arrays = mesh_to_arrays(self.mesh)
         self._z = float(np.asarray(self._arrays[0])[:, 2].mean()) if len(self._arrays[0]) else 0.0
         points = np.asarray(curve, dtype=np.float64)[:, :2]
-        self.closed = bool(self.options.closed) or (
-            self.options.closed is None
-            and len(points) > 2
-            and np.array_equal(points[0], points[-1])
+        self.closed = bool(closed) or (
+            closed is None and len(points) > 2 and np.array_equal(points[0], points[-1])
         )
         self.control_points = points[:-1] if self.closed else points
         self.result: InsertionResult | None = None

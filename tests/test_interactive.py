@@ -111,6 +111,19 @@ def test_options_are_checked_before_any_window_opens(mesh):
         LiveInsertion(mesh, CUBIC, off_screen=True, min_angle=-1.0)
 
 
+def test_a_one_curve_sequence_of_closed_or_kind_is_that_curve_s_value(mesh):
+    """The editor holds one curve: ``closed=[False]`` is False (a 1-tuple is no True)."""
+    ring = [[0.3, 0.3], [0.7, 0.3], [0.7, 0.7], [0.3, 0.7], [0.25, 0.3]]
+    live = LiveInsertion(mesh, ring, off_screen=True, closed=[False], kind=["polyline"])
+    try:
+        assert not live.closed and not live.widget.GetClosed()
+        assert live.error is None
+    finally:
+        live.close()
+    with pytest.raises(pvcurveinsert.InvalidOptionError, match="closed has 2 values"):
+        LiveInsertion(mesh, CUBIC, off_screen=True, closed=[False, True])
+
+
 def test_docstring_examples():
     pv.OFF_SCREEN = True
     result = doctest.testmod(live_module, optionflags=doctest.ELLIPSIS)
