@@ -458,3 +458,16 @@ def test_bad_per_curve_values_are_refused_naming_the_option(options, pattern):
     curves = [np.array([[0.1, 0.2], [0.9, 0.8]]), np.array([[0.0, 0.8], [1.0, 0.2]])]
     with pytest.raises(InvalidOptionError, match=pattern):
         pvcurveinsert.insert_curve(mesh, curves, **options)
+
+
+def test_per_curve_kinds_count_the_curves_as_given_and_survive_clipping():
+    """A polyline V that dips out of the square (two pieces inside) with a spline
+    wave: the kinds are one per given curve, and each piece keeps its curve's."""
+    vee = np.array([[0.1, 0.6], [0.5, -0.2], [0.9, 0.6]])
+    wave = np.array([[0.0, 0.3], [0.3, 0.22], [0.6, 0.38], [1.0, 0.3]])
+    with pytest.warns(CurveClippedWarning, match="curve 0 leaves the mesh"):
+        res = run(PTS, TRIS, [vee, wave], Options(kind=["polyline", "spline"]))
+    assert len(res.curve_lines) == 3  # two pieces of the V, the wave
+    objs = [Curve(vee, kind="polyline"), Curve(wave, kind="spline")]
+    validate.check_result(PTS, TRIS, res, curve=objs)
+    assert _regions(res) == 4  # above the wave; below it, left of, between and right of the V
