@@ -453,7 +453,7 @@ def read_curves(paths: Sequence[Path], args: argparse.Namespace | None = None):
     for path in paths:
         data = read_curve(path)
         found = curve_arrays(data)
-        given = polydata_kinds(data, len(found)) if hasattr(data, "GetCellData") else None
+        given = polydata_kinds(data) if hasattr(data, "GetCellData") else None
         kinds += given if given is not None else [None] * len(found)
         curves += found
     if args is not None and not isinstance(args.kind, tuple) and any(kinds):

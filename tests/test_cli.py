@@ -457,3 +457,32 @@ def test_curve_text_blocks_are_curves():
         cli.parse_curve_text("0 0\n1 1\n\n0.5 0.5\n")
     with pytest.raises(cli.CommandLineError, match="line 5: expected numbers"):
         cli.parse_curve_text("x y\n0 0\n1 1\n\nx y\n0 1\n1 0\n")  # a header only at the top
+
+
+def test_curve_kind_of_a_vtp_among_several_files(files, tmp_path, monkeypatch, capsys):
+    """Several CURVE files: a .vtp's CurveKind still gives its lines' kinds (the text
+    file's curve takes --kind's default), unless --kind is given."""
+    import pvcurveinsert.api as api
+
+    seen = []
+    real = api.insert_curve
+
+    def spy(mesh, curve, **kwargs):
+        seen.append(kwargs["kind"])
+        return real(mesh, curve, **kwargs)
+
+    monkeypatch.setattr(api, "insert_curve", spy)
+    zig = [[0.2, 0.0], [0.45, 0.3], [0.3, 0.6], [0.5, 1.0]]
+    line = pv.PolyData(np.array([(x, y, 0.0) for x, y in zig]), lines=[4, 0, 1, 2, 3])
+    line.cell_data["CurveKind"] = np.array([1], dtype=np.int32)
+    line.save(tmp_path / "zig.vtp")
+    (tmp_path / "wave.txt").write_text(_text([[0.0, 0.5], [0.3, 0.42], [0.6, 0.58], [1.0, 0.5]]))
+    argv = ["insert", str(files["vtu"]), str(tmp_path / "wave.txt"), str(tmp_path / "zig.vtp")]
+    argv += ["-o", str(tmp_path / "o.vtu"), "-q"]
+    assert cli.main(argv) == 0, capsys.readouterr().err
+    assert cli.main([*argv, "--kind", "polyline"]) == 0, capsys.readouterr().err
+    assert seen == [("spline", "polyline"), "polyline"]
+    line.cell_data["CurveKind"] = np.array([7], dtype=np.int32)
+    line.save(tmp_path / "zig.vtp")
+    assert cli.main(argv) == 2
+    assert "CurveKind of line cell 0 of the curve input is '7'" in capsys.readouterr().err
