@@ -30,6 +30,7 @@ from pvcurveinsert.core.errors import (
     CurveInsertError,
     InternalError,
     InvalidCurveError,
+    QualityWarning,
 )
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
@@ -417,7 +418,9 @@ def test_a_spline_wave_crossing_a_polyline_zigzag_in_one_call():
         Curve(np.asarray(SWELL), kind="polyline").closest(wave)[1].max() > 1e-3
     )  # ... not the polyline
     # The same curves with the kinds the other way round are other curves: other vertices.
-    swapped, _ = _insert_kinds([SWELL, ZIGZAG], ["polyline", "spline"])
+    with warnings.catch_warnings():  # the zig-zag as a spline bends tightly: may miss 25.65
+        warnings.simplefilter("ignore", QualityWarning)
+        swapped, _ = _insert_kinds([SWELL, ZIGZAG], ["polyline", "spline"])
     assert not np.array_equal(swapped.points, res.points)
 
 
