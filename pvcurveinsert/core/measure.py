@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _accel
 from .errors import InternalError, InvalidMeshError
 from .predicates import CCW_BOUND, orient2d_exact
 
@@ -95,6 +96,11 @@ def measure_mesh(
     xy = xy.reshape(len(xy), -1)
     t = _check_shape(tris)
     n, m = len(xy), len(t)
+    kernels = None if length_scale else _accel.kernels()
+    if kernels is not None:
+        n_pos, n_neg, unsure, min_ang, acc = _measure_compiled(kernels, xy, t, min_angle, area_sums)
+        orientation = _orientation(xy, t, n_pos, n_neg, unsure)
+        return MeshMeasures(orientation, min_ang, None, acc)
     cols = _columns(xy, m)
     min_ang = np.empty(m) if min_angle else None
     sums = _Eq1Sums(t, n) if length_scale else None
@@ -129,6 +135,39 @@ def measure_mesh(
     return MeshMeasures(orientation, min_ang, ls, area.sums() if area_sums else None)
 
 
+def _measure_compiled(kernels, xy: np.ndarray, t: np.ndarray, min_angle: bool, area_sums: bool):
+    """:func:`measure_mesh` without eq. (1), by the compiled kernel (see :mod:`._accel`).
+
+    The kernel does the arithmetic of :func:`_chunk_geometry`, the counts and
+    :class:`_AreaSums` in one loop per chunk; the smallest angles' ``atan2``
+    and the scaling to degrees stay the same numpy calls on arrays of the
+    same chunk, so every number is bit for bit the numpy path's.
+    Returns ``(n_pos, n_neg, unsure, min_angle, area_sums)``.
+    """
+    n, m = len(xy), len(t)
+    min_ang = np.empty(m) if min_angle else None
+    acc = np.zeros(n) if area_sums else np.empty(0)
+    y, x = np.empty(CHUNK), np.empty(CHUNK)
+    buf = np.empty(CHUNK, dtype=np.int64)
+    n_pos = n_neg = 0
+    unsure: list[np.ndarray] = []
+    for lo in range(0, m, CHUNK):
+        hi = min(lo + CHUNK, m)
+        args = (lo, hi, _BOUND, y, x, acc, min_angle, area_sums, buf)
+        ok, pos, neg, n_unsure = kernels.measure_chunk(xy, t, *args)
+        if not ok:
+            _raise_bad_index(t, n)
+        n_pos += pos
+        n_neg += neg
+        if n_unsure:
+            unsure.append(buf[:n_unsure].copy())
+        if min_angle:
+            with np.errstate(all="ignore"):
+                np.arctan2(y[: hi - lo], x[: hi - lo], out=min_ang[lo:hi])
+            min_ang[lo:hi] *= _DEG
+    return n_pos, n_neg, unsure, min_ang, acc if area_sums else None
+
+
 def smallest_angles(points, tris) -> np.ndarray:
     """Smallest angle (degrees) of every triangle, of any orientation or shape.
 
@@ -144,6 +183,12 @@ def smallest_angles(points, tris) -> np.ndarray:
     t = np.asarray(tris).reshape(-1, 3)
     if not np.issubdtype(t.dtype, np.integer):
         t = t.astype(np.int64)
+    kernels = _accel.kernels()
+    if kernels is not None and len(t):
+        try:
+            return _measure_compiled(kernels, xy, t, True, False)[3]
+        except InvalidMeshError:  # an id out of range: numpy's error, as without the kernel
+            pass
     cols = _columns(xy, len(t))
     out = np.empty(len(t))
     with np.errstate(all="ignore"):

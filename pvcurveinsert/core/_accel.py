@@ -1,0 +1,58 @@
+"""The switch for the optional compiled kernels: numba if installed, numpy otherwise.
+
+Some whole-mesh passes have a compiled twin in :mod:`._accel_numba`, used
+when numba is importable (``pip install pvcurveinsert[fast]``) unless the
+environment variable ``PVCURVEINSERT_ACCEL`` is ``0``.  The numpy code stays
+the default and the reference: a kernel does the same floating-point
+operations in the same order (no ``fastmath``, no parallel sums), and leaves
+the transcendental functions (``atan2``) to the same numpy calls as the numpy
+path, so that the results are bit for bit the same with and without it
+(``tests/test_accel.py``).  Debian's ParaView has no numba and never needs it.
+
+numba is imported on the first call that wants a kernel, not with the
+package: importing it costs a few tenths of a second that a run on a small
+mesh should not pay.
+"""
+
+from __future__ import annotations
+
+import os
+from types import ModuleType
+
+ENV = "PVCURVEINSERT_ACCEL"  # "0" turns the compiled kernels off
+_loaded: list[ModuleType | None] = []  # the kernels module (or None), once tried
+
+
+def kernels() -> ModuleType | None:
+    """The compiled kernels module, or None (numba missing, or switched off).
+
+    The environment variable is read on every call, so a test or a user can
+    switch between the two paths within one process.
+
+    Examples
+    --------
+    >>> os.environ[ENV] = "0"
+    >>> kernels() is None
+    True
+    >>> del os.environ[ENV]
+    """
+    if os.environ.get(ENV, "").strip() == "0":
+        return None
+    if not _loaded:
+        _loaded.append(_import())
+    return _loaded[0]
+
+
+def available() -> bool:
+    """Whether numba is installed (whatever the switch says)."""
+    if not _loaded:
+        _loaded.append(_import())
+    return _loaded[0] is not None
+
+
+def _import() -> ModuleType | None:
+    try:
+        from . import _accel_numba
+    except ImportError:  # numba, or a numba that does not fit this numpy, is missing
+        return None
+    return _accel_numba if _accel_numba.njit is not None else None
