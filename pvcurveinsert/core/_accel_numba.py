@@ -15,6 +15,8 @@ This module imports without numba (the kernels are then missing and
 
 from __future__ import annotations
 
+import numpy as np
+
 try:
     from numba import njit
 except ImportError:  # the numpy path runs; see _accel.kernels
@@ -74,3 +76,39 @@ if njit is not None:
                 area[b] += absdet
                 area[c] += absdet
         return True, n_pos, n_neg, n_unsure
+
+    @njit(cache=True, nogil=True)
+    def points_near(xy, flat, width, lo0, lo1, hi0, hi1, side, top_i, top_j):
+        """The point pass of :func:`.band.points_near` once its grid is made.
+
+        A point outside the box ``lo``--``hi`` is not near; one inside is
+        near if its square of the grid (clipped to ``top_i``, ``top_j``, as
+        ``np.clip`` does there) is marked.  Inside the box the square's
+        indices are never negative, so the truncation is numpy's ``astype``.
+        """
+        n = xy.shape[0]
+        near = np.zeros(n, dtype=np.bool_)
+        for p in range(n):
+            x, y = xy[p, 0], xy[p, 1]
+            if x >= lo0 and x <= hi0 and y >= lo1 and y <= hi1:
+                fi = min((x - lo0) / side, top_i)
+                fj = min((y - lo1) / side, top_j)
+                near[p] = flat[(int(fj) + 1) * width + int(fi) + 1]
+        return near
+
+    @njit(cache=True, nogil=True)
+    def cells_touching(t, mark):
+        """Ids of the cells with a marked vertex (:func:`.band._cells_touching`);
+        None for an id outside ``mark``."""
+        n = len(mark)
+        m = t.shape[0]
+        hit = np.empty(m, dtype=np.int64)
+        k = 0
+        for r in range(m):
+            a, b, c = t[r, 0], t[r, 1], t[r, 2]
+            if a < 0 or a >= n or b < 0 or b >= n or c < 0 or c >= n:
+                return None
+            if mark[a] or mark[b] or mark[c]:
+                hit[k] = r
+                k += 1
+        return hit[:k].copy()

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _accel
 from .curve import Curve
 from .errors import InvalidCurveError
 from .lengthscale import TriangleLocator
@@ -267,6 +268,10 @@ def points_near(xy: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarra
         for dj in (-1, 0, 1):
             grid[ij[:, 1] + dj, ij[:, 0] + di] = True
     flat, width = grid.reshape(-1), shape[0] + 2
+    kernels = _accel.kernels()
+    if kernels is not None and xy.dtype == np.float64 and xy.ndim == 2 and len(xy):
+        box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]), float(side))
+        return kernels.points_near(xy, flat, int(width), *box, *(shape - 1.0))
     near = np.empty(len(xy), dtype=bool)
     for start in range(0, len(xy), CHUNK):  # chunks: the temporaries stay in cache
         x, y = xy[start : start + CHUNK, 0], xy[start : start + CHUNK, 1]
@@ -282,6 +287,11 @@ def points_near(xy: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarra
 def _cells_touching(tris: np.ndarray, mark: np.ndarray) -> np.ndarray:
     """Ids of the cells with at least one marked vertex (chunked: the byte
     gather of each chunk stays in cache)."""
+    kernels = _accel.kernels()
+    if kernels is not None and tris.dtype == np.int64 and tris.ndim == 2:
+        hit = kernels.cells_touching(tris, mark)
+        if hit is not None:
+            return hit
     out = []
     for lo in range(0, len(tris), CHUNK):
         g = np.take(mark, tris[lo : lo + CHUNK])
