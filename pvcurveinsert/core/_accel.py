@@ -1,8 +1,13 @@
 """The switch for the optional compiled kernels: numba if installed, numpy otherwise.
 
 Some whole-mesh passes have a compiled twin in :mod:`._accel_numba`, used
-when numba is importable (``pip install pvcurveinsert[fast]``) unless the
-environment variable ``PVCURVEINSERT_ACCEL`` is ``0``.  The numpy code stays
+when the environment variable ``PVCURVEINSERT_ACCEL`` is ``1`` and numba is
+importable (``pip install pvcurveinsert[fast]``).  It is opt-in because
+importing numba and loading its kernels costs a fresh process about 1.5 s
+(more on the very first run, which compiles them), more than the kernels
+save on any one insertion (docs/benchmarks.md, "Optional compiled kernel");
+a long-lived process inserting into large meshes can choose to pay it once.
+The numpy code stays
 the default and the reference: a kernel does the same floating-point
 operations in the same order (no ``fastmath``, no parallel sums), and leaves
 the transcendental functions (``atan2``) to the same numpy calls as the numpy
@@ -10,8 +15,7 @@ path, so that the results are bit for bit the same with and without it
 (``tests/test_accel.py``).  Debian's ParaView has no numba and never needs it.
 
 numba is imported on the first call that wants a kernel, not with the
-package: importing it costs a few tenths of a second that a run on a small
-mesh should not pay.
+package, so that switching it on costs nothing until a kernel runs.
 """
 
 from __future__ import annotations
@@ -19,12 +23,12 @@ from __future__ import annotations
 import os
 from types import ModuleType
 
-ENV = "PVCURVEINSERT_ACCEL"  # "0" turns the compiled kernels off
+ENV = "PVCURVEINSERT_ACCEL"  # "1" turns the compiled kernels on
 _loaded: list[ModuleType | None] = []  # the kernels module (or None), once tried
 
 
 def kernels() -> ModuleType | None:
-    """The compiled kernels module, or None (numba missing, or switched off).
+    """The compiled kernels module, or None (not switched on, or numba missing).
 
     The environment variable is read on every call, so a test or a user can
     switch between the two paths within one process.
@@ -36,7 +40,7 @@ def kernels() -> ModuleType | None:
     True
     >>> del os.environ[ENV]
     """
-    if os.environ.get(ENV, "").strip() == "0":
+    if os.environ.get(ENV, "").strip() != "1":
         return None
     if not _loaded:
         _loaded.append(_import())

@@ -9,6 +9,9 @@ reordered sums).  The ``atan2`` of the smallest angle is left to numpy, the
 kernel only writes its two arguments: numpy's and the C library's ``atan2``
 need not round alike.
 
+Every kernel has one signature (any strides, int64 ids, float64
+coordinates), compiled once and cached on disk: the callers hand over
+other types to the numpy path instead of compiling another variant.
 This module imports without numba (the kernels are then missing and
 ``njit`` is None), so that collecting its doctests never fails.
 """
@@ -18,18 +21,30 @@ from __future__ import annotations
 import numpy as np
 
 try:
-    from numba import njit
+    from numba import njit, types
 except ImportError:  # the numpy path runs; see _accel.kernels
     njit = None
 
 if njit is not None:
+    # Inputs are read only (any strides, also numpy's read-only arrays); outputs C order.
+    _XY = types.Array(types.float64, 2, "A", readonly=True)
+    _IDS = types.Array(types.int64, 2, "A", readonly=True)
+    _MASK = types.Array(types.boolean, 1, "A", readonly=True)
+    _F, _I, _B = types.float64, types.int64, types.boolean
+    _OUT_F, _OUT_I, _OUT_B = types.float64[::1], types.int64[::1], types.boolean[::1]
 
-    @njit(cache=True, nogil=True)
+    @njit("float64(float64, float64)", cache=True, nogil=True)
     def _nan_min(a: float, b: float) -> float:
         """``np.minimum`` of two floats: a NaN wins."""
         return a if (a < b or a != a) else b
 
-    @njit(cache=True, nogil=True)
+    @njit(
+        types.Tuple((_B, _I, _I, _I))(
+            _XY, _IDS, _I, _I, _F, _OUT_F, _OUT_F, _OUT_F, _B, _B, _OUT_I
+        ),
+        cache=True,
+        nogil=True,
+    )
     def measure_chunk(xy, t, lo, hi, bound_factor, y, x, area, want_angle, want_area, unsure):
         """Cells ``lo:hi`` of the measuring pass of :func:`.measure.measure_mesh`.
 
@@ -77,7 +92,7 @@ if njit is not None:
                 area[c] += absdet
         return True, n_pos, n_neg, n_unsure
 
-    @njit(cache=True, nogil=True)
+    @njit(_OUT_B(_XY, _MASK, _I, _F, _F, _F, _F, _F, _F, _F), cache=True, nogil=True)
     def points_near(xy, flat, width, lo0, lo1, hi0, hi1, side, top_i, top_j):
         """The point pass of :func:`.band.points_near` once its grid is made.
 
@@ -96,10 +111,10 @@ if njit is not None:
                 near[p] = flat[(int(fj) + 1) * width + int(fi) + 1]
         return near
 
-    @njit(cache=True, nogil=True)
+    @njit(types.Tuple((_B, _OUT_I))(_IDS, _MASK), cache=True, nogil=True)
     def cells_touching(t, mark):
-        """Ids of the cells with a marked vertex (:func:`.band._cells_touching`);
-        None for an id outside ``mark``."""
+        """``(ok, ids)``: the cells with a marked vertex (:func:`.band._cells_touching`);
+        ``ok`` is False for an id outside ``mark``."""
         n = len(mark)
         m = t.shape[0]
         hit = np.empty(m, dtype=np.int64)
@@ -107,8 +122,8 @@ if njit is not None:
         for r in range(m):
             a, b, c = t[r, 0], t[r, 1], t[r, 2]
             if a < 0 or a >= n or b < 0 or b >= n or c < 0 or c >= n:
-                return None
+                return False, hit[:0].copy()
             if mark[a] or mark[b] or mark[c]:
                 hit[k] = r
                 k += 1
-        return hit[:k].copy()
+        return True, hit[:k].copy()

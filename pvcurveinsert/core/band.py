@@ -288,9 +288,9 @@ def _cells_touching(tris: np.ndarray, mark: np.ndarray) -> np.ndarray:
     """Ids of the cells with at least one marked vertex (chunked: the byte
     gather of each chunk stays in cache)."""
     kernels = _accel.kernels()
-    if kernels is not None and tris.dtype == np.int64 and tris.ndim == 2:
-        hit = kernels.cells_touching(tris, mark)
-        if hit is not None:
+    if kernels is not None and tris.dtype == np.int64 and mark.dtype == bool and tris.ndim == 2:
+        ok, hit = kernels.cells_touching(tris, mark)
+        if ok:
             return hit
     out = []
     for lo in range(0, len(tris), CHUNK):

@@ -96,7 +96,7 @@ def measure_mesh(
     xy = xy.reshape(len(xy), -1)
     t = _check_shape(tris)
     n, m = len(xy), len(t)
-    kernels = None if length_scale else _accel.kernels()
+    kernels = None if length_scale or t.dtype != np.int64 else _accel.kernels()
     if kernels is not None:
         n_pos, n_neg, unsure, min_ang, acc = _measure_compiled(kernels, xy, t, min_angle, area_sums)
         orientation = _orientation(xy, t, n_pos, n_neg, unsure)
@@ -183,7 +183,7 @@ def smallest_angles(points, tris) -> np.ndarray:
     t = np.asarray(tris).reshape(-1, 3)
     if not np.issubdtype(t.dtype, np.integer):
         t = t.astype(np.int64)
-    kernels = _accel.kernels()
+    kernels = _accel.kernels() if t.dtype == np.int64 else None
     if kernels is not None and len(t):
         try:
             return _measure_compiled(kernels, xy, t, True, False)[3]
