@@ -1,14 +1,15 @@
 """The optional compiled kernels (numba) against the numpy path: first call and warm runs.
 
 For each size and curve, one fresh interpreter per path (``PVCURVEINSERT_ACCEL=0``
-and ``=1``) loads the cached mesh, then times the engine's ``pipeline.run``:
-its first call (with numba, that includes importing numba and loading or
-compiling the kernels) and the median of the calls after it; and the same
-for a re-execution with the curve moved and the mesh's checks reused (as the
-VTK filter re-executes in ParaView).  Every run's output is hashed: the two
-paths must agree bit for bit.  ``--cold`` gives numba an empty cache
-directory, so its first call compiles the kernels (a first run after
-installing, or after the kernels changed)::
+and ``=1``) loads the cached mesh and times the first call of the engine's
+``pipeline.run`` (with numba, that includes importing numba and loading or
+compiling the kernels).  Then each interpreter alternates between the two
+paths (the switch is read on every call): warm calls, and re-executions with
+the curve moved and the mesh's checks reused (as the VTK filter re-executes
+in ParaView); the table gives the medians, averaged over both interpreters.
+Every run's output is hashed: the two paths must agree bit for bit.
+``--cold`` gives numba an empty cache directory, so its first call compiles
+the kernels (a first run after installing, or after the kernels changed)::
 
     python benchmarks/accel.py                          # 40 k, 250 k and 1 M vertices
     python benchmarks/accel.py --sizes 40000 --cold     # the compile, once
@@ -37,39 +38,43 @@ MODES = ("0", "1")  # PVCURVEINSERT_ACCEL: numpy, numba
 
 
 def child(n: int, curve: str, reps: int) -> dict:
-    """Run in the fresh interpreter: the timings of one path, and a hash of its outputs."""
+    """Run in the fresh interpreter: the first call on the path ``PVCURVEINSERT_ACCEL``
+    names, then warm calls and re-executions alternating between both paths, so that
+    both see the same load of a shared machine; a hash of each path's outputs."""
     from pvcurveinsert.core import _accel, pipeline
     from pvcurveinsert.core.pages import batch_process
 
     points, tris = square_mesh(n)
     control = CURVES[curve]()
     moved = control + np.array([0.0, 0.003])  # the curve dragged a little
+    mine = os.environ.get(_accel.ENV, "0")
+    warm = {m: [] for m in MODES}
+    again = {m: [] for m in MODES}
+    hashes = {m: hashlib.sha256() for m in MODES}
     with warnings.catch_warnings(), batch_process():
         warnings.simplefilter("ignore")
         t0 = time.perf_counter()
-        first = pipeline.run(points, tris, [control])
+        pipeline.run(points, tris, [control])
         t_first = time.perf_counter() - t0
-        warm = []
+        compiled = _accel.kernels() is not None
         for _ in range(reps):
-            t0 = time.perf_counter()
-            res = pipeline.run(points, tris, [control])
-            warm.append(time.perf_counter() - t0)
-        again = []
-        for _ in range(reps):
-            t0 = time.perf_counter()
-            moved_res = pipeline.run(points, tris, [moved], checked=res.checked_mesh)
-            again.append(time.perf_counter() - t0)
-    h = hashlib.sha256()
-    for r in (first, res, moved_res):
-        for a in (r.points, r.triangles, r.curve_points, r.curve_edges):
-            h.update(np.ascontiguousarray(a).tobytes())
-    return {
-        "compiled": _accel.kernels() is not None,
-        "first": t_first,
-        "warm": float(np.median(warm)),
-        "reexecute": float(np.median(again)),
-        "hash": h.hexdigest()[:16],
-    }
+            for m in MODES:
+                os.environ[_accel.ENV] = m
+                t0 = time.perf_counter()
+                res = pipeline.run(points, tris, [control])
+                warm[m].append(time.perf_counter() - t0)
+                t0 = time.perf_counter()
+                re = pipeline.run(points, tris, [moved], checked=res.checked_mesh)
+                again[m].append(time.perf_counter() - t0)
+                for r in (res, re):
+                    for a in (r.points, r.triangles, r.curve_points, r.curve_edges):
+                        hashes[m].update(np.ascontiguousarray(a).tobytes())
+    out = {"mode": mine, "compiled": compiled, "first": t_first}
+    for m in MODES:
+        out[f"warm{m}"] = float(np.median(warm[m]))
+        out[f"reexecute{m}"] = float(np.median(again[m]))
+        out[f"hash{m}"] = hashes[m].hexdigest()[:16]
+    return out
 
 
 def measure(n: int, curve: str, mode: str, reps: int, cache_dir: str | None) -> dict:
@@ -98,7 +103,7 @@ def main() -> None:
         square_mesh(n)  # made and cached here, not in a timed child
     print(
         "| vertices | curve | first call numpy | first call numba | warm numpy | warm numba "
-        "| gain warm | re-execution numpy | re-execution numba | same output |"
+        "| re-execution numpy | re-execution numba | gain warm | same output |"
     )
     print("|---" * 10 + "|")
     failed = False
@@ -110,14 +115,15 @@ def main() -> None:
             a, b = runs["0"], runs["1"]
             if not b["compiled"]:
                 sys.exit("numba is not installed: pip install -e '.[fast]'")
-            same = a["hash"] == b["hash"]
+            same = a["hash0"] == a["hash1"] == b["hash0"] == b["hash1"]
             failed |= not same
-            gain = 100.0 * (1.0 - b["warm"] / a["warm"])
-            cells = [f"{1e3 * r[k]:.0f}" for k in ("first", "warm") for r in (a, b)]
-            re = f"{1e3 * a['reexecute']:.0f} | {1e3 * b['reexecute']:.0f}"
+            warm = [np.mean([r[f"warm{m}"] for r in (a, b)]) for m in MODES]
+            again = [np.mean([r[f"reexecute{m}"] for r in (a, b)]) for m in MODES]
+            gain = 100.0 * (1.0 - warm[1] / warm[0])
+            cells = [a["first"], b["first"], *warm, *again]
             vertices = len(square_mesh(n)[0])
-            row = f"| {vertices:,} | {curve} | " + " | ".join(cells)
-            print(row + f" | {gain:.0f} % | {re} | {'yes' if same else 'NO'} |", flush=True)
+            row = f"| {vertices:,} | {curve} | " + " | ".join(f"{1e3 * c:.0f}" for c in cells)
+            print(row + f" | {gain:.0f} % | {'yes' if same else 'NO'} |", flush=True)
     if failed:
         sys.exit("the two paths disagree")
 

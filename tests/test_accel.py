@@ -3,22 +3,28 @@
 Every test runs the same call with ``PVCURVEINSERT_ACCEL=0`` (numpy, the
 reference) and ``=1`` (numba) and compares the bytes.  A counting wrapper
 around each kernel proves the compiled path really ran.  Skipped only where
-numba is not installed (CI installs it: ``.ci/run`` installs ``.[test,fast]``).
+numba is not installed (it is in the ``test`` extra, so CI has it), except
+the test that the numpy path runs where numba cannot be imported.
 """
 
 from __future__ import annotations
+
+import importlib.util
+import sys
 
 import numpy as np
 import pytest
 from shapes import EXAMPLE1_CUBIC, circle, square_mesh
 from test_benchmarks import load_script
 
-from pvcurveinsert.core import _accel, band, measure
+import pvcurveinsert.core
+from pvcurveinsert.core import _accel, _accel_numba, band, measure
 from pvcurveinsert.core.errors import InvalidMeshError
 
-pytest.importorskip("numba")
-from pvcurveinsert.core import _accel_numba  # noqa: E402 (after the skip)
-
+needs_numba = pytest.mark.skipif(
+    importlib.util.find_spec("numba") is None,
+    reason="numba is not installed (pip install -e '.[fast]')",
+)
 KERNELS = ("measure_chunk", "points_near", "cells_touching")
 
 
@@ -51,6 +57,7 @@ def same_bytes(a, b) -> bool:
     return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
 
 
+@needs_numba
 def test_switch(monkeypatch):
     monkeypatch.setenv(_accel.ENV, "0")
     assert _accel.kernels() is None
@@ -64,6 +71,7 @@ def test_switch_default_is_numpy(monkeypatch):
     assert _accel.kernels() is None  # opt-in: numba's start-up costs more than it saves
 
 
+@needs_numba
 def test_fingerprint_cases_bit_identical(monkeypatch, calls):
     """The 20 insertions of benchmarks/fingerprint.py, hashed array by array."""
     monkeypatch.syspath_prepend(str(load_script.__globals__["ROOT"] / "benchmarks"))
@@ -77,6 +85,7 @@ def test_fingerprint_cases_bit_identical(monkeypatch, calls):
     assert all(calls[k] > 0 for k in KERNELS), calls
 
 
+@needs_numba
 @pytest.mark.parametrize("flip", [False, True])
 def test_measure_mesh_bit_identical(monkeypatch, calls, flip):
     pts, tris = square_mesh("pq30a0.0005")
@@ -93,6 +102,7 @@ def test_measure_mesh_bit_identical(monkeypatch, calls, flip):
     assert calls["measure_chunk"] > 0
 
 
+@needs_numba
 def test_measure_uncertain_cells(monkeypatch, calls):
     """Slivers whose orientation the error bound leaves open are decided exactly
     (the same count either way), on a mesh larger than one chunk."""
@@ -115,6 +125,7 @@ def _error_or_measures(pts, tris):
     return m.orientation, m.min_angle.tobytes(), m.area_sums.tobytes()
 
 
+@needs_numba
 @pytest.mark.parametrize(
     "tris",
     [
@@ -131,6 +142,7 @@ def test_measure_errors_identical(monkeypatch, calls, tris):
     assert isinstance(a, str) and a == b
 
 
+@needs_numba
 def test_measure_non_finite_coordinates(monkeypatch, calls):
     pts = np.array([[0.0, 0], [1, 0], [0, 1], [np.nan, 1], [np.inf, 2]])
     tris = np.array([[0, 1, 2], [1, 3, 2], [1, 4, 2]])
@@ -138,12 +150,14 @@ def test_measure_non_finite_coordinates(monkeypatch, calls):
     assert a == b
 
 
+@needs_numba
 def test_other_id_types_take_the_numpy_path(monkeypatch, calls):
     pts, tris = square_mesh("pq30a0.01")
     a, b = both(monkeypatch, measure.smallest_angles, pts, tris.astype(np.int32))
     assert same_bytes(a, b) and calls["measure_chunk"] == 0
 
 
+@needs_numba
 def test_smallest_angles_bit_identical(monkeypatch, calls):
     pts, tris = square_mesh("pq20a0.001")
     shuffled = tris[np.random.default_rng(1).permutation(len(tris))][:, ::-1]
@@ -156,6 +170,7 @@ def test_smallest_angles_bit_identical(monkeypatch, calls):
             measure.smallest_angles(pts, bad)
 
 
+@needs_numba
 def test_tube_passes_bit_identical(monkeypatch, calls):
     pts, tris = square_mesh("pq30a0.0005")
     xy = np.ascontiguousarray(pts[:, :2])
@@ -169,6 +184,7 @@ def test_tube_passes_bit_identical(monkeypatch, calls):
     assert calls["points_near"] > 0 and calls["cells_touching"] > 0
 
 
+@needs_numba
 def test_cells_touching_bad_ids_take_the_numpy_path(monkeypatch):
     tris = np.array([[0, 1, 2], [1, 2, 5]])
     mark = np.array([False, True, False, False])
@@ -176,3 +192,16 @@ def test_cells_touching_bad_ids_take_the_numpy_path(monkeypatch):
         monkeypatch.setenv(_accel.ENV, mode)
         with pytest.raises(IndexError):
             band._cells_touching(tris, mark)
+
+
+def test_without_numba_the_numpy_path_runs(monkeypatch):
+    """As in Debian's ParaView: switched on, but numba cannot be imported."""
+    monkeypatch.setitem(sys.modules, "numba", None)  # import numba raises ImportError
+    monkeypatch.delitem(sys.modules, "pvcurveinsert.core._accel_numba")
+    monkeypatch.delattr(pvcurveinsert.core, "_accel_numba")
+    monkeypatch.setattr(_accel, "_loaded", [])
+    monkeypatch.setenv(_accel.ENV, "1")
+    assert _accel.kernels() is None and not _accel.available()
+    pts = np.array([[0.0, 0], [1, 0], [0, 1], [1, 1]])
+    m = measure.measure_mesh(pts, [[0, 1, 2], [1, 3, 2]], length_scale=False, area_sums=True)
+    assert m.orientation == 1 and m.area_sums.tolist() == [1.0, 2.0, 2.0, 1.0]
