@@ -13,6 +13,7 @@ the kernels (a first run after installing, or after the kernels changed)::
 
     python benchmarks/accel.py                          # 40 k, 250 k and 1 M vertices
     python benchmarks/accel.py --sizes 40000 --cold     # the compile, once
+    python benchmarks/accel.py --passes                 # CPU time of each compiled pass
 
 The meshes come from ``scaling.py``'s cache (made on first use).
 """
@@ -77,6 +78,39 @@ def child(n: int, curve: str, reps: int) -> dict:
     return out
 
 
+def passes(n: int, reps: int = 9) -> None:
+    """Print the CPU time of each pass that has a kernel, numpy against numba.
+
+    One thread's CPU time (``time.thread_time``), best of ``reps``, the two
+    paths alternating: the least sensitive measure on a shared machine.
+    """
+    from pvcurveinsert.core import _accel, band, measure
+    from pvcurveinsert.core.curve import Curve
+
+    points, tris = square_mesh(n)
+    xy = points[:, :2]  # a strided view, as prepare_run hands it over
+    centres = Curve(CURVES["circle"]()).polyline(0.001)[1]
+    radius = 15.0 * band._typical_edge(xy, len(tris))  # prepare_run's 1.5 * 2 (rings + 2)
+    near = band.points_near(xy, centres, radius)
+    fns = {
+        "measuring pass": lambda: measure.measure_mesh(
+            xy, tris, length_scale=False, area_sums=True
+        ),
+        "tube: points": lambda: band.points_near(xy, centres, radius),
+        "tube: cells": lambda: band._cells_touching(tris, near),
+    }
+    for name, fn in fns.items():
+        best = dict.fromkeys(MODES, np.inf)
+        for _ in range(reps):
+            for m in MODES:
+                os.environ[_accel.ENV] = m
+                t0 = time.thread_time()
+                fn()
+                best[m] = min(best[m], time.thread_time() - t0)
+        a, b = 1e3 * best["0"], 1e3 * best["1"]
+        print(f"| {len(xy):,} | {name} | {a:.1f} | {b:.1f} | {a / b:.1f}x |", flush=True)
+
+
 def measure(n: int, curve: str, mode: str, reps: int, cache_dir: str | None) -> dict:
     """:func:`child` in a fresh interpreter with ``PVCURVEINSERT_ACCEL=mode``."""
     env = dict(os.environ, PVCURVEINSERT_ACCEL=mode)
@@ -93,11 +127,18 @@ def main() -> None:
     parser.add_argument("--curves", nargs="+", choices=sorted(CURVES), default=["cubic", "circle"])
     parser.add_argument("--reps", type=int, default=5)
     parser.add_argument("--cold", action="store_true", help="numba compiles (empty cache)")
+    parser.add_argument("--passes", action="store_true", help="CPU time of each pass")
     parser.add_argument("--child", nargs=3, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
         n, curve, reps = args.child
         print(json.dumps(child(int(n), curve, int(reps))))
+        return
+    if args.passes:
+        print("| vertices | pass | numpy (ms) | numba (ms) | speed-up |")
+        print("|---|---|---:|---:|---:|")
+        for n in sorted(args.sizes, reverse=True):
+            passes(n)
         return
     for n in args.sizes:
         square_mesh(n)  # made and cached here, not in a timed child
