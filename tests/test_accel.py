@@ -201,7 +201,20 @@ def test_without_numba_the_numpy_path_runs(monkeypatch):
     monkeypatch.delattr(pvcurveinsert.core, "_accel_numba")
     monkeypatch.setattr(_accel, "_loaded", [])
     monkeypatch.setenv(_accel.ENV, "1")
-    assert _accel.kernels() is None and not _accel.available()
+    with pytest.warns(RuntimeWarning, match="numba is not installed"):
+        assert _accel.kernels() is None
+    assert not _accel.available()
     pts = np.array([[0.0, 0], [1, 0], [0, 1], [1, 1]])
     m = measure.measure_mesh(pts, [[0, 1, 2], [1, 3, 2]], length_scale=False, area_sums=True)
     assert m.orientation == 1 and m.area_sums.tolist() == [1.0, 2.0, 2.0, 1.0]
+
+
+@needs_numba
+@pytest.mark.filterwarnings("ignore:invalid value encountered in cast")  # numpy's, on the NaN
+def test_points_near_nan_takes_the_numpy_path(monkeypatch, calls):
+    xy = np.array([[0.0, 0.0], [np.nan, 0.1], [0.1, 0.0]])
+    for mode in ("0", "1"):  # numpy's gather of the NaN's square fails either way
+        monkeypatch.setenv(_accel.ENV, mode)
+        with pytest.raises(IndexError):
+            band.points_near(xy, np.array([[0.0, 0.05]]), 0.2)
+    assert calls["points_near"] == 1

@@ -18,20 +18,45 @@ STDLIB = set(sys.stdlib_module_names)
 
 
 def imported_roots(path: Path) -> set[str]:
-    tree = ast.parse(path.read_text())
     roots = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            roots.update(a.name.split(".")[0] for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            roots.add(node.module.split(".")[0])
+    for node in ast.walk(ast.parse(path.read_text())):
+        roots |= imported_roots_of(node)
     return roots
+
+
+# The optional compiled kernels (see core/_accel.py): numba, imported inside a try.
+OPTIONAL = {"_accel_numba.py": {"numba"}}
 
 
 @pytest.mark.parametrize("path", sorted((PKG / "core").glob("*.py")), ids=lambda p: p.name)
 def test_core_imports_only_numpy_and_stdlib(path):
-    extra = imported_roots(path) - STDLIB - {"numpy", "__future__"}
+    extra = imported_roots(path) - STDLIB - {"numpy", "__future__"} - OPTIONAL.get(path.name, set())
     assert not extra, f"{path.name} imports {sorted(extra)}"
+
+
+@pytest.mark.parametrize("name", sorted(OPTIONAL))
+def test_optional_imports_are_guarded(name):
+    """Each optional import sits in a ``try`` whose handler catches ImportError."""
+    tree = ast.parse((PKG / "core" / name).read_text())
+    guarded = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Try) and any(
+            isinstance(h.type, ast.Name) and h.type.id == "ImportError" for h in node.handlers
+        ):
+            for inner in node.body:
+                guarded |= imported_roots_of(inner)
+    for node in ast.walk(tree):
+        roots = imported_roots_of(node)
+        if roots & OPTIONAL[name]:
+            assert roots <= guarded, f"{name}: an unguarded import of {sorted(roots)}"
+
+
+def imported_roots_of(node: ast.AST) -> set[str]:
+    if isinstance(node, ast.Import):
+        return {a.name.split(".")[0] for a in node.names}
+    if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+        return {node.module.split(".")[0]}
+    return set()
 
 
 @pytest.mark.parametrize("name", ["vtkio.py", "algorithm.py", "progress.py"])
@@ -49,7 +74,8 @@ def test_plugin_file_needs_no_pyvista():
 def test_filter_import_pulls_in_no_pyvista_or_scipy():
     code = (
         "import sys, pvcurveinsert, pvcurveinsert.algorithm, pvcurveinsert.core.pipeline\n"
-        "bad = sorted(m for m in ('pyvista', 'scipy', 'vtk', 'matplotlib') if m in sys.modules)\n"
+        "bad = sorted(m for m in ('pyvista', 'scipy', 'vtk', 'matplotlib', 'numba')"
+        " if m in sys.modules)\n"
         "print(','.join(bad))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -21,6 +21,7 @@ package, so that switching it on costs nothing until a kernel runs.
 from __future__ import annotations
 
 import os
+import warnings
 from types import ModuleType
 
 ENV = "PVCURVEINSERT_ACCEL"  # "1" turns the compiled kernels on
@@ -35,10 +36,9 @@ def kernels() -> ModuleType | None:
 
     Examples
     --------
-    >>> os.environ[ENV] = "0"
-    >>> kernels() is None
+    >>> k = kernels()  # None unless PVCURVEINSERT_ACCEL=1 and numba is installed
+    >>> k is None or callable(k.measure_chunk)
     True
-    >>> del os.environ[ENV]
     """
     if os.environ.get(ENV, "").strip() != "1":
         return None
@@ -48,15 +48,29 @@ def kernels() -> ModuleType | None:
 
 
 def available() -> bool:
-    """Whether numba is installed (whatever the switch says)."""
+    """Whether the compiled kernels load (whatever the switch says).
+
+    Examples
+    --------
+    >>> isinstance(available(), bool)
+    True
+    """
     if not _loaded:
-        _loaded.append(_import())
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the question is asked, not the kernels
+            _loaded.append(_import())
     return _loaded[0] is not None
 
 
 def _import() -> ModuleType | None:
+    """The kernels, or None with a warning: switched on, they should run."""
     try:
         from . import _accel_numba
-    except ImportError:  # numba, or a numba that does not fit this numpy, is missing
-        return None
-    return _accel_numba if _accel_numba.njit is not None else None
+    except Exception as exc:  # e.g. numba finds no writable cache directory
+        why = f"the compiled kernels failed to load ({type(exc).__name__}: {exc})"
+    else:
+        if _accel_numba.njit is not None:
+            return _accel_numba
+        why = "numba is not installed (pip install pvcurveinsert[fast])"
+    warnings.warn(f"{ENV}=1 but {why}: the numpy path runs", RuntimeWarning, stacklevel=3)
+    return None

@@ -92,14 +92,19 @@ if njit is not None:
                 area[c] += absdet
         return True, n_pos, n_neg, n_unsure
 
-    @njit(_OUT_B(_XY, _MASK, _I, _F, _F, _F, _F, _F, _F, _F), cache=True, nogil=True)
+    @njit(
+        types.Tuple((_B, _OUT_B))(_XY, _MASK, _I, _F, _F, _F, _F, _F, _F, _F),
+        cache=True,
+        nogil=True,
+    )
     def points_near(xy, flat, width, lo0, lo1, hi0, hi1, side, top_i, top_j):
-        """The point pass of :func:`.band.points_near` once its grid is made.
+        """``(ok, near)``: the point pass of :func:`.band.points_near` once its grid is made.
 
         A point outside the box ``lo``--``hi`` is not near; one inside is
         near if its square of the grid (clipped to ``top_i``, ``top_j``, as
         ``np.clip`` does there) is marked.  Inside the box the square's
         indices are never negative, so the truncation is numpy's ``astype``.
+        ``ok`` is False for a NaN coordinate (numpy's gather fails on it).
         """
         n = xy.shape[0]
         near = np.zeros(n, dtype=np.bool_)
@@ -109,7 +114,9 @@ if njit is not None:
                 fi = min((x - lo0) / side, top_i)
                 fj = min((y - lo1) / side, top_j)
                 near[p] = flat[(int(fj) + 1) * width + int(fi) + 1]
-        return near
+            elif x != x or y != y:
+                return False, near
+        return True, near
 
     @njit(types.Tuple((_B, _OUT_I))(_IDS, _MASK), cache=True, nogil=True)
     def cells_touching(t, mark):

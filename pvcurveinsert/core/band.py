@@ -271,7 +271,9 @@ def points_near(xy: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarra
     kernels = _accel.kernels()
     if kernels is not None and xy.dtype == np.float64 and xy.ndim == 2 and len(xy):
         box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]), float(side))
-        return kernels.points_near(xy, flat, int(width), *box, *(shape - 1.0))
+        ok, near = kernels.points_near(xy, flat, int(width), *box, *(shape - 1.0))
+        if ok:
+            return near
     near = np.empty(len(xy), dtype=bool)
     for start in range(0, len(xy), CHUNK):  # chunks: the temporaries stay in cache
         x, y = xy[start : start + CHUNK, 0], xy[start : start + CHUNK, 1]
