@@ -231,13 +231,39 @@ def chord_capped(table: CurveLengthScale, field, bound: float) -> CurveLengthSca
     >>> bool(capped.at(1.5) < 0.25), round(flat.at(1.5), 12)
     (True, 0.5)
     """
+    return capped_table(table, field, bound)
+
+
+def capped_table(
+    table: CurveLengthScale, field, bound: float = 0.0, cap: Callable | None = None
+) -> CurveLengthScale:
+    """``table`` with its LS capped by the chord-error bound ``bound`` (if positive,
+    see :func:`chord_capped`) and by ``cap``, a function of the arc length (the
+    close-approach cap of :mod:`.closeapproach`), whichever is smaller.
+
+    The rows are made finer first when a cap is below 32 rows' spacing, as in
+    :func:`chord_capped`.
+
+    Examples
+    --------
+    >>> c = Curve([[0, 0], [2, 0]], kind="polyline")
+    >>> flat = CurveLengthScale(c, lambda p: np.full(len(p), 0.5))
+    >>> t = capped_table(flat, lambda p: np.full(len(p), 0.5), cap=lambda s: 0.1 + 0.0 * s)
+    >>> round(t.at(1.0), 12), round(flat.at(1.0), 12)
+    (0.1, 0.5)
+    """
     curve = table.curve
-    cap = spacing_cap(curve, table.s, table.ls, bound)
-    fine = float(np.min(cap)) / 32.0
+
+    def caps(t: CurveLengthScale) -> np.ndarray:
+        h = spacing_cap(curve, t.s, t.ls, bound) if bound > 0.0 else np.full(len(t.s), np.inf)
+        return h if cap is None else np.minimum(h, cap(t.s))
+
+    h = caps(table)
+    fine = float(np.min(h)) / 32.0
     if fine < float(np.max(np.diff(table.s))) and not isinstance(field, CurveLengthScale):
         table = CurveLengthScale(curve, field, spacing=max(fine, curve.length / 200_000.0))
-        cap = spacing_cap(curve, table.s, table.ls, bound)
-    return CurveLengthScale.from_table(curve, table.s, np.minimum(table.ls, cap))
+        h = caps(table)
+    return CurveLengthScale.from_table(curve, table.s, np.minimum(table.ls, h))
 
 
 def _table(curve: Curve, field) -> CurveLengthScale:
@@ -499,6 +525,7 @@ def place_curve_points(
     tol: float = 0.01,
     max_sweeps: int = 10_000,
     max_chord_error: float = 0.0,
+    spacing_cap: Callable | None = None,
 ) -> PlacementResult:
     """Initial placement then equidistribution, piece by piece between corners.
 
@@ -520,6 +547,10 @@ def place_curve_points(
         When positive, the LS is capped where a chord would deviate from the
         curve by more than this many LS (:func:`chord_capped`); the capped
         table is returned as ``spacing``.  0: the paper's spacing.
+    spacing_cap : callable, optional
+        A further cap on the spacing, arc lengths -> spacing (the close
+        approaches of :func:`.closeapproach.close_approach_caps`); the LS is
+        the smaller of both, and the capped table is returned as ``spacing``.
 
     Examples
     --------
@@ -533,8 +564,8 @@ def place_curve_points(
         raise InvalidOptionError(msg)
     table = _table(curve, field)
     capped = None
-    if max_chord_error > 0.0:
-        table = capped = chord_capped(table, field, max_chord_error)
+    if max_chord_error > 0.0 or spacing_cap is not None:
+        table = capped = capped_table(table, field, max_chord_error, spacing_cap)
     bounds = curve.corner_s.tolist()
     if curve.closed:
         bounds.append(curve.length)
@@ -583,6 +614,7 @@ __all__ = [
     "METHODS",
     "CurveLengthScale",
     "PlacementResult",
+    "capped_table",
     "chord_capped",
     "exact",
     "gauss_seidel",

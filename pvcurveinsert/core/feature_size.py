@@ -51,7 +51,9 @@ def local_feature_size(
     network: Network | None = None,
     *,
     radius: float | None = None,
-) -> list[np.ndarray]:
+    return_parts: bool = False,
+    k_path: float = K_PATH,
+) -> list[np.ndarray] | tuple[list[np.ndarray], list[np.ndarray]]:
     """Distance from sample points of each curve to the nearest other curve part or boundary.
 
     Parameters
@@ -70,12 +72,20 @@ def local_feature_size(
         Farther parts are not searched; where none is nearer the result is
         ``inf``.  Pass ``max(LS) / c``: a larger feature size does not cap
         the spacing.  Default: the diagonal of the curves and the boundary.
+    return_parts : bool, default: False
+        Also return, per curve, what is nearest at each sample: the index
+        of the other curve, -1 for the boundary, -2 for nothing.
+    k_path : float, default: K_PATH
+        The path rule's factor (at least 1): a larger one counts the legs
+        of corners and crossings only when they are sharper,
+        ``2 * atan(1 / k_path)`` (the pipeline's choice: see
+        :mod:`.closeapproach`).
 
     Returns
     -------
     list of ndarray
         Per curve, the feature size at each sample (``inf`` when nothing
-        counts within ``radius``).
+        counts within ``radius``); with ``return_parts``, ``(sizes, parts)``.
 
     Raises
     ------
@@ -93,6 +103,9 @@ def local_feature_size(
     >>> [v.round(12).tolist() for v in local_feature_size([a, b], [[0.5], [0.2, 0.9]])]
     [[0.1], [0.1, 0.1]]
     """
+    if not (isinstance(k_path, int | float) and k_path >= 1.0 and np.isfinite(k_path)):
+        msg = f"k_path must be a finite number >= 1, got {k_path!r}"
+        raise InvalidOptionError(msg)
     geoms = [_geometry(c) for c in curves]
     queries = _queries(geoms, samples)
     bnd = _boundary(boundary)
@@ -106,12 +119,19 @@ def local_feature_size(
     junction_rows = _junction_rows(network)
     contacts = _boundary_contacts(geoms, bnd, tol)
     out = np.full(len(queries.c), np.inf)
+    part = np.full(len(queries.c), -2, dtype=np.int64)
     for lo in range(0, len(out), _QUERY_CHUNK):
         sl = slice(lo, lo + _QUERY_CHUNK)
         q = SimpleNamespace(p=queries.p[sl], c=queries.c[sl], s=queries.s[sl])
-        out[sl] = _nearest_counted(q, segs, geoms, junction_rows, contacts, radius, tol)
-    out[out > radius] = np.inf
-    return np.split(out, np.cumsum([len(np.atleast_1d(s)) for s in samples])[:-1])
+        out[sl], part[sl] = _nearest_counted(
+            q, segs, geoms, junction_rows, contacts, radius, tol, float(k_path)
+        )
+    far = out > radius
+    out[far], part[far] = np.inf, -2
+    cuts = np.cumsum([len(np.atleast_1d(s)) for s in samples])[:-1]
+    if return_parts:
+        return np.split(out, cuts), np.split(part, cuts)
+    return np.split(out, cuts)
 
 
 def capped_spacing(ls, lfs, c: float = C_DEFAULT) -> np.ndarray:
@@ -299,15 +319,17 @@ def _boundary_contacts(geoms, bnd, tol) -> list[list[tuple[float, np.ndarray]]]:
 
 
 # ------------------------------------------------------------------ search
-def _nearest_counted(q, segs, geoms, junction_rows, contacts, radius, tol) -> np.ndarray:
-    """For each query, the smallest distance to a segment point that the path rule counts."""
+def _nearest_counted(q, segs, geoms, junction_rows, contacts, radius, tol, k_path):
+    """For each query, the smallest distance to a segment point that the path
+    rule counts, and the curve of that segment (-1: boundary, -2: none)."""
     out = np.full(len(q.c), np.inf)
+    part = np.full(len(q.c), -2, dtype=np.int64)
     if len(segs.c) == 0 or len(q.c) == 0:
-        return out
+        return out, part
     lo, hi = np.minimum(segs.a, segs.b), np.maximum(segs.a, segs.b)
     qi, si = box_pairs(q.p - radius, q.p + radius, lo, hi)
     if len(qi) == 0:
-        return out
+        return out, part
     a, e = segs.a[si], segs.b[si] - segs.a[si]
     ee = np.sum(e * e, axis=1)
     w = np.clip(np.sum((q.p[qi] - a) * e, axis=1) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
@@ -316,9 +338,13 @@ def _nearest_counted(q, segs, geoms, junction_rows, contacts, radius, tol) -> np
     sy = segs.s0[si] + w * (segs.s1[si] - segs.s0[si])
     path = _path(q.c[qi], q.s[qi], segs.c[si], sy, y, geoms, junction_rows, contacts)
     # ``tol``: a part is never "other" by a rounding of its arc length.
-    counted = path > K_PATH * d + 16.0 * tol
-    np.minimum.at(out, qi[counted], d[counted])
-    return out
+    counted = np.flatnonzero(path > k_path * d + 16.0 * tol)
+    # The nearest counted piece of each query: sort by (query, distance), keep the first.
+    order = counted[np.lexsort((d[counted], qi[counted]))]
+    first = order[np.r_[True, qi[order][1:] != qi[order][:-1]]] if len(order) else order
+    out[qi[first]] = d[first]
+    part[qi[first]] = segs.c[si[first]]
+    return out, part
 
 
 def _along(geoms, c, s, t) -> np.ndarray:

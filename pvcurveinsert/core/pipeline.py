@@ -27,6 +27,7 @@ import numpy as np
 from .assemble import StitchInput, assemble
 from .band import Band, build_band, curve_cells, curve_tube
 from .clip import Domain
+from .closeapproach import band_walls, close_approach_caps
 from .curve import Curve
 from .equidistribute import place_curve_points
 from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError, QualityWarning
@@ -73,7 +74,8 @@ class CurveRun:
     sweeps: int
     points: np.ndarray
     chain: list = field(default_factory=list)
-    spacing: np.ndarray | None = None  # the capped spacing at the points (max_chord_error)
+    spacing: np.ndarray | None = None  # the capped spacing at the points (chord error, closeness)
+    close_cap: Callable | None = None  # arc length -> spacing where parts come close (or None)
 
 
 @dataclass
@@ -108,6 +110,7 @@ class BandState:
 def place(state: BandState) -> None:
     """Initial placement and equidistribution of each curve's points (eq. 4)."""
     opt = state.options
+    caps = close_caps(state)
     for k, c in enumerate(state.inputs):
         fixed = state.crossings[k] if k < len(state.crossings) else []
         placed = place_curve_points(
@@ -117,14 +120,24 @@ def place(state: BandState) -> None:
             tol=opt.equidistribution_tolerance,
             max_sweeps=opt.max_sweeps,
             max_chord_error=opt.max_chord_error,
+            spacing_cap=caps[k],
         )
         # Extra points where a chord would cut through a hole or a concave corner.
         s0, s1, points = chords_inside(c, placed.s_initial, placed.s_final, state.domain)
         for s, xy in fixed:  # exactly the crossing point, shared with the kept interface
             points[int(np.argmin(np.abs(s1 - s)))] = xy
         spacing = None if placed.spacing is None else placed.spacing(s1)
-        state.curves.append(CurveRun(c, s0, s1, placed.sweeps, points, spacing=spacing))
+        run_ = CurveRun(c, s0, s1, placed.sweeps, points, spacing=spacing, close_cap=caps[k])
+        state.curves.append(run_)
         state.sweeps += int(placed.sweeps)
+
+
+def close_caps(state: BandState) -> list:
+    """Per curve, the cap on its spacing where it comes close to another curve, a
+    part of itself, a kept interface or the boundary (None: nowhere); see
+    :mod:`.closeapproach`."""
+    walls, kept = band_walls(state.mesh, state.first_id)
+    return close_approach_caps(state.inputs, state.field, walls, kept)
 
 
 class _WithFixedPoints:
@@ -154,6 +167,7 @@ def remove(state: BandState) -> None:
         state.field,
         opt.removal_factor,
         opt.length_scale_factor,
+        caps=[run_.close_cap for run_ in state.curves],
     )
 
 

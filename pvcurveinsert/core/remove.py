@@ -357,7 +357,13 @@ def _closest_first(candidates: Iterable[int], distance, limit) -> list[tuple[flo
 
 # ------------------------------------------------ the removal stage: which vertices, how near
 def removal_limits(
-    mesh: TriMesh, n_input: int, curves: list, field, removal_factor: float, reach: float
+    mesh: TriMesh,
+    n_input: int,
+    curves: list,
+    field,
+    removal_factor: float,
+    reach: float,
+    caps: list | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The candidates of the removal stage, their distance to the curves and their limits.
 
@@ -366,6 +372,9 @@ def removal_limits(
     and its limit ``removal_factor * field(a')`` at its closest curve point
     ``a'`` -- computed only where the distance is below ``reach``, an upper
     bound of every limit (elsewhere the limit is 0: the vertex stays).
+    ``caps``: per curve, None or a function of the arc length capping the
+    spacing where parts of the curves come close (:mod:`.closeapproach`);
+    the limit there is ``removal_factor * min(field(a'), cap(s'))``.
 
     Returns ``(candidates, distance, limit)``, three (k,) arrays.
 
@@ -384,7 +393,7 @@ def removal_limits(
     )
     dist = np.full(len(cand), np.inf)
     limit = np.zeros(len(cand))
-    for curve in curves:
+    for k, curve in enumerate(curves):
         # Samples h apart along the curve are within h / 2 of each of its
         # points: a candidate within reach of the curve is within reach + h / 2
         # of a sample, and only those need their exact distance (the others
@@ -397,7 +406,11 @@ def removal_limits(
         dist[maybe[closer]] = d[closer]
         limit[maybe[closer]] = 0.0
         near = closer & (d < reach)
-        limit[maybe[near]] = removal_factor * field(curve.xy(s[near]))
+        h = field(curve.xy(s[near]))
+        cap = caps[k] if caps is not None else None
+        if cap is not None:  # where parts come close: the spacing there, not LS
+            h = np.minimum(h, cap(s[near]))
+        limit[maybe[near]] = removal_factor * h
     return cand, dist, limit
 
 
@@ -408,6 +421,7 @@ def remove_near_curves(
     field,
     removal_factor: float,
     length_scale_factor: float = 1.0,
+    caps: list | None = None,
 ) -> list[int]:
     """The removal stage: remove the band's vertices nearer to a curve than their limit.
 
@@ -416,7 +430,8 @@ def remove_near_curves(
     vertices).  No limit exceeds ``removal_factor`` times the band's largest
     length scale (the field interpolates its vertex values), so the field is
     evaluated only for the candidates within that reach (see
-    :func:`removal_limits`).  Returns the removed vertices in removal order.
+    :func:`removal_limits`, which also explains ``caps``).  Returns the
+    removed vertices in removal order.
 
     Examples
     --------
@@ -434,5 +449,5 @@ def remove_near_curves(
         return []
     reach = removal_factor * length_scale_factor
     reach *= float(np.nanmax(field.vertex_ls[:n_input])) * (1.0 + 1e-9)
-    cand, dist, limit = removal_limits(mesh, n_input, curves, field, removal_factor, reach)
+    cand, dist, limit = removal_limits(mesh, n_input, curves, field, removal_factor, reach, caps)
     return list(remove_near_curve(mesh, cand.tolist(), dist, limit))

@@ -1,0 +1,322 @@
+"""Close approaches: the cap on the curves' spacing where parts come close (issue 13).
+
+Where two curves, two parts of one curve (a sharp polyline corner, a U-bend),
+a curve and a kept interface, or a curve and the domain boundary come closer
+than the length scale, points one LS apart on each would face each other
+across a gap smaller than their spacing: the cells between are slivers the
+stages cannot mend, and the two chains come close to sharing vertices.  So
+the spacing there shrinks to ``c * lfs`` (DESIGN.md §10), ``lfs`` the local
+feature size of :func:`.feature_size.local_feature_size`, ``c = 0.5`` (two
+spacings across the gap), graded like the chord-error cap (slope at most
+:data:`~.chorderror.GRADING`) so it shrinks into the close stretch and grows
+back to LS smoothly.  Where nothing comes closer than ``LS / c`` there is no
+cap at all (``None``): the placement is the paper's, bit for bit.
+
+The spacing never falls below :data:`FLOOR` LS.  Near a sharp corner or a
+shallow crossing the feature size falls to 0 at the shared point (``r sin a``
+at distance ``r`` along a leg): the floor applies there, the corner's own
+angle forces its cells.  Near the boundary or a hole the floor applies too
+(a curve may touch the boundary; the refinement splits the boundary edges
+beside it).  Anywhere else -- two curves, or two parts of one curve, closer
+than ``2 FLOOR`` LS without meeting there -- the spacing would have to
+shrink below the floor: an :class:`~.errors.InvalidCurveError` names the
+place, the distance and the other part.
+
+Everything is computed from the curves, the kept interface edges and the
+boundary edges of the band, at about :data:`SAMPLES_PER_LS` samples per length
+scale: no pass over the mesh.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .chorderror import graded
+from .curve import Curve
+from .errors import InvalidCurveError
+from .feature_size import local_feature_size
+from .interfaces import kept_chains
+from .network import find_intersections
+from .trimesh import BOUNDARY, CURVE, NEXT, PREV, TriMesh
+
+C_CLOSE = 1.0  # spacing = min(LS, C_CLOSE * lfs): about one spacing across a gap
+FLOOR = 1.0 / 64.0  # the smallest spacing, in length scales
+SAMPLES_PER_LS = 4.0  # feature-size samples per length scale along a curve
+# A part closer than 2 FLOOR LS is accepted when it is the other leg of a
+# corner or crossing at least this sharp: the feature size there is at least
+# ``r sin(MIN_ANGLE)`` at distance r (along the curve) from the shared point.
+MIN_ANGLE = math.radians(0.5)
+# Corners, crossings and boundary crossings sharper than this are close
+# approaches (their legs see each other); blunter ones are not (the paper's
+# spacing, as before): the feature size's path rule with K = cot(SHARP / 2).
+SHARP = math.radians(20.0)
+K_CLOSE = 1.0 / math.tan(0.5 * SHARP)
+
+
+@dataclass(frozen=True)
+class SpacingCap:
+    """A cap on one curve's spacing: linear between its rows (arc length, spacing).
+
+    Examples
+    --------
+    >>> cap = SpacingCap(np.array([0.0, 1.0]), np.array([0.1, 0.3]))
+    >>> cap(np.array([0.5])).round(12).tolist()
+    [0.2]
+    """
+
+    s: np.ndarray
+    h: np.ndarray
+
+    def __call__(self, s) -> np.ndarray:
+        return np.interp(s, self.s, self.h)
+
+
+def close_approach_caps(
+    curves: Sequence,
+    field,
+    boundary=None,
+    kept: Sequence[tuple[int, np.ndarray]] = (),
+    *,
+    c: float = C_CLOSE,
+) -> list[SpacingCap | None]:
+    """Per curve, the cap on its spacing where it comes close to something, or None.
+
+    Parameters
+    ----------
+    curves : sequence of Curve (or SubCurve)
+        The curves of one insertion.
+    field : callable
+        (k, 2) points -> (k,) length scales (the band's frozen field).
+    boundary : (m, 2, 2) array_like of float, optional
+        Boundary and hole segments near the curves.
+    kept : sequence of (int, (k, 2) array)
+        Kept interfaces as polylines, with their curve ids
+        (:func:`.interfaces.kept_chains`).
+    c : float, default: 0.5
+        The spacing is ``min(LS, c * lfs)``.
+
+    Returns
+    -------
+    list of SpacingCap or None
+        None for a curve that nothing approaches closer than ``LS / c``.
+
+    Raises
+    ------
+    InvalidCurveError
+        Two curve parts closer than ``2 FLOOR`` LS where they do not meet
+        (naming both and the place); the errors of
+        :func:`.network.find_intersections` (curves overlapping or touching).
+
+    Examples
+    --------
+    >>> a = Curve([[0, 0], [1, 0]], kind="polyline")
+    >>> b = Curve([[0, 0.05], [1, 0.05]], kind="polyline")
+    >>> caps = close_approach_caps([a, b], lambda p: np.full(len(p), 0.1))
+    >>> round(float(caps[0](np.array([0.5]))[0]), 12)
+    0.025
+    >>> close_approach_caps([a], lambda p: np.full(len(p), 0.1))
+    [None]
+    """
+    curves = list(curves)
+    if not curves:
+        return []
+    network = find_intersections(curves)
+    fixed = [_fixed_s(cv, network, i) for i, cv in enumerate(curves)]
+    samples, ls = zip(
+        *(_samples(cv, field, f) for cv, f in zip(curves, fixed, strict=True)), strict=True
+    )
+    radius = max(float(np.max(v)) for v in ls) / c
+    lfs, parts = local_feature_size(
+        curves, list(samples), boundary, network, radius=radius, return_parts=True, k_path=K_CLOSE
+    )
+    if kept:
+        _refuse_near_kept(curves, samples, ls, kept)
+    out = []
+    for i, cv in enumerate(curves):
+        s, h, part = samples[i], ls[i], parts[i]
+        d = _at_meetings(s, lfs[i], h, fixed[i])
+        raw = np.where(c * d < h, c * d, np.inf)
+        if not np.any(np.isfinite(raw)):
+            out.append(None)
+            continue
+        floor = FLOOR * h
+        low = np.flatnonzero(raw < floor)
+        if len(low):
+            names = _part_names(i, len(curves), [])
+            _refuse_unresolved(i, cv, s, d, part, low, fixed[i], names, h)
+            raw[low] = floor[low]
+        out.append(_graded(cv, s, raw))
+    return out
+
+
+def _refuse_near_kept(curves, samples, ls, kept) -> None:
+    """A curve closer than 2 FLOOR LS to a kept interface, where it does not cross
+    or meet it, is refused (the kept interface does not shrink the spacing: its
+    edges cannot be split, so smaller spacing beside it only makes thinner cells)."""
+    kept_curves = [Curve(p, kind="polyline", closed=_ring(p)) for _, p in kept]
+    everything = curves + kept_curves
+    network = find_intersections(everything)
+    radius = 2.0 * FLOOR * max(float(np.max(v)) for v in ls)
+    lfs, parts = local_feature_size(
+        everything,
+        list(samples) + [np.zeros(0)] * len(kept_curves),
+        None,
+        network,
+        radius=radius,
+        return_parts=True,
+        k_path=K_CLOSE,
+    )
+    n = len(curves)
+    names = _part_names(-1, n, [cid for cid, _ in kept])
+    for i, cv in enumerate(curves):
+        low = np.flatnonzero((parts[i] >= n) & (lfs[i] < 2.0 * FLOOR * ls[i]))
+        if len(low):
+            fixed = _fixed_s(cv, network, i)
+            _refuse_unresolved(i, cv, samples[i], lfs[i], parts[i], low, fixed, names, ls[i])
+
+
+def band_walls(mesh: TriMesh, first_id: int) -> tuple[np.ndarray, list[tuple[int, np.ndarray]]]:
+    """The band's boundary segments (m, 2, 2) and its kept interfaces as polylines.
+
+    The kept interface edges are the band's curve edges with an id below
+    ``first_id`` (the curves of this run are not inserted yet).  One pass
+    over the band's half-edges, in numpy.
+
+    Examples
+    --------
+    >>> m = TriMesh([[0, 0], [1, 0], [0, 1]], [[0, 1, 2]])
+    >>> walls, kept = band_walls(m, 0)
+    >>> walls.shape, kept
+    ((3, 2, 2), [])
+    """
+    cons = np.asarray(mesh.cons, dtype=np.int64)
+    alive = np.repeat(np.asarray(mesh.alive, dtype=bool), 3)
+    tv = np.asarray(mesh.tv, dtype=np.int64)
+    e = np.arange(len(cons))
+    t3, i = e - e % 3, e % 3
+    a = tv[t3 + np.take(NEXT, i)]
+    b = tv[t3 + np.take(PREV, i)]
+    xy = np.column_stack([np.asarray(mesh.px), np.asarray(mesh.py)])
+    wall = np.flatnonzero(alive & ((cons & BOUNDARY) != 0))
+    segments = np.stack([xy[a[wall]], xy[b[wall]]], axis=1)
+    ecurve = np.asarray(mesh.ecurve, dtype=np.int64)
+    twin = np.asarray(mesh.twin, dtype=np.int64)
+    k = alive & ((cons & CURVE) != 0) & (ecurve >= 0) & (ecurve < first_id)
+    k &= (twin < 0) | (a < b)  # each edge once
+    rows = np.flatnonzero(k)
+    if not len(rows):
+        return segments, []
+    table = np.column_stack([a[rows], b[rows], ecurve[rows]])
+    return segments, kept_chains(xy, table)
+
+
+# ------------------------------------------------------------------ helpers
+def _ring(p: np.ndarray) -> bool:
+    return len(p) > 3 and bool((p[0] == p[-1]).all())
+
+
+def _samples(curve, field, fixed) -> tuple[np.ndarray, np.ndarray]:
+    """About SAMPLES_PER_LS arc lengths per LS along the curve (ends and the
+    ``fixed`` points included), and the LS there.
+
+    The LS comes from a first sampling of 1024 intervals; the samples are
+    equal steps of ``SAMPLES_PER_LS * integral(ds / LS)``.
+    """
+    s0, xy0 = curve.polyline(curve.length / 1024.0)
+    ls0 = np.asarray(field(xy0), dtype=np.float64)
+    inv = 1.0 / ls0
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(s0))])
+    n = max(2, int(math.ceil(SAMPLES_PER_LS * cum[-1])) + 1)
+    s = np.interp(np.linspace(0.0, cum[-1], n), cum, s0)
+    s[0], s[-1] = 0.0, curve.length
+    s = np.union1d(s, fixed)
+    if curve.closed:
+        s = s[s < curve.length]  # the end is the start again
+    return s, np.interp(s, s0, ls0)
+
+
+def _at_meetings(s, lfs, ls, fixed) -> np.ndarray:
+    """The feature size with 0 at the corners and junctions where close parts
+    meet (a neighbouring sample sees a part closer than LS): the search gives
+    ``inf`` at the meeting point itself, where the gap closes."""
+    d = lfs.copy()
+    at = np.flatnonzero(np.isin(s, fixed))
+    for k in at.tolist():
+        near = [j for j in (k - 1, k + 1) if 0 <= j < len(s)]
+        if any(lfs[j] < ls[j] for j in near):
+            d[k] = 0.0
+    return d
+
+
+def _graded(curve, s: np.ndarray, raw: np.ndarray) -> SpacingCap:
+    """``raw`` graded along the curve (through the start of a closed curve, whose
+    cap then gets a last row at ``s = length``, the first one again)."""
+    if not curve.closed:
+        return SpacingCap(s, graded(s, raw))
+    n, length = len(s), curve.length
+    tiled = np.concatenate([s - length, s, s + length])
+    h = graded(tiled, np.tile(raw, 3))[n : 2 * n]
+    return SpacingCap(np.append(s, length), np.append(h, h[0]))
+
+
+def _fixed_s(curve, network, i: int) -> np.ndarray:
+    """Arc lengths of the points where two parts of the curve meet: a
+    polyline's inner corners and the junctions (not a free end)."""
+    out = [network.junctions_on(i)[0]]
+    if curve.kind == "polyline":
+        cs = np.asarray(curve.corner_s, dtype=np.float64)
+        out.append(cs if curve.closed else cs[(cs > 0.0) & (cs < curve.length)])
+    return np.concatenate(out)
+
+
+def _part_names(i: int, n_new: int, kept_ids):
+    """What part id ``k`` of the feature size is called in a message."""
+
+    def name(k: int) -> str:
+        if k == i:
+            return "another part of itself"
+        if k >= n_new:
+            return f"the kept interface {kept_ids[k - n_new]}"
+        return f"curve {k}"
+
+    return name
+
+
+def _refuse_unresolved(i, curve, s, lfs, part, low, fixed, names, ls) -> None:
+    """Raise where a part other than the boundary is closer than 2 FLOOR LS and
+    not the other leg of a corner or junction of the curve at least MIN_ANGLE sharp."""
+    cand = low[part[low] != -1]  # the boundary: the floor, never an error
+    if not len(cand):
+        return
+    if len(fixed):
+        r = np.abs(s[cand, None] - fixed[None, :])
+        if curve.closed:
+            r = np.minimum(r, curve.length - r)
+        explained = (lfs[cand, None] >= r * math.sin(MIN_ANGLE)).any(axis=1)
+        cand = cand[~explained]
+    if not len(cand):
+        return
+    k = cand[np.argmin(lfs[cand])]
+    x, y = curve.xy(np.array([s[k]]))[0]
+    what = names(int(part[k]))
+    msg = (
+        f"curve {i} comes within {lfs[k]:.3g} of {what} near ({x:.10g}, {y:.10g}) "
+        f"(arc length {s[k]:.6g}) without meeting it there: closer than {2 * FLOOR:g} length "
+        f"scale ({2 * FLOOR * float(ls[k]):.3g} here), too close for the points of both to stay "
+        "apart; move them apart, or make them meet (cross or share a point)"
+    )
+    raise InvalidCurveError(msg)
+
+
+__all__ = [
+    "FLOOR",
+    "MIN_ANGLE",
+    "SAMPLES_PER_LS",
+    "SpacingCap",
+    "band_walls",
+    "close_approach_caps",
+]
