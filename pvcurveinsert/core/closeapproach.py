@@ -1,30 +1,44 @@
 """Close approaches: the cap on the curves' spacing where parts come close (issue 13).
 
-Where two curves, two parts of one curve (a sharp polyline corner, a U-bend),
-a curve and a kept interface, or a curve and the domain boundary come closer
-than the length scale, points one LS apart on each would face each other
-across a gap smaller than their spacing: the cells between are slivers the
-stages cannot mend, and the two chains come close to sharing vertices.  So
-the spacing there shrinks to ``c * lfs`` (DESIGN.md §10), ``lfs`` the local
-feature size of :func:`.feature_size.local_feature_size`, ``c = 0.5`` (two
-spacings across the gap), graded like the chord-error cap (slope at most
-:data:`~.chorderror.GRADING`) so it shrinks into the close stretch and grows
-back to LS smoothly.  Where nothing comes closer than ``LS / c`` there is no
-cap at all (``None``): the placement is the paper's, bit for bit.
+Where two curves, two parts of one curve (a sharp polyline corner, a U-bend)
+or a curve and the domain boundary come closer than the length scale,
+points one LS apart on each face each other across a gap smaller than their
+spacing: the cells between are slivers the later stages cannot mend.  So the
+spacing there shrinks to ``C_CLOSE * lfs`` (DESIGN.md §10, ``C_CLOSE = 1``:
+about one spacing across the gap, the cells between near equilateral), with
+``lfs`` the local feature size of :func:`.feature_size.local_feature_size`,
+graded like the chord-error cap (slope at most :data:`~.chorderror.GRADING`)
+so that it shrinks into the close stretch and grows back to LS smoothly.
+Where nothing comes closer than LS there is no cap (``None``): the placement
+is the paper's, bit for bit.
 
-The spacing never falls below :data:`FLOOR` LS.  Near a sharp corner or a
-shallow crossing the feature size falls to 0 at the shared point (``r sin a``
-at distance ``r`` along a leg): the floor applies there, the corner's own
-angle forces its cells.  Near the boundary or a hole the floor applies too
-(a curve may touch the boundary; the refinement splits the boundary edges
-beside it).  Anywhere else -- two curves, or two parts of one curve, closer
-than ``2 FLOOR`` LS without meeting there -- the spacing would have to
-shrink below the floor: an :class:`~.errors.InvalidCurveError` names the
-place, the distance and the other part.
+What counts: the feature size's path rule with ``K = cot(SHARP / 2)``, so the
+legs of a corner, a crossing or a boundary crossing count only when sharper
+than :data:`SHARP` (20 degrees); blunter ones keep the paper's spacing.
+
+Floors and errors:
+
+* The spacing never falls below :data:`FLOOR` LS.  Near a sharp corner or a
+  shallow crossing the feature size falls to 0 at the shared point (``r sin a``
+  at distance ``r`` along a leg): the floor applies, the corner's own angle
+  forces its cells.
+* Where a curve touches or all but touches the boundary (closer than
+  :data:`TOUCH` LS: tangent to it, or running along it), the cap is lifted
+  back to :data:`TOUCH_SPACING` LS: the wedge between them only thins towards
+  the touching point (its angle is about the spacing over the curve's
+  radius), and more points a hair from the wall make needles, not better cells.
+* Anywhere else -- two curves, or two parts of one curve, closer than
+  ``2 FLOOR`` LS without meeting there -- the spacing would have to shrink
+  below the floor: an :class:`~.errors.InvalidCurveError` names the place,
+  the distance and the other part.
+* A kept interface does not shrink the spacing (its edges cannot be split,
+  so a finer curve beside it only makes thinner fans of cells; measured in
+  ``docs/networks.md``), but a curve closer to one than ``2 FLOOR`` LS where
+  it does not cross or meet it is refused the same way.
 
 Everything is computed from the curves, the kept interface edges and the
-boundary edges of the band, at about :data:`SAMPLES_PER_LS` samples per length
-scale: no pass over the mesh.
+boundary edges of the band, at about :data:`SAMPLES_PER_LS` samples per
+length scale: no pass over the mesh.
 """
 
 from __future__ import annotations
@@ -45,6 +59,10 @@ from .trimesh import BOUNDARY, CURVE, NEXT, PREV, TriMesh
 
 C_CLOSE = 1.0  # spacing = min(LS, C_CLOSE * lfs): about one spacing across a gap
 FLOOR = 1.0 / 64.0  # the smallest spacing, in length scales
+TOUCH = FLOOR  # closer to the boundary than this (in LS): a touch, or all but one
+TOUCH_SPACING = 1.0  # the smallest spacing where the curve touches the boundary, in LS
+_ON_WALL_ULPS = 64.0  # an end this many ulps of the coordinates from a wall is on it
+_EPS = float(np.finfo(np.float64).eps)
 SAMPLES_PER_LS = 4.0  # feature-size samples per length scale along a curve
 # A part closer than 2 FLOOR LS is accepted when it is the other leg of a
 # corner or crossing at least this sharp: the feature size there is at least
@@ -95,8 +113,8 @@ def close_approach_caps(
         Boundary and hole segments near the curves.
     kept : sequence of (int, (k, 2) array)
         Kept interfaces as polylines, with their curve ids
-        (:func:`.interfaces.kept_chains`).
-    c : float, default: 0.5
+        (:func:`.interfaces.kept_chains`): checked, not capping.
+    c : float, default: C_CLOSE
         The spacing is ``min(LS, c * lfs)``.
 
     Returns
@@ -107,9 +125,10 @@ def close_approach_caps(
     Raises
     ------
     InvalidCurveError
-        Two curve parts closer than ``2 FLOOR`` LS where they do not meet
-        (naming both and the place); the errors of
-        :func:`.network.find_intersections` (curves overlapping or touching).
+        Two curve parts, or a curve and a kept interface, closer than
+        ``2 FLOOR`` LS where they do not meet (naming both and the place);
+        the errors of :func:`.network.find_intersections` (curves
+        overlapping or touching).
 
     Examples
     --------
@@ -117,7 +136,7 @@ def close_approach_caps(
     >>> b = Curve([[0, 0.05], [1, 0.05]], kind="polyline")
     >>> caps = close_approach_caps([a, b], lambda p: np.full(len(p), 0.1))
     >>> round(float(caps[0](np.array([0.5]))[0]), 12)
-    0.025
+    0.05
     >>> close_approach_caps([a], lambda p: np.full(len(p), 0.1))
     [None]
     """
@@ -125,7 +144,9 @@ def close_approach_caps(
     if not curves:
         return []
     network = find_intersections(curves)
-    fixed = [_fixed_s(cv, network, i) for i, cv in enumerate(curves)]
+    fixed = [
+        np.union1d(_fixed_s(cv, network, i), _ends_on(cv, boundary)) for i, cv in enumerate(curves)
+    ]
     samples, ls = zip(
         *(_samples(cv, field, f) for cv, f in zip(curves, fixed, strict=True)), strict=True
     )
@@ -134,7 +155,7 @@ def close_approach_caps(
         curves, list(samples), boundary, network, radius=radius, return_parts=True, k_path=K_CLOSE
     )
     if kept:
-        _refuse_near_kept(curves, samples, ls, kept)
+        _refuse_near_kept(curves, samples, ls, kept, fixed)
     out = []
     for i, cv in enumerate(curves):
         s, h, part = samples[i], ls[i], parts[i]
@@ -149,11 +170,12 @@ def close_approach_caps(
             names = _part_names(i, len(curves), [])
             _refuse_unresolved(i, cv, s, d, part, low, fixed[i], names, h)
             raw[low] = floor[low]
-        out.append(_graded(cv, s, raw))
+        cap = _graded(cv, s, raw)
+        out.append(_clear_of_touches(cv, cap, s, d, part, h))
     return out
 
 
-def _refuse_near_kept(curves, samples, ls, kept) -> None:
+def _refuse_near_kept(curves, samples, ls, kept, fixed_new) -> None:
     """A curve closer than 2 FLOOR LS to a kept interface, where it does not cross
     or meet it, is refused (the kept interface does not shrink the spacing: its
     edges cannot be split, so smaller spacing beside it only makes thinner cells)."""
@@ -175,7 +197,7 @@ def _refuse_near_kept(curves, samples, ls, kept) -> None:
     for i, cv in enumerate(curves):
         low = np.flatnonzero((parts[i] >= n) & (lfs[i] < 2.0 * FLOOR * ls[i]))
         if len(low):
-            fixed = _fixed_s(cv, network, i)
+            fixed = np.union1d(_fixed_s(cv, network, i), fixed_new[i])
             _refuse_unresolved(i, cv, samples[i], lfs[i], parts[i], low, fixed, names, ls[i])
 
 
@@ -237,6 +259,36 @@ def _samples(curve, field, fixed) -> tuple[np.ndarray, np.ndarray]:
     if curve.closed:
         s = s[s < curve.length]  # the end is the start again
     return s, np.interp(s, s0, ls0)
+
+
+def _ends_on(curve, boundary) -> np.ndarray:
+    """The arc lengths of an open curve's ends lying on a boundary segment (to
+    rounding): a clipped piece's ends, where its part outside was cut off."""
+    if curve.closed or boundary is None or not len(boundary):
+        return np.zeros(0)
+    b = np.asarray(boundary, dtype=np.float64)
+    ends = np.array([0.0, curve.length])
+    p = curve.xy(ends)
+    a, e = b[:, 0], b[:, 1] - b[:, 0]
+    ee = np.maximum(np.sum(e * e, axis=1), np.finfo(float).tiny)
+    w = np.clip(np.sum((p[:, None, :] - a) * e, axis=2) / ee, 0.0, 1.0)
+    dist = np.hypot(*(a + w[..., None] * e - p[:, None, :]).transpose(2, 0, 1)).min(axis=1)
+    tol = _ON_WALL_ULPS * _EPS * max(float(np.abs(b).max()), float(np.abs(p).max()), 1e-300)
+    return ends[dist <= tol]
+
+
+def _clear_of_touches(curve, cap: SpacingCap, s, d, part, ls) -> SpacingCap:
+    """Where the curve touches or all but touches the boundary (closer than
+    TOUCH LS), the cap is kept at TOUCH_SPACING LS at least: the wedge between
+    them only thins towards the touching point (its angle there is about the
+    spacing over the curve's radius), and a point put a hair from the wall
+    would make a needle (see the module docstring)."""
+    touch = (part == -1) & (d < TOUCH * ls)
+    if not touch.any():
+        return cap
+    lo = TOUCH_SPACING * np.interp(cap.s, s, ls)
+    near = np.interp(cap.s, s, touch.astype(np.float64)) > 0.0
+    return SpacingCap(cap.s, np.where(near, np.maximum(cap.h, lo), cap.h))
 
 
 def _at_meetings(s, lfs, ls, fixed) -> np.ndarray:
