@@ -147,17 +147,31 @@ def close_approach_caps(
     fixed = [
         np.union1d(_fixed_s(cv, network, i), _ends_on(cv, boundary)) for i, cv in enumerate(curves)
     ]
+    maybe = _maybe_close(curves, field, boundary, network, fixed, c)
     samples, ls = zip(
-        *(_samples(cv, field, f) for cv, f in zip(curves, fixed, strict=True)), strict=True
+        *(
+            _samples(cv, field, f) if m else (np.zeros(0), np.zeros(0))
+            for cv, f, m in zip(curves, fixed, maybe, strict=True)
+        ),
+        strict=True,
     )
-    radius = max(float(np.max(v)) for v in ls) / c
-    lfs, parts = local_feature_size(
-        curves, list(samples), boundary, network, radius=radius, return_parts=True, k_path=K_CLOSE
-    )
-    if kept:
-        _refuse_near_kept(curves, samples, ls, kept, fixed)
+    if any(maybe):
+        radius = max(float(np.max(v)) for v in ls if len(v)) / c
+        lfs, parts = local_feature_size(
+            curves, list(samples), boundary, network, radius=radius, return_parts=True,
+            k_path=K_CLOSE,
+        )  # fmt: skip
+    if kept:  # every curve, also those nothing else comes close to
+        full = [
+            (si, hi) if m else _samples(cv, field, f)
+            for si, hi, cv, f, m in zip(samples, ls, curves, fixed, maybe, strict=True)
+        ]
+        _refuse_near_kept(curves, [a for a, _ in full], [b for _, b in full], kept, fixed)
     out = []
     for i, cv in enumerate(curves):
+        if not maybe[i]:
+            out.append(None)
+            continue
         s, h, part = samples[i], ls[i], parts[i]
         d = _at_meetings(s, lfs[i], h, fixed[i])
         raw = np.where(c * d < h, c * d, np.inf)
@@ -173,6 +187,22 @@ def close_approach_caps(
         cap = _graded(cv, s, raw)
         out.append(_clear_of_touches(cv, cap, s, d, part, h))
     return out
+
+
+def _maybe_close(curves, field, boundary, network, fixed, c) -> list[bool]:
+    """Per curve, whether anything may come closer than LS / c: a first search at
+    one sample per LS, with the margin of half a step (between two samples the
+    distance to anything changes by at most the arc length)."""
+    coarse = [_samples(cv, field, f, per_ls=1.0) for cv, f in zip(curves, fixed, strict=True)]
+    step = [np.diff(s, append=s[-1:]) if len(s) else s for s, _ in coarse]
+    margin = [0.5 * np.maximum(st, np.roll(st, 1)) for st in step]
+    radius = max(float(np.max(ls / c + m)) for (_, ls), m in zip(coarse, margin, strict=True))
+    lfs = local_feature_size(
+        curves, [s for s, _ in coarse], boundary, network, radius=radius, k_path=K_CLOSE
+    )
+    return [
+        bool(np.any(c * (d - m) < ls)) for d, (_, ls), m in zip(lfs, coarse, margin, strict=True)
+    ]
 
 
 def _refuse_near_kept(curves, samples, ls, kept, fixed_new) -> None:
@@ -241,7 +271,7 @@ def _ring(p: np.ndarray) -> bool:
     return len(p) > 3 and bool((p[0] == p[-1]).all())
 
 
-def _samples(curve, field, fixed) -> tuple[np.ndarray, np.ndarray]:
+def _samples(curve, field, fixed, per_ls: float = SAMPLES_PER_LS) -> tuple[np.ndarray, np.ndarray]:
     """About SAMPLES_PER_LS arc lengths per LS along the curve (ends and the
     ``fixed`` points included), and the LS there.
 
@@ -252,7 +282,7 @@ def _samples(curve, field, fixed) -> tuple[np.ndarray, np.ndarray]:
     ls0 = np.asarray(field(xy0), dtype=np.float64)
     inv = 1.0 / ls0
     cum = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(s0))])
-    n = max(2, int(math.ceil(SAMPLES_PER_LS * cum[-1])) + 1)
+    n = max(2, int(math.ceil(per_ls * cum[-1])) + 1)
     s = np.interp(np.linspace(0.0, cum[-1], n), cum, s0)
     s[0], s[-1] = 0.0, curve.length
     s = np.union1d(s, fixed)
