@@ -208,27 +208,34 @@ def _maybe_close(curves, field, boundary, network, fixed, c) -> list[bool]:
 def _refuse_near_kept(curves, samples, ls, kept, fixed_new) -> None:
     """A curve closer than 2 FLOOR LS to a kept interface, where it does not cross
     or meet it, is refused (the kept interface does not shrink the spacing: its
-    edges cannot be split, so smaller spacing beside it only makes thinner cells)."""
+    edges cannot be split, so smaller spacing beside it only makes thinner cells).
+
+    Each curve is searched against the kept interfaces alone, as
+    :func:`.interfaces.kept_crossings` met them (their crossings are its
+    junctions); the band's pieces of the kept chains meet where that search
+    did not look (at the band's rim), so a network error here skips the check
+    of that curve rather than refuse what the kept record allows.
+    """
     kept_curves = [Curve(p, kind="polyline", closed=_ring(p)) for _, p in kept]
-    everything = curves + kept_curves
-    network = find_intersections(everything)
-    radius = 2.0 * FLOOR * max(float(np.max(v)) for v in ls)
-    lfs, parts = local_feature_size(
-        everything,
-        list(samples) + [np.zeros(0)] * len(kept_curves),
-        None,
-        network,
-        radius=radius,
-        return_parts=True,
-        k_path=K_CLOSE,
-    )
-    n = len(curves)
-    names = _part_names(-1, n, [cid for cid, _ in kept])
+    names = _part_names(-1, 1, [cid for cid, _ in kept])
     for i, cv in enumerate(curves):
-        low = np.flatnonzero((parts[i] >= n) & (lfs[i] < 2.0 * FLOOR * ls[i]))
+        try:
+            network = find_intersections([cv] + kept_curves)
+        except InvalidCurveError:
+            continue
+        lfs, parts = local_feature_size(
+            [cv] + kept_curves,
+            [samples[i]] + [np.zeros(0)] * len(kept_curves),
+            None,
+            network,
+            radius=2.0 * FLOOR * float(np.max(ls[i])),
+            return_parts=True,
+            k_path=K_CLOSE,
+        )
+        low = np.flatnonzero((parts[0] >= 1) & (lfs[0] < 2.0 * FLOOR * ls[i]))
         if len(low):
-            fixed = np.union1d(_fixed_s(cv, network, i), fixed_new[i])
-            _refuse_unresolved(i, cv, samples[i], lfs[i], parts[i], low, fixed, names, ls[i])
+            fixed = np.union1d(_fixed_s(cv, network, 0), fixed_new[i])
+            _refuse_unresolved(i, cv, samples[i], lfs[0], parts[0], low, fixed, names, ls[i])
 
 
 def band_walls(mesh: TriMesh, first_id: int) -> tuple[np.ndarray, list[tuple[int, np.ndarray]]]:
