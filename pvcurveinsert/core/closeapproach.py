@@ -73,6 +73,7 @@ MIN_ANGLE = math.radians(0.5)
 # spacing, as before): the feature size's path rule with K = cot(SHARP / 2).
 SHARP = math.radians(20.0)
 K_CLOSE = 1.0 / math.tan(0.5 * SHARP)
+_SIN_SHARP = 1.01 * math.sin(SHARP)
 
 
 @dataclass(frozen=True)
@@ -329,15 +330,17 @@ def _clear_of_touches(curve, cap: SpacingCap, s, d, part, ls) -> SpacingCap:
 
 
 def _at_meetings(s, lfs, ls, fixed) -> np.ndarray:
-    """The feature size with 0 at the corners and junctions where close parts
-    meet (a neighbouring sample sees a part closer than LS): the search gives
-    ``inf`` at the meeting point itself, where the gap closes."""
+    """The feature size with 0 at the corners and junctions where the gap closes:
+    a neighbouring sample sees a part closer than LS and than ``sin(SHARP)``
+    times its distance to the meeting point (the other leg of a sharp corner or
+    crossing, not a part beside a blunt one).  The search gives ``inf`` at the
+    meeting point itself."""
     d = lfs.copy()
     at = np.flatnonzero(np.isin(s, fixed))
     for k in at.tolist():
-        near = [j for j in (k - 1, k + 1) if 0 <= j < len(s)]
-        if any(lfs[j] < ls[j] for j in near):
-            d[k] = 0.0
+        for j in (k - 1, k + 1):
+            if 0 <= j < len(s) and lfs[j] < min(ls[j], _SIN_SHARP * abs(s[j] - s[k])):
+                d[k] = 0.0
     return d
 
 
