@@ -185,8 +185,8 @@ def close_approach_caps(
             names = _part_names(i, len(curves), [])
             _refuse_unresolved(i, cv, s, d, part, low, fixed[i], names, h)
             raw[low] = floor[low]
-        cap = _graded(cv, s, raw)
-        out.append(_clear_of_touches(cv, cap, s, d, part, h))
+        cap = _clear_of_touches(cv, s, _grade(cv, s, raw), lfs[i], part, h)
+        out.append(_as_cap(cv, s, cap))
     return out
 
 
@@ -315,18 +315,18 @@ def _ends_on(curve, boundary) -> np.ndarray:
     return ends[dist <= tol]
 
 
-def _clear_of_touches(curve, cap: SpacingCap, s, d, part, ls) -> SpacingCap:
+def _clear_of_touches(curve, s, cap, lfs, part, ls) -> np.ndarray:
     """Where the curve touches or all but touches the boundary (closer than
-    TOUCH LS), the cap is kept at TOUCH_SPACING LS at least: the wedge between
-    them only thins towards the touching point (its angle there is about the
-    spacing over the curve's radius), and a point put a hair from the wall
-    would make a needle (see the module docstring)."""
-    touch = (part == -1) & (d < TOUCH * ls)
+    TOUCH LS), the cap is lifted to TOUCH_SPACING LS, and around it to that
+    less GRADING times the distance (so the cap stays continuous): the wedge
+    between them only thins towards the touching point (its angle there is
+    about the spacing over the curve's radius), and a point put a hair from
+    the wall would make a needle (see the module docstring)."""
+    touch = (part == -1) & (lfs < TOUCH * ls)
     if not touch.any():
         return cap
-    lo = TOUCH_SPACING * np.interp(cap.s, s, ls)
-    near = np.interp(cap.s, s, touch.astype(np.float64)) > 0.0
-    return SpacingCap(cap.s, np.where(near, np.maximum(cap.h, lo), cap.h))
+    lift = np.where(touch, TOUCH_SPACING * ls, 0.0)
+    return np.maximum(cap, -_grade(curve, s, -lift))  # max-plus: falls off at the grading
 
 
 def _at_meetings(s, lfs, ls, fixed) -> np.ndarray:
@@ -344,15 +344,22 @@ def _at_meetings(s, lfs, ls, fixed) -> np.ndarray:
     return d
 
 
-def _graded(curve, s: np.ndarray, raw: np.ndarray) -> SpacingCap:
-    """``raw`` graded along the curve (through the start of a closed curve, whose
-    cap then gets a last row at ``s = length``, the first one again)."""
+def _grade(curve, s: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """:func:`~.chorderror.graded` of ``h`` at the samples ``s``, through the
+    start of a closed curve (three periods, the middle one kept)."""
     if not curve.closed:
-        return SpacingCap(s, graded(s, raw))
+        return graded(s, h)
     n, length = len(s), curve.length
     tiled = np.concatenate([s - length, s, s + length])
-    h = graded(tiled, np.tile(raw, 3))[n : 2 * n]
-    return SpacingCap(np.append(s, length), np.append(h, h[0]))
+    return graded(tiled, np.tile(h, 3))[n : 2 * n]
+
+
+def _as_cap(curve, s: np.ndarray, h: np.ndarray) -> SpacingCap:
+    """The rows as a cap (a closed curve's gets a last row at ``s = length``,
+    the first one again)."""
+    if not curve.closed:
+        return SpacingCap(s, h)
+    return SpacingCap(np.append(s, curve.length), np.append(h, h[0]))
 
 
 def _fixed_s(curve, network, i: int) -> np.ndarray:

@@ -551,6 +551,8 @@ def place_curve_points(
         A further cap on the spacing, arc lengths -> spacing (the close
         approaches of :func:`.closeapproach.close_approach_caps`); the LS is
         the smaller of both, and the capped table is returned as ``spacing``.
+        Gauss-Seidel then starts from the exact positions (:func:`exact`),
+        not from the march.
 
     Examples
     --------
@@ -576,6 +578,12 @@ def place_curve_points(
             s0 = exact(curve, table, _MIN_CLOSED_INTERVALS, a, b)
         if method == "exact":
             s1, k = exact(curve, table, len(s0) - 1, a, b), 0
+        elif spacing_cap is not None:
+            # A close approach grades the spacing down to a fraction of LS, over
+            # hundreds of points: from the march Gauss-Seidel would take
+            # thousands of sweeps, so it starts from the exact positions.
+            start = exact(curve, table, len(s0) - 1, a, b)
+            s1, k = gauss_seidel(curve, table, start, tol=tol, max_sweeps=max_sweeps)
         else:
             s1, k = gauss_seidel(curve, table, s0, tol=tol, max_sweeps=max_sweeps)
         # Consecutive pieces share their corner: keep it once.
