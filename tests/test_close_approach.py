@@ -220,3 +220,22 @@ def test_local_feature_size_names_the_nearest_part_and_checks_k_path():
     assert [p.tolist() for p in parts] == [[1], [0]]
     with pytest.raises(Exception, match="k_path"):
         local_feature_size([a, b], [[0.5], [0.5]], k_path=0.5)
+
+
+def test_a_curve_touching_the_wall_keeps_its_spacing_there_and_the_cap_stays_graded():
+    a = np.linspace(0.0, 2 * np.pi, 17)
+    circle = Curve(np.column_stack([0.5 + 0.3 * np.cos(a), 0.3 + 0.3 * np.sin(a)]), closed=True)
+    wall = np.array([[[0.0, 0.0], [1.0, 0.0]]])  # tangent at (0.5, 0)
+    (cap,) = close_approach_caps([circle], lambda p: np.full(len(p), 0.05), wall)
+    s_touch = circle.closest(np.array([[0.5, 0.0]]))[0][0]
+    assert cap(np.array([s_touch]))[0] == pytest.approx(0.05)  # lifted back to LS
+    assert cap.h.min() < 0.05  # capped on the way in, where the wall is close but not touching
+    assert np.all(np.abs(np.diff(cap.h)) <= 0.2 * np.diff(cap.s) + 1e-12)  # no jump
+
+
+def test_a_steeply_graded_cap_converges_in_a_few_sweeps():
+    c = Curve([[0, 0], [1, 0]], kind="polyline")
+    flat = lambda p: np.full(len(p), 0.1)  # noqa: E731
+    placed = place_curve_points(c, flat, spacing_cap=lambda s: 0.002 + 0.2 * np.abs(s - 0.5))
+    assert placed.sweeps < 50
+    assert len(placed.s_final) >= 40  # 2 * ln(0.1 / 0.002) / 0.2 = 39 intervals

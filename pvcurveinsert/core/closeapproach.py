@@ -59,7 +59,7 @@ from .trimesh import BOUNDARY, CURVE, NEXT, PREV, TriMesh
 
 C_CLOSE = 1.0  # spacing = min(LS, C_CLOSE * lfs): about one spacing across a gap
 FLOOR = 1.0 / 64.0  # the smallest spacing, in length scales
-TOUCH = FLOOR  # closer to the boundary than this (in LS): a touch, or all but one
+TOUCH = 0.125  # closer to the boundary than this (in LS): a touch, or all but one
 TOUCH_SPACING = 1.0  # the smallest spacing where the curve touches the boundary, in LS
 _ON_WALL_ULPS = 64.0  # an end this many ulps of the coordinates from a wall is on it
 _EPS = float(np.finfo(np.float64).eps)
