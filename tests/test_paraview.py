@@ -396,6 +396,11 @@ def test_constraints_input_is_kept_and_a_later_filter_keeps_the_record(
     assert sorted(set(edges[1][:, 2].tolist())) == [0, 1, 2]
     for cid in (0, 1):  # both earlier interfaces unmoved in the second filter's output
         a, b = (e[e[:, 2] == cid] for e in edges)
-        assert np.array_equal(xyz[0][a[:, :2]], xyz[1][b[:, :2]])
+        # The same edges by their coordinates; the record's row order follows
+        # the band of each run, which is no promise.
+        assert len(a) == len(b) and np.array_equal(
+            np.unique(np.sort(xyz[0][a[:, :2]].tolist(), axis=1), axis=0),
+            np.unique(np.sort(xyz[1][b[:, :2]].tolist(), axis=1), axis=0),
+        )
     regions = vtk_to_numpy(first.GetCellData().GetArray("Region"))
     assert len(np.unique(regions)) == 2
