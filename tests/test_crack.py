@@ -188,7 +188,7 @@ def test_a_crack_along_the_boundary_is_refused(square, line):
 
 def test_a_crack_touching_the_boundary_at_an_inner_vertex_is_refused(square):
     with pytest.raises(InvalidCurveError, match="touches the domain boundary"):
-        crack_run(square, np.array([(0.0, 0.01), (0.01, 1.0), (0.0, 0.0)]))
+        crack_run(square, np.array([(0.3, 0.3), (0.5, 1.0), (0.7, 0.3)]))
 
 
 def test_crack_false_changes_nothing(square):
