@@ -35,12 +35,15 @@ import numpy as np
 from .band import points_near
 from .errors import CurveInsertError, InvalidOptionError
 from .predicates import orient2d
-from .trimesh import V_CORNER, V_FROZEN, V_KEPT, V_REMOVED, TriMesh
+from .trimesh import V_BOUNDARY, V_CORNER, V_FROZEN, V_KEPT, V_REMOVED, TriMesh
 
 # The kernel keeps frozen, curve and removed vertices; this stage also
 # leaves corners (which the kernel would refuse by their geometry anyway).
 _KEEP = V_KEPT | V_CORNER
 _NEG_INF = float("-inf")
+# A boundary vertex near a curve is removed only this many times its removal
+# limit from a curve end (see _keep_boundary_beside).
+_END_REACH = 2.0
 
 
 def can_remove(mesh: TriMesh, v: int) -> bool:
@@ -398,7 +401,33 @@ def removal_limits(
         limit[maybe[closer]] = 0.0
         near = closer & (d < reach)
         limit[maybe[near]] = removal_factor * field(curve.xy(s[near]))
+    _keep_boundary_beside(mesh, cand, pts, limit, curves)
     return cand, dist, limit
+
+
+def _keep_boundary_beside(mesh: TriMesh, cand, pts, limit, curves) -> None:
+    """Zero the limit of boundary candidates the curves pass beside without meeting the boundary.
+
+    Removal exists so a curve reaching the boundary does not leave slivers
+    at its crossing; a curve running along the boundary (closer than the
+    removal distance, issue 17) would instead lose every boundary vertex of
+    the run, leaving one long boundary edge under a fan of needles that no
+    refinement resolves.  There the boundary vertices stay: a boundary
+    vertex is removed only within ``_END_REACH`` times its limit of an end of
+    a curve (a clipped piece's ends are its boundary crossings; the factor
+    keeps the vertices beside a crossing at 30 degrees or more removable).
+    """
+    bnd = np.flatnonzero((np.asarray(mesh.vflag)[cand] & V_BOUNDARY) != 0)
+    bnd = bnd[limit[bnd] > 0.0]
+    if not len(bnd):
+        return
+    ends = [c.xy(np.array([0.0, c.length])) for c in curves if not c.closed]
+    if not ends:
+        limit[bnd] = 0.0
+        return
+    e = np.concatenate(ends)
+    d = np.sqrt(np.min(np.sum((pts[bnd, None, :] - e[None, :, :]) ** 2, axis=2), axis=1))
+    limit[bnd[~(d < _END_REACH * limit[bnd])]] = 0.0
 
 
 def remove_near_curves(
