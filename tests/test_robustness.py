@@ -48,17 +48,6 @@ from pvcurveinsert.core.prepare import domain, prepare_curves, prepare_mesh
 from pvcurveinsert.core.validate import check_result
 from pvcurveinsert.vtkio import arrays_to_polydata, arrays_to_unstructured_grid, insert_curve_vtk
 
-# Open engine bugs the strict contract check exposes (issue 17); each has a
-# minimal reproducer in tests/test_known_bugs.py.  Strict: a fix fails these.
-THROUGH_A_HOLE_VERTEX = pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="issue 17: a spline through a hole's vertex: its point 1.5e-9 from the vertex is no "
-    "longer merged onto it; the chain now goes through the vertex, but the cell between the "
-    "short curve edge and the hole's side is degenerate (3.9e-7 degrees)",
-)
-
-
 # ----------------------------------------------------------------------------- helpers
 def grid_mesh(n: int = 8):
     """The unit square as n x n squares, each cut by its rising diagonal.
@@ -632,7 +621,9 @@ THROUGH_HOLE_VERTEX = Case(
     "case",
     [
         HOLE_CLOSE_PASS,
-        pytest.param(THROUGH_HOLE_VERTEX, marks=THROUGH_A_HOLE_VERTEX),
+        # Fixed (issue 17): a chord leaving the domain beside a hole's vertex on the
+        # curve is split at that vertex, not halved onto it (clip.points_inside).
+        THROUGH_HOLE_VERTEX,
     ],
     ids=["closed", "spline"],
 )

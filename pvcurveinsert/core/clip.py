@@ -716,6 +716,7 @@ def points_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 24):
     total = curve.length
     cap = 4 * len(s) + 64  # a curve that is itself outside would split forever
     p = None
+    on = None  # (arc length, xy) of the boundary vertices on the curve, when needed
     for _ in range(rounds):
         ends = np.append(s, total) if curve.closed else s
         a, b = ends[:-1], ends[1:]
@@ -724,13 +725,49 @@ def points_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 24):
         out &= (b - a) > _REL_TOL * total
         if not out.any() or len(s) + np.count_nonzero(out) > cap:
             break
-        s = np.sort(np.concatenate([s, 0.5 * (a[out] + b[out])]))
+        if on is None:
+            on = _vertices_on(curve, domain)
+        s = np.sort(np.concatenate([s, _split_at(a[out], b[out], on[0])]))
         p = None
     if p is None:  # the rounds ran out after adding points (or there were none)
         p = curve.xy(s)
+    if on is not None and len(on[0]):  # such a vertex is the curve point there, exactly
+        at = np.searchsorted(on[0], s)
+        hit = (at < len(on[0])) & (on[0][np.minimum(at, len(on[0]) - 1)] == s)
+        p[hit] = on[1][at[hit]]
     if len(s) == len(s_final):
         return s_initial, s_final, p
     return np.interp(s, s_final, s_initial), s, p
+
+
+def _vertices_on(curve, domain: Domain) -> tuple[np.ndarray, np.ndarray]:
+    """(sorted arc lengths, points) of the boundary vertices lying on the curve to rounding.
+
+    A chord leaving the domain next to such a vertex (a curve through a hole's
+    vertex or a concave corner, issue 17) is split at the vertex: halving it
+    would converge onto the vertex, leaving curve points 1e-9 from it and
+    cells of no area between them.
+    """
+    v = np.unique(np.concatenate([domain.a, domain.b]), axis=0) if len(domain.a) else domain.a
+    lo, hi = curve.bbox
+    tol = max(domain.on_tol, _ROUND * float(np.abs([lo, hi]).max()))
+    v = v[((v >= np.asarray(lo) - tol) & (v <= np.asarray(hi) + tol)).all(axis=1)]
+    if not len(v):
+        return np.zeros(0), np.zeros((0, 2))
+    sv, d = curve.closest(v)
+    keep = np.flatnonzero(d <= tol)
+    order = keep[np.argsort(sv[keep], kind="stable")]
+    return np.asarray(sv, dtype=np.float64)[order], v[order]
+
+
+def _split_at(a: np.ndarray, b: np.ndarray, sv: np.ndarray) -> np.ndarray:
+    """Where to split each interval (a, b) of arc length: at the first vertex on the
+    curve strictly inside it (``sv`` sorted), else at its midpoint."""
+    mid = 0.5 * (a + b)
+    if not len(sv):
+        return mid
+    cand = sv[np.minimum(np.searchsorted(sv, a, side="right"), len(sv) - 1)]
+    return np.where((cand > a) & (cand < b), cand, mid)
 
 
 def _chords_outside(curve, s: np.ndarray, domain: Domain, points=None) -> np.ndarray:

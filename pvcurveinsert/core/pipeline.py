@@ -222,6 +222,9 @@ def _split_kept_at(mesh: TriMesh, x: float, y: float) -> None:
     if best < 0 or dist > _ON_KEPT_ULPS * 2.0**-52 * scale:
         return
     a, b = mesh.edge_vertices(best)
+    on = _ON_KEPT_ULPS * 2.0**-52 * scale
+    if min(math.hypot(mesh.px[v] - x, mesh.py[v] - y) for v in (a, b)) <= on:
+        return  # at an end of the edge to rounding: that vertex is the point (issue 17)
     apexes = [mesh.tv[best]] + ([mesh.tv[mesh.twin[best]]] if mesh.twin[best] >= 0 else [])
     for k, c in enumerate(apexes):  # the new cells must be strictly counter-clockwise
         u, w = (a, b) if k == 0 else (b, a)
