@@ -48,6 +48,7 @@ from pvcurveinsert.core.prepare import domain, prepare_curves, prepare_mesh
 from pvcurveinsert.core.validate import check_result
 from pvcurveinsert.vtkio import arrays_to_polydata, arrays_to_unstructured_grid, insert_curve_vtk
 
+
 # ----------------------------------------------------------------------------- helpers
 def grid_mesh(n: int = 8):
     """The unit square as n x n squares, each cut by its rising diagonal.
