@@ -37,6 +37,9 @@ _REL_TOL = 1e-12  # bisection stops at chords this long, relative to the curve l
 _MAX_LEVELS = 64  # bisection levels (from the initial spacing down to the tolerance)
 _PAIR_CHUNK = 1 << 18  # (point, edge) pairs per batch of the inside test
 _ROUND = 32 * 2.0**-53  # "on the boundary": within this many ulps of the coordinates
+# A crossing this near (relative to a typical boundary edge, along the curve) a
+# boundary vertex on the curve is that vertex (_crossings_at_vertices).
+_AT_VERTEX = 1e-9
 _MAX_GROW = 24  # doublings of a crossing's bracket backwards, looking for the edge crossed
 _MAX_BISECT = 2200  # bisection steps of a crossing (adjacent floats are reached long before)
 
@@ -365,6 +368,7 @@ def clip_curve(curve: Curve, domain: Domain) -> ClipResult:
     s_cut, p_cut = crossings_at(
         curve, domain, np.array([c[2] for c in cut]), np.array([c[3] for c in cut])
     )
+    s_cut, p_cut = _crossings_at_vertices(curve, domain, s_cut, p_cut)
     at = {(c[0], c[1]): k for k, c in enumerate(cut)}
     pieces, ends = [], []
     inside = 0.0
@@ -381,6 +385,32 @@ def clip_curve(curve: Curve, domain: Domain) -> ClipResult:
         ends.append([nan if pa is None else pa, nan if pb is None else pb])
     ends_arr = np.asarray(ends, dtype=np.float64).reshape(-1, 2, 2)
     return ClipResult(pieces, max(total - inside, 0.0), ends_arr)
+
+
+def _crossings_at_vertices(curve, domain: Domain, s_cut, p_cut):
+    """The crossings that are a boundary vertex on the curve, moved exactly onto it.
+
+    A curve through a boundary vertex (or along the boundary, where rounding
+    cuts it into pieces between the vertices) crosses there; the computed
+    crossing lands 1e-15 to 1e-13 from the vertex, on a boundary edge, and
+    that point and the vertex would make a cell of no area (issue 17).  A
+    crossing within ``_AT_VERTEX`` (relative to the domain's typical edge)
+    of such a vertex, along the curve, is the vertex.
+    """
+    if not len(s_cut):
+        return s_cut, p_cut
+    sv, pv = vertices_on_curve(curve, domain)
+    if not len(sv):
+        return s_cut, p_cut
+    s_cut, p_cut = np.array(s_cut, dtype=np.float64), np.array(p_cut, dtype=np.float64)
+    j = np.clip(np.searchsorted(sv, s_cut), 1, len(sv) - 1) if len(sv) > 1 else None
+    pick = np.zeros(len(s_cut), dtype=np.int64) if j is None else j
+    if j is not None:
+        left = np.abs(sv[j - 1] - s_cut) <= np.abs(sv[j] - s_cut)
+        pick = np.where(left, j - 1, j)
+    near = np.abs(sv[pick] - s_cut) <= _AT_VERTEX * max(domain.typical_edge, domain.on_tol)
+    s_cut[near], p_cut[near] = sv[pick[near]], pv[pick[near]]
+    return s_cut, p_cut
 
 
 def _moved_length(a0, b0, a, b, total: float, closed: bool) -> float:
@@ -726,7 +756,7 @@ def points_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 24):
         if not out.any() or len(s) + np.count_nonzero(out) > cap:
             break
         if on is None:
-            on = _vertices_on(curve, domain)
+            on = vertices_on_curve(curve, domain)
         s = np.sort(np.concatenate([s, _split_at(a[out], b[out], on[0])]))
         p = None
     if p is None:  # the rounds ran out after adding points (or there were none)
@@ -740,13 +770,22 @@ def points_inside(curve, s_initial, s_final, domain: Domain, rounds: int = 24):
     return np.interp(s, s_final, s_initial), s, p
 
 
-def _vertices_on(curve, domain: Domain) -> tuple[np.ndarray, np.ndarray]:
+def vertices_on_curve(curve, domain: Domain) -> tuple[np.ndarray, np.ndarray]:
     """(sorted arc lengths, points) of the boundary vertices lying on the curve to rounding.
 
-    A chord leaving the domain next to such a vertex (a curve through a hole's
-    vertex or a concave corner, issue 17) is split at the vertex: halving it
-    would converge onto the vertex, leaving curve points 1e-9 from it and
-    cells of no area between them.
+    Such a vertex is a point of the curve (issue 17): a curve run along the
+    boundary or through a hole's vertex goes through it, so the placement
+    makes it a curve point (exactly there), and a chord leaving the domain
+    next to it is split there -- halving the chord would converge onto the
+    vertex, leaving curve points 1e-9 from it and cells of no area.
+
+    Examples
+    --------
+    >>> d = Domain(np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]]),
+    ...            np.array([[0, 1], [1, 2], [2, 3], [3, 0]]))
+    >>> s, p = vertices_on_curve(Curve([[-0.5, 0.0], [1.5, 0.0]], kind="polyline"), d)
+    >>> s.tolist(), p.tolist()
+    ([0.5, 1.5], [[0.0, 0.0], [1.0, 0.0]])
     """
     v = np.unique(np.concatenate([domain.a, domain.b]), axis=0) if len(domain.a) else domain.a
     lo, hi = curve.bbox

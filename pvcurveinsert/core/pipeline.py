@@ -26,7 +26,7 @@ import numpy as np
 
 from .assemble import StitchInput, assemble
 from .band import Band, build_band, curve_cells, curve_tube
-from .clip import Domain
+from .clip import Domain, vertices_on_curve
 from .curve import Curve
 from .equidistribute import place_curve_points
 from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError, QualityWarning
@@ -110,6 +110,7 @@ def place(state: BandState) -> None:
     opt = state.options
     for k, c in enumerate(state.inputs):
         fixed = state.crossings[k] if k < len(state.crossings) else []
+        fixed = fixed + _boundary_points(c, state.domain, [s for s, _ in fixed])
         placed = place_curve_points(
             _WithFixedPoints(c, [s for s, _ in fixed]) if fixed else c,
             state.field,
@@ -125,6 +126,31 @@ def place(state: BandState) -> None:
         spacing = None if placed.spacing is None else placed.spacing(s1)
         state.curves.append(CurveRun(c, s0, s1, placed.sweeps, points, spacing=spacing))
         state.sweeps += int(placed.sweeps)
+
+
+def _boundary_points(curve, dom: Domain, taken) -> list:
+    """The boundary vertices on the curve to rounding, as fixed points ``(s, (x, y))``.
+
+    A curve along the boundary (or through a hole's vertex) goes through these
+    vertices: each becomes a curve vertex where it is, so the chain runs along
+    the boundary edges between them instead of beside them (issue 17: a
+    curve point 1e-15 from such a vertex made a cell of no area).  The curve's
+    own ends and the points already fixed are left out.
+    """
+    s, xy = vertices_on_curve(curve, dom)
+    if not len(s):
+        return []
+    total = float(curve.length)
+    gap = _FIXED_GAP * total
+    keep = (s > gap) & (s < total - gap)  # a closed curve's start is a point already
+    if len(taken):
+        keep &= np.min(np.abs(s[:, None] - np.asarray(taken)[None, :]), axis=1) > gap
+    return [(float(a), (float(p[0]), float(p[1]))) for a, p in zip(s[keep], xy[keep], strict=True)]
+
+
+# Boundary vertices on the curve closer than this (relative to its length) to
+# an end of it or to a point already fixed are that point (_boundary_points).
+_FIXED_GAP = 1e-12
 
 
 class _WithFixedPoints:
