@@ -16,7 +16,7 @@ import warnings
 
 import numpy as np
 import pytest
-from fuzzcases import Case, build, lost_edges, make_mesh
+from fuzzcases import Case, boundary_loops, build, lost_edges, make_mesh, transform
 from shapes import grid, holed_grid
 
 from pvcurveinsert.core.curve import Curve
@@ -235,3 +235,18 @@ def test_a_second_curve_close_to_the_first_keeps_the_first():
     res2 = insert_and_check(res1.points, res1.triangles, first + [0.0, 0.005], interfaces=record)
     lost = lost_edges(res1, res2)
     assert lost == 0, f"{lost} of the first curve's {len(res1.curve_edges)} edges lost"
+
+
+ON_BOUNDARY_END = r"\(chain end, on the boundary, new point\) is \S+ from the curve"
+
+
+@bug(
+    "a spline along a sloped boundary at 1e6 crosses it almost tangentially; the crossing "
+    "(on the curve) is 3.6e-9 outside the boundary and the insertion puts it onto the edge, "
+    "off the curve by 31 ulps"
+)
+def test_a_spline_along_a_rotated_boundary_far_from_the_origin_keeps_its_ends_on_it():
+    xy, tris = make_mesh("rotated", 0.05, 1)
+    points = transform(xy, "far")
+    run_ = boundary_loops(xy, tris)[0]
+    insert_and_check(points, tris, points[run_[: len(run_) // 3], :2], breaks=ON_BOUNDARY_END)

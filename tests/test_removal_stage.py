@@ -75,3 +75,28 @@ def test_only_the_input_vertices_are_candidates():
     mesh, fld = _mesh_and_field()
     cand, _, _ = removal_limits(mesh, 10, [Curve(N * EXAMPLE1_CUBIC)], fld, 0.5, 1.0)
     assert cand.max() < 10
+
+
+def _bottom_limits(curve, n=N):
+    mesh, fld = _mesh_and_field(n)
+    cand, dist, limit = removal_limits(mesh, len(mesh.px), [curve], fld, 0.5, 1e9)
+    bottom = np.flatnonzero(np.asarray(mesh.py)[cand] == 0.0)
+    return np.asarray(mesh.px)[cand][bottom], dist[bottom], limit[bottom]
+
+
+def test_a_curve_beside_the_boundary_removes_no_boundary_vertex_there():
+    """A line 0.1 above the bottom side: every bottom vertex is within the removal
+    distance, none within twice its limit of an end of the line; all stay (issue 17)."""
+    x, dist, limit = _bottom_limits(Curve([[2.0, 0.1], [10.0, 0.1]], kind="polyline"))
+    beside = (x >= 4.0) & (x <= 8.0)  # farther than 2 x 0.65, the largest limit, from both ends
+    assert (dist[beside] < 0.5 * 0.7).all()  # nearer than any limit the field could give
+    assert (limit[beside] == 0.0).all()
+
+
+def test_a_curve_reaching_the_boundary_removes_the_boundary_vertices_at_its_end():
+    """A line ending 0.1 above the bottom side at x = 6: the vertex under the end is
+    within twice its limit of the end, and keeps its limit; the far ones do not."""
+    x, dist, limit = _bottom_limits(Curve([[6.0, 5.0], [6.0, 0.1]], kind="polyline"))
+    under = x == 6.0
+    assert limit[under] > dist[under]  # removed
+    assert (limit[np.abs(x - 6.0) >= 2.0] == 0.0).all()

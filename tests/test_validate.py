@@ -671,6 +671,14 @@ def _corners_of_the_boundary(points, tris) -> np.ndarray:
     return out
 
 
+def _on_the_boundary(points, tris) -> np.ndarray:
+    e = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+    u, cnt = np.unique(e, axis=0, return_counts=True)
+    out = np.zeros(len(points), dtype=bool)
+    out[u[cnt == 1].ravel()] = True
+    return out
+
+
 @pytest.mark.parametrize(
     ("control", "kind", "factor", "scale"),
     [
@@ -679,13 +687,17 @@ def _corners_of_the_boundary(points, tris) -> np.ndarray:
         ([[0.2, 0.1], [0.5, 0.8], [0.83, 0.16]], "polyline", 0.5, 1.0),
         ([[0.0, 0.31], [0.52, 0.47], [1.0, 0.0]], "polyline", 0.7, 1.0),  # ends on the boundary
         ([[0.1, 0.23], [0.45, 0.61], [0.9, 0.37]], "spline", 0.5, 2.0),
+        ([[0.1, 0.01], [0.5, 0.012], [0.9, 0.3]], "polyline", 0.5, 1.0),  # beside the boundary
+        ([[0.0, 0.02], [0.7, 0.005], [0.95, 0.0]], "polyline", 1.0, 1.0),  # ends on it, shallow
     ],
 )
 def test_the_engine_removes_exactly_the_vertices_near_the_curve(control, kind, factor, scale):
     """Removal rule, computed independently: every input vertex closer to the curve than
     ``removal_factor * LS`` (LS interpolated linearly at the closest curve point from the
     input's vertex length scales, eq. (1) times ``length_scale_factor``) is removed, except
-    a corner of the boundary; every other vertex stays."""
+    a corner of the boundary, and a boundary vertex farther than twice that limit from both
+    ends of the curve (the curve runs beside the boundary there without reaching it: the
+    boundary vertices stay, issue 17); every other vertex stays."""
     pts, tris = grid(24)
     control = np.array(control)
     opts = Options(kind=kind, removal_factor=factor, length_scale_factor=scale)
@@ -697,8 +709,13 @@ def test_the_engine_removes_exactly_the_vertices_near_the_curve(control, kind, f
     limit = factor * _interpolate(pts, tris, vertex_ls, foot)
     removed = res.input_point_data[names.REMOVED].astype(bool)
     clear = np.abs(d - limit) > 1e-9 * limit  # not on the fence, where rounding decides
-    expect_removed = (d < limit) & ~_corners_of_the_boundary(pts, tris)
+    ends = curve.xy(np.array([0.0, curve.length]))
+    to_end = np.min(np.linalg.norm(pts[:, None, :2] - ends[None], axis=2), axis=1)
+    beside = _on_the_boundary(pts, tris) & ~(to_end < 2.0 * limit)
+    expect_removed = (d < limit) & ~_corners_of_the_boundary(pts, tris) & ~beside
     assert expect_removed.sum() >= 10  # the test is about something
+    hugs = float(control[1, 1]) < 0.05  # the two cases beside the bottom side
+    assert (beside & (d < limit)).any() == hugs
     wrong = np.flatnonzero(clear & (removed != expect_removed))
     assert not len(wrong), [(int(v), d[v] / limit[v], bool(removed[v])) for v in wrong[:5]]
     assert res.statistics["Removed"] == int(removed.sum())

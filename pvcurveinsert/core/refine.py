@@ -304,15 +304,19 @@ class _Refiner:
             return -1
         if orient2d(px[c], py[c], mx, my, px[b], py[b]) <= 0:
             return -1
-        # Halving under an apex far beyond the edge's end (nearly in line with
-        # it) only makes thinner cells, down to no area (issue 17): a split
-        # whose new cells fall below the fan floor, and below the cell split, is refused.
-        worst = min(
-            corner_min_angle(px[c], py[c], px[a], py[a], mx, my),
-            corner_min_angle(px[c], py[c], mx, my, px[b], py[b]),
-        )
-        if worst < _FAN_FLOOR and worst < tri_min_angle(mesh, e // 3):
-            return -1
+        # Halving under an apex beyond the edge's end (nearly in line with it)
+        # only makes thinner cells, down to no area (issue 17): refused there
+        # when the new cells fall below the fan floor and below the cell split.
+        # (Under an apex over the edge, halving grades the edge down to it.)
+        ex, ey = px[b] - px[a], py[b] - py[a]
+        foot = ((px[c] - px[a]) * ex + (py[c] - py[a]) * ey) / (ex * ex + ey * ey)
+        if not 0.0 <= foot <= 1.0:
+            worst = min(
+                corner_min_angle(px[c], py[c], px[a], py[a], mx, my),
+                corner_min_angle(px[c], py[c], mx, my, px[b], py[b]),
+            )
+            if worst < _FAN_FLOOR and worst < tri_min_angle(mesh, e // 3):
+                return -1
         v = mesh.add_point(mx, my, V_INSERTED | V_REFINED | V_BOUNDARY)
         dead = e // 3
         new = mesh.split_edge(e, v)
