@@ -13,6 +13,8 @@ import copy
 
 import numpy as np
 import pytest
+from fuzzcases import Case as FuzzCase
+from fuzzcases import run_case
 from shapes import grid, holed_grid
 
 from pvcurveinsert.core import names
@@ -20,8 +22,10 @@ from pvcurveinsert.core.curve import Curve
 from pvcurveinsert.core.errors import CurveClippedWarning
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
+from pvcurveinsert.core.prepare import MIN_PIECE
 from pvcurveinsert.core.result import InsertionResult
 from pvcurveinsert.core.validate import (
+    DROPPED_PIECE,
     MIN_CELL_ANGLE,
     InvalidResultError,
     check_result,
@@ -732,3 +736,44 @@ def test_a_vertex_between_04_and_05_length_scales_is_removed():
     between = (d > 0.41 * ls) & (d < 0.49 * ls) & ~_corners_of_the_boundary(pts, tris)
     assert between.any()
     assert res.input_point_data[names.REMOVED][between].all()
+
+
+# ----------------------------------------------------------------------------- dropped slivers
+def _corner_cut(c: float) -> np.ndarray:
+    """A polyline out through the bottom side, across the corner (0, 0) of the square
+    along x + y = c (a piece c sqrt(2) long inside), and in again through the left side."""
+    return np.array([[0.5, 0.3], [c + 0.2, -0.2], [-0.2, c + 0.2], [0.3, 0.6]])
+
+
+@pytest.mark.parametrize(("c", "inserted"), [(0.006, False), (0.012, True)])
+def test_the_checker_allows_a_missing_sliver_exactly_where_the_engine_drops_it(c, inserted):
+    """One rule, ``MIN_PIECE`` times the length scale at the sliver's ends: the engine
+    drops the corner cut of 0.0085 (0.17 LS) and the checker accepts the result; it
+    inserts the one of 0.017 (0.34 LS), and the result without that chain is refused."""
+    assert DROPPED_PIECE == MIN_PIECE
+    with pytest.warns(CurveClippedWarning, match="too short to insert" if not inserted else "3"):
+        case = Case(*grid(16), _corner_cut(c), kind="polyline")
+    case.check()
+    assert len(case.res.curve_lines) == (3 if inserted else 2)
+    if inserted:
+        res = case.broken()
+        k = min(range(3), key=lambda i: np.abs(res.curve_points[res.curve_lines[i]]).sum())
+        gone = res.curve_point_ids[res.curve_lines[k]]
+        res.curve_lines = [line for i, line in enumerate(res.curve_lines) if i != k]
+        res.curve_edges = res.curve_edges[~np.isin(res.curve_edges, gone).all(axis=1)]
+        expect(case, res, r"runs inside the domain .* not in any chain")
+
+
+FUZZ_690 = dict(
+    mesh="l_shape", h=0.07, mesh_seed=752184383, transform="unit", curve="sharp",
+    u=[0.675966, 0.521479, 0.653605, 0.092769, 0.788896, 0.968577, 0.625656, 0.475999,
+       0.812127, 0.594319, 0.773856, 0.114538, 0.057773, 0.875594, 0.409964, 0.641391,
+       0.937056, 0.237472, 0.63139, 0.523076, 0.225796, 0.626645, 0.876317, 0.699511],
+)  # fmt: skip
+
+
+def test_fuzz_case_690_a_sliver_the_engine_drops_is_allowed():
+    """Seed 2026, case 690: the engine drops a 0.0119 sliver (under 0.25 of the length
+    scale at its ends); the checker once allowed only 0.25 of the largest length scale
+    along the chains (0.01166) and refused the result."""
+    assert run_case(FuzzCase(**FUZZ_690)).verdict == "valid"

@@ -33,6 +33,7 @@ import numpy as np
 from . import names
 from .errors import CurveInsertError
 from .predicates import orient2d_array
+from .prepare import MIN_PIECE
 from .trimesh import build_twins
 
 #: A new cell whose smallest angle is below this (degrees) is degenerate.
@@ -42,9 +43,11 @@ ON_CURVE_ULPS = 16.0
 #: Points on the boundary lie within this many ulps of it (a point put on a
 #: sloped edge is off it by the rounding of its coordinates).
 ON_BOUNDARY_ULPS = 16.0
-#: Parts of a curve inside the domain shorter than this many length scales may
-#: be left out (the engine drops such slivers, with a warning).
-DROPPED_PIECE = 0.25
+#: Parts of a curve inside the domain shorter than this many length scales
+#: (eq. (1) of the input at their ends on the boundary, the larger one, times
+#: ``length_scale_factor``) may be left out: the engine's own rule for the
+#: slivers it drops, with a warning -- one constant for both.
+DROPPED_PIECE = MIN_PIECE
 
 _EPS = 2.0**-52
 
@@ -233,7 +236,9 @@ def check_result(
     if curve is not None:
         curves = [curve] if not isinstance(curve, Sequence) else list(curve)
         boundary = (in_xy[be_in], tol)
-        _check_curves(result, chains, curves, boundary)
+        factor = float(np.asarray(result.field_data.get("Option_length_scale_factor", 1.0)).flat[0])
+        ls = _boundary_length_scale(in_xy, ccw_in, be_in) * factor
+        _check_curves(result, chains, curves, boundary, ls)
 
 
 def _magnitude(xy: np.ndarray) -> float:
@@ -615,18 +620,41 @@ def _check_simple(k: int, chain: np.ndarray) -> None:
 
 
 # ----------------------------------------------------------------------------- geometry
-def _check_curves(result, chains, curves, boundary) -> None:
-    """Chains on the curves, in order, covering every part inside the domain."""
+def _boundary_length_scale(xy: np.ndarray, tris: np.ndarray, be: np.ndarray) -> np.ndarray:
+    """Eq. (1) of the paper at each end of each boundary edge: (k, 2).
+
+    ``sqrt(4 sum(A_i / 3) / sum(theta_i))`` over the cells around the vertex,
+    computed here from the input (one vectorised pass over the cells).
+    """
+    p = xy[tris]
+    u, w = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    third = np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]) / 6.0
+    share = np.bincount(tris.reshape(-1), np.repeat(third, 3), minlength=len(xy))
+    theta = np.zeros(len(xy))
+    for k in range(3):
+        a, b = p[:, (k + 1) % 3] - p[:, k], p[:, (k + 2) % 3] - p[:, k]
+        cross = np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+        ang = np.arctan2(cross, a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1])
+        theta += np.bincount(tris[:, k], ang, minlength=len(xy))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ls = np.sqrt(4.0 * share / theta)
+    return ls[be]
+
+
+def _check_curves(result, chains, curves, boundary, ls) -> None:
+    """Chains on the curves, in order, covering every part inside the domain.
+
+    ``ls``: the length scale at the ends of the boundary edges (the dropped-
+    sliver allowance).
+    """
     xy = result.points[:, :2]
     scale = max(_magnitude(xy), max(float(c.length) for c in curves))
     tol = ON_CURVE_ULPS * _EPS * scale
-    ls = result.curve_point_data.get(names.LENGTH_SCALE)
-    allowance = DROPPED_PIECE * float(np.max(ls)) if ls is not None and len(ls) else 0.0
     owner, params = _assign(result, chains, curves, tol, boundary)
     for j, c in enumerate(curves):
         mine = [k for k in range(len(chains)) if owner[k] == j]
         spans = [_chain_span(k, c, params[k], tol, chains[k], xy, boundary) for k in mine]
-        _check_coverage(j, c, spans, boundary, allowance, tol)
+        _check_coverage(j, c, spans, boundary, ls, tol)
         if c.kind == "polyline":
             _check_corners(j, c, [(k, params[k], chains[k]) for k in mine], spans, tol, chains)
 
@@ -721,12 +749,14 @@ def _inside(p: np.ndarray, boundary) -> np.ndarray:
     return odd & ~_on_boundary(p, boundary)
 
 
-def _check_coverage(j, curve, spans, boundary, allowance, tol) -> None:
+def _check_coverage(j, curve, spans, boundary, ls, tol) -> None:
     """Every stretch of the curve that no chain covers lies outside the domain.
 
     A stretch is sampled densely (the samples of the curve's own sampling
-    included); inside samples are allowed only as a sliver shorter than
-    ``allowance`` (the engine drops those, and says so).
+    included); a run of inside samples is allowed only as a sliver the engine
+    drops (and says so): shorter than ``DROPPED_PIECE`` times the length
+    scale at its ends (``ls`` interpolated along the nearest boundary edge,
+    the larger of the two ends), to one sample spacing.
     """
     total = float(curve.length)
     gaps = _gaps(spans, total, curve.closed, tol)
@@ -742,13 +772,43 @@ def _check_coverage(j, curve, spans, boundary, allowance, tol) -> None:
         if not len(inner):
             continue
         inside = _inside(p_all[inner], boundary)
-        run = float(inside.sum()) * spacing
-        if inside.any() and run > allowance:
-            p = p_all[inner[np.flatnonzero(inside)[0]]]
-            _fail(
-                f"curve {j}: its part from arc length {lo:.6g} to {hi:.6g} runs inside the "
-                f"domain (through {p.tolist()}) but is not in any chain"
-            )
+        for first, last in _runs(inside):
+            ends = p_all[inner[[first, last]]]
+            if not curve.closed:  # an end of the curve is no end on the boundary
+                at_end = (s[inner[[first, last]]] <= spacing) | (
+                    s[inner[[first, last]]] >= total - spacing
+                )
+                ends = ends[~at_end] if not at_end.all() else ends
+            allowance = DROPPED_PIECE * float(np.max(_length_scale_at(ends, boundary, ls)))
+            if (last - first + 1) * spacing > allowance + 2.0 * spacing:
+                p = p_all[inner[first]]
+                _fail(
+                    f"curve {j}: its part from arc length {lo:.6g} to {hi:.6g} runs inside "
+                    f"the domain (through {p.tolist()}) but is not in any chain"
+                )
+
+
+def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
+    """(first, last) index of each run of True in ``flags``.
+
+    Examples
+    --------
+    >>> _runs(np.array([False, True, True, False, True]))
+    [(1, 2), (4, 4)]
+    """
+    f = np.concatenate([[False], np.asarray(flags, dtype=bool), [False]])
+    d = np.flatnonzero(f[1:] != f[:-1])
+    return [(int(a), int(b) - 1) for a, b in zip(d[::2], d[1::2], strict=True)]
+
+
+def _length_scale_at(p: np.ndarray, boundary, ls: np.ndarray) -> np.ndarray:
+    """The length scale at points near the boundary: linear along the nearest edge."""
+    edges, _ = boundary
+    a, b = edges[:, 0], edges[:, 1]
+    _, k = nearest_segment(p, a, b)
+    ab = b[k] - a[k]
+    t = np.clip(np.sum((p - a[k]) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-300), 0, 1)
+    return (1.0 - t) * ls[k, 0] + t * ls[k, 1]
 
 
 def _gaps(spans, total, closed, tol) -> list[tuple[float, float]]:
