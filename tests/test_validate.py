@@ -29,6 +29,7 @@ from pvcurveinsert.core.validate import (
     MIN_CELL_ANGLE,
     InvalidResultError,
     check_result,
+    check_triangulation,
     smallest_angles,
 )
 
@@ -387,6 +388,37 @@ def test_two_points_from_one_input_point_are_refused(spline):
     new = np.flatnonzero(opid < 0)[0]
     opid[new] = opid[np.flatnonzero(opid >= 0)[0]]
     expect(spline, res, "two output points have the same OriginalPointId")
+
+
+def test_two_cells_from_one_input_cell_are_refused(spline):
+    res = spline.broken()
+    ocid = res.cell_data[names.ORIGINAL_CELL_ID]
+    new = np.flatnonzero(ocid < 0)[0]
+    ocid[new] = ocid[np.flatnonzero(ocid >= 0)[0]]
+    expect(spline, res, "two output cells have the same OriginalCellId")
+
+
+@pytest.mark.parametrize("key", [names.ORIGINAL_POINT_ID, names.ORIGINAL_CELL_ID])
+def test_an_id_past_the_inputs_is_refused(spline, key):
+    res = spline.broken()
+    data = res.point_data if key == names.ORIGINAL_POINT_ID else res.cell_data
+    count = len(spline.points) if key == names.ORIGINAL_POINT_ID else len(spline.tris)
+    ids = data[key]
+    ids[np.flatnonzero(ids < 0)[0]] = count
+    expect(spline, res, f"{key} {count} is not an input")
+
+
+def test_triangles_of_the_wrong_shape_are_refused(spline):
+    res = spline.broken()
+    res.triangles = res.triangles.reshape(-1)[: 4 * (len(res.triangles) * 3 // 4)].reshape(-1, 4)
+    with pytest.raises(InvalidResultError, match=r"an array of shape \(\d+, 4\), not \(m, 3\)"):
+        check_triangulation(res.points[:, :2], res.triangles)
+
+
+def test_a_point_that_is_not_finite_is_refused(spline):
+    res = spline.broken()
+    res.points[np.flatnonzero(res.point_data[names.ORIGINAL_POINT_ID] < 0)[0], 1] = np.nan
+    expect(spline, res, r"point \d+ is not finite")
 
 
 def test_an_id_array_of_the_wrong_size_is_refused(spline):
@@ -777,3 +809,75 @@ def test_fuzz_case_690_a_sliver_the_engine_drops_is_allowed():
     scale at its ends); the checker once allowed only 0.25 of the largest length scale
     along the chains (0.01166) and refused the result."""
     assert run_case(FuzzCase(**FUZZ_690)).verdict == "valid"
+
+
+# ----------------------------------------------------------------------------- kept interfaces
+# An input interface edge far from the spline: the diagonal of the grid square with
+# lower left corner (3, 13), between vertices (3, 13) and (4, 14) of grid(16).
+_A, _B = 13 * 17 + 3, 14 * 17 + 4
+
+
+@pytest.fixture(scope="module")
+def kept():
+    points, tris = grid(16)
+    control = np.array([[0.12, 0.3], [0.4, 0.62], [0.7, 0.35], [0.88, 0.71]])
+    case = Case(points, tris, control)
+    case.interfaces = np.array([[_A, _B, 0]])
+    case.res = run(
+        points, tris, [control], case.options, point_data=case.pd, cell_data=case.cd,
+        interfaces=case.interfaces,
+    )  # fmt: skip
+    return case
+
+
+def _check_kept(case, res) -> None:
+    check_result(
+        case.points, case.tris, res, in_point_data=case.pd, in_cell_data=case.cd,
+        curve=case.curve, in_interfaces=case.interfaces,
+    )  # fmt: skip
+
+
+def _touching(res, v: int) -> np.ndarray:
+    """Mark the cells around output point v modified (so only the interface check sees v)."""
+    cells = np.flatnonzero((res.triangles == v).any(axis=1))
+    res.cell_data[names.CELL_STATUS][cells] = names.CELL_MODIFIED
+    return cells
+
+
+def test_the_kept_interface_passes(kept):
+    _check_kept(kept, kept.res)
+    assert [_A, _B, 0] in kept.res.field_data[names.CURVE_EDGES].tolist()
+
+
+def test_an_interface_whose_end_is_gone_is_refused(kept):
+    res = copy.deepcopy(kept.res)
+    v = int(np.flatnonzero(res.point_data[names.ORIGINAL_POINT_ID] == _A)[0])
+    _touching(res, v)
+    res.point_data[names.ORIGINAL_POINT_ID][v] = -1
+    with pytest.raises(InvalidResultError, match=r"interface 0: the end of its input edge .* gone"):
+        _check_kept(kept, res)
+
+
+def test_an_interface_whose_end_moved_is_refused(kept):
+    res = copy.deepcopy(kept.res)
+    v = int(np.flatnonzero(res.point_data[names.ORIGINAL_POINT_ID] == _A)[0])
+    _touching(res, v)
+    res.points[v, 0] += 1e-7
+    res.point_data[names.POINT_STATUS][v] = names.MOVED
+    with pytest.raises(InvalidResultError, match="interface 0: a point of its input edge .* moved"):
+        _check_kept(kept, res)
+
+
+def test_an_interface_edge_flipped_away_is_refused(kept):
+    """The two cells on the kept edge re-cut along the other diagonal of their square."""
+    res = copy.deepcopy(kept.res)
+    opid = res.point_data[names.ORIGINAL_POINT_ID]
+    a, b = (int(np.flatnonzero(opid == v)[0]) for v in (_A, _B))
+    t = res.triangles
+    pair = np.flatnonzero(np.isin(t, [a, b]).sum(axis=1) == 2)
+    assert len(pair) == 2
+    d, c = (int(np.flatnonzero(opid == v)[0]) for v in (13 * 17 + 4, 14 * 17 + 3))
+    t[pair[0]], t[pair[1]] = [a, d, c], [d, b, c]  # a = (3, 13), d = (4, 13), c = (3, 14)
+    res.cell_data[names.CELL_STATUS][pair] = names.CELL_MODIFIED
+    with pytest.raises(InvalidResultError, match=r"interface 0: its input edge .* neither an out"):
+        _check_kept(kept, res)
