@@ -192,7 +192,10 @@ def insert(state: BandState) -> None:
     """
     for k in range(len(state.curves)):
         for _, (x, y) in state.crossings[k] if k < len(state.crossings) else []:
-            _split_kept_at(state.mesh, x, y)
+            v = _split_kept_at(state.mesh, x, y)
+            if v >= 0:  # the crossing is a kept vertex to rounding: that vertex, exactly
+                pts = state.curves[k].points
+                pts[(pts[:, 0] == x) & (pts[:, 1] == y)] = (state.mesh.px[v], state.mesh.py[v])
     for k, run_ in enumerate(state.curves):
         pts = run_.points
         ls = state.field(pts)
@@ -225,16 +228,20 @@ def _refuse_kept_overlap(state: BandState, k: int, chain) -> None:
 # A crossing point within this many ulps of the coordinates' magnitude of a kept
 # edge is on it (the crossing is exact, rounded once).
 _ON_KEPT_ULPS = 64.0
+# ... and within this many of a kept vertex is that vertex (which then lies on the
+# new curve within the checker's 16 ulps).
+_AT_KEPT_ULPS = 8.0
 
 
-def _split_kept_at(mesh: TriMesh, x: float, y: float) -> None:
+def _split_kept_at(mesh: TriMesh, x: float, y: float) -> int:
     """Split the kept interface edge through the crossing point (x, y) there
     (through the kernel: its halves keep the marks and the curve id).  Nothing
     to do when a vertex is there already or no kept edge passes (the point is
-    then inserted like any other)."""
+    then inserted like any other).  Returns the kept edge's end vertex the
+    point is at to rounding (the crossing is that vertex), else -1."""
     t, kind, i = mesh.locate(x, y)
     if t < 0 or kind == 2:
-        return
+        return -1
     best, dist = -1, 0.0
     for e in [3 * t + i] if kind == 1 else [3 * t, 3 * t + 1, 3 * t + 2]:
         if not mesh.cons[e] & CURVE or mesh.cons[e] & RIM:
@@ -246,11 +253,12 @@ def _split_kept_at(mesh: TriMesh, x: float, y: float) -> None:
             best, dist = e, d
     scale = max(abs(x), abs(y), 1e-300)
     if best < 0 or dist > _ON_KEPT_ULPS * 2.0**-52 * scale:
-        return
+        return -1
     a, b = mesh.edge_vertices(best)
-    on = _ON_KEPT_ULPS * 2.0**-52 * scale
-    if min(math.hypot(mesh.px[v] - x, mesh.py[v] - y) for v in (a, b)) <= on:
-        return  # at an end of the edge to rounding: that vertex is the point (issue 17)
+    on = _AT_KEPT_ULPS * 2.0**-52 * scale
+    for v in (a, b):
+        if math.hypot(mesh.px[v] - x, mesh.py[v] - y) <= on:
+            return v  # at an end of the edge to rounding: that vertex is the point (issue 17)
     apexes = [mesh.tv[best]] + ([mesh.tv[mesh.twin[best]]] if mesh.twin[best] >= 0 else [])
     for k, c in enumerate(apexes):  # the new cells must be strictly counter-clockwise
         u, w = (a, b) if k == 0 else (b, a)
