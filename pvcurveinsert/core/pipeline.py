@@ -263,11 +263,12 @@ def _split_kept_at(mesh: TriMesh, x: float, y: float) -> int:
     for k, c in enumerate(apexes):  # the new cells must be strictly counter-clockwise
         u, w = (a, b) if k == 0 else (b, a)
         if orient2d(mesh.px[c], mesh.py[c], mesh.px[u], mesh.py[u], x, y) <= 0:
-            return
+            return -1
         if orient2d(mesh.px[c], mesh.py[c], x, y, mesh.px[w], mesh.py[w]) <= 0:
-            return
+            return -1
     flags = V_INSERTED | V_CURVE | (V_BOUNDARY if mesh.cons[best] & BOUNDARY else 0)
     mesh.split_edge(best, mesh.add_point(x, y, flags))
+    return -1
 
 
 def recover(state: BandState) -> None:
