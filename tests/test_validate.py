@@ -10,6 +10,7 @@ within ``removal_factor`` length scales of the curve.
 from __future__ import annotations
 
 import copy
+import warnings
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ from shapes import grid, holed_grid
 
 from pvcurveinsert.core import names
 from pvcurveinsert.core.curve import Curve
-from pvcurveinsert.core.errors import CurveClippedWarning
+from pvcurveinsert.core.errors import CurveClippedWarning, QualityWarning
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
 from pvcurveinsert.core.prepare import MIN_PIECE
@@ -737,7 +738,9 @@ def test_the_engine_removes_exactly_the_vertices_near_the_curve(control, kind, f
     pts, tris = grid(24)
     control = np.array(control)
     opts = Options(kind=kind, removal_factor=factor, length_scale_factor=scale)
-    res = run(pts, tris, [control], opts)
+    with warnings.catch_warnings():  # the curves beside the boundary leave thin cells
+        warnings.simplefilter("ignore", QualityWarning)
+        res = run(pts, tris, [control], opts)
     curve = Curve(control, kind=kind)
     d, foot = brute_force_distance(curve, pts[:, :2])
     vertex_ls = res.input_point_data[names.LENGTH_SCALE]
