@@ -10,21 +10,27 @@ within ``removal_factor`` length scales of the curve.
 from __future__ import annotations
 
 import copy
+import warnings
 
 import numpy as np
 import pytest
+from fuzzcases import Case as FuzzCase
+from fuzzcases import run_case
 from shapes import grid, holed_grid
 
-from pvcurveinsert.core import names
+from pvcurveinsert.core import names, pipeline
 from pvcurveinsert.core.curve import Curve
-from pvcurveinsert.core.errors import CurveClippedWarning
+from pvcurveinsert.core.errors import CurveClippedWarning, QualityWarning
 from pvcurveinsert.core.options import Options
 from pvcurveinsert.core.pipeline import run
+from pvcurveinsert.core.prepare import MIN_PIECE
 from pvcurveinsert.core.result import InsertionResult
 from pvcurveinsert.core.validate import (
+    DROPPED_PIECE,
     MIN_CELL_ANGLE,
     InvalidResultError,
     check_result,
+    check_triangulation,
     smallest_angles,
 )
 
@@ -385,6 +391,37 @@ def test_two_points_from_one_input_point_are_refused(spline):
     expect(spline, res, "two output points have the same OriginalPointId")
 
 
+def test_two_cells_from_one_input_cell_are_refused(spline):
+    res = spline.broken()
+    ocid = res.cell_data[names.ORIGINAL_CELL_ID]
+    new = np.flatnonzero(ocid < 0)[0]
+    ocid[new] = ocid[np.flatnonzero(ocid >= 0)[0]]
+    expect(spline, res, "two output cells have the same OriginalCellId")
+
+
+@pytest.mark.parametrize("key", [names.ORIGINAL_POINT_ID, names.ORIGINAL_CELL_ID])
+def test_an_id_past_the_inputs_is_refused(spline, key):
+    res = spline.broken()
+    data = res.point_data if key == names.ORIGINAL_POINT_ID else res.cell_data
+    count = len(spline.points) if key == names.ORIGINAL_POINT_ID else len(spline.tris)
+    ids = data[key]
+    ids[np.flatnonzero(ids < 0)[0]] = count
+    expect(spline, res, f"{key} {count} is not an input")
+
+
+def test_triangles_of_the_wrong_shape_are_refused(spline):
+    res = spline.broken()
+    res.triangles = res.triangles.reshape(-1)[: 4 * (len(res.triangles) * 3 // 4)].reshape(-1, 4)
+    with pytest.raises(InvalidResultError, match=r"an array of shape \(\d+, 4\), not \(m, 3\)"):
+        check_triangulation(res.points[:, :2], res.triangles)
+
+
+def test_a_point_that_is_not_finite_is_refused(spline):
+    res = spline.broken()
+    res.points[np.flatnonzero(res.point_data[names.ORIGINAL_POINT_ID] < 0)[0], 1] = np.nan
+    expect(spline, res, r"point \d+ is not finite")
+
+
 def test_an_id_array_of_the_wrong_size_is_refused(spline):
     res = spline.broken()
     res.cell_data[names.CELL_STATUS] = res.cell_data[names.CELL_STATUS][:-1]
@@ -602,7 +639,7 @@ def _segment_closest(q, a, b):
     return k, t[np.arange(len(q)), k]
 
 
-def brute_force_distance(curve: Curve, q: np.ndarray):
+def brute_force_distance(curve: Curve, q: np.ndarray, return_s: bool = False):
     """Distance from each point to the curve and the closest point, without Curve.closest.
 
     Every point against every chord of a sampling 1/4000 of the curve apart,
@@ -622,6 +659,8 @@ def brute_force_distance(curve: Curve, q: np.ndarray):
         left = d1 < d2
         hi, lo = np.where(left, m2, hi), np.where(left, lo, m1)
     best = 0.5 * (lo + hi)
+    if return_s:
+        return np.linalg.norm(curve.xy(best) - q, axis=1), curve.xy(best), best
     return np.linalg.norm(curve.xy(best) - q, axis=1), curve.xy(best)
 
 
@@ -671,6 +710,14 @@ def _corners_of_the_boundary(points, tris) -> np.ndarray:
     return out
 
 
+def _on_the_boundary(points, tris) -> np.ndarray:
+    e = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+    u, cnt = np.unique(e, axis=0, return_counts=True)
+    out = np.zeros(len(points), dtype=bool)
+    out[u[cnt == 1].ravel()] = True
+    return out
+
+
 @pytest.mark.parametrize(
     ("control", "kind", "factor", "scale"),
     [
@@ -679,26 +726,51 @@ def _corners_of_the_boundary(points, tris) -> np.ndarray:
         ([[0.2, 0.1], [0.5, 0.8], [0.83, 0.16]], "polyline", 0.5, 1.0),
         ([[0.0, 0.31], [0.52, 0.47], [1.0, 0.0]], "polyline", 0.7, 1.0),  # ends on the boundary
         ([[0.1, 0.23], [0.45, 0.61], [0.9, 0.37]], "spline", 0.5, 2.0),
+        ([[0.1, 0.01], [0.5, 0.012], [0.9, 0.3]], "polyline", 0.5, 1.0),  # beside the boundary
+        ([[0.0, 0.02], [0.7, 0.005], [0.95, 0.0]], "polyline", 1.0, 1.0),  # ends on it, shallow
     ],
 )
-def test_the_engine_removes_exactly_the_vertices_near_the_curve(control, kind, factor, scale):
+def test_the_engine_removes_exactly_the_vertices_near_the_curve(
+    control, kind, factor, scale, monkeypatch
+):
     """Removal rule, computed independently: every input vertex closer to the curve than
     ``removal_factor * LS`` (LS interpolated linearly at the closest curve point from the
     input's vertex length scales, eq. (1) times ``length_scale_factor``) is removed, except
-    a corner of the boundary; every other vertex stays."""
+    a corner of the boundary, and a boundary vertex farther than twice that limit from both
+    ends of the curve (the curve runs beside the boundary there without reaching it: the
+    boundary vertices stay, issue 17); every other vertex stays.  Where the curve comes
+    close to the boundary the spacing, and with it the limit, is the close-approach cap
+    (taken from the engine: the rule under test is the removal, not the cap)."""
+    caps = []
+    real_caps = pipeline.close_caps
+    monkeypatch.setattr(
+        pipeline, "close_caps", lambda state: caps.append(real_caps(state)) or caps[-1]
+    )
     pts, tris = grid(24)
     control = np.array(control)
     opts = Options(kind=kind, removal_factor=factor, length_scale_factor=scale)
-    res = run(pts, tris, [control], opts)
+    with warnings.catch_warnings():  # the curves beside the boundary leave thin cells
+        warnings.simplefilter("ignore", QualityWarning)
+        res = run(pts, tris, [control], opts)
     curve = Curve(control, kind=kind)
-    d, foot = brute_force_distance(curve, pts[:, :2])
+    d, foot, s_foot = brute_force_distance(curve, pts[:, :2], return_s=True)
     vertex_ls = res.input_point_data[names.LENGTH_SCALE]
     np.testing.assert_allclose(vertex_ls, scale * eq1(pts, tris), rtol=1e-9)
-    limit = factor * _interpolate(pts, tris, vertex_ls, foot)
+    h = _interpolate(pts, tris, vertex_ls, foot)
+    cap = caps[-1][0]
+    if cap is not None:
+        h = np.minimum(h, cap(s_foot))
+    limit = factor * h
     removed = res.input_point_data[names.REMOVED].astype(bool)
     clear = np.abs(d - limit) > 1e-9 * limit  # not on the fence, where rounding decides
-    expect_removed = (d < limit) & ~_corners_of_the_boundary(pts, tris)
-    assert expect_removed.sum() >= 10  # the test is about something
+    ends = curve.xy(np.array([0.0, curve.length]))
+    to_end = np.min(np.linalg.norm(pts[:, None, :2] - ends[None], axis=2), axis=1)
+    beside = _on_the_boundary(pts, tris) & ~(to_end < 2.0 * limit)
+    expect_removed = (d < limit) & ~_corners_of_the_boundary(pts, tris) & ~beside
+    assert expect_removed.sum() >= 3  # the test is about something
+    hugs = float(control[1, 1]) < 0.05  # the two cases beside the bottom side
+    if cap is None:  # (with the cap beside the wall the limit may no longer reach it)
+        assert (beside & (d < limit)).any() == hugs
     wrong = np.flatnonzero(clear & (removed != expect_removed))
     assert not len(wrong), [(int(v), d[v] / limit[v], bool(removed[v])) for v in wrong[:5]]
     assert res.statistics["Removed"] == int(removed.sum())
@@ -715,3 +787,116 @@ def test_a_vertex_between_04_and_05_length_scales_is_removed():
     between = (d > 0.41 * ls) & (d < 0.49 * ls) & ~_corners_of_the_boundary(pts, tris)
     assert between.any()
     assert res.input_point_data[names.REMOVED][between].all()
+
+
+# ----------------------------------------------------------------------------- dropped slivers
+def _corner_cut(c: float) -> np.ndarray:
+    """A polyline out through the bottom side, across the corner (0, 0) of the square
+    along x + y = c (a piece c sqrt(2) long inside), and in again through the left side."""
+    return np.array([[0.5, 0.3], [c + 0.2, -0.2], [-0.2, c + 0.2], [0.3, 0.6]])
+
+
+@pytest.mark.parametrize(("c", "inserted"), [(0.006, False), (0.012, True)])
+def test_the_checker_allows_a_missing_sliver_exactly_where_the_engine_drops_it(c, inserted):
+    """One rule, ``MIN_PIECE`` times the length scale at the sliver's ends: the engine
+    drops the corner cut of 0.0085 (0.17 LS) and the checker accepts the result; it
+    inserts the one of 0.017 (0.34 LS), and the result without that chain is refused."""
+    assert DROPPED_PIECE == MIN_PIECE
+    with pytest.warns(CurveClippedWarning, match="too short to insert" if not inserted else "3"):
+        case = Case(*grid(16), _corner_cut(c), kind="polyline")
+    case.check()
+    assert len(case.res.curve_lines) == (3 if inserted else 2)
+    if inserted:
+        res = case.broken()
+        k = min(range(3), key=lambda i: np.abs(res.curve_points[res.curve_lines[i]]).sum())
+        gone = res.curve_point_ids[res.curve_lines[k]]
+        res.curve_lines = [line for i, line in enumerate(res.curve_lines) if i != k]
+        res.curve_edges = res.curve_edges[~np.isin(res.curve_edges, gone).all(axis=1)]
+        expect(case, res, r"runs inside the domain .* not in any chain")
+
+
+FUZZ_690 = dict(
+    mesh="l_shape", h=0.07, mesh_seed=752184383, transform="unit", curve="sharp",
+    u=[0.675966, 0.521479, 0.653605, 0.092769, 0.788896, 0.968577, 0.625656, 0.475999,
+       0.812127, 0.594319, 0.773856, 0.114538, 0.057773, 0.875594, 0.409964, 0.641391,
+       0.937056, 0.237472, 0.63139, 0.523076, 0.225796, 0.626645, 0.876317, 0.699511],
+)  # fmt: skip
+
+
+def test_fuzz_case_690_a_sliver_the_engine_drops_is_allowed():
+    """Seed 2026, case 690: the engine drops a 0.0119 sliver (under 0.25 of the length
+    scale at its ends); the checker once allowed only 0.25 of the largest length scale
+    along the chains (0.01166) and refused the result."""
+    assert run_case(FuzzCase(**FUZZ_690)).verdict == "valid"
+
+
+# ----------------------------------------------------------------------------- kept interfaces
+# An input interface edge far from the spline: the diagonal of the grid square with
+# lower left corner (3, 13), between vertices (3, 13) and (4, 14) of grid(16).
+_A, _B = 13 * 17 + 3, 14 * 17 + 4
+
+
+@pytest.fixture(scope="module")
+def kept():
+    points, tris = grid(16)
+    control = np.array([[0.12, 0.3], [0.4, 0.62], [0.7, 0.35], [0.88, 0.71]])
+    case = Case(points, tris, control)
+    case.interfaces = np.array([[_A, _B, 0]])
+    case.res = run(
+        points, tris, [control], case.options, point_data=case.pd, cell_data=case.cd,
+        interfaces=case.interfaces,
+    )  # fmt: skip
+    return case
+
+
+def _check_kept(case, res) -> None:
+    check_result(
+        case.points, case.tris, res, in_point_data=case.pd, in_cell_data=case.cd,
+        curve=case.curve, in_interfaces=case.interfaces,
+    )  # fmt: skip
+
+
+def _touching(res, v: int) -> np.ndarray:
+    """Mark the cells around output point v modified (so only the interface check sees v)."""
+    cells = np.flatnonzero((res.triangles == v).any(axis=1))
+    res.cell_data[names.CELL_STATUS][cells] = names.CELL_MODIFIED
+    return cells
+
+
+def test_the_kept_interface_passes(kept):
+    _check_kept(kept, kept.res)
+    assert [_A, _B, 0] in kept.res.field_data[names.CURVE_EDGES].tolist()
+
+
+def test_an_interface_whose_end_is_gone_is_refused(kept):
+    res = copy.deepcopy(kept.res)
+    v = int(np.flatnonzero(res.point_data[names.ORIGINAL_POINT_ID] == _A)[0])
+    _touching(res, v)
+    res.point_data[names.ORIGINAL_POINT_ID][v] = -1
+    with pytest.raises(InvalidResultError, match=r"interface 0: the end of its input edge .* gone"):
+        _check_kept(kept, res)
+
+
+def test_an_interface_whose_end_moved_is_refused(kept):
+    res = copy.deepcopy(kept.res)
+    v = int(np.flatnonzero(res.point_data[names.ORIGINAL_POINT_ID] == _A)[0])
+    _touching(res, v)
+    res.points[v, 0] += 1e-7
+    res.point_data[names.POINT_STATUS][v] = names.MOVED
+    with pytest.raises(InvalidResultError, match="interface 0: a point of its input edge .* moved"):
+        _check_kept(kept, res)
+
+
+def test_an_interface_edge_flipped_away_is_refused(kept):
+    """The two cells on the kept edge re-cut along the other diagonal of their square."""
+    res = copy.deepcopy(kept.res)
+    opid = res.point_data[names.ORIGINAL_POINT_ID]
+    a, b = (int(np.flatnonzero(opid == v)[0]) for v in (_A, _B))
+    t = res.triangles
+    pair = np.flatnonzero(np.isin(t, [a, b]).sum(axis=1) == 2)
+    assert len(pair) == 2
+    d, c = (int(np.flatnonzero(opid == v)[0]) for v in (13 * 17 + 4, 14 * 17 + 3))
+    t[pair[0]], t[pair[1]] = [a, d, c], [d, b, c]  # a = (3, 13), d = (4, 13), c = (3, 14)
+    res.cell_data[names.CELL_STATUS][pair] = names.CELL_MODIFIED
+    with pytest.raises(InvalidResultError, match=r"interface 0: its input edge .* neither an out"):
+        _check_kept(kept, res)

@@ -26,7 +26,7 @@ import numpy as np
 
 from .assemble import StitchInput, assemble
 from .band import Band, build_band, curve_cells, curve_tube
-from .clip import Domain
+from .clip import Domain, vertices_on_curve
 from .closeapproach import band_walls, close_approach_caps
 from .curve import Curve
 from .equidistribute import place_curve_points
@@ -122,6 +122,7 @@ def place(state: BandState) -> None:
     caps = close_caps(state)
     for k, c in enumerate(state.inputs):
         fixed = state.crossings[k] if k < len(state.crossings) else []
+        fixed = fixed + _boundary_points(c, state.domain, [s for s, _ in fixed])
         placed = place_curve_points(
             _WithFixedPoints(c, [s for s, _ in fixed]) if fixed else c,
             state.field,
@@ -147,6 +148,31 @@ def close_caps(state: BandState) -> list:
     :mod:`.closeapproach`."""
     walls, kept = band_walls(state.mesh, state.first_id)
     return close_approach_caps(state.inputs, state.field, walls, kept)
+
+
+def _boundary_points(curve, dom: Domain, taken) -> list:
+    """The boundary vertices on the curve to rounding, as fixed points ``(s, (x, y))``.
+
+    A curve along the boundary (or through a hole's vertex) goes through these
+    vertices: each becomes a curve vertex where it is, so the chain runs along
+    the boundary edges between them instead of beside them (issue 17: a
+    curve point 1e-15 from such a vertex made a cell of no area).  The curve's
+    own ends and the points already fixed are left out.
+    """
+    s, xy = vertices_on_curve(curve, dom)
+    if not len(s):
+        return []
+    total = float(curve.length)
+    gap = _FIXED_GAP * total
+    keep = (s > gap) & (s < total - gap)  # a closed curve's start is a point already
+    if len(taken):
+        keep &= np.min(np.abs(s[:, None] - np.asarray(taken)[None, :]), axis=1) > gap
+    return [(float(a), (float(p[0]), float(p[1]))) for a, p in zip(s[keep], xy[keep], strict=True)]
+
+
+# Boundary vertices on the curve closer than this (relative to its length) to
+# an end of it or to a point already fixed are that point (_boundary_points).
+_FIXED_GAP = 1e-12
 
 
 class _WithFixedPoints:
@@ -192,7 +218,10 @@ def insert(state: BandState) -> None:
     """
     for k in range(len(state.curves)):
         for _, (x, y) in state.crossings[k] if k < len(state.crossings) else []:
-            _split_kept_at(state.mesh, x, y)
+            v = _split_kept_at(state.mesh, x, y)
+            if v >= 0:  # the crossing is a kept vertex to rounding: that vertex, exactly
+                pts = state.curves[k].points
+                pts[(pts[:, 0] == x) & (pts[:, 1] == y)] = (state.mesh.px[v], state.mesh.py[v])
     for k, run_ in enumerate(state.curves):
         pts = run_.points
         ls = state.field(pts)
@@ -244,16 +273,20 @@ def _check_own_edges(state: BandState) -> None:
 # A crossing point within this many ulps of the coordinates' magnitude of a kept
 # edge is on it (the crossing is exact, rounded once).
 _ON_KEPT_ULPS = 64.0
+# ... and within this many of a kept vertex is that vertex (which then lies on the
+# new curve within the checker's 16 ulps).
+_AT_KEPT_ULPS = 8.0
 
 
-def _split_kept_at(mesh: TriMesh, x: float, y: float) -> None:
+def _split_kept_at(mesh: TriMesh, x: float, y: float) -> int:
     """Split the kept interface edge through the crossing point (x, y) there
     (through the kernel: its halves keep the marks and the curve id).  Nothing
     to do when a vertex is there already or no kept edge passes (the point is
-    then inserted like any other)."""
+    then inserted like any other).  Returns the kept edge's end vertex the
+    point is at to rounding (the crossing is that vertex), else -1."""
     t, kind, i = mesh.locate(x, y)
     if t < 0 or kind == 2:
-        return
+        return -1
     best, dist = -1, 0.0
     for e in [3 * t + i] if kind == 1 else [3 * t, 3 * t + 1, 3 * t + 2]:
         if not mesh.cons[e] & CURVE or mesh.cons[e] & RIM:
@@ -265,17 +298,22 @@ def _split_kept_at(mesh: TriMesh, x: float, y: float) -> None:
             best, dist = e, d
     scale = max(abs(x), abs(y), 1e-300)
     if best < 0 or dist > _ON_KEPT_ULPS * 2.0**-52 * scale:
-        return
+        return -1
     a, b = mesh.edge_vertices(best)
+    on = _AT_KEPT_ULPS * 2.0**-52 * scale
+    for v in (a, b):
+        if math.hypot(mesh.px[v] - x, mesh.py[v] - y) <= on:
+            return v  # at an end of the edge to rounding: that vertex is the point (issue 17)
     apexes = [mesh.tv[best]] + ([mesh.tv[mesh.twin[best]]] if mesh.twin[best] >= 0 else [])
     for k, c in enumerate(apexes):  # the new cells must be strictly counter-clockwise
         u, w = (a, b) if k == 0 else (b, a)
         if orient2d(mesh.px[c], mesh.py[c], mesh.px[u], mesh.py[u], x, y) <= 0:
-            return
+            return -1
         if orient2d(mesh.px[c], mesh.py[c], x, y, mesh.px[w], mesh.py[w]) <= 0:
-            return
+            return -1
     flags = V_INSERTED | V_CURVE | (V_BOUNDARY if mesh.cons[best] & BOUNDARY else 0)
     mesh.split_edge(best, mesh.add_point(x, y, flags))
+    return -1
 
 
 def recover(state: BandState) -> None:
