@@ -231,6 +231,9 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
                     progress=self._progress,
                     checked=checked,
                     constraints=constraints,
+                    # The result's arrays are fresh and the filter's alone (and
+                    # LastResult's): shared, not copied, into the output.
+                    deep=False,
                 )
         except _Aborted:
             self._report(vtkCommand.WarningEvent, "aborted; the outputs are empty")

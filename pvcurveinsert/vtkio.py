@@ -667,6 +667,7 @@ def insert_curve_vtk(
     progress: Callable[[float, str], None] | None = None,
     checked=None,
     constraints=None,
+    deep: bool = True,
 ) -> tuple[vtkDataSet, vtkDataSet, vtkPolyData, InsertionResult]:
     """Insert ``curve`` into a VTK triangle mesh; exceptions reach the caller.
 
@@ -687,6 +688,11 @@ def insert_curve_vtk(
         Polylines along mesh edges to keep (matched by exact coordinates);
         the mesh's own interface record (field data ``CurveEdges``) is kept
         without them.
+    deep : bool
+        Copy the result's arrays into the result mesh (default).  ``False``
+        shares them (VTK keeps a reference to each numpy buffer): the arrays
+        are the engine's fresh output, so only ``result`` sees them too; at a
+        million cells that saves a whole-mesh copy (~100 ms).
 
     Returns
     -------
@@ -724,7 +730,7 @@ def insert_curve_vtk(
         constraints=kept,
     )
     return (
-        result_to_vtk(result, mesh),
+        result_to_vtk(result, mesh, deep=deep),
         annotated_input(mesh, result),
         curve_to_polydata(result, mesh),
         result,

@@ -156,6 +156,8 @@ class StitchInput:
     # kept interfaces: (point, point, curve id) in input ids; this run's first curve id
     kept: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))
     first_id: int = 0
+    # the checked mesh's memo (:class:`~.prepare.CheckedMesh`): facts of the input alone
+    memo: dict = field(default_factory=dict)
 
     @property
     def mesh(self):
@@ -508,13 +510,19 @@ def _boundary_points(ctx, flags, prow, removed_global, local_to_out) -> np.ndarr
 
 
 def _input_connected(ctx) -> bool:
-    """Whether the input mesh is one piece (Euler's formula on its boundary)."""
+    """Whether the input mesh is one piece (Euler's formula on its boundary);
+    remembered with the mesh's checks, so a re-execution skips the pass."""
+    if "connected" not in ctx.memo:
+        ctx.memo["connected"] = _count_components(ctx) == 1
+    return ctx.memo["connected"]
+
+
+def _count_components(ctx) -> int | None:
     boundary = ctx.boundary
     used = np.zeros(len(ctx.xy), dtype=bool)
     used[ctx.tris.reshape(-1)] = True
     loops = len(_loops(boundary)[0]) if len(boundary) else 0
-    c = mesh_components(int(np.count_nonzero(used)), len(ctx.tris), loops, len(boundary))
-    return c == 1
+    return mesh_components(int(np.count_nonzero(used)), len(ctx.tris), loops, len(boundary))
 
 
 def _curve_edge_table(ctx, local_to_out: np.ndarray, prow: Slots, bm) -> np.ndarray:

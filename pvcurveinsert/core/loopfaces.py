@@ -269,12 +269,17 @@ class _CurveGrid:
         the points ``skip`` (whose values are then meaningless)."""
         out = np.full(len(xy), convert(np.zeros(1, dtype=np.int64))[0], dtype=table.dtype)
         ny, nx = self.near.shape
-        fx = (xy[:, 0] - self.origin[0]) / self.h
-        fy = (xy[:, 1] - self.origin[1]) / self.h
+        fx = xy[:, 0] - self.origin[0]
+        fx /= self.h
+        fy = xy[:, 1] - self.origin[1]
+        fy /= self.h
         box = np.flatnonzero((fx >= 0) & (fx < nx) & (fy >= 0) & (fy < ny))
-        i, j = fx[box].astype(np.int64), fy[box].astype(np.int64)
-        out[box] = table[j, i]
-        close = self.near[j, i]
+        j = fy[box].astype(np.int64)
+        # flat indices: a 1-d take is several times faster than a 2-d fancy index
+        flat = fx[box].astype(np.int64)
+        flat += j * nx
+        out[box] = table.reshape(-1).take(flat)
+        close = self.near.reshape(-1).take(flat)
         if skip is not None and close.any():  # no answer wanted there
             close[close] = ~np.isin(box[close], skip)
         if close.any():

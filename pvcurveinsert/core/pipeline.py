@@ -552,6 +552,7 @@ def _stitch_input(prepared: PreparedRun, band: Band, state: BandState) -> Stitch
         boundary=prepared.mesh.boundary,
         kept=prepared.kept,
         first_id=prepared.first_id,
+        memo=prepared.mesh.memo,
     )
 
 

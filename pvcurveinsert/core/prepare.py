@@ -95,6 +95,8 @@ class CheckedMesh:
     boundary: np.ndarray  # the directed boundary edges of ``tris``
     shape: tuple[int, int]  # (points, cells) of the input it was made from
     domain: Domain  # inside/outside tests against ``boundary`` (for clipping, chords)
+    # Facts of the mesh alone that a run found on the way (e.g. "connected"), for reuse.
+    memo: dict = field(default_factory=dict, compare=False, repr=False)
 
     def matches(self, points, triangles) -> bool:
         """The sizes agree with these inputs (a sanity check, not a proof of sameness)."""
