@@ -1,9 +1,9 @@
 """Scaling benchmark: ``insert_curve`` against remeshing from scratch and a deep copy.
 
-For uniform Triangle meshes of the unit square (about 10 k, 40 k, 250 k and 1 M
-vertices) and two curves -- the paper's Example 1 cubic and a closed spline
-circle of radius 0.3 -- it measures, side by side in one run (median of
-several repetitions):
+For uniform Triangle meshes of the unit square (about 40 k, 250 k and 1 M
+vertices by default; 10 k with ``--sizes``) and two curves -- the paper's
+Example 1 cubic and a closed spline circle of radius 0.3 -- it measures,
+side by side in one run (median of several repetitions):
 
 * ``pvcurveinsert.insert_curve`` end to end, PyVista mesh in -> PyVista mesh
   out with all arrays attached, and its time per stage;
@@ -13,13 +13,19 @@ several repetitions):
   paper's Fig. 7;
 * ``mesh.copy(deep=True)``, the floor for anything that touches every cell;
 * the growth of peak resident memory of each, in a separate process, and
-  the time of that one call there (a first call on a freshly loaded mesh);
+  the time of that one call there (a first call on a freshly loaded mesh),
+  reported beside the warm medians;
+* if the optional ``cgal`` package is installed (``pip install cgal``; never
+  needed by the tests), CGAL's bare constraint insertion of the same curve
+  vertices, one ``insert_constraint`` per curve edge, into its constrained
+  Delaunay triangulation of the same points: time per curve vertex, beside
+  our band work per curve vertex;
 * the unchanged-vertex fraction and the final minimum angle of each result.
 
-It prints a markdown table and the targets of issue 5, and writes a JSON file
-and a log-log plot::
+It prints markdown tables and a summary of the targets of issue 15 (PASS or
+FAIL each), and writes a JSON file and a log-log plot::
 
-    python benchmarks/scaling.py                      # all sizes (a few minutes)
+    python benchmarks/scaling.py                      # 40 k, 250 k, 1 M (~5-8 minutes)
     python benchmarks/scaling.py --sizes 10000 40000  # a quick look
 
 Generated meshes are cached in ``benchmarks/.cache/``.
@@ -48,8 +54,8 @@ from pvcurveinsert.core.quality import min_angles
 
 HERE = Path(__file__).resolve().parent
 CACHE = HERE / ".cache"
-SIZES = (10_000, 40_000, 250_000, 1_000_000)
-REPS = {10_000: 7, 40_000: 7, 250_000: 7, 1_000_000: 5}
+SIZES = (40_000, 250_000, 1_000_000)
+REPS = {10_000: 7, 40_000: 7, 250_000: 5, 1_000_000: 5}
 # The engine's stages (their names are the keys of ``InsertionResult.timings``).
 BAND_STAGES = tuple(s.name for s in pipeline.STAGES if s.run is not None)
 STAGES = tuple(s.name for s in pipeline.STAGES)
@@ -192,6 +198,31 @@ def run_copy(mesh: pv.UnstructuredGrid):
     return out, time.perf_counter() - t
 
 
+def cgal_triangulation(points: np.ndarray):
+    """CGAL's constrained Delaunay triangulation of ``points`` (None without ``cgal``)."""
+    try:
+        from CGAL.CGAL_Kernel import Point_2
+        from CGAL.CGAL_Triangulation_2 import Constrained_Delaunay_triangulation_2
+    except ImportError:
+        return None
+    cdt = Constrained_Delaunay_triangulation_2()
+    cdt.insert([Point_2(float(x), float(y)) for x, y in points[:, :2]])
+    return cdt
+
+
+def run_cgal(cdt, curve_xy: np.ndarray, closed: bool) -> float:
+    """Seconds to insert the curve's edges as constraints into ``cdt`` (modified),
+    the points made before the clock starts."""
+    from CGAL.CGAL_Kernel import Point_2
+
+    chain = np.vstack([curve_xy, curve_xy[:1]]) if closed else curve_xy
+    pts = [Point_2(float(x), float(y)) for x, y in chain[:, :2]]
+    t = time.perf_counter()
+    for a, b in zip(pts[:-1], pts[1:], strict=True):
+        cdt.insert_constraint(a, b)
+    return time.perf_counter() - t
+
+
 def unchanged_fraction(in_xy: np.ndarray, out_xy: np.ndarray) -> float:
     """Fraction of the input vertices found, bit for bit, among the output's."""
     a = np.ascontiguousarray(in_xy[:, :2]).view(np.complex128).ravel()
@@ -254,8 +285,11 @@ def measure_rss(method: str, n: int, curve: str) -> dict:
 # --------------------------------------------------------------------------- one size
 
 
-def bench(n: int, curve: str, reps: int, memory: bool = True) -> dict:
-    """All measurements for one mesh size and one curve; a row of the table."""
+def bench(n: int, curve: str, reps: int, memory: bool = True, cgal: bool = True) -> dict:
+    """All measurements for one mesh size and one curve; a row of the table.
+
+    Each repetition runs the methods one after the other (insert, Triangle,
+    copy): the medians compare minutes of the same load."""
     points, tris = square_mesh(n)
     mesh = pyvista_mesh(points, tris)
     control = CURVES[curve]()
@@ -308,6 +342,14 @@ def bench(n: int, curve: str, reps: int, memory: bool = True) -> dict:
             fresh = measure_rss(method, n, curve)
             row[f"{method}_rss"] = fresh["rss_growth"]
             row[f"{method}_first_s"] = fresh["first_s"]
+    cdt = cgal_triangulation(points) if cgal else None
+    if cdt is not None:
+        run_cgal(cgal_triangulation(square_mesh_small()[0]), CURVES[curve](), False)  # warm-up
+        # the curve vertices of our result (the same points the band work placed)
+        curve_xy = res.curve_points[:, :2]
+        row["cgal_s"] = run_cgal(cdt, curve_xy, curve == "circle")
+        row["cgal_ms_per_curve_vertex"] = 1e3 * row["cgal_s"] / len(curve_xy)
+        del cdt
     _check(points, tris, out, res)
     return row
 
@@ -339,37 +381,46 @@ def machine() -> dict:
         "vtk": vtk.vtkVersion.GetVTKVersion(),
         "pyvista": pv.__version__,
         "triangle": _version("triangle"),
+        "cgal": _version("cgal"),
         "platform": platform.platform(),
     }
 
 
 def _version(dist: str) -> str:
-    from importlib.metadata import version
+    from importlib.metadata import PackageNotFoundError, version
 
-    return version(dist)
+    try:
+        return version(dist)
+    except PackageNotFoundError:
+        return "not installed"
 
 
 def table(rows: list[dict]) -> str:
     """The main markdown table (times in ms, memory in MB)."""
     head = (
         "| vertices | curve | insert_curve | Triangle remesh | deep copy | Triangle / insert "
-        "| insert / copy | band work per curve vertex | peak RSS growth insert / Triangle / copy "
+        "| first call insert / Triangle (ratio) | band work per curve vertex "
+        "| CGAL constraints per curve vertex | peak RSS growth insert / Triangle / copy "
         "(input arrays) | unchanged vertices insert / Triangle | min angle input / insert / "
-        "Triangle |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        "Triangle |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     )
     lines = [head]
     for r in rows:
-        mem = "–"
+        mem = first = "–"
         if "insert_rss" in r:
             mem = (
                 f"{_mb(r['insert_rss'])} / {_mb(r['triangle_rss'])} / {_mb(r['copy_rss'])} "
                 f"({_mb(r['input_bytes'])})"
             )
+        if "insert_first_s" in r:
+            ins, tri = r["insert_first_s"], r["triangle_first_s"]
+            first = f"{1e3 * ins:.0f} / {1e3 * tri:.0f} ms ({tri / ins:.1f}x)"
+        cgal = f"{r['cgal_ms_per_curve_vertex']:.3f} ms" if "cgal_s" in r else "–"
         lines.append(
             f"| {r['vertices']:,} | {r['curve']} | {1e3 * r['insert_s']:.1f} ms "
             f"| {1e3 * r['triangle_s']:.1f} ms | {1e3 * r['copy_s']:.1f} ms "
-            f"| {r['triangle_s'] / r['insert_s']:.1f}x | {r['insert_s'] / r['copy_s']:.1f}x "
-            f"| {r['ms_per_curve_vertex']:.3f} ms ({r['inserted']}) | {mem} "
+            f"| {r['triangle_s'] / r['insert_s']:.1f}x | {first} "
+            f"| {r['ms_per_curve_vertex']:.3f} ms ({r['inserted']}) | {cgal} | {mem} "
             f"| {100 * r['insert_unchanged']:.2f}% / {100 * r['triangle_unchanged']:.2f}% "
             f"| {r['input_min_angle']:.2f} / {r['insert_min_angle']:.2f} / "
             f"{r['triangle_min_angle']:.2f} |"
@@ -418,7 +469,9 @@ def _mb(nbytes: float) -> str:
 
 
 def targets(rows: list[dict]) -> list[dict]:
-    """The targets of issue 5, per curve, from the largest and the 40 k rows."""
+    """The targets of issue 15, per curve: at the largest size >= 5x Triangle (warm
+    medians; the first call in a fresh process beside it), at 40 k at least as
+    fast as Triangle; peak memory and band work as issue 5 set them."""
     out = []
     for curve in CURVES:
         rs = sorted((r for r in rows if r["curve"] == curve), key=lambda r: r["size"])
@@ -428,30 +481,32 @@ def targets(rows: list[dict]) -> list[dict]:
         at = f"{big['vertices']:,} vertices, {curve}"
         out.append(
             _target(
-                f"insert >= 5x faster than Triangle ({at})",
+                f"insert >= 5x faster than Triangle, warm medians ({at})",
                 big["triangle_s"] / big["insert_s"],
                 ">=",
                 5.0,
             )
         )
-        out.append(
-            _target(
-                f"insert within 10x of the deep copy ({at})",
-                big["insert_s"] / big["copy_s"],
-                "<=",
-                10.0,
-            )
-        )
-        mid = [r for r in rs if r["size"] == 40_000]
-        if mid and big["size"] > 40_000:
+        if "insert_first_s" in big:
             out.append(
                 _target(
-                    f"time growth 40k -> {big['vertices']:,} ({curve})",
-                    big["insert_s"] / mid[0]["insert_s"],
-                    "<=",
+                    f"insert >= 5x faster than Triangle, first call in a fresh process ({at})",
+                    big["triangle_first_s"] / big["insert_first_s"],
+                    ">=",
                     5.0,
                 )
             )
+        for r in rs:
+            if r["size"] == 40_000:
+                out.append(
+                    _target(
+                        f"insert at least as fast as Triangle ({r['vertices']:,} vertices, "
+                        f"{curve})",
+                        r["triangle_s"] / r["insert_s"],
+                        ">=",
+                        1.0,
+                    )
+                )
         if "insert_rss" in big:
             out.append(
                 _target(
@@ -468,14 +523,41 @@ def targets(rows: list[dict]) -> list[dict]:
     return out
 
 
+def cgal_lines(rows: list[dict]) -> list[str]:
+    """Band work per curve vertex against CGAL's bare constraint insertion (a
+    comparison, not a target: CGAL makes no quality step)."""
+    return [
+        f"band work / CGAL constraint insertion per curve vertex ({r['vertices']:,} vertices, "
+        f"{r['curve']}): {r['ms_per_curve_vertex']:.3f} / {r['cgal_ms_per_curve_vertex']:.3f} "
+        f"ms = {r['ms_per_curve_vertex'] / r['cgal_ms_per_curve_vertex']:.1f}x"
+        for r in rows
+        if "cgal_s" in r
+    ]
+
+
+def summary(report: dict) -> str:
+    """One line per target (PASS/FAIL), the CGAL comparison, and the machine's load."""
+    lines = ["Summary (issue 15 targets):"]
+    for t in report["targets"]:
+        verdict = "PASS" if t["met"] else "FAIL"
+        lines.append(f"  {verdict}  {t['target']}: {t['value']:.2f} (limit {t['limit']})")
+    lines += ["  info  " + line for line in cgal_lines(report["rows"])]
+    load = report.get("load")
+    if load:
+        lines.append(f"  load average before / after the run: {load[0]:.1f} / {load[1]:.1f}")
+    return "\n".join(lines)
+
+
 def results_markdown(report: dict) -> str:
     """Machine, command, the four tables."""
     m = report["machine"]
+    load = report.get("load")
+    busy = f" Load average {load[0]:.1f} before the run, {load[1]:.1f} after." if load else ""
     return "\n\n".join(
         [
             f"Machine: {m['cpu']}, {m['cores']} cores ({m['platform']}); Python {m['python']}, "
             f"numpy {m['numpy']}, VTK {m['vtk']}, PyVista {m['pyvista']}, "
-            f"triangle {m['triangle']}.",
+            f"triangle {m['triangle']}, cgal {m['cgal']}.{busy}",
             f"Command: `{report['command'].strip()}`",
             table(report["rows"]),
             "Time per stage of `insert_curve`, ms (medians):",
@@ -485,6 +567,11 @@ def results_markdown(report: dict) -> str:
             first_call_table(report["rows"]),
             "Targets:",
             target_table(report["targets"]),
+            *(
+                ["CGAL: " + "; ".join(cgal_lines(report["rows"])) + "."]
+                if cgal_lines(report["rows"])
+                else []
+            ),
         ]
     )
 
@@ -550,6 +637,24 @@ def plot(rows: list[dict], path: Path) -> None:
             color="C2",
             label=f"insert_curve: band stages only ({curve})",
         )
+        first = [r for r in rs if "insert_first_s" in r]
+        if first:
+            ax.plot(
+                [r["vertices"] for r in first],
+                [r["insert_first_s"] for r in first],
+                "x" + ls,
+                color="C1",
+                label=f"insert_curve, first call in a fresh process ({curve})",
+            )
+        cgal = [r for r in rs if "cgal_s" in r]
+        if cgal:
+            ax.plot(
+                [r["vertices"] for r in cgal],
+                [r["cgal_s"] for r in cgal],
+                "v" + ls,
+                color="C4",
+                label=f"CGAL: the curve's edges as constraints only ({curve})",
+            )
         if curve == "cubic":
             ax.plot(v, [r["copy_s"] for r in rs], "d:", color="0.4", label="mesh.copy(deep=True)")
     ax.set_xscale("log")
@@ -558,7 +663,7 @@ def plot(rows: list[dict], path: Path) -> None:
     ax.set_ylabel("wall time [s] (median)")
     ax.set_title("Inserting a curve vs. remeshing from scratch")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
@@ -574,6 +679,7 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--curves", nargs="+", default=list(CURVES), choices=list(CURVES))
     p.add_argument("--reps", type=int, default=None, help="repetitions (default: per size)")
     p.add_argument("--no-memory", action="store_true", help="skip the RSS subprocesses")
+    p.add_argument("--no-cgal", action="store_true", help="skip CGAL even if it is installed")
     p.add_argument("--json", type=Path, default=HERE / "scaling.json")
     p.add_argument("--plot", type=Path, default=HERE.parent / "docs" / "images" / "scaling.png")
     p.add_argument(
@@ -589,19 +695,23 @@ def main(argv: list[str] | None = None) -> dict:
         print(json.dumps(child(method, int(n), curve)))
         return {}
     rows = []
+    load0 = os.getloadavg()[0]
     for n in args.sizes:
         for curve in args.curves:
             reps = args.reps or REPS.get(n, 3)
-            rows.append(bench(n, curve, reps, memory=not args.no_memory))
+            rows.append(bench(n, curve, reps, memory=not args.no_memory, cgal=not args.no_cgal))
             print(f"done: {n} vertices, {curve}", file=sys.stderr, flush=True)
     report = {
         "machine": machine(),
         "command": "python benchmarks/scaling.py " + " ".join(argv or sys.argv[1:]),
+        "load": [load0, os.getloadavg()[0]],
         "rows": rows,
         "targets": targets(rows),
     }
     text = results_markdown(report)
     print(text)
+    print()
+    print(summary(report))
     if args.markdown:
         write_between_markers(args.markdown, text)
     if args.json:

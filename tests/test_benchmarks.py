@@ -126,9 +126,21 @@ def test_pages_script_compares_both_modes(monkeypatch):
 
 def test_reexecute_script_reuses_the_checks_only_while_the_mesh_is_unchanged(monkeypatch):
     monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
-    res = load_script("reexecute").measure(10_000, "cubic", reps=2)
-    assert res["flags"] == {"reused": [1, 1], "checked": [0, 0]}
-    assert res["reused"] > 0.0 and res["checked"] > 0.0
+    module = load_script("reexecute")
+    res = module.measure(10_000, "cubic", reps=2)  # raises if a flag is not as expected
+    for mode in ("reused", "checked"):
+        r = res[mode]
+        assert 0.0 < r["band"] < r["update"] and r["whole_mesh"] == pytest.approx(
+            r["update"] - r["band"]
+        )
+    assert res["copy"] > 0.0
+    res |= {"load": [1.0, 1.0], "paraview": None}
+    text = module.report_markdown(res, 10_067, "cubic", 2)
+    assert text.count("| VTK filter |") == 2 and "PASS" in text or "FAIL" in text
+    assert [t[0] for t in module.targets(res)] == [
+        "VTK filter: update after moving the curve, ms",
+        "VTK filter: whole-mesh share / deep copy",
+    ]
 
 
 def test_revisions_are_timed_alternately_in_their_own_trees(monkeypatch):
