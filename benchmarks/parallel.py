@@ -1,15 +1,21 @@
 """Curve insertion under MPI: time and peak memory per rank against one process.
 
-    python benchmarks/parallel.py [--n 1200] [--ranks 2]
+    python benchmarks/parallel.py                  # 4 M vertices, 2 ranks, 2 rounds (~5-8 min)
+    python benchmarks/parallel.py --n 1200 --rounds 1
 
-runs, in Debian's ParaView 5.11 and OpenMPI, the same pipeline twice:
-``pvbatch`` alone (serial) and ``mpirun -np RANKS pvbatch --mpi``.  The mesh is a
-square of ``n x n`` squares, each cut into two triangles (``2 n^2`` cells: 2.9 M for
-the default), made by a Programmable Source on every rank (rank k makes the k-th
-vertical strip, so no rank ever holds the whole mesh); the curve is example 1's
-spline, scaled to the square, from a Spline Source (rank 0 only).  Each rank prints
-its peak resident memory (``ru_maxrss``) after making its piece and after the
-insertion, and the time of the insertion; the table gives them per rank.
+runs, in Debian's ParaView 5.11 and OpenMPI, the same pipeline alternately
+``pvbatch`` alone (serial) and ``mpirun -np RANKS pvbatch --mpi``, ``--rounds``
+times each.  The mesh is a square of ``n x n`` squares, each cut into two
+triangles (``(n + 1)^2`` vertices, ``2 n^2`` cells: 4.0 M vertices and 8 M cells
+for the default ``n = 2000``), made by a Programmable Source on every rank
+(rank k makes the k-th vertical strip, so no rank ever holds the whole mesh);
+the curve is example 1's spline, scaled to the square, from a Spline Source
+(rank 0 only).  Each rank prints its peak resident memory (``ru_maxrss``)
+after making its piece and after the insertion, and the time of the
+insertion; the table gives them per rank, the summary the medians over the
+rounds and issue 15's targets: the insertion on RANKS ranks no slower than
+serial (the slowest rank's ``Time_mpi_total`` against ``Time_total``), and the
+gathering rank's peak memory below the serial process's.
 
 The package must be importable by ParaView's Python on every rank (docs/paraview.md:
 the ``.pth`` file); this driver passes ``PYTHONPATH`` itself.  A benchmark, not a
@@ -26,6 +32,8 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 PLUGIN = ROOT / "paraview_plugin" / "CurveInsertPlugin.py"
@@ -109,27 +117,59 @@ def run(cmd: list[str], env: dict) -> list[str]:
     return lines
 
 
-def table(label: str, lines: list[str]) -> list[str]:
-    rows = {}
+_LINE = re.compile(r"RANK (\d+) (piece|done) cells (\d+) rss (\d+) MB(.*)")
+_DONE = re.compile(r"time (-?[\d.]+) s gathered (-?\d+) on rank (-?\d+)")
+
+
+def parse(lines: list[str]) -> dict[int, dict]:
+    """Per rank: cells made, peak RSS (MB) after the piece and after the insertion,
+    the insertion's time (s), the gathered cells and the gathering rank."""
+    rows: dict[int, dict] = {}
     for ln in lines:
-        m = re.match(r"RANK (\d+) (piece|done) cells (\d+) rss (\d+) MB(.*)", ln)
-        if m:
-            rows.setdefault(int(m[1]), {})[m[2]] = (int(m[3]), int(m[4]), m[5])
-    out = []
-    for rank in sorted(rows):
-        piece, done = rows[rank].get("piece"), rows[rank].get("done")
-        extra = done[2].strip() if done else ""
-        out.append(
-            f"| {label} | {rank} | {piece[0]:,} | {piece[1]} MB | {done[1] if done else '?'} MB "
-            f"| {extra} |"
-        )
-    return out
+        m = _LINE.match(ln)
+        if not m:
+            continue
+        row = rows.setdefault(int(m[1]), {})
+        if m[2] == "piece":
+            row |= {"cells": int(m[3]), "rss_piece": int(m[4])}
+        else:
+            row |= {"rss_done": int(m[4]), "extra": m[5].strip()}
+            d = _DONE.search(m[5])
+            if d:
+                row |= {"time": float(d[1]), "gathered": int(d[2]), "gather_rank": int(d[3])}
+    return rows
+
+
+def table(label: str, rows: dict[int, dict]) -> list[str]:
+    return [
+        f"| {label} | {rank} | {r.get('cells', 0):,} | {r.get('rss_piece', '?')} MB "
+        f"| {r.get('rss_done', '?')} MB | {r.get('extra', '')} |"
+        for rank, r in sorted(rows.items())
+    ]
+
+
+def summary(serial: list[dict], mpi: list[dict], ranks: int) -> list[str]:
+    """Medians over the rounds and the two targets, PASS/FAIL."""
+    t_serial = float(np.median([r[0]["time"] for r in serial]))
+    t_mpi = float(np.median([max(x["time"] for x in r.values()) for r in mpi]))
+    rss_serial = float(np.median([r[0]["rss_done"] for r in serial]))
+    gatherer = [r[next(iter(r.values()))["gather_rank"]] for r in mpi]
+    rss_gather = float(np.median([g["rss_done"] for g in gatherer]))
+    ok_t, ok_m = t_mpi <= t_serial, rss_gather < rss_serial
+    return [
+        f"Summary (issue 15 targets; medians of {len(serial)} round(s)):",
+        f"  {'PASS' if ok_t else 'FAIL'}  insertion on {ranks} ranks no slower than serial: "
+        f"{t_mpi:.2f} s vs {t_serial:.2f} s ({t_mpi / t_serial:.2f}x)",
+        f"  {'PASS' if ok_m else 'FAIL'}  gathering rank's peak RSS below the serial run's: "
+        f"{rss_gather:.0f} MB vs {rss_serial:.0f} MB ({rss_gather / rss_serial:.2f}x)",
+    ]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=1200, help="squares per side (2 n^2 cells)")
+    parser.add_argument("--n", type=int, default=2000, help="squares per side (2 n^2 cells)")
     parser.add_argument("--ranks", type=int, default=2)
+    parser.add_argument("--rounds", type=int, default=2, help="serial and MPI runs, alternating")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
@@ -152,17 +192,33 @@ def main() -> None:
     mpirun = [shutil.which("mpirun"), "-np", str(args.ranks), "--oversubscribe"]
     if os.geteuid() == 0:
         mpirun.append("--allow-run-as-root")
-    print(f"mesh: {2 * args.n * args.n:,} cells ({args.n} x {args.n} squares), example 1's curve")
+    load0 = os.getloadavg()[0]
+    print(
+        f"mesh: {(args.n + 1) ** 2:,} vertices, {2 * args.n * args.n:,} cells "
+        f"({args.n} x {args.n} squares), example 1's curve"
+    )
     print(
         "| run | rank | cells made | peak RSS after the piece | after the insertion | insertion |"
     )
     print("|---|---|---|---|---|---|")
-    for line in table("serial", run([pvbatch, *me], env)):
-        print(line, flush=True)
-    mpi = run([*mpirun, pvbatch, "--mpi", *me], env)
-    for line in table(f"mpirun -np {args.ranks}", mpi):
-        print(line, flush=True)
+    serial, mpi = [], []
+    for k in range(args.rounds):
+        rows = parse(run([pvbatch, *me], env))
+        serial.append(rows)
+        for line in table(f"serial, round {k + 1}", rows):
+            print(line, flush=True)
+        rows = parse(run([*mpirun, pvbatch, "--mpi", *me], env))
+        mpi.append(rows)
+        for line in table(f"mpirun -np {args.ranks}, round {k + 1}", rows):
+            print(line, flush=True)
     shutil.rmtree(home, ignore_errors=True)
+    print()
+    try:
+        for line in summary(serial, mpi, args.ranks):
+            print(line)
+    except (KeyError, StopIteration, ValueError):
+        print("Summary: a run failed (see its output above); no verdict")
+    print(f"  load average before / after: {load0:.1f} / {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

@@ -134,9 +134,11 @@ def test_reexecute_script_reuses_the_checks_only_while_the_mesh_is_unchanged(mon
             r["update"] - r["band"]
         )
     assert res["copy"] > 0.0
-    res |= {"load": [1.0, 1.0], "paraview": None}
+    res = {"vtk": res, "load": [1.0, 1.0], "paraview": None}
     text = module.report_markdown(res, 10_067, "cubic", 2)
-    assert text.count("| VTK filter |") == 2 and "PASS" in text or "FAIL" in text
+    assert (
+        text.count("| VTK filter |") == 2 and text.count("  PASS  ") + text.count("  FAIL  ") == 2
+    )
     assert [t[0] for t in module.targets(res)] == [
         "VTK filter: update after moving the curve, ms",
         "VTK filter: whole-mesh share / deep copy",
@@ -176,3 +178,50 @@ def test_revision_children_use_the_code_of_their_tree():
     module = load_script("compare_revisions")
     got = module.run_child(module.ROOT, 10_000, "cubic", 1)
     assert len(got["wall"]) == 1 and got["wall"][0] > 0.0 and got["engine"][0] > 0.0
+
+
+def test_parallel_summary_compares_the_slowest_rank_and_the_gathering_rank():
+    module = load_script("parallel")
+    serial = module.parse(
+        [
+            "RANK 0 piece cells 800 rss 500 MB",
+            "RANK 0 done cells 900 rss 900 MB time 2.00 s gathered -1 on rank -1",
+        ]
+    )
+    mpi = module.parse(
+        [
+            "RANK 0 piece cells 400 rss 300 MB",
+            "RANK 1 piece cells 400 rss 310 MB",
+            "RANK 0 done cells 450 rss 600 MB time 1.50 s gathered 40 on rank 1",
+            "RANK 1 done cells 450 rss 950 MB time 1.60 s gathered 40 on rank 1",
+        ]
+    )
+    assert mpi[1] == {
+        "cells": 400,
+        "rss_piece": 310,
+        "rss_done": 950,
+        "extra": "time 1.60 s gathered 40 on rank 1",
+        "time": 1.6,
+        "gathered": 40,
+        "gather_rank": 1,
+    }
+    lines = module.summary([serial], [mpi], 2)
+    assert lines[1].startswith("  PASS") and "1.60 s vs 2.00 s" in lines[1]
+    # rank 1 gathered: its 950 MB, not rank 0's 600 MB, is compared with serial's 900 MB
+    assert lines[2].startswith("  FAIL") and "950 MB vs 900 MB" in lines[2]
+    assert len(module.table("serial", serial)) == 1
+
+
+def test_scaling_summary_gives_a_verdict_per_target_and_the_cgal_comparison(report, scaling):
+    rep = report[0]
+    text = scaling.summary(rep)
+    assert text.count("  PASS  ") + text.count("  FAIL  ") == len(rep["targets"])
+    with_cgal = [dict(r, cgal_s=0.01, cgal_ms_per_curve_vertex=0.02) for r in rep["rows"]]
+    assert (
+        len(scaling.cgal_lines(with_cgal)) == 2
+        and scaling.cgal_lines(
+            [{k: v for k, v in r.items() if not k.startswith("cgal")} for r in rep["rows"]]
+        )
+        == []
+    )
+    assert "first call insert / Triangle" in scaling.table(rep["rows"])

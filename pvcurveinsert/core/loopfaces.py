@@ -219,7 +219,10 @@ class _CurveGrid:
         lo, hi = np.minimum(a, b).min(axis=0), np.maximum(a, b).max(axis=0)
         mean_edge = float(np.mean(np.hypot(*(b - a).T)))
         self.h = h = max(mean_edge, float((hi - lo).max()) / _GRID, 1e-300)
-        self.origin = lo - 2 * h  # a margin of far cells around the curves
+        # A margin of far cells around the curves: the first and last row and column
+        # are never near (an edge's cells are at least two in), so a point outside the
+        # grid may be clamped into them (see lookup).
+        self.origin = lo - 3 * h
         nx, ny = (int(v) for v in np.floor((hi - self.origin) / h) + 3)
         i0, j0 = self._index(np.minimum(a, b))
         i1, j1 = self._index(np.maximum(a, b))
@@ -267,23 +270,25 @@ class _CurveGrid:
         """``convert(mask)`` of every point of ``xy``: from ``table`` (``convert`` of
         the centre masks) in the far grid cells, exactly in the near ones but for
         the points ``skip`` (whose values are then meaningless)."""
-        out = np.full(len(xy), convert(np.zeros(1, dtype=np.int64))[0], dtype=table.dtype)
         ny, nx = self.near.shape
+        # The point's grid cell, clamped into the outermost ones (far, and outside every
+        # curve like any point outside the grid): no box test and no scatter.
         fx = xy[:, 0] - self.origin[0]
         fx /= self.h
+        np.clip(fx, 0, nx - 1, out=fx)
         fy = xy[:, 1] - self.origin[1]
         fy /= self.h
-        box = np.flatnonzero((fx >= 0) & (fx < nx) & (fy >= 0) & (fy < ny))
-        j = fy[box].astype(np.int64)
+        np.clip(fy, 0, ny - 1, out=fy)
+        j = fy.astype(np.intp)
         # flat indices: a 1-d take is several times faster than a 2-d fancy index
-        flat = fx[box].astype(np.int64)
+        flat = fx.astype(np.intp)
         flat += j * nx
-        out[box] = table.reshape(-1).take(flat)
-        close = self.near.reshape(-1).take(flat)
-        if skip is not None and close.any():  # no answer wanted there
-            close[close] = ~np.isin(box[close], skip)
-        if close.any():
-            out[box[close]] = convert(self._exact(xy[box[close]], j[close]))
+        out = table.reshape(-1).take(flat)
+        close = np.flatnonzero(self.near.reshape(-1).take(flat))
+        if skip is not None and len(close):  # no answer wanted there
+            close = close[~np.isin(close, skip)]
+        if len(close):
+            out[close] = convert(self._exact(xy[close], j[close]))
         return out
 
     def _exact(self, xy: np.ndarray, rows: np.ndarray) -> np.ndarray:
