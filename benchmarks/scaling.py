@@ -211,15 +211,21 @@ def cgal_triangulation(points: np.ndarray):
 
 
 def run_cgal(cdt, curve_xy: np.ndarray, closed: bool) -> float:
-    """Seconds to insert the curve's edges as constraints into ``cdt`` (modified),
-    the points made before the clock starts."""
+    """Seconds to insert the curve's vertices and edges as constraints into ``cdt``
+    (modified): each vertex located from a face of the previous one (as our
+    placement walks from the previous sample's cell), then the edge between the two
+    vertex handles constrained; the points are made before the clock starts."""
     from CGAL.CGAL_Kernel import Point_2
 
-    chain = np.vstack([curve_xy, curve_xy[:1]]) if closed else curve_xy
-    pts = [Point_2(float(x), float(y)) for x, y in chain[:, :2]]
+    pts = [Point_2(float(x), float(y)) for x, y in curve_xy[:, :2]]
     t = time.perf_counter()
-    for a, b in zip(pts[:-1], pts[1:], strict=True):
-        cdt.insert_constraint(a, b)
+    first = prev = cdt.insert(pts[0])
+    for p in pts[1:]:
+        v = cdt.insert(p, cdt.incident_faces(prev).next())
+        cdt.insert_constraint(prev, v)
+        prev = v
+    if closed:
+        cdt.insert_constraint(prev, first)
     return time.perf_counter() - t
 
 
@@ -344,7 +350,7 @@ def bench(n: int, curve: str, reps: int, memory: bool = True, cgal: bool = True)
             row[f"{method}_first_s"] = fresh["first_s"]
     cdt = cgal_triangulation(points) if cgal else None
     if cdt is not None:
-        run_cgal(cgal_triangulation(square_mesh_small()[0]), CURVES[curve](), False)  # warm-up
+        run_cgal(cgal_triangulation(square_mesh_small()[0]), CURVES[curve]()[:-1], False)
         # the curve vertices of our result (the same points the band work placed)
         curve_xy = res.curve_points[:, :2]
         row["cgal_s"] = run_cgal(cdt, curve_xy, curve == "circle")
@@ -612,7 +618,7 @@ def plot(rows: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 5), dpi=120)
+    fig, ax = plt.subplots(figsize=(10, 5), dpi=120)
     style = {"cubic": "-", "circle": "--"}
     for curve in CURVES:
         rs = sorted((r for r in rows if r["curve"] == curve), key=lambda r: r["size"])
@@ -663,7 +669,7 @@ def plot(rows: list[dict], path: Path) -> None:
     ax.set_ylabel("wall time [s] (median)")
     ax.set_title("Inserting a curve vs. remeshing from scratch")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))  # beside the axes
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)

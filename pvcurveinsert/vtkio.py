@@ -461,11 +461,21 @@ def _cell_array(cells: Sequence[np.ndarray] | np.ndarray, deep: bool = True) -> 
         offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
     connectivity = np.ascontiguousarray(connectivity, dtype=np.int64)
     array = vtkCellArray()
-    array.SetData(
-        numpy_to_vtkIdTypeArray(offsets, deep=deep),
-        numpy_to_vtkIdTypeArray(connectivity, deep=deep),
-    )
+    shared = numpy_to_vtkIdTypeArray(connectivity, deep=deep)
+    array.SetData(numpy_to_vtkIdTypeArray(offsets, deep=deep), shared)
+    if not deep and not _same_object(array.GetConnectivityArray(), shared):
+        # This VTK (9.2, ParaView 5.11's) stores the ids in arrays of its own that
+        # share our buffers without the reference that keeps them alive: copy.
+        array.SetData(
+            numpy_to_vtkIdTypeArray(offsets, deep=True),
+            numpy_to_vtkIdTypeArray(connectivity, deep=True),
+        )
     return array
+
+
+def _same_object(a, b) -> bool:
+    """Whether two VTK wrappers are of one VTK object."""
+    return a is not None and a.GetAddressAsString("vtkObject") == b.GetAddressAsString("vtkObject")
 
 
 def arrays_to_unstructured_grid(

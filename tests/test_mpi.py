@@ -861,3 +861,39 @@ def test_an_empty_piece_beside_pieces_with_cell_arrays(medium):
     outs = check_case(pieces, [None, curve_polydata(ring), None], ring, previous_max=8)
     assert outs[2][0].GetNumberOfCells() == 0
     assert vtk_to_numpy(outs[2][0].GetCellData().GetArray(names.REGION)).dtype == np.int32
+
+
+@pytest.mark.parametrize("carried", [False, True])
+def test_label_piece_with_its_boundary_points_is_the_full_sort_labelling(carried):
+    """``label_piece`` told where the piece's boundary may be (plus points that are
+    not on it) joins cells through their other corners: the same components, shares
+    and curve edges as sorting every half-edge."""
+    from shapes import grid
+
+    from pvcurveinsert.parallel.regions import curve_edge_coordinates, label_piece
+
+    pts, tris = grid(12)
+    xy = pts[:, :2]
+    # an L-shaped piece, cut by a staircase of grid edges (from boundary to
+    # boundary) and, with carried, by a change of the carried id
+    centre = xy[tris].mean(axis=1)
+    tris = tris[(centre[:, 0] < 0.5) | (centre[:, 1] < 0.4)]
+    steps = [(k, 3) for k in range(4)] + [(3, k) for k in range(4, 7)] + [(4, 6), (5, 6), (6, 6)]
+    chain = [j * 13 + i for i, j in steps]  # vertex (i, j) of grid(12) has id 13 j + i
+    table = np.column_stack([chain[:-1], chain[1:], np.zeros(len(chain) - 1, dtype=int)])
+    curve = curve_edge_coordinates(pts, table)
+    previous = np.where(xy[tris].mean(axis=1)[:, 1] < 0.7, 4, 9) if carried else None
+    e = np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+    uniq, count = np.unique(e, axis=0, return_counts=True)
+    boundary = np.unique(uniq[count == 1])
+    extra = np.arange(0, len(xy), 7)  # points off the boundary do no harm
+    full = label_piece(pts, tris, previous, curve)
+    for given in (boundary, np.concatenate([boundary, extra])):
+        fast = label_piece(pts, tris, previous, curve, given)
+        assert fast["component"].tolist() == full["component"].tolist()
+        assert fast["curve_edges"].tolist() == full["curve_edges"].tolist()
+        for key, value in full["share"].items():
+            got = fast["share"][key]
+            assert np.array_equal(got, value) if value is not None else got is None, key
+    # boundary to boundary: two pieces, the upper one cut again by the carried ids
+    assert len(set(full["component"].tolist())) == (3 if carried else 2)

@@ -710,3 +710,39 @@ def test_only_an_internal_error_is_labelled_as_one(monkeypatch, raised, internal
     assert f.GetExecutive().Update() == 0
     assert len(errors) == 1 and str(raised) in errors[0]
     assert ("internal error" in errors[0] and "please report" in errors[0]) == internal
+
+
+def test_output_shares_the_results_arrays_and_outlives_them(mesh_file):
+    """The filter hands its result's fresh arrays to the output without a copy; the
+    output keeps them alive (and its cells are right) after the result is gone."""
+    import gc
+
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(mesh_file))
+    f = make_filter(reader, polyline_source([[0.1, 0.3], [0.5, 0.6], [0.9, 0.35]]))
+    f.Update()
+    out = f.GetOutputDataObject(0)
+    ls = vtk_to_numpy(out.GetPointData().GetArray("LengthScale"))
+    assert np.shares_memory(ls, f.LastResult.point_data["LengthScale"])
+    expect = {
+        "points": f.LastResult.points.copy(),
+        "cells": f.LastResult.triangles.reshape(-1).copy(),
+        "ls": ls.copy(),
+    }
+    f.LastResult = None
+    gc.collect()
+    junk = [np.full(len(expect["cells"]), -7, dtype=np.int64) for _ in range(20)]
+    assert np.array_equal(vtk_to_numpy(out.GetPoints().GetData()), expect["points"])
+    assert np.array_equal(vtk_to_numpy(out.GetCells().GetConnectivityArray()), expect["cells"])
+    assert np.array_equal(vtk_to_numpy(out.GetPointData().GetArray("LengthScale")), expect["ls"])
+    del junk
+
+
+def test_a_cell_array_that_vtk_does_not_keep_is_copied(monkeypatch):
+    """Where vtkCellArray keeps arrays of its own (VTK 9.2), the ids are copied."""
+    cells = np.arange(12, dtype=np.int64).reshape(4, 3)
+    monkeypatch.setattr(vtkio, "_same_object", lambda a, b: False)  # as VTK 9.2 answers
+    copied = vtkio._cell_array(cells, deep=False)
+    ids = vtk_to_numpy(copied.GetConnectivityArray())
+    assert not np.shares_memory(ids, cells) and ids.tolist() == list(range(12))
+    assert vtk_to_numpy(copied.GetOffsetsArray()).tolist() == [0, 3, 6, 9, 12]

@@ -102,14 +102,9 @@ def label_regions(
     dirty[cut.reshape(-1)] = True
     if previous is not None:
         previous = np.asarray(previous)
-        _mark_mixed_stars(tris, previous, dirty)
-    node, n_nodes, a, b = _cell_nodes(tris, dirty, n_points)
+        mark_mixed_stars(tris, previous, dirty)
     pa, pb = _dirty_edge_pairs(tris, dirty, cut, n_points, previous)
-    root = components(n_nodes, np.concatenate([a, node[pa]]), np.concatenate([b, node[pb]]))
-    comp = root[node]
-    first = np.full(n_nodes, m, dtype=np.int64)
-    scatter_min(first, comp, np.arange(m, dtype=np.int64))
-    first = first[comp]  # the smallest cell of each cell's region
+    first = smallest_cells(tris, dirty, n_points, pa, pb)  # of each cell's region
     if previous is None:
         is_first = first == np.arange(m)
         return (np.cumsum(is_first) - 1)[first].astype(np.int32)
@@ -172,6 +167,36 @@ def mesh_components(n_used: int, m: int, boundary_loops: int, n_boundary: int) -
         return None
     c2 = n_used - twice_e // 2 + m + boundary_loops
     return c2 // 2 if c2 % 2 == 0 and c2 > 0 else None
+
+
+def smallest_cells(
+    tris: np.ndarray, dirty: np.ndarray, n_points: int, pa: np.ndarray, pb: np.ndarray
+) -> np.ndarray:
+    """The smallest cell of each cell's component: cells are joined through every
+    corner that is not ``dirty`` and across the cell pairs ``pa[i] - pb[i]``.
+
+    Sound where every clean vertex is an interior vertex of a conforming mesh (its
+    cells one closed fan) touching no interface; the caller marks the rest dirty
+    and lists the pairs across the non-interface edges between two dirty vertices.
+
+    Examples
+    --------
+    Two triangles of a square sharing the diagonal 0-2, all corners dirty:
+
+    >>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> dirty = np.ones(4, dtype=bool)
+    >>> smallest_cells(tris, dirty, 4, np.array([0]), np.array([1])).tolist()
+    [0, 0]
+    >>> smallest_cells(tris, dirty, 4, np.zeros(0, int), np.zeros(0, int)).tolist()
+    [0, 1]
+    """
+    m = len(tris)
+    node, n_nodes, a, b = _cell_nodes(tris, dirty, n_points)
+    root = components(n_nodes, np.concatenate([a, node[pa]]), np.concatenate([b, node[pb]]))
+    comp = root[node]
+    first = np.full(n_nodes, m, dtype=np.int64)
+    scatter_min(first, comp, np.arange(m, dtype=np.int64))
+    return first[comp]
 
 
 def _cell_nodes(tris: np.ndarray, dirty: np.ndarray, n_points: int):
@@ -259,8 +284,17 @@ def _jump(p: np.ndarray) -> None:
         idx = idx[p[parent] != parent]
 
 
-def _mark_mixed_stars(tris: np.ndarray, previous: np.ndarray, dirty: np.ndarray) -> None:
-    """Mark the vertices whose cells carry more than one previous id."""
+def mark_mixed_stars(tris: np.ndarray, previous: np.ndarray, dirty: np.ndarray) -> None:
+    """Mark (in ``dirty``, in place) the vertices whose cells carry more than one
+    ``previous`` id.
+
+    Examples
+    --------
+    >>> dirty = np.zeros(4, dtype=bool)
+    >>> mark_mixed_stars(np.array([[0, 1, 2], [0, 2, 3]]), np.array([1, 2]), dirty)
+    >>> dirty.tolist()
+    [True, False, True, False]
+    """
     vertex = tris.reshape(-1)
     value = np.repeat(previous, 3)
     rep = np.empty(len(dirty), dtype=previous.dtype)

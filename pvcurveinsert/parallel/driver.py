@@ -119,7 +119,8 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     else:
         packet = comm.recv(gather)
     phase.add("scatter", time.perf_counter() - t)
-    out = phase(_assemble_rank, piece, packet, ls, options.length_scale_factor, common)
+    boundary = published[comm.rank]["edges"]
+    out = phase(_assemble_rank, piece, packet, ls, options.length_scale_factor, common, boundary)
     part = phase(_label_piece, out, verdict["curve_edges"], previous_max is not None)
     every = comm.allgather(part["share"])
     phase(_set_regions, out, part, phase(global_ids, every, previous_max)[comm.rank])
@@ -153,11 +154,11 @@ def _previous_max(comm: Comm, previous) -> int | None:
 
 def _label_piece(out, curve_edges: dict, carried: bool) -> dict:
     """This rank's local components (see :mod:`.regions`); the carried ids leave ``cd``."""
-    points, tris, _, cd, _, _ = out
+    points, tris, _, cd, _, _, maybe_boundary = out
     previous = cd.pop(PREVIOUS, None)
     if carried and previous is None:  # an empty piece
         previous = np.zeros(len(tris), dtype=np.int64)
-    return label_piece(points, tris, previous, curve_edges)
+    return label_piece(points, tris, previous, curve_edges, maybe_boundary)
 
 
 def _set_regions(out, part: dict, component_ids: np.ndarray) -> None:
@@ -218,8 +219,13 @@ def _statistics(verdict: dict, n_unique: int, common: dict, final_min, size, gat
     return fd
 
 
-def _assemble_rank(piece: Piece, packet: dict, ls: np.ndarray, factor: float, common: dict):
-    """This rank's output arrays: its own cells, less the dropped, plus the packet's."""
+def _assemble_rank(
+    piece: Piece, packet: dict, ls: np.ndarray, factor: float, common: dict, boundary=None
+):
+    """This rank's output arrays: its own cells, less the dropped, plus the packet's;
+    and the output points among which the output piece's boundary is (for the
+    labelling): the input piece's boundary (``boundary``, its directed edges) and
+    the corners of the dropped and of the received cells (the band)."""
     scaled = ls if factor == 1.0 else ls * factor
     drop_cells = packet["drop"]
     if packet.get("tris") is None:
@@ -292,7 +298,14 @@ def _assemble_rank(piece: Piece, packet: dict, ls: np.ndarray, factor: float, co
     cd[names.ORIGINAL_CELL_ID] = ocid
     removed = np.zeros(piece.n, dtype=np.uint8)
     removed[packet["removed"]] = 1
-    return points, tris, pd, cd, removed, scaled
+    maybe = None
+    if boundary is not None:
+        kept = np.concatenate(
+            [np.asarray(boundary).reshape(-1), piece.tris[drop_cells].reshape(-1)]
+        )
+        kept = kept[used[kept]]  # (removed points are not in the output)
+        maybe = np.concatenate([where[kept], pmap[tris_in].reshape(-1)]).astype(np.int64)
+    return points, tris, pd, cd, removed, scaled, maybe
 
 
 def _column(data: dict, key: str, spec) -> np.ndarray:
@@ -305,7 +318,7 @@ def _column(data: dict, key: str, spec) -> np.ndarray:
 
 def _to_vtk(piece: Piece, mesh, out, stats: dict, curve: dict | None, seconds: float):
     """This rank's three outputs and its :class:`InsertionResult`."""
-    points, tris, pd, cd, removed, scaled = out
+    points, tris, pd, cd, removed, scaled, _ = out
     stats = dict(stats)
     stats["Time_mpi_total"] = np.array([seconds])
     result = InsertionResult(

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core import errors, names
-from ..core.regions import components, previous_regions
+from ..core.regions import components, mark_mixed_stars, previous_regions, smallest_cells
 from .pieces import _keys, _lookup, _pair_keys
 
 # The input Region carried through the engine under a private name: the engine's
@@ -61,9 +61,17 @@ def _areas(xy: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
 
 
-def label_piece(points: np.ndarray, tris: np.ndarray, previous, curve: dict) -> dict:
+def label_piece(
+    points: np.ndarray, tris: np.ndarray, previous, curve: dict, boundary_points=None
+) -> dict:
     """This rank's part: local components of its output cells, what it shares, and
     its ``CurveEdges`` (the curve edges that are edges of its cells, own point ids).
+
+    ``boundary_points`` (optional) are point ids among which every point on the
+    piece's boundary is (more do no harm): then only the half-edges between two
+    of them or the curve's points are sorted, and the cells are joined through
+    their other corners (:func:`~pvcurveinsert.core.regions.smallest_cells`);
+    without them every half-edge of the piece is sorted.  The result is the same.
 
     Examples
     --------
@@ -83,19 +91,28 @@ def label_piece(points: np.ndarray, tris: np.ndarray, previous, curve: dict) -> 
     ca, cb = _curve_ends_here(xy, own_keys, curve)
     here = (ca >= 0) & (cb >= 0)
     ckey = np.minimum(ca, cb) * n + np.maximum(ca, cb)
+    cut_keys = np.unique(ckey[here])  # curve-sized
+    dirty = None
+    if boundary_points is not None and m:
+        dirty = np.zeros(n, dtype=bool)
+        dirty[np.asarray(boundary_points, dtype=np.int64)] = True
+        dirty[ca[here]] = dirty[cb[here]] = True
+        if previous is not None:
+            mark_mixed_stars(tris, previous, dirty)
+    a, b, cell = _half_edges(tris, dirty)
     # Half-edges sorted by their undirected key: twins are neighbours in the order.
-    a, b = tris.reshape(-1), tris[:, [1, 2, 0]].reshape(-1)
-    cell = np.repeat(np.arange(m, dtype=np.int64), 3)
     key = np.minimum(a, b) * n + np.maximum(a, b)
     srt = np.argsort(key, kind="stable")
     k = key[srt]
     same = k[1:] == k[:-1]
     h1, h2 = srt[:-1][same], srt[1:][same]
-    cut_keys = np.unique(ckey[here])  # curve-sized
     cut = _in_sorted(cut_keys, key[h1])
     if previous is not None:
         cut |= previous[cell[h1]] != previous[cell[h2]]
-    root = components(m, cell[h1][~cut], cell[h2][~cut])  # the smallest cell of each
+    if dirty is None:
+        root = components(m, cell[h1][~cut], cell[h2][~cut])  # the smallest cell of each
+    else:
+        root = smallest_cells(tris, dirty, n, cell[h1][~cut], cell[h2][~cut])
     is_root = root == np.arange(m)
     roots = np.flatnonzero(is_root)
     comp = (np.cumsum(is_root) - 1)[root]  # components numbered by their smallest cell
@@ -118,6 +135,20 @@ def label_piece(points: np.ndarray, tris: np.ndarray, previous, curve: dict) -> 
         ),
     }
     return {"component": comp, "share": share, "curve_edges": table.astype(np.int64)}
+
+
+def _half_edges(tris: np.ndarray, dirty: np.ndarray | None):
+    """Ends and cell of every half-edge (``t0 -> t1, t1 -> t2, t2 -> t0`` per cell), or,
+    with ``dirty``, of those between two dirty points only: the piece's boundary, the
+    interfaces and the joins no clean corner makes are all among them."""
+    if dirty is None:
+        cell = np.repeat(np.arange(len(tris), dtype=np.int64), 3)
+        return tris.reshape(-1), tris[:, [1, 2, 0]].reshape(-1), cell
+    cand = np.flatnonzero(np.count_nonzero(dirty[tris], axis=1) >= 2)
+    t = tris[cand]
+    a, b = t.reshape(-1), t[:, [1, 2, 0]].reshape(-1)
+    both = dirty[a] & dirty[b]
+    return a[both], b[both], np.repeat(cand, 3)[both]
 
 
 def _in_sorted(sorted_values: np.ndarray, values: np.ndarray) -> np.ndarray:
