@@ -24,7 +24,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..core import errors, names
-from ..core.regions import components, mark_mixed_stars, previous_regions, smallest_cells
+from ..core.loopfaces import label_by_loops
+from ..core.meshcheck import _loops
+from ..core.regions import (
+    components,
+    mark_mixed_stars,
+    mesh_components,
+    previous_regions,
+    smallest_cells,
+)
 from .pieces import _keys, _lookup, _pair_keys
 
 # The input Region carried through the engine under a private name: the engine's
@@ -106,21 +114,31 @@ def label_piece(
     k = key[srt]
     same = k[1:] == k[:-1]
     h1, h2 = srt[:-1][same], srt[1:][same]
-    cut = _in_sorted(cut_keys, key[h1])
-    if previous is not None:
-        cut |= previous[cell[h1]] != previous[cell[h2]]
-    if dirty is None:
-        root = components(m, cell[h1][~cut], cell[h2][~cut])  # the smallest cell of each
-    else:
-        root = smallest_cells(tris, dirty, n, cell[h1][~cut], cell[h2][~cut])
-    is_root = root == np.arange(m)
-    roots = np.flatnonzero(is_root)
-    comp = (np.cumsum(is_root) - 1)[root]  # components numbered by their smallest cell
     lone = np.ones(len(k), dtype=bool)
     lone[1:] &= ~same
     lone[:-1] &= ~same
     ho = srt[lone]  # half-edges of one own cell: the piece's boundary
-    table = np.column_stack([ca, cb, curve["curve"]])[here & _in_sorted(k, ckey)]
+    on_piece = here & _in_sorted(k, ckey)  # the curve edges that are edges of own cells
+    table = np.column_stack([ca, cb, curve["curve"]])[on_piece]
+    comp = None
+    if dirty is not None and previous is None:  # the faces of the curves, if they tell
+        cut_edges = np.column_stack([ca, cb])[on_piece]
+        comp = _by_geometry(xy, tris, np.column_stack([a[ho], b[ho]]), cut_edges)
+    if comp is None:
+        cut = _in_sorted(cut_keys, key[h1])
+        if previous is not None:
+            cut |= previous[cell[h1]] != previous[cell[h2]]
+        if dirty is None:
+            root = components(m, cell[h1][~cut], cell[h2][~cut])  # the smallest cell of each
+        else:
+            root = smallest_cells(tris, dirty, n, cell[h1][~cut], cell[h2][~cut])
+        is_root = root == np.arange(m)
+        comp = (np.cumsum(is_root) - 1)[root]  # components numbered by their smallest cell
+    else:  # numbered by smallest cell: a component's first cell has a new highest number
+        top = np.maximum.accumulate(comp)
+        is_root = np.ones(m, dtype=bool)
+        is_root[1:] = top[1:] > top[:-1]
+    roots = np.flatnonzero(is_root)
     share = {
         "edges": _pair_keys(own_keys[a[ho]], own_keys[b[ho]]),
         "label": comp[cell[ho]],
@@ -135,6 +153,27 @@ def label_piece(
         ),
     }
     return {"component": comp, "share": share, "curve_edges": table.astype(np.int64)}
+
+
+def _by_geometry(xy: np.ndarray, tris: np.ndarray, boundary: np.ndarray, cut: np.ndarray):
+    """Components numbered by smallest cell from the faces of the curves
+    (:func:`~pvcurveinsert.core.loopfaces.label_by_loops`), for a piece that is one
+    piece (Euler's formula) with no pinched vertex (one boundary edge leaves each
+    boundary point); None where that does not hold or the curves are not loops
+    and chords of the piece (then the caller joins the cells)."""
+    n, m = len(xy), len(tris)
+    if not len(boundary) or np.bincount(boundary[:, 0], minlength=n).max() > 1:
+        return None
+    used = np.zeros(n, dtype=bool)
+    used[tris.reshape(-1)] = True
+    loops = len(_loops(boundary)[0])
+    if mesh_components(int(np.count_nonzero(used)), m, loops, len(boundary)) != 1:
+        return None
+    p = xy[tris[0]]  # the cells turn one way: the boundary as counter-clockwise cells give it
+    if (p[1, 0] - p[0, 0]) * (p[2, 1] - p[0, 1]) < (p[1, 1] - p[0, 1]) * (p[2, 0] - p[0, 0]):
+        boundary = boundary[:, ::-1]
+    faces = label_by_loops(tris, xy, cut, np.unique(boundary), (xy, boundary))
+    return None if faces is None else faces.astype(np.int64)
 
 
 def _half_edges(tris: np.ndarray, dirty: np.ndarray | None):
