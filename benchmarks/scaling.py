@@ -574,7 +574,8 @@ def results_markdown(report: dict) -> str:
             "Targets:",
             target_table(report["targets"]),
             *(
-                ["CGAL: " + "; ".join(cgal_lines(report["rows"])) + "."]
+                ["Band work against CGAL's bare constraint insertion, per curve vertex:"]
+                + ["\n".join("- " + line for line in cgal_lines(report["rows"]))]
                 if cgal_lines(report["rows"])
                 else []
             ),
