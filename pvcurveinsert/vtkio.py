@@ -578,11 +578,21 @@ def _cell_array(cells: Sequence[np.ndarray] | np.ndarray, deep: bool = True) -> 
         offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
     connectivity = np.ascontiguousarray(connectivity, dtype=np.int64)
     array = vtkCellArray()
-    array.SetData(
-        numpy_to_vtkIdTypeArray(offsets, deep=deep),
-        numpy_to_vtkIdTypeArray(connectivity, deep=deep),
-    )
+    shared = numpy_to_vtkIdTypeArray(connectivity, deep=deep)
+    array.SetData(numpy_to_vtkIdTypeArray(offsets, deep=deep), shared)
+    if not deep and not _same_object(array.GetConnectivityArray(), shared):
+        # This VTK (9.2, ParaView 5.11's) stores the ids in arrays of its own that
+        # share our buffers without the reference that keeps them alive: copy.
+        array.SetData(
+            numpy_to_vtkIdTypeArray(offsets, deep=True),
+            numpy_to_vtkIdTypeArray(connectivity, deep=True),
+        )
     return array
+
+
+def _same_object(a, b) -> bool:
+    """Whether two VTK wrappers are of one VTK object."""
+    return a is not None and a.GetAddressAsString("vtkObject") == b.GetAddressAsString("vtkObject")
 
 
 def arrays_to_unstructured_grid(
@@ -784,6 +794,7 @@ def insert_curve_vtk(
     progress: Callable[[float, str], None] | None = None,
     checked=None,
     constraints=None,
+    deep: bool = True,
 ) -> tuple[vtkDataSet, vtkDataSet, vtkPolyData, InsertionResult]:
     """Insert ``curve`` into a VTK triangle mesh; exceptions reach the caller.
 
@@ -804,6 +815,11 @@ def insert_curve_vtk(
         Polylines along mesh edges to keep (matched by exact coordinates);
         the mesh's own interface record (field data ``CurveEdges``) is kept
         without them.
+    deep : bool
+        Copy the result's arrays into the result mesh (default).  ``False``
+        shares them (VTK keeps a reference to each numpy buffer): the arrays
+        are the engine's fresh output, so only ``result`` sees them too; at a
+        million cells that saves a whole-mesh copy (~100 ms).
 
     Returns
     -------
@@ -842,7 +858,7 @@ def insert_curve_vtk(
         cracks=crack_record(mesh),
     )
     return (
-        result_to_vtk(result, mesh),
+        result_to_vtk(result, mesh, deep=deep),
         annotated_input(mesh, result),
         curve_to_polydata(result, mesh),
         result,

@@ -660,6 +660,7 @@ def _stitch_input(prepared: PreparedRun, band: Band, state: BandState) -> Stitch
         kept=prepared.kept,
         first_id=prepared.first_id,
         crack_ids=prepared.crack_ids,
+        memo=prepared.mesh.memo,
     )
 
 
