@@ -17,10 +17,11 @@ from ..vtkio import (
     annotated_input,
     arrays_to_polydata,
     arrays_to_unstructured_grid,
-    curves_from_polydata,
+    curve_arrays,
     field_data_from_dict,
 )
 from .comm import Comm, _error_class, _Phases, agree
+from .curves import local_share, merged_curves
 from .gather import _band_share, _curve_samples, _engine, _longest_near_edge, _warning_class
 from .pieces import (
     Piece,
@@ -37,7 +38,7 @@ _FIRST_RADIUS = 4.0
 _ATTEMPTS = 4
 
 
-def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, options: Options):
+def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve, options: Options):
     """The parallel insertion: every rank calls it with its pieces; returns this rank's
     ``(mesh_out, annotated, curve_out, result)`` or raises the same error on every rank.
 
@@ -50,9 +51,12 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
         Over ParaView's controller (``Comm(global_controller())``).
     mesh : vtkUnstructuredGrid or vtkPolyData
         This rank's piece of the triangle mesh (may be empty).
-    curve : vtkPolyData or None
-        This rank's curve input (may be empty: the curve is gathered from all ranks).
+    curve : vtkPolyData, sequence of (n, 2|3) arrays, or None
+        This rank's curve input (may be empty: the curves are gathered from all
+        ranks, see :func:`.curves.merged_curves`; several curves make a network).
     options : Options
+        A per-curve ``kind`` or ``closed`` counts either this rank's curves or,
+        the same on every rank, the gathered ones.
 
     Examples
     --------
@@ -81,8 +85,8 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     summaries = comm.allgather(phase(_piece_summary, piece))
     common = phase(_check_pieces, summaries)
     previous_max = _previous_max(comm, phase(_input_regions, piece, common))
-    curves = phase(_local_curves, curve)
-    curves = phase(_unique_curves, comm.allgather(curves))
+    mine = phase(local_share, phase(_local_curves, curve), options)
+    curves, options = phase(merged_curves, comm.allgather(mine), options)
     objs = phase(make_curves, curves, options)
     published = comm.allgather(phase(_published_boundary, piece))
     inter = phase(_interfaces, comm, piece, published)
@@ -185,23 +189,10 @@ def _raise_outside():
 
 
 def _local_curves(curve) -> list:
-    if curve is None or curve.GetNumberOfPoints() == 0:
+    """This rank's curves: a polydata (none if empty), or arrays as ``insert_curve`` takes."""
+    if curve is None or (isinstance(curve, vtkPolyData) and curve.GetNumberOfPoints() == 0):
         return []
-    return [np.array(c, dtype=np.float64) for c in curves_from_polydata(curve)]
-
-
-def _unique_curves(every: list[list]) -> list:
-    """The curves of all ranks, a curve that several ranks hold (same bytes) once."""
-    out, seen = [], set()
-    for curves in every:
-        for c in curves:
-            key = (c.shape, c.tobytes())
-            if key not in seen:
-                seen.add(key)
-                out.append(c)
-    if not out:
-        raise errors.InvalidCurveError("the curve input has no points on any MPI rank")
-    return out
+    return [np.array(c, dtype=np.float64) for c in curve_arrays(curve)]
 
 
 def _statistics(verdict: dict, n_unique: int, common: dict, final_min, size, gather) -> dict:
