@@ -22,7 +22,9 @@ from test_mpi import (
     ThreadComm,
     _tool,
     as_arrays,
+    centroid_x,
     check_case,
+    circle_points,
     field_table,
     labels_by_x,
     load_case,
@@ -33,6 +35,7 @@ from test_mpi import (
     same_as_serial,
     serial_run,
     split,
+    with_region,
 )
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
@@ -61,7 +64,7 @@ TEE = [
     np.array([[0.0, 0.5, 0], [0.3, 0.45, 0], [0.7, 0.55, 0], [1.0, 0.5, 0]]),
     np.array([[0.5, 0.0, 0], [0.45, 0.25, 0], [0.5, 0.5, 0]]),
 ]
-# (curves, regions, pairs of curves that meet at one shared vertex)
+# (curves, regions, pairs of curves that meet: each pair once per shared vertex)
 NETWORKS = {
     "plus": (PLUS, 4, [(0, 1)]),
     "hash": (HASH, 9, [(0, 2), (0, 3), (1, 2), (1, 3)]),
@@ -109,7 +112,7 @@ def check_network(outs, n_regions, meeting, n_curves):
     for i in range(n_curves):
         for j in range(i + 1, n_curves):
             shared = chains[i] & chains[j]
-            assert len(shared) == (1 if (i, j) in meeting else 0), (i, j, shared)
+            assert len(shared) == meeting.count((i, j)), (i, j, shared)
 
 
 @pytest.mark.parametrize("cut", CUTS)
@@ -138,6 +141,21 @@ def test_per_curve_kind_from_python_matches_serial(medium):
     options = Options(kind=("spline", "polyline"))
     outs = check_case(pieces, [[SPLINE, POLYLINE], None], [SPLINE, POLYLINE], options)
     check_network(outs, 4, [(0, 1)], 2)
+
+
+def test_a_circle_crossed_by_a_line_on_scattered_pieces_matches_serial(medium):
+    """Cells dealt to 2 ranks at random (pieces in many bits); an input Region; the
+    circle (closed by the per-curve ``closed``, its first point not repeated) on rank 0,
+    the line on rank 1: the per-curve values, the same on both ranks, count the curves
+    in rank order.  The disc and the rest are cut in two by the line, and the input
+    regions (left and right half, ids 0 and 1) split again by them."""
+    mesh = with_region(medium, np.where(centroid_x(medium) < 0.5, 0, 1).astype(np.int32))
+    pieces = split(mesh, np.random.default_rng(11).integers(0, 2, mesh.GetNumberOfCells()))
+    ring = circle_points((0.45, 0.5), 0.3)[:-1]
+    cross = line((0.0, 0.52), (1.0, 0.47))
+    options = Options(closed=(True, False), kind=("spline", "polyline"))
+    outs = check_case(pieces, [[ring], [cross]], [ring, cross], options, previous_max=1)
+    check_network(outs, 8, [(0, 1), (0, 1)], 2)  # two crossings
 
 
 def run_ranks_each(pieces, curves, options):
