@@ -323,7 +323,7 @@ def assemble(
         "Inserted": len(curve_vertices),
         "ReusedVertices": int(np.count_nonzero(curve_vertices < nbv)),
         "Smoothed": n_moved,
-        "RefinementPoints": int(np.count_nonzero(flags & V_REFINED)),
+        "RefinementPoints": int(np.count_nonzero((flags & (V_REFINED | V_REMOVED)) == V_REFINED)),
         "FinalVertices": len(out_points),
         "FinalMinAngle": _final_min_angle(
             min_ang, input_min, initial_min, changed, new_min, touched_min

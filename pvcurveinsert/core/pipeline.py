@@ -34,6 +34,7 @@ from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
 from .predicates import orient2d
+from .polish import raise_minimum
 from .prepare import CheckedMesh, PreparedRun, chords_inside, keep_interfaces, prepare_run
 from .quality import tri_min_angle
 from .recover import recover_chain
@@ -604,5 +605,20 @@ def _refine_once(state: BandState, seeds):
         split_slivers=True,  # curve points kept a hair from the boundary (issue 17)
     )
     state.refined.extend(res.new_vertices)
-    state.unresolved = [t for t in res.unresolved_triangles if state.mesh.alive[t]]
+    if state.input_min_angle > state.options.min_angle:  # keep the input's quality too
+        polished = raise_minimum(
+            state.mesh,
+            state.input_min_angle,
+            floor=state.options.min_angle,
+            max_points=max(0, state.options.max_refinement_points - len(state.refined)),
+        )
+        state.refined.extend(polished.new_vertices)
+        state.removed.extend(v for v in polished.removed if v < state.n_input)
+    state.unresolved = _still_bad(state, res.unresolved_triangles)
     return res
+
+
+def _still_bad(state: BandState, cells) -> list[int]:
+    """The live cells of ``cells`` still below min_angle (polishing may have fixed some)."""
+    mesh, floor = state.mesh, state.options.min_angle
+    return [t for t in cells if mesh.alive[t] and tri_min_angle(mesh, t) < floor]
