@@ -28,6 +28,7 @@ from .assemble import StitchInput, assemble
 from .band import Band, build_band, curve_cells, curve_tube
 from .clip import Domain
 from .curve import Curve
+from .diagnose import quality_message
 from .equidistribute import place_curve_points
 from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError, QualityWarning
 from .insert import check_chain, insert_curve_points
@@ -467,12 +468,8 @@ def run(
         if progress is not None:
             progress(1.0, "done")
         if state.unresolved:  # after the last progress call: a bar is closed by then
-            worst = min(tri_min_angle(state.mesh, t) for t in state.unresolved)
-            msg = (
-                f"{len(state.unresolved)} cell(s) near the curve stay below min_angle="
-                f"{options.min_angle:g} degrees (smallest angle now {worst:.2f}); the curve's own "
-                "geometry (sharp corners, features smaller than the mesh) prevents better"
-            )
+            capped = len(state.refined) >= options.max_refinement_points
+            msg = quality_message(state.mesh, state.unresolved, options.min_angle, capped)
             warnings.warn(msg, QualityWarning, stacklevel=2)
         return result
     msg = (

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .diagnose import forcing_place
 from .predicates import incircle, orient2d
 from .quality import corner_min_angle, min_angles, smallest_angle_index, tri_min_angle
 from .trimesh import BOUNDARY, NEXT, PREV, V_BOUNDARY, V_INSERTED, V_REFINED, TriMesh
@@ -184,6 +185,9 @@ _FAN_FLOOR = 1e-3
 # A cell below this angle (degrees) that no point can improve gets its
 # encroached boundary edges split (:meth:`_Refiner.split_boundary`).
 _SLIVER = 1.0
+# ... and so does one below this angle that no wedge of the curve and the
+# boundary forces (:func:`.diagnose.forcing_place`).
+_UNFORCED = 5.0
 # Bounds on the boundary splits: per cell that survives them (halving from
 # a 1e-9 gap up to the spacing takes about 30), and per refine call.
 _WALL_TRIES = 64
@@ -269,7 +273,7 @@ class _Refiner:
         is on it to rounding.  t, if it survives, is queued again.
         """
         mesh = self.mesh
-        if tri_min_angle(mesh, t) >= _SLIVER or self.wall_splits >= _MAX_WALL_SPLITS:
+        if self.wall_splits >= _MAX_WALL_SPLITS or not self._splittable(t):
             return -1  # an ordinary bad cell (or enough tries): reported, the boundary kept
         key = mesh.tri(t)
         tries = self.wall_tries.get(key, 0)
@@ -291,6 +295,17 @@ class _Refiner:
                     self.push(t)
                 return v
         return -1
+
+    def _splittable(self, t: int) -> bool:
+        """A sliver, or a poor cell no wedge forces (a curve point near the boundary).
+
+        Splitting the boundary next to a shallow crossing only puts more
+        points into the wedge, whose angle forces its cells anyway.
+        """
+        angle = tri_min_angle(self.mesh, t)
+        if angle < _SLIVER:
+            return True
+        return angle < _UNFORCED and forcing_place(self.mesh, t, self.min_angle) is None
 
     def _split_wall(self, e: int) -> int:
         mesh = self.mesh
