@@ -608,6 +608,7 @@ def _refine_once(state: BandState, seeds):
             state.input_min_angle,
             floor=state.options.min_angle,
             max_points=max(0, state.options.max_refinement_points - len(state.refined)),
+            remove_input=state.options.removal_factor > 0,  # 0: no input vertex goes
         )
         state.refined.extend(polished.new_vertices)
         state.removed.extend(v for v in polished.removed if v < state.n_input)

@@ -60,6 +60,7 @@ def raise_minimum(
     floor: float,
     max_points: int,
     max_trials: int = MAX_TRIALS,
+    remove_input: bool = True,
 ) -> PolishResult:
     """Lift the worst new cells of ``mesh`` towards ``target`` degrees, by kept trials.
 
@@ -74,6 +75,8 @@ def raise_minimum(
     max_points : int
         Most vertices to add in all.
     max_trials : int, default: MAX_TRIALS
+    remove_input : bool, default: True
+        Whether moved input vertices may be removed (else only inserted ones).
 
     Returns
     -------
@@ -97,13 +100,14 @@ def raise_minimum(
     True
     """
     out = PolishResult()
+    changed = V_INSERTED | (V_MOVED if remove_input else 0)
     heap = [(a, t, mesh.tri(t)) for t, a in _region(mesh, target)]
     heapq.heapify(heap)
     while heap and out.trials < max_trials and len(out.new_vertices) < max_points:
         worst, t, key = heapq.heappop(heap)
         if not mesh.alive[t] or mesh.tri(t) != key:
             continue  # replaced by an earlier trial
-        for attempt in _attempts(mesh, t):
+        for attempt in _attempts(mesh, t, changed):
             out.trials += 1
             saved = _snapshot(mesh)
             budget = max_points - len(out.new_vertices)
@@ -149,15 +153,16 @@ def _region(mesh: TriMesh, target: float) -> list[tuple[int, float]]:
     return list(zip(ids[low].tolist(), angle[low].tolist(), strict=True))
 
 
-def _attempts(mesh: TriMesh, t: int):
+def _attempts(mesh: TriMesh, t: int, changed: int):
     """The trials for cell t: remove each of its free vertices, then refine it.
 
-    Removals first: they add no point.  Only vertices the run already changed
-    (moved or inserted) are removed, so an unchanged input vertex stays.
+    Removals first: they add no point.  Only vertices the run changed are
+    removed (inserted ones, and moved input vertices when ``changed`` has
+    ``V_MOVED``: an unchanged input vertex always stays).
     """
     for v in mesh.tri(t):
         flags = mesh.vflag[v]
-        if flags & (V_MOVED | V_INSERTED) and not flags & _NOT_FREE and mesh.can_remove(v):
+        if flags & changed and not flags & _NOT_FREE and mesh.can_remove(v):
             yield lambda m, t_, target, floor, budget, v=v: _removal_trial(m, v, floor, budget)
     yield _refine_trial
 
@@ -175,6 +180,7 @@ def _removal_trial(mesh: TriMesh, v: int, floor: float, budget: int):
         made = remove_vertex(mesh, v)
     except CurveInsertError:  # the kernel refused: this trial is void
         return None
+    mesh.vflag[v] &= ~V_MOVED  # removed, not moved: the stitching must not place it
     res = refine(mesh, made, min_angle=floor, max_points=min(POINTS_PER_TRIAL, budget))
     cells = sorted({s for s in made if mesh.alive[s]} | set(res.created_triangles))
     return _Trial(res.new_vertices, [v], cells)
