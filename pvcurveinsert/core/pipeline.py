@@ -27,6 +27,7 @@ import numpy as np
 from .assemble import StitchInput, assemble
 from .band import Band, build_band, curve_cells, curve_tube
 from .clip import Domain
+from .crossings import shell_crossings
 from .curve import Curve
 from .diagnose import quality_message
 from .equidistribute import place_curve_points
@@ -265,6 +266,8 @@ def refinement(state: BandState) -> None:
     """Circumcentre refinement of the cells below ``min_angle``, seeded by the changed cells."""
     if not state.options.refine:
         return  # refinement off: no quality promise, no warning
+    chains = [v for run_ in state.curves for v in run_.chain]
+    state.refined.extend(shell_crossings(state.mesh, chains, state.options.min_angle))
     seeds = set(modified_triangles(state.mesh).tolist())
     for v in state.moved:
         seeds.update(state.mesh.star(v))
