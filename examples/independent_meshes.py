@@ -1,6 +1,6 @@
 """Quality on meshes nobody tuned for: Examples 1-3 on independently made meshes.
 
-    python examples/independent_meshes.py                 # every row (needs ``pip install triangle``)
+    python examples/independent_meshes.py                 # every row (needs triangle)
     python examples/independent_meshes.py --sizes coarse,medium
     python examples/independent_meshes.py --only shallow  # the boundary-crossing set only
 
@@ -118,7 +118,9 @@ def _triangle():
     try:
         import triangle
     except ImportError as exc:
-        raise SystemExit(f"this script makes its meshes with Triangle; {datasets.TRIANGLE_HINT}") from exc
+        raise SystemExit(
+            f"this script makes its meshes with Triangle; {datasets.TRIANGLE_HINT}"
+        ) from exc
     return triangle
 
 
@@ -150,7 +152,12 @@ def graded_mesh(h_min: float, law: str) -> tuple[np.ndarray, np.ndarray]:
         bound = _area(1.0) * size(p.mean(axis=1)) ** 2
         if (area <= bound).all():
             break
-        mesh = {"vertices": v, "triangles": t, "segments": out["segments"], "triangle_max_area": bound}
+        mesh = {
+            "vertices": v,
+            "triangles": t,
+            "segments": out["segments"],
+            "triangle_max_area": bound,
+        }
         out = tr.triangulate(mesh, "rpq30a")
     return out["vertices"].astype(np.float64), out["triangles"].astype(np.int64)
 
@@ -234,7 +241,9 @@ def shallow_rows() -> list[dict]:
     v = int(bottom[np.argmin(np.abs(points[bottom, 0] - 0.5))])
     end = points[v] + [0.0, NEAR_VERTEX * ls[v]]
     curve = np.array([end, end + [0.05, 0.4]])
-    rows.append(_shallow(points, triangles, curve, "line ending 5.7 % LS above a boundary vertex", None))
+    rows.append(
+        _shallow(points, triangles, curve, "line ending 5.7 % LS above a boundary vertex", None)
+    )
     return rows
 
 
@@ -245,7 +254,9 @@ def _shallow(points, triangles, curve, name: str, forced: float | None) -> dict:
     r["mesh"] = name
     r["paper"] = None
     if "error" not in r:
-        r["target"] = min(r["input"], MIN_ANGLE) if forced is None else min(r["input"], MIN_ANGLE, forced)
+        r["target"] = (
+            min(r["input"], MIN_ANGLE) if forced is None else min(r["input"], MIN_ANGLE, forced)
+        )
         named = forced is not None and _names_crossing(r["warning"], forced)
         r["pass"] = r["final"] >= r["target"] - 1e-9 or (named and r["final"] >= 0.5 * forced)
     print(_line(r), file=sys.stderr, flush=True)
@@ -267,7 +278,8 @@ def _names_crossing(text: str, angle: float) -> bool:
 def _line(r: dict) -> str:
     if "error" in r:
         return f"{r['mesh']}: {r['error']}"
-    return f"{r['mesh']}: {r['final']:.2f}° (target {r['target']:.2f}°) {'ok' if r['pass'] else 'FAIL'}"
+    verdict = "ok" if r["pass"] else "FAIL"
+    return f"{r['mesh']}: {r['final']:.2f}° (target {r['target']:.2f}°) {verdict}"
 
 
 def markdown(rows: list[dict]) -> str:

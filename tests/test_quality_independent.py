@@ -64,7 +64,9 @@ def test_shallow_crossing_is_named_in_the_warning(medium, angle):
     cross = np.array([0.3, 0.0])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # the clipped-curve notice
-        stats, texts = _insert(points, tris, np.array([cross - 0.05 * d, cross + 0.6 * d]), "polyline")
+        stats, texts = _insert(
+            points, tris, np.array([cross - 0.05 * d, cross + 0.6 * d]), "polyline"
+        )
     assert stats["FinalMinAngle"] >= 0.99 * angle  # 0.31°, 1.66°, 6.47°, 15.96° before shells
     assert len(texts) == 1
     assert f"forced by the boundary crossing at {angle:.2f}° at (0.3, 0)" in texts[0]

@@ -181,7 +181,11 @@ def _next_boundary_edge(mesh: TriMesh, w: int, u: int, a: int) -> int:
             if not _is_wall(mesh, e) or w not in mesh.edge_vertices(e):
                 continue
             z = _other(mesh, e, w)
-            if z != u and orient2d(mesh.px[a], mesh.py[a], mesh.px[w], mesh.py[w], mesh.px[z], mesh.py[z]) == 0:
+            if (
+                z != u
+                and orient2d(mesh.px[a], mesh.py[a], mesh.px[w], mesh.py[w], mesh.px[z], mesh.py[z])
+                == 0
+            ):
                 return e
     return -1
 
@@ -191,7 +195,10 @@ def _split(mesh: TriMesh, e: int, x: float, y: float) -> int:
     a, b = mesh.edge_vertices(e)
     c = mesh.tv[e]
     px, py = mesh.px, mesh.py
-    if orient2d(px[c], py[c], px[a], py[a], x, y) <= 0 or orient2d(px[c], py[c], x, y, px[b], py[b]) <= 0:
+    if (
+        orient2d(px[c], py[c], px[a], py[a], x, y) <= 0
+        or orient2d(px[c], py[c], x, y, px[b], py[b]) <= 0
+    ):
         return -1
     v = mesh.add_point(x, y, V_INSERTED | V_REFINED | V_BOUNDARY)
     mesh.split_edge(e, v)

@@ -36,7 +36,9 @@ _KIND_TEXT = {
 }
 
 
-def quality_message(mesh: TriMesh, cells: Iterable[int], min_angle: float, capped: bool = False) -> str:
+def quality_message(
+    mesh: TriMesh, cells: Iterable[int], min_angle: float, capped: bool = False
+) -> str:
     """The warning text for the live ``cells`` still below ``min_angle``.
 
     Examples
@@ -71,9 +73,13 @@ def quality_message(mesh: TriMesh, cells: Iterable[int], min_angle: float, cappe
     if free:
         t = min(free, key=lambda s: tri_min_angle(mesh, s))
         x, y = _centroid(mesh, t)
-        why = "the refinement point cap was reached" if capped else (
-            "the refinement found no acceptable point (its candidates encroach upon the curve "
-            "or the boundary)"
+        why = (
+            "the refinement point cap was reached"
+            if capped
+            else (
+                "the refinement found no acceptable point (its candidates encroach upon the curve "
+                "or the boundary)"
+            )
         )
         parts.append(
             f"{len(free)} not forced by any curve corner or boundary crossing ({why}), "
@@ -179,4 +185,7 @@ def _wall_kind(mesh: TriMesh, e: int) -> str:
 
 def _centroid(mesh: TriMesh, t: int) -> tuple[float, float]:
     a, b, c = mesh.tri(t)
-    return ((mesh.px[a] + mesh.px[b] + mesh.px[c]) / 3.0, (mesh.py[a] + mesh.py[b] + mesh.py[c]) / 3.0)
+    return (
+        (mesh.px[a] + mesh.px[b] + mesh.px[c]) / 3.0,
+        (mesh.py[a] + mesh.py[b] + mesh.py[c]) / 3.0,
+    )

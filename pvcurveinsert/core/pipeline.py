@@ -35,8 +35,8 @@ from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError, Qual
 from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
-from .predicates import orient2d
 from .polish import raise_minimum
+from .predicates import orient2d
 from .prepare import CheckedMesh, PreparedRun, chords_inside, keep_interfaces, prepare_run
 from .quality import tri_min_angle
 from .recover import recover_chain

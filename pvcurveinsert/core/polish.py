@@ -33,7 +33,16 @@ from .errors import CurveInsertError
 from .quality import min_angles, tri_min_angle
 from .refine import refine
 from .remove import remove_vertex
-from .trimesh import V_BOUNDARY, V_CORNER, V_CURVE, V_FROZEN, V_INSERTED, V_MOVED, V_REMOVED, TriMesh
+from .trimesh import (
+    V_BOUNDARY,
+    V_CORNER,
+    V_CURVE,
+    V_FROZEN,
+    V_INSERTED,
+    V_MOVED,
+    V_REMOVED,
+    TriMesh,
+)
 
 # Trials per call (each is a refinement of one cell or a vertex removal) and
 # points one refinement trial may insert.
