@@ -7,6 +7,7 @@ the paper's (which keeps about 30°).  :func:`raise_minimum` works on the cells
 the insertion made or whose vertices smoothing moved, worst first, towards a
 higher target (the band's input minimum angle): for the worst cell it tries
 
+0. smoothing its vertices the run changed (moved or inserted), then
 1. a local refinement (:func:`.refine.refine` with ``never_worsen``) seeded
    with that cell, and
 2. the removal of each free vertex of the cell (an interior vertex that is
@@ -33,6 +34,7 @@ from .errors import CurveInsertError
 from .quality import min_angles, tri_min_angle
 from .refine import refine
 from .remove import remove_vertex
+from .smooth import smooth_vertices
 from .trimesh import (
     V_BOUNDARY,
     V_CORNER,
@@ -169,11 +171,22 @@ def _attempts(mesh: TriMesh, t: int, changed: int):
     removed (inserted ones, and moved input vertices when ``changed`` has
     ``V_MOVED``: an unchanged input vertex always stays).
     """
+    movable = [v for v in mesh.tri(t) if mesh.vflag[v] & changed and not mesh.vflag[v] & _NOT_FREE]
+    if movable:
+        yield lambda m, t_, target, floor, budget: _smooth_trial(m, movable, target)
     for v in mesh.tri(t):
         flags = mesh.vflag[v]
         if flags & changed and not flags & _NOT_FREE and mesh.can_remove(v):
             yield lambda m, t_, target, floor, budget, v=v: _removal_trial(m, v, floor, budget)
     yield _refine_trial
+
+
+def _smooth_trial(mesh: TriMesh, vertices: list[int], target: float):
+    """Smooth the cell's changed free vertices towards ``target`` (no point added)."""
+    moved = smooth_vertices(mesh, vertices, threshold=target)
+    if not moved:
+        return None
+    return _Trial([], [], sorted({s for v in moved for s in mesh.star(v)}))
 
 
 def _refine_trial(mesh: TriMesh, t: int, target: float, _floor: float, budget: int):
@@ -197,7 +210,7 @@ def _removal_trial(mesh: TriMesh, v: int, floor: float, budget: int):
 
 def _better(mesh: TriMesh, t: int, key, worst: float, made: _Trial) -> bool:
     """True when the trial removed the worst cell and made only cells better than it."""
-    if mesh.alive[t] and mesh.tri(t) == key:
+    if mesh.alive[t] and mesh.tri(t) == key and tri_min_angle(mesh, t) <= worst + _GAIN:
         return False
     return all(tri_min_angle(mesh, s) > worst + _GAIN for s in made.cells if mesh.alive[s])
 
