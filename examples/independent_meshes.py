@@ -38,6 +38,7 @@ import re
 import sys
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -304,6 +305,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default=",".join(SIZES), help="comma-separated mesh sizes")
     parser.add_argument("--only", choices=("examples", "shallow"), help="run one set only")
+    parser.add_argument("--output", help="also write the table to this markdown file")
     args = parser.parse_args(argv)
     sizes = [s for s in args.sizes.split(",") if s]
     unknown = set(sizes) - set(SIZES)
@@ -314,7 +316,12 @@ def main(argv: list[str] | None = None) -> int:
         rows += example_rows(sizes)
     if args.only != "examples":
         rows += shallow_rows()
-    print(markdown(rows))
+    text = markdown(rows)
+    print(text)
+    if args.output:
+        head = "# Independently made meshes\n\nMade by `python examples/independent_meshes.py"
+        head += " --output docs/independent_meshes.md`.\n\n"
+        Path(args.output).write_text(head + text + "\n", encoding="utf-8")
     return 0 if all(r.get("pass") for r in rows) else 1
 
 
