@@ -121,3 +121,22 @@ def test_a_poor_cell_in_wide_corners_is_not_forced():
     text = quality_message(m, [0], 25.65)
     assert "not forced by any curve corner or boundary crossing" in text
     assert "own geometry" not in text and "forced by the" not in text
+
+
+def test_two_wedges_at_one_crossing_vertex():
+    """Fuzz replay: shells for one wedge split cells of the vertex's other wedge (was a crash)."""
+    from fuzzcases import Case, run_case
+
+    case = Case(
+        mesh="islands",
+        h=0.14,
+        mesh_seed=0,
+        transform="unit",
+        curve="wiggly",
+        u=[0.375, 0.0, 0.0, 0.0, 0.625] + [0.0] * 19,
+        options={"length_scale_factor": 0.5},
+        reverse=False,
+        then="",
+    )
+    outcome = run_case(case)
+    assert outcome.verdict == "valid", outcome.message

@@ -47,6 +47,8 @@ def shell_crossings(mesh: TriMesh, chain_vertices, min_angle: float) -> list[int
         if not mesh.vflag[a] & V_BOUNDARY or mesh.vtri[a] < 0:
             continue
         for t in mesh.star(a):
+            if not mesh.alive[t] or a not in mesh.tri(t):
+                continue  # split by an earlier wedge at a
             i = mesh.tri(t).index(a)
             found = wedge(mesh, t, i)
             if found is None or found[0] != "crossing" or found[1] >= min_angle:
