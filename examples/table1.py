@@ -155,7 +155,7 @@ WHY_MISSES = """Why some targets are missed (details in [algorithm.md](algorithm
   angle (30.00°) is below the paper's final 30.06°, so that target cannot be met either.
 - **Unchanged vertices on Example 1 medium** (98.3 % against 98.6 %): with our denser spacing
   the ½ LS removal rule takes a few more vertices, and smoothing moves a few more.
-- **Refinement points on Example 3 fine** (LS × 1: 5 against the paper's 3): the polishing
+- **Refinement points on Example 3 fine** (LS × 1: 4 against the paper's 3): the polishing
   after refinement spends them to keep the input's minimum angle, 30.01° (28.66° and no
   refinement point without it; the paper ends at 26.78°). Each point is kept only because it
   lifts the worst cell; Example 3 coarse and medium stay within the paper's counts."""
@@ -165,8 +165,9 @@ INDEPENDENT = """On meshes made independently of these (other Triangle switches,
 other laws, another 33-segment maple leaf) and on shallow boundary crossings:
 [independent_meshes.md](independent_meshes.md), made by `python examples/independent_meshes.py`.
 The final minimum angle there reaches min(input's, paper's) on every row of Examples 1-3: after
-refinement, the cells below the band's input minimum angle are polished (smoothing, removal of a
-vertex the run added or moved, or a refinement that lowers nothing), each trial kept only if it
+refinement, the cells below the band's input minimum angle are polished (smoothing, a flip at a
+curve corner, removal of a vertex the run added, or a refinement that lowers nothing), each trial
+kept only if it
 lifts the worst cell (`pvcurveinsert/core/polish.py`)."""
 
 

@@ -189,7 +189,7 @@ def assemble(
     local_to_out[:nbv] = np.where(band_kept, prow.position(band.vertices), -1)
     local_to_out[new_local] = prow.new
     # (smoothing never moves a removed vertex: the removal came first)
-    moved_local = np.flatnonzero(flags[:nbv] & V_MOVED)
+    moved_local = np.flatnonzero((flags[:nbv] & (V_MOVED | V_REMOVED)) == V_MOVED)  # not gone
     moved_out = local_to_out[moved_local]
 
     out_points = prow.take(np.asarray(points, dtype=np.float64))

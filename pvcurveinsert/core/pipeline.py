@@ -35,7 +35,7 @@ from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError, Qual
 from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
-from .polish import raise_minimum
+from .polish import poor_cells, raise_minimum
 from .predicates import orient2d
 from .prepare import CheckedMesh, PreparedRun, chords_inside, keep_interfaces, prepare_run
 from .quality import tri_min_angle
@@ -271,7 +271,8 @@ def refinement(state: BandState) -> None:
     seeds = set(modified_triangles(state.mesh).tolist())
     for v in state.moved:
         seeds.update(state.mesh.star(v))
-    state.left_over = list(_refine_once(state, seeds).unresolved_triangles)
+    _refine_once(state, seeds)
+    state.left_over = list(state.unresolved)  # after polishing: ids of live cells
 
 
 def smooth_left_over(state: BandState) -> None:
@@ -611,15 +612,15 @@ def _refine_once(state: BandState, seeds):
             state.input_min_angle,
             floor=state.options.min_angle,
             max_points=max(0, state.options.max_refinement_points - len(state.refined)),
-            remove_input=state.options.removal_factor > 0,  # 0: no input vertex goes
         )
         state.refined.extend(polished.new_vertices)
-        state.removed.extend(v for v in polished.removed if v < state.n_input)
     state.unresolved = _still_bad(state, res.unresolved_triangles)
     return res
 
 
 def _still_bad(state: BandState, cells) -> list[int]:
-    """The live cells of ``cells`` still below min_angle (polishing may have fixed some)."""
+    """The live cells below min_angle: of ``cells`` (the refinement's unresolved ones)
+    and of those new or with a moved vertex (polishing replaces cells)."""
     mesh, floor = state.mesh, state.options.min_angle
-    return [t for t in cells if mesh.alive[t] and tri_min_angle(mesh, t) < floor]
+    bad = [t for t in cells if mesh.alive[t] and tri_min_angle(mesh, t) < floor]
+    return sorted(set(bad) | {t for t, _ in poor_cells(mesh, floor)})

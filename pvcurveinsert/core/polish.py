@@ -7,19 +7,20 @@ the paper's (which keeps about 30°).  :func:`raise_minimum` works on the cells
 the insertion made or whose vertices smoothing moved, worst first, towards a
 higher target (the band's input minimum angle): for the worst cell it tries
 
-0. smoothing its vertices the run changed (moved or inserted), then
-1. a local refinement (:func:`.refine.refine` with ``never_worsen``) seeded
-   with that cell, and
-2. the removal of each free vertex of the cell (an interior vertex that is
-   not on the curve, the boundary or the rim), the hole filled as the removal
-   stage does, the new cells then refined to ``floor``.
+1. smoothing its vertices the run changed (moved or inserted),
+2. flipping one of its edges, then smoothing the quad's changed vertices,
+3. the removal of each free vertex of the cell the run inserted (not on the
+   curve, the boundary or the rim), the hole filled as the removal stage
+   does, the new cells then refined to ``floor``, and
+4. a local refinement (:func:`.refine.refine` with ``never_worsen``) seeded
+   with that cell.
 
-A trial is kept only when the worst cell is gone and every cell the trial
-made is better than it -- the multiset of bad angles improves, so the loop
-ends; otherwise the mesh is restored exactly (a :class:`TriMesh` is plain
-Python lists: a snapshot is a few list copies of the band).  A cell no trial
-improves is left alone and the next worst is tried.  Only a bounded number of
-trials and points is spent, so results with good quality already are not
+A trial is kept only when the worst cell is gone or better, and every cell
+the trial made is better than it -- the multiset of bad angles improves, so
+the loop ends; otherwise the mesh is restored exactly
+(:meth:`.TriMesh.snapshot`).  A cell no trial improves is left alone and
+the next worst is tried.  Only a bounded number of trials and points is
+spent, so results with good quality already are not
 changed at all (the trials start only below the target).
 """
 
@@ -36,6 +37,7 @@ from .refine import refine
 from .remove import remove_vertex
 from .smooth import smooth_vertices
 from .trimesh import (
+    CURVE,
     V_BOUNDARY,
     V_CORNER,
     V_CURVE,
@@ -71,7 +73,6 @@ def raise_minimum(
     floor: float,
     max_points: int,
     max_trials: int = MAX_TRIALS,
-    remove_input: bool = True,
 ) -> PolishResult:
     """Lift the worst new cells of ``mesh`` towards ``target`` degrees, by kept trials.
 
@@ -86,8 +87,6 @@ def raise_minimum(
     max_points : int
         Most vertices to add in all.
     max_trials : int, default: MAX_TRIALS
-    remove_input : bool, default: True
-        Whether moved input vertices may be removed (else only inserted ones).
 
     Returns
     -------
@@ -111,16 +110,15 @@ def raise_minimum(
     True
     """
     out = PolishResult()
-    changed = V_INSERTED | (V_MOVED if remove_input else 0)
-    heap = [(a, t, mesh.tri(t)) for t, a in _region(mesh, target)]
+    heap = [(a, t, mesh.tri(t)) for t, a in poor_cells(mesh, target)]
     heapq.heapify(heap)
     while heap and out.trials < max_trials and len(out.new_vertices) < max_points:
         worst, t, key = heapq.heappop(heap)
         if not mesh.alive[t] or mesh.tri(t) != key:
             continue  # replaced by an earlier trial
-        for attempt in _attempts(mesh, t, changed):
+        for attempt in _attempts(mesh, t):
             out.trials += 1
-            saved = _snapshot(mesh)
+            saved = mesh.snapshot()
             budget = max_points - len(out.new_vertices)
             made = attempt(mesh, t, target, floor, budget)
             if made is not None and _better(mesh, t, key, worst, made):
@@ -130,7 +128,7 @@ def raise_minimum(
                     if mesh.alive[s] and (a := tri_min_angle(mesh, s)) < target:
                         heapq.heappush(heap, (a, s, mesh.tri(s)))
                 break
-            _restore(mesh, saved)
+            mesh.restore(saved)
             if out.trials >= max_trials:
                 break
     return out
@@ -143,7 +141,7 @@ class _Trial:
     cells: list[int]  # live cells the trial made
 
 
-def _region(mesh: TriMesh, target: float) -> list[tuple[int, float]]:
+def poor_cells(mesh: TriMesh, target: float) -> list[tuple[int, float]]:
     """(cell, angle) of the cells below target that are new or have a moved vertex.
 
     Numpy passes over the band's tables, no Python loop over its cells.
@@ -164,19 +162,24 @@ def _region(mesh: TriMesh, target: float) -> list[tuple[int, float]]:
     return list(zip(ids[low].tolist(), angle[low].tolist(), strict=True))
 
 
-def _attempts(mesh: TriMesh, t: int, changed: int):
-    """The trials for cell t: remove each of its free vertices, then refine it.
+def _attempts(mesh: TriMesh, t: int):
+    """The trials for cell t: smooth it, remove each of its free vertices, refine it.
 
-    Removals first: they add no point.  Only vertices the run changed are
-    removed (inserted ones, and moved input vertices when ``changed`` has
-    ``V_MOVED``: an unchanged input vertex always stays).
+    Only what the run changed is touched: smoothing moves vertices already
+    moved or inserted, and removal takes vertices the run inserted (the
+    input's vertices are the removal stage's, by ``removal_factor`` alone).
+    Removals come before refinement: they add no point.
     """
+    changed = V_INSERTED | V_MOVED
     movable = [v for v in mesh.tri(t) if mesh.vflag[v] & changed and not mesh.vflag[v] & _NOT_FREE]
     if movable:
         yield lambda m, t_, target, floor, budget: _smooth_trial(m, movable, target)
+    for e in (3 * t, 3 * t + 1, 3 * t + 2):
+        if _splits_a_corner(mesh, e) and mesh.flippable(e):
+            yield lambda m, t_, target, floor, budget, e=e: _flip_trial(m, e, target)
     for v in mesh.tri(t):
         flags = mesh.vflag[v]
-        if flags & changed and not flags & _NOT_FREE and mesh.can_remove(v):
+        if flags & V_INSERTED and not flags & _NOT_FREE and mesh.can_remove(v):
             yield lambda m, t_, target, floor, budget, v=v: _removal_trial(m, v, floor, budget)
     yield _refine_trial
 
@@ -187,6 +190,43 @@ def _smooth_trial(mesh: TriMesh, vertices: list[int], target: float):
     if not moved:
         return None
     return _Trial([], [], sorted({s for v in moved for s in mesh.star(v)}))
+
+
+def _splits_a_corner(mesh: TriMesh, e: int) -> bool:
+    """True when e runs from a curve vertex between its two curve edges (one per side)."""
+    f = mesh.twin[e]
+    if f < 0:
+        return False
+    for p in mesh.edge_vertices(e):
+        if not mesh.vflag[p] & V_CURVE:
+            continue
+        sides = 0
+        for h in (e, f):
+            s = h // 3
+            for g in (3 * s, 3 * s + 1, 3 * s + 2):
+                if g != h and mesh.cons[g] & CURVE and p in mesh.edge_vertices(g):
+                    sides += 1
+                    break
+        if sides == 2:
+            return True
+    return False
+
+
+def _flip_trial(mesh: TriMesh, e: int, target: float):
+    """Flip e (against the Delaunay choice), then smooth the changed vertices of the quad.
+
+    A corner of the curve split by an edge to a free vertex near the chord
+    of its two curve neighbours is one cell once that edge is flipped; the
+    vertex, moved off the chord, then mends the cell it left behind.
+    """
+    f = mesh.twin[e]
+    quad = {mesh.tv[e], mesh.tv[f], *mesh.edge_vertices(e)}
+    mesh.flip(e, check=False)
+    changed = V_INSERTED | V_MOVED
+    movable = [v for v in quad if mesh.vflag[v] & changed and not mesh.vflag[v] & _NOT_FREE]
+    moved = smooth_vertices(mesh, movable, threshold=target) if movable else []
+    cells = {e // 3, f // 3} | {s for v in moved for s in mesh.star(v)}
+    return _Trial([], [], sorted(cells))
 
 
 def _refine_trial(mesh: TriMesh, t: int, target: float, _floor: float, budget: int):
@@ -202,7 +242,6 @@ def _removal_trial(mesh: TriMesh, v: int, floor: float, budget: int):
         made = remove_vertex(mesh, v)
     except CurveInsertError:  # the kernel refused: this trial is void
         return None
-    mesh.vflag[v] &= ~V_MOVED  # removed, not moved: the stitching must not place it
     res = refine(mesh, made, min_angle=floor, max_points=min(POINTS_PER_TRIAL, budget))
     cells = sorted({s for s in made if mesh.alive[s]} | set(res.created_triangles))
     return _Trial(res.new_vertices, [v], cells)
@@ -213,12 +252,3 @@ def _better(mesh: TriMesh, t: int, key, worst: float, made: _Trial) -> bool:
     if mesh.alive[t] and mesh.tri(t) == key and tri_min_angle(mesh, t) <= worst + _GAIN:
         return False
     return all(tri_min_angle(mesh, s) > worst + _GAIN for s in made.cells if mesh.alive[s])
-
-
-def _snapshot(mesh: TriMesh) -> dict:
-    return {k: list(v) for k, v in vars(mesh).items() if isinstance(v, list)}
-
-
-def _restore(mesh: TriMesh, saved: dict) -> None:
-    for k, v in saved.items():
-        setattr(mesh, k, v)

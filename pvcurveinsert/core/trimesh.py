@@ -1176,6 +1176,27 @@ class TriMesh:
         return out
 
     # ------------------------------------------------------------ checking
+    def snapshot(self) -> dict:
+        """A copy of every table, for :meth:`restore` (a trial that may be undone).
+
+        The tables are plain lists: the copy costs a few list copies of the mesh.
+
+        Examples
+        --------
+        >>> m = TriMesh([[0, 0], [1, 0], [0, 1]], [[0, 1, 2]])
+        >>> saved = m.snapshot()
+        >>> m.set_point(1, 2.0, 0.0)
+        >>> m.restore(saved)
+        >>> m.point(1)
+        (1.0, 0.0)
+        """
+        return {k: list(v) for k, v in vars(self).items() if isinstance(v, list)}
+
+    def restore(self, saved: dict) -> None:
+        """Put back the tables of a :meth:`snapshot` of this mesh."""
+        for k, v in saved.items():
+            setattr(self, k, v)
+
     def check_invariants(self) -> None:
         """Raise :class:`InternalError` if the structure is inconsistent.
 
