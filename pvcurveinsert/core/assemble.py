@@ -193,7 +193,7 @@ def assemble(
     local_to_out[:nbv] = np.where(band_kept, prow.position(band.vertices), -1)
     local_to_out[new_local] = prow.new
     # (smoothing never moves a removed vertex: the removal came first)
-    moved_local = np.flatnonzero(flags[:nbv] & V_MOVED)
+    moved_local = np.flatnonzero((flags[:nbv] & (V_MOVED | V_REMOVED)) == V_MOVED)  # not gone
     moved_out = local_to_out[moved_local]
 
     out_points = prow.take(np.asarray(points, dtype=np.float64))
@@ -338,7 +338,7 @@ def assemble(
         "Inserted": len(curve_vertices),
         "ReusedVertices": int(np.count_nonzero(curve_vertices < nbv)),
         "Smoothed": n_moved,
-        "RefinementPoints": int(np.count_nonzero(flags & V_REFINED)),
+        "RefinementPoints": int(np.count_nonzero((flags & (V_REFINED | V_REMOVED)) == V_REFINED)),
         "FinalVertices": len(out_points),
         "FinalMinAngle": _final_min_angle(
             min_ang, input_min, initial_min, changed, new_min, touched_min

@@ -28,12 +28,15 @@ from .assemble import StitchInput, assemble
 from .band import Band, build_band, curve_cells, curve_tube
 from .clip import Domain, vertices_on_curve
 from .closeapproach import band_walls, close_approach_caps
+from .crossings import shell_crossings
 from .curve import Curve
+from .diagnose import quality_message
 from .equidistribute import place_curve_points
 from .errors import BandTooSmallError, CurveInsertError, InvalidCurveError, QualityWarning
 from .insert import check_chain, insert_curve_points
 from .lengthscale import LengthScaleField
 from .options import Options
+from .polish import poor_cells, raise_minimum
 from .predicates import orient2d
 from .prepare import (
     CheckedMesh,
@@ -350,10 +353,13 @@ def refinement(state: BandState) -> None:
     """Circumcentre refinement of the cells below ``min_angle``, seeded by the changed cells."""
     if not state.options.refine:
         return  # refinement off: no quality promise, no warning
+    chains = [v for run_ in state.curves for v in run_.chain]
+    state.refined.extend(shell_crossings(state.mesh, chains, state.options.min_angle))
     seeds = set(modified_triangles(state.mesh).tolist())
     for v in state.moved:
         seeds.update(state.mesh.star(v))
-    state.left_over = list(_refine_once(state, seeds).unresolved_triangles)
+    _refine_once(state, seeds)
+    state.left_over = list(state.unresolved)  # after polishing: ids of live cells
 
 
 def smooth_left_over(state: BandState) -> None:
@@ -562,12 +568,8 @@ def run(
         if progress is not None:
             progress(1.0, "done")
         if state.unresolved:  # after the last progress call: a bar is closed by then
-            worst = min(tri_min_angle(state.mesh, t) for t in state.unresolved)
-            msg = (
-                f"{len(state.unresolved)} cell(s) near the curve stay below min_angle="
-                f"{options.min_angle:g} degrees (smallest angle now {worst:.2f}); the curve's own "
-                "geometry (sharp corners, features smaller than the mesh) prevents better"
-            )
+            capped = len(state.refined) >= options.max_refinement_points
+            msg = quality_message(state.mesh, state.unresolved, options.min_angle, capped)
             warnings.warn(msg, QualityWarning, stacklevel=2)
         return result
     msg = (
@@ -713,5 +715,21 @@ def _refine_once(state: BandState, seeds):
         split_slivers=True,  # curve points kept a hair from the boundary (issue 17)
     )
     state.refined.extend(res.new_vertices)
-    state.unresolved = [t for t in res.unresolved_triangles if state.mesh.alive[t]]
+    if state.input_min_angle > state.options.min_angle:  # keep the input's quality too
+        polished = raise_minimum(
+            state.mesh,
+            state.input_min_angle,
+            floor=state.options.min_angle,
+            max_points=max(0, state.options.max_refinement_points - len(state.refined)),
+        )
+        state.refined.extend(polished.new_vertices)
+    state.unresolved = _still_bad(state, res.unresolved_triangles)
     return res
+
+
+def _still_bad(state: BandState, cells) -> list[int]:
+    """The live cells below min_angle: of ``cells`` (the refinement's unresolved ones)
+    and of those new or with a moved vertex (polishing replaces cells)."""
+    mesh, floor = state.mesh, state.options.min_angle
+    bad = [t for t in cells if mesh.alive[t] and tri_min_angle(mesh, t) < floor]
+    return sorted(set(bad) | {t for t, _ in poor_cells(mesh, floor)})
