@@ -195,13 +195,6 @@ def test_vtk_formats_keep_the_mesh_as_it_is(two_runs, tmp_path):
     np.testing.assert_array_equal(back.cell_data["Region"], out.cell_data["Region"])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=pvcurveinsert.CurveInsertError,
-    reason="issue 13: on this float32 plane the crossing of the new line with the kept line "
-    "is found 1.6e-9 off the kept edge, so the edge is not split there and recovery stops "
-    "with 'crosses a curve edge' (a clear error, not a silent break)",
-)
 def test_a_vtk_file_read_back_takes_a_crossing_insertion(two_runs, tmp_path):
     _, out, _ = two_runs
     export.write(tmp_path / "r.vtu", out)

@@ -29,6 +29,7 @@ from .curve import Curve
 from .curveinput import as_curve_list
 from .errors import InvalidCurveError, InvalidMeshError
 from .network import find_intersections
+from .predicates import orient2d
 
 EMPTY = np.zeros((0, 3), dtype=np.int64)
 
@@ -291,17 +292,140 @@ def kept_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[
         plo, phi = pts.min(axis=0), pts.max(axis=0)
         if (phi >= lo).all() and (plo <= hi).all():
             closed = len(pts) > 3 and bool((pts[0] == pts[-1]).all())
-            kept.append((cid, Curve(pts, kind="polyline", closed=closed)))
+            kept.append((cid, Curve(pts, kind="polyline", closed=closed), pts))
     if not kept:
         return out
     for k, c in enumerate(curves):
         try:
-            net = find_intersections([c] + [kc for _, kc in kept])
+            net = find_intersections([c] + [kc for _, kc, _ in kept])
         except InvalidCurveError as exc:
-            ids = ", ".join(f"{i + 1} is kept interface {c}" for i, (c, _) in enumerate(kept))
+            ids = ", ".join(f"{i + 1} is kept interface {c}" for i, (c, _, _) in enumerate(kept))
             msg = f"curve {k} against the kept interfaces (here curve 0 is it, {ids}): {exc}"
             raise InvalidCurveError(msg) from None
         for j in net.junctions:
             if 0 in j.curves and any(i > 0 for i in j.curves):
-                out[k].append((float(j.s[j.curves.index(0)]), (float(j.xy[0]), float(j.xy[1]))))
+                s = float(j.s[j.curves.index(0)])
+                pts = kept[next(i for i in j.curves if i > 0) - 1][2]  # as the mesh has it
+                out[k].append(onto_kept_edge(c, s, np.asarray(j.xy, dtype=np.float64), pts, net.tol))
     return out
+
+
+# Bisection steps of a crossing against a kept edge (adjacent floats are reached
+# long before), and how often the bracket may grow when it has no sign change.
+_MAX_BISECT = 200
+_MAX_GROW = 8
+
+
+def onto_kept_edge(curve, s: float, p: np.ndarray, pts: np.ndarray, tol: float) -> tuple:
+    """The meeting point ``p`` (at arc length ``s`` of ``curve``) refined onto the
+    kept chain ``pts`` as the mesh stores it: ``(s, (x, y))``.
+
+    The meeting points are found against each kept chain fitted as a
+    polyline, which drops the points where it does not turn (a line stored in
+    float32 kinks by rounding at every vertex), and a spline's crossing is
+    Newton's, within the network tolerance: either may be off the kept edge
+    by far more than rounding, and the edge would not be split there.  A
+    point that is a kept vertex, or within rounding of the line of its
+    nearest kept edge, is kept as it is (a polyline's crossing: exact,
+    rounded once).  Otherwise the sign of the exact orientation of the curve
+    point against a nearby kept edge is bisected to adjacent arc lengths (as
+    :func:`.clip.crossings_at` does for the boundary): the point is then the
+    curve's own and within rounding of that edge, which is split there.
+
+    Examples
+    --------
+    >>> c = Curve([[0.1, 0.0], [0.3, 1.0]])
+    >>> kept = np.array([[0.0, 0.5], [1.0, 0.51]])
+    >>> s, (x, y) = onto_kept_edge(c, 0.5, np.array([0.2, 0.5]), kept, 1e-3)
+    >>> abs((x - 0.0) * 0.01 - (y - 0.5) * 1.0) < 1e-15
+    True
+    """
+    pts = np.asarray(pts, dtype=np.float64)
+    at = (float(p[0]), float(p[1]))
+    if len(pts) < 2 or ((pts[:, 0] == p[0]) & (pts[:, 1] == p[1])).any():
+        return s, at
+    near = _nearest_segments(pts, p, 3)
+    a, b = pts[near[0]], pts[near[0] + 1]
+    if _dist(a, b, p) <= _ON_EDGE_ULPS * _EPS * max(abs(at[0]), abs(at[1]), 1e-300):
+        return s, at
+    h = max(tol, 1e-15 * curve.length)
+    for k in near.tolist():
+        a, b = pts[k], pts[k + 1]
+        got = _bisected(curve, s, a, b, h)
+        if got is not None and _within(a, b, got[1]):
+            return got
+    return s, at
+
+
+# A meeting point this many ulps (of its coordinates' magnitude) of a kept edge's
+# line is on it; the insertion splits the edge within 64 (pipeline._ON_KEPT_ULPS).
+_ON_EDGE_ULPS = 16.0
+_EPS = 2.0**-52
+
+
+def _bisected(curve, s: float, a: np.ndarray, b: np.ndarray, h: float):
+    """``(s, (x, y))`` where the curve crosses the line ``a``-``b`` near ``s``,
+    bisected to adjacent arc lengths (None when it does not cross close by)."""
+    lo, hi = _sign_bracket(curve, s, a, b, h)
+    if lo is None:
+        return None
+    o_lo = _side(curve, lo, a, b)
+    for _ in range(_MAX_BISECT):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        o = _side(curve, mid, a, b)
+        if o == 0:
+            lo = hi = mid
+            break
+        if o == o_lo:
+            lo = mid
+        else:
+            hi = mid
+    q_lo, q_hi = curve.xy(np.array([lo, hi]))
+    s_best, q = (lo, q_lo) if _dist(a, b, q_lo) <= _dist(a, b, q_hi) else (hi, q_hi)
+    return float(s_best), (float(q[0]), float(q[1]))
+
+
+def _within(a: np.ndarray, b: np.ndarray, q) -> bool:
+    """Whether ``q`` projects strictly inside the segment ``a``-``b``."""
+    d = b - a
+    t = float(np.dot(np.asarray(q) - a, d) / np.dot(d, d))
+    return 0.0 < t < 1.0
+
+
+def _nearest_segments(pts: np.ndarray, p: np.ndarray, k: int) -> np.ndarray:
+    """Indices of the (up to) ``k`` segments of the polyline ``pts`` nearest to ``p``."""
+    a, b = pts[:-1], pts[1:]
+    d = b - a
+    t = np.clip(np.sum((p - a) * d, axis=1) / np.maximum(np.sum(d * d, axis=1), 1e-300), 0, 1)
+    dist = np.hypot(*(a + t[:, None] * d - p).T)
+    return np.argsort(dist, kind="stable")[:k]
+
+
+def _side(curve, s: float, a: np.ndarray, b: np.ndarray) -> int:
+    q = curve.xy(np.array([s]))[0]
+    return orient2d(a[0], a[1], b[0], b[1], q[0], q[1])
+
+
+def _dist(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> float:
+    d = b - a
+    return abs(float(d[0] * (q[1] - a[1]) - d[1] * (q[0] - a[0]))) / float(np.hypot(*d))
+
+
+def _sign_bracket(curve, s: float, a, b, h: float):
+    """Arc lengths ``lo``, ``hi`` round ``s`` at which the curve is on either side
+    of the line ``a``-``b`` (``(None, None)`` when none is found close by)."""
+    for _ in range(_MAX_GROW):
+        lo, hi = s - h, s + h
+        if not curve.closed:
+            lo, hi = max(lo, 0.0), min(hi, curve.length)
+        o_lo, o_hi = _side(curve, lo, a, b), _side(curve, hi, a, b)
+        if o_lo == 0:
+            return lo, lo
+        if o_hi == 0:
+            return hi, hi
+        if o_lo != o_hi:
+            return lo, hi
+        h *= 4.0
+    return None, None
