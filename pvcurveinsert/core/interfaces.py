@@ -306,7 +306,8 @@ def kept_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[
             if 0 in j.curves and any(i > 0 for i in j.curves):
                 s = float(j.s[j.curves.index(0)])
                 pts = kept[next(i for i in j.curves if i > 0) - 1][2]  # as the mesh has it
-                out[k].append(onto_kept_edge(c, s, np.asarray(j.xy, dtype=np.float64), pts, net.tol))
+                p = np.asarray(j.xy, dtype=np.float64)
+                out[k].append(onto_kept_edge(c, s, p, pts, net.tol))
     return out
 
 
