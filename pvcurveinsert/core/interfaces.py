@@ -305,33 +305,73 @@ def kept_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[
         for j in net.junctions:
             if 0 in j.curves and any(i > 0 for i in j.curves):
                 s = float(j.s[j.curves.index(0)])
-                pts = kept[next(i for i in j.curves if i > 0) - 1][2]  # as the mesh has it
+                cid, _, pts = kept[next(i for i in j.curves if i > 0) - 1]  # as the mesh has it
                 p = np.asarray(j.xy, dtype=np.float64)
-                out[k].append(onto_kept_edge(c, s, p, pts, net.tol))
+                out[k].append((*onto_kept_edge(c, s, p, pts, net.tol, (k, cid)), cid))
+        out[k] = _with_midpoints(c, out[k])
     return out
+
+
+def _with_midpoints(curve, meets: list) -> list:
+    """``(s, xy)`` of the meetings, and a curve point halfway between two meetings
+    in a row with the same kept interface: the chord between them would run
+    along that interface (two crossings closer than the spacing), an edge of
+    both and no longer a separate curve."""
+    meets = sorted(meets)
+    out = [(s, xy) for s, xy, _ in meets]
+    pairs = list(zip(meets[:-1], meets[1:], strict=True))
+    if curve.closed and len(meets) > 1:
+        last, first = meets[-1], meets[0]
+        pairs.append((last, (first[0] + curve.length, first[1], first[2])))
+    for (s0, _, c0), (s1, _, c1) in pairs:
+        if c0 == c1 and s1 > s0:
+            mid = 0.5 * (s0 + s1)
+            if curve.closed:
+                mid %= curve.length
+            q = curve.xy(np.array([mid]))[0]
+            out.append((float(mid), (float(q[0]), float(q[1]))))
+    return sorted(out)
 
 
 # Bisection steps of a crossing against a kept edge (adjacent floats are reached
 # long before), and how often the bracket may grow when it has no sign change.
 _MAX_BISECT = 200
 _MAX_GROW = 8
+# A meeting point this many ulps (of its coordinates' magnitude) from a kept edge's
+# line is on it (the insertion splits the edge within 64: pipeline._ON_KEPT_ULPS);
+# as far from a kept vertex, it is that vertex (check_result: on the curve to 16).
+_ON_EDGE_ULPS = 16.0
+_AT_VERTEX_ULPS = 8.0
+_EPS = 2.0**-52
 
 
-def onto_kept_edge(curve, s: float, p: np.ndarray, pts: np.ndarray, tol: float) -> tuple:
+def onto_kept_edge(curve, s: float, p, pts, tol: float, names=(0, 0)) -> tuple:
     """The meeting point ``p`` (at arc length ``s`` of ``curve``) refined onto the
     kept chain ``pts`` as the mesh stores it: ``(s, (x, y))``.
 
     The meeting points are found against each kept chain fitted as a
     polyline, which drops the points where it does not turn (a line stored in
     float32 kinks by rounding at every vertex), and a spline's crossing is
-    Newton's, within the network tolerance: either may be off the kept edge
-    by far more than rounding, and the edge would not be split there.  A
-    point that is a kept vertex, or within rounding of the line of its
-    nearest kept edge, is kept as it is (a polyline's crossing: exact,
-    rounded once).  Otherwise the sign of the exact orientation of the curve
-    point against a nearby kept edge is bisected to adjacent arc lengths (as
-    :func:`.clip.crossings_at` does for the boundary): the point is then the
-    curve's own and within rounding of that edge, which is split there.
+    Newton's, within the network tolerance ``tol``: either may be off the kept
+    edge by far more than rounding, and the edge would not be split there.
+
+    * At a kept vertex (within ``tol``), the point is that vertex, if the
+      curve passes through it to rounding.
+    * Within rounding of the line of its nearest kept edge, the point is kept
+      as it is (a polyline's crossing: exact, rounded once).
+    * Otherwise, inside the curve, the sign of the exact orientation of the
+      curve point against a nearby kept edge is bisected to adjacent arc
+      lengths (as :func:`.clip.crossings_at` does for the boundary): the point
+      is then the curve's own and within rounding of that edge, which is
+      split there.
+
+    Raises
+    ------
+    InvalidCurveError
+        The curve ends, or passes a kept vertex, closer to the kept interface
+        than ``tol`` but not on it to rounding: no vertex can be on both, and
+        two so close would make cells of no area.  ``names`` (curve index,
+        kept curve id) name the two in the message.
 
     Examples
     --------
@@ -342,26 +382,47 @@ def onto_kept_edge(curve, s: float, p: np.ndarray, pts: np.ndarray, tol: float) 
     True
     """
     pts = np.asarray(pts, dtype=np.float64)
+    p = np.asarray(p, dtype=np.float64)
     at = (float(p[0]), float(p[1]))
-    if len(pts) < 2 or ((pts[:, 0] == p[0]) & (pts[:, 1] == p[1])).any():
+    if len(pts) < 2:
         return s, at
+    own = curve.xy(np.array([s]))[0]  # the curve's own point there
+    ulp = _EPS * max(float(np.abs(p).max()), float(np.abs(own).max()), 1e-300)
+    dv = np.hypot(pts[:, 0] - p[0], pts[:, 1] - p[1])
+    iv = int(np.argmin(dv))
+    if dv[iv] <= tol:  # the meeting is at a kept vertex
+        v = pts[iv]
+        gap = float(np.hypot(*(own - v)))
+        if gap <= _AT_VERTEX_ULPS * ulp:
+            return s, (float(v[0]), float(v[1]))
+        _refuse_near(curve, s, names, gap, v, "its vertex")
     near = _nearest_segments(pts, p, 3)
     a, b = pts[near[0]], pts[near[0] + 1]
-    if _dist(a, b, p) <= _ON_EDGE_ULPS * _EPS * max(abs(at[0]), abs(at[1]), 1e-300):
+    if _dist(a, b, p) <= _ON_EDGE_ULPS * ulp:
         return s, at
-    h = max(tol, 1e-15 * curve.length)
-    for k in near.tolist():
-        a, b = pts[k], pts[k + 1]
-        got = _bisected(curve, s, a, b, h)
-        if got is not None and _within(a, b, got[1]):
-            return got
-    return s, at
+    if not _at_end(curve, s):
+        h = max(tol, 1e-15 * curve.length)
+        for i in near.tolist():
+            got = _bisected(curve, s, pts[i], pts[i + 1], h)
+            if got is not None and _within(pts[i], pts[i + 1], got[1]):
+                return got
+    _refuse_near(curve, s, names, _dist(a, b, own), own, "its edge")
+    return s, at  # not reached
 
 
-# A meeting point this many ulps (of its coordinates' magnitude) of a kept edge's
-# line is on it; the insertion splits the edge within 64 (pipeline._ON_KEPT_ULPS).
-_ON_EDGE_ULPS = 16.0
-_EPS = 2.0**-52
+def _at_end(curve, s: float) -> bool:
+    return not curve.closed and (s <= 0.0 or s >= curve.length)
+
+
+def _refuse_near(curve, s: float, names, gap: float, where, what: str) -> None:
+    k, cid = names
+    verb = "ends" if _at_end(curve, s) else "passes"
+    msg = (
+        f"curve {k} {verb} {gap:.3g} from the kept interface {cid} near ({where[0]:.10g}, "
+        f"{where[1]:.10g}) ({what}): too close to be apart, yet not on it to rounding, so no "
+        "vertex can be on both; put the curve's point on the interface, or move it away"
+    )
+    raise InvalidCurveError(msg)
 
 
 def _bisected(curve, s: float, a: np.ndarray, b: np.ndarray, h: float):
