@@ -238,7 +238,29 @@ def recover(state: BandState) -> None:
     for k, run_ in enumerate(state.curves):
         _refuse_kept_overlap(state, k, run_.chain)
     for k, run_ in enumerate(state.curves):
-        run_.chain = recover_chain(state.mesh, run_.chain, curve_id=state.first_id + k)
+        try:
+            run_.chain = recover_chain(state.mesh, run_.chain, curve_id=state.first_id + k)
+        except CurveInsertError as exc:
+            _refuse_kept_crossed(state, k, exc)
+            raise
+
+
+def _refuse_kept_crossed(state: BandState, k: int, exc: CurveInsertError) -> None:
+    """Recovery met a kept interface edge across a new curve segment: the curve
+    runs closer to that interface than its point spacing (or touches it at a
+    shallow angle) -- the caller's to fix, said as such."""
+    mesh, e = state.mesh, getattr(exc, "crossed_edge", -1)
+    if type(exc) is not CurveInsertError or e < 0 or not mesh.cons[e] & CURVE:
+        return
+    cid = int(mesh.ecurve[e])
+    if not 0 <= cid < state.first_id:
+        return
+    msg = (
+        f"curve {k} comes closer to the kept interface {cid} than its point spacing there, "
+        f"without crossing it at a vertex ({exc}): move the curve away from the interface, "
+        "make it cross at a clear angle, or use a smaller length_scale_factor"
+    )
+    raise InvalidCurveError(msg) from None
 
 
 def swap(state: BandState) -> None:

@@ -321,4 +321,6 @@ def _fail_crosses(mesh: TriMesh, a: int, b: int, e: int) -> None:
         msg += "; the curve passes the domain boundary closer than its point spacing there"
     if c & RIM:
         raise BandTooSmallError(msg)  # the pipeline retries on a wider band
-    raise CurveInsertError(msg)
+    err = CurveInsertError(msg)
+    err.crossed_edge = e  # for the pipeline to name a kept interface crossed
+    raise err
