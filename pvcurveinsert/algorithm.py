@@ -29,7 +29,7 @@ from vtkmodules.vtkCommonDataModel import (
 )
 from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm, vtkStreamingDemandDrivenPipeline
 
-from .core.errors import CurveInsertError, InternalError, InvalidOptionError
+from .core.errors import CurveInsertError, InternalError
 from .core.options import OPTIONS, Options, OptionSpec
 from .parallel import Comm, global_controller, insert_curve_mpi
 from .vtkio import insert_curve_vtk, mesh_state
@@ -210,13 +210,7 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
         self._progress_floor = 0.0
         controller = _distributed(outInfo.GetInformationObject(0))
         if controller is not None:  # pvbatch/pvserver under MPI: every rank is here
-            if constraints is not None:
-                msg = (
-                    "the Constraints input is not supported under MPI yet: run the filter "
-                    "on one process (or insert without constraints)"
-                )
-                return self._fail(InvalidOptionError(msg))
-            return self._request_data_mpi(Comm(controller), mesh, curve, outputs)
+            return self._request_data_mpi(Comm(controller), mesh, curve, outputs, constraints)
         state = mesh_state(mesh)
         if self._checked is not None and self._checked[0] != state:
             self._checked = None  # another or a modified mesh: let the old checks go
@@ -256,7 +250,7 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
             self._report(vtkCommand.ErrorEvent, f"{type(exc).__name__}: {exc}\n{detail}")
         return 0
 
-    def _request_data_mpi(self, comm: Comm, mesh, curve, outputs) -> int:
+    def _request_data_mpi(self, comm: Comm, mesh, curve, outputs, constraints=None) -> int:
         """RequestData on one MPI rank (see :mod:`pvcurveinsert.parallel`).
 
         Every rank gets the same outcome: its share of the outputs, or the same
@@ -265,7 +259,9 @@ class CurveInsertFilter(VTKPythonAlgorithmBase):
         try:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                *produced, result = insert_curve_mpi(comm, mesh, curve, self.GetOptions())
+                *produced, result = insert_curve_mpi(
+                    comm, mesh, curve, self.GetOptions(), constraints
+                )
         except Exception as exc:  # the same class and message on every rank
             return self._fail(exc)
         self._forward(caught)

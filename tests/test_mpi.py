@@ -74,7 +74,7 @@ class ThreadComm:
         return pickle.loads(self.hub["queues"][(source, self.rank)].get(timeout=20))
 
 
-def run_ranks(pieces, curves, options=None):
+def run_ranks(pieces, curves, options=None, constraints=None):
     """``insert_curve_mpi`` on one thread per piece; per rank (outputs, result) or the error."""
     size = len(pieces)
     hub = {
@@ -88,7 +88,10 @@ def run_ranks(pieces, curves, options=None):
     def work(rank):
         try:
             comm = ThreadComm(hub, rank)
-            out[rank] = insert_curve_mpi(comm, pieces[rank], curves[rank], options or Options())
+            kept = constraints[rank] if constraints is not None else None
+            out[rank] = insert_curve_mpi(
+                comm, pieces[rank], curves[rank], options or Options(), kept
+            )
         except Exception as exc:  # noqa: BLE001 - returned for the test to look at
             out[rank] = exc
 
@@ -861,3 +864,128 @@ def test_an_empty_piece_beside_pieces_with_cell_arrays(medium):
     outs = check_case(pieces, [None, curve_polydata(ring), None], ring, previous_max=8)
     assert outs[2][0].GetNumberOfCells() == 0
     assert vtk_to_numpy(outs[2][0].GetCellData().GetArray(names.REGION)).dtype == np.int32
+
+
+# --------------------------------------------------------------------------- kept interfaces
+
+
+def with_record(pieces_out):
+    """The appended outputs of an MPI run with the pieces' CurveEdges as one record of
+    the appended mesh (matched by coordinates): the serial input a second run must match."""
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+
+    mesh = appended(pieces_out)
+    pts = as_arrays(mesh)[0]
+    where = {tuple(p[:2].tolist()): i for i, p in enumerate(pts)}
+    rows = []
+    for o in pieces_out:
+        table = field_table(o, names.CURVE_EDGES)
+        if table is None or o.GetNumberOfCells() == 0:
+            continue
+        opts = as_arrays(o)[0]
+        for a, b, c in table.tolist():
+            rows.append((where[tuple(opts[a, :2].tolist())], where[tuple(opts[b, :2].tolist())], c))
+    rows = sorted(set(rows), key=lambda r: (r[2], r[0], r[1]))
+    arr = numpy_to_vtk(np.array(rows, dtype=np.int64), deep=True)
+    arr.SetName(names.CURVE_EDGES)
+    mesh.GetFieldData().AddArray(arr)
+    return mesh
+
+
+def edges_by_coordinates(datasets) -> dict:
+    """{curve id: set of undirected edges as coordinate pairs} over the pieces' records."""
+    out: dict = {}
+    for ds in datasets:
+        table = field_table(ds, names.CURVE_EDGES)
+        if table is None or ds.GetNumberOfCells() == 0:
+            continue
+        pts = as_arrays(ds)[0]
+        for a, b, c in table.tolist():
+            e = frozenset((tuple(pts[a, :2].tolist()), tuple(pts[b, :2].tolist())))
+            out.setdefault(c, set()).add(e)
+    return out
+
+
+def test_a_second_run_on_the_pieces_keeps_their_recorded_interfaces(medium):
+    """Issue 13: each piece's CurveEdges (an earlier MPI run's) is kept under MPI as in
+    serial: a line crossing the earlier circle splits it at one shared vertex per
+    crossing, the circle's other edges stay, the line (inside the domain) is curve 1,
+    and the regions (3) and the record are those of the serial run on the appended
+    pieces."""
+    pieces = split(medium, labels_by_x(medium, [0.35, 0.65]))
+    ring = circle_points((0.5, 0.5), 0.3)
+    first = run_ranks(pieces, [curve_polydata(ring), None, None])
+    assert not any(isinstance(o, Exception) for o in first), first
+    step1 = [o[0] for o in first]
+    line = np.array([[0.1, 0.45, 0.0], [0.9, 0.52, 0.0]])
+    second = run_ranks(step1, [None, curve_polydata(line), None])
+    assert not any(isinstance(o, Exception) for o in second), second
+    step2 = [o[0] for o in second]
+    before, after = edges_by_coordinates(step1), edges_by_coordinates(step2)
+    assert sorted(after) == [0, 1]
+    lost = before[0] - after[0]
+    assert len(lost) == 2, "each of the two crossings splits one circle edge"
+    kept_points = {p for e in after[0] for p in e}
+    assert {p for e in before[0] for p in e} <= kept_points
+    assert len(kept_points & {p for e in after[1] for p in e}) == 2
+    serial = insert_curve_vtk(with_record(step1), curve_polydata(line), Options())
+    assert edges_by_coordinates([serial[0]]) == after
+    assert regions_by_coordinates(step2) == regions_by_coordinates([serial[0]])
+    assert len(set(regions_by_coordinates(step2).values())) == 3  # the disc cut in two
+
+
+def test_constraints_under_mpi_are_kept_and_a_bad_one_is_an_error_everywhere(medium):
+    """The Constraints input on one rank: its segments, edges of any piece, are kept
+    (curve id 0, the new curve 1) as in serial; a segment that is an edge of no piece
+    is the same clear error on every rank."""
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    mesh = appended(pieces)
+    pts, tris, _, _ = mesh_to_arrays(mesh)
+    # a chain of mesh edges across the piece boundary: the edges nearest y = 0.5
+    row = _edge_path(pts, tris, 0.5)
+    constraint = curve_polydata(row)
+    line = np.array([[0.5, 0.2, 0.0], [0.52, 0.8, 0.0]])
+    outs = run_ranks(pieces, [curve_polydata(line), None], constraints=[constraint, None])
+    assert not any(isinstance(o, Exception) for o in outs), outs
+    got = edges_by_coordinates([o[0] for o in outs])
+    serial = insert_curve_vtk(mesh, curve_polydata(line), Options(), constraints=constraint)
+    assert got == edges_by_coordinates([serial[0]])
+    assert sorted(got) == [0, 1]
+    assert regions_by_coordinates([o[0] for o in outs]) == regions_by_coordinates([serial[0]])
+    bad = curve_polydata(np.array([pts[tris[0, 0]], pts[tris[-1, 0]]]))
+    outs = run_ranks(pieces, [curve_polydata(line), None], constraints=[None, bad])
+    assert all(isinstance(o, errors.InvalidCurveError) for o in outs), outs
+    assert "constraint 0, segment 0" in str(outs[0]) and "any MPI rank" in str(outs[0])
+
+
+def _edge_path(pts, tris, y):
+    """Mesh points along a path of edges from the left side to the right near height y."""
+    import heapq
+
+    xy = pts[:, :2]
+    adj: dict = {}
+    for t in tris.tolist():
+        for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])):
+            adj.setdefault(a, set()).add(b)
+            adj.setdefault(b, set()).add(a)
+    lo, hi = xy[:, 0].min(), xy[:, 0].max()
+    start = int(np.argmin(np.abs(xy[:, 0] - lo) + np.abs(xy[:, 1] - y)))
+    goal = int(np.argmin(np.abs(xy[:, 0] - hi) + np.abs(xy[:, 1] - y)))
+    cost = {start: 0.0}
+    prev = {}
+    heap = [(0.0, start)]
+    while heap:  # shortest path, each edge weighted by its length and its distance to y
+        d, v = heapq.heappop(heap)
+        if v == goal:
+            break
+        if d > cost[v]:
+            continue
+        for w in adj[v]:
+            nd = d + float(np.hypot(*(xy[w] - xy[v]))) + 4.0 * abs(xy[w, 1] - y)
+            if nd < cost.get(w, np.inf):
+                cost[w], prev[w] = nd, v
+                heapq.heappush(heap, (nd, w))
+    path = [goal]
+    while path[-1] != start:
+        path.append(prev[path[-1]])
+    return pts[path[::-1]]

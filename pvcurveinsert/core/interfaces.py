@@ -357,13 +357,15 @@ def onto_kept_edge(curve, s: float, p, pts, tol: float, names=(0, 0)) -> tuple:
 
     * At a kept vertex (within ``tol``), the point is that vertex, if the
       curve passes through it to rounding.
-    * Within rounding of the line of its nearest kept edge, the point is kept
-      as it is (a polyline's crossing: exact, rounded once).
+    * Exactly on the line of its nearest kept edge, it is kept as it is.
     * Otherwise, inside the curve, the sign of the exact orientation of the
       curve point against a nearby kept edge is bisected to adjacent arc
       lengths (as :func:`.clip.crossings_at` does for the boundary): the point
       is then the curve's own and within rounding of that edge, which is
-      split there.
+      split there.  The result depends on the curve and the edge only, not on
+      where the search started (an MPI run's band sees only pieces of the
+      kept chains, and must find the serial run's point, bit for bit).
+    * A curve's end is its own point: on the edge to rounding, or an error.
 
     Raises
     ------
@@ -398,7 +400,7 @@ def onto_kept_edge(curve, s: float, p, pts, tol: float, names=(0, 0)) -> tuple:
         _refuse_near(curve, s, names, gap, v, "its vertex")
     near = _nearest_segments(pts, p, 3)
     a, b = pts[near[0]], pts[near[0] + 1]
-    if _dist(a, b, p) <= _ON_EDGE_ULPS * ulp:
+    if orient2d(a[0], a[1], b[0], b[1], p[0], p[1]) == 0:
         return s, at
     if not _at_end(curve, s):
         h = max(tol, 1e-15 * curve.length)
@@ -406,6 +408,8 @@ def onto_kept_edge(curve, s: float, p, pts, tol: float, names=(0, 0)) -> tuple:
             got = _bisected(curve, s, pts[i], pts[i + 1], h)
             if got is not None and _within(pts[i], pts[i + 1], got[1]):
                 return got
+    if _dist(a, b, p) <= _ON_EDGE_ULPS * ulp:  # an end on the edge to rounding
+        return s, at
     _refuse_near(curve, s, names, _dist(a, b, own), own, "its edge")
     return s, at  # not reached
 

@@ -22,6 +22,7 @@ from ..vtkio import (
 )
 from .comm import Comm, _error_class, _Phases, agree
 from .gather import _band_share, _curve_samples, _engine, _longest_near_edge, _warning_class
+from .kept import constraint_found, constraint_rows, merge_rows, next_id, record_rows
 from .pieces import (
     Piece,
     _check_pieces,
@@ -37,7 +38,13 @@ _FIRST_RADIUS = 4.0
 _ATTEMPTS = 4
 
 
-def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, options: Options):
+def insert_curve_mpi(
+    comm: Comm,
+    mesh: vtkDataSet,
+    curve: vtkPolyData | None,
+    options: Options,
+    constraints: vtkPolyData | None = None,
+):
     """The parallel insertion: every rank calls it with its pieces; returns this rank's
     ``(mesh_out, annotated, curve_out, result)`` or raises the same error on every rank.
 
@@ -53,6 +60,10 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     curve : vtkPolyData or None
         This rank's curve input (may be empty: the curve is gathered from all ranks).
     options : Options
+    constraints : vtkPolyData, optional
+        This rank's Constraints input (polylines along mesh edges to keep; the
+        lines of all ranks count, a line several ranks hold once).  Each
+        piece's own interface record (field data ``CurveEdges``) is kept too.
 
     Examples
     --------
@@ -78,6 +89,7 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     curves = phase(_local_curves, curve)
     curves = phase(_unique_curves, comm.allgather(curves))
     objs = phase(make_curves, curves, options)
+    kept = _kept_rows(comm, phase, piece, mesh, constraints)
     published = comm.allgather(phase(_published_boundary, piece))
     inter = phase(_interfaces, comm, piece, published)
     ls = phase(exact_length_scale, piece, inter)
@@ -99,7 +111,7 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
         if comm.rank == gather:
             got = {r: comm.recv(r) for r in range(comm.size) if r != gather}
             got[gather] = share
-            verdict = _engine([got[r] for r in range(comm.size)], common, curves, options)
+            verdict = _engine([got[r] for r in range(comm.size)], common, curves, options, kept)
             packets = verdict.pop("packets", None)
         else:
             comm.send(share, gather)
@@ -120,7 +132,8 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
         packet = comm.recv(gather)
     phase.add("scatter", time.perf_counter() - t)
     out = phase(_assemble_rank, piece, packet, ls, options.length_scale_factor, common)
-    part = phase(_label_piece, out, verdict["curve_edges"], previous_max is not None)
+    cut = merge_rows([verdict["curve_edges"], kept])  # the kept ones outside the band too
+    part = phase(_label_piece, out, cut, previous_max is not None)
     every = comm.allgather(part["share"])
     phase(_set_regions, out, part, phase(global_ids, every, previous_max)[comm.rank])
     low = float(out[3][names.MIN_ANGLE].min()) if len(out[1]) else np.inf
@@ -134,6 +147,29 @@ def insert_curve_mpi(comm: Comm, mesh: vtkDataSet, curve: vtkPolyData | None, op
     curve_out = verdict["curve"] if comm.rank == 0 else None
     stats[names.CURVE_EDGES] = part["curve_edges"]
     return phase(_to_vtk, piece, mesh, out, stats, curve_out, time.perf_counter() - t0)
+
+
+def _kept_rows(comm: Comm, phase, piece: Piece, mesh, constraints) -> dict:
+    """The kept interfaces of all ranks as coordinate rows (see :mod:`.kept`): the
+    pieces' records, then the Constraints lines numbered after the recorded ids."""
+    recorded = merge_rows(comm.allgather(phase(record_rows, piece, mesh)))
+    lines = phase(_local_lines, constraints)
+    lines = phase(_unique_lines, comm.allgather(lines))
+    if not lines:
+        return recorded
+    found = comm.allgather(phase(constraint_found, piece, lines))
+    given = phase(constraint_rows, lines, found, next_id(recorded))
+    return merge_rows([recorded, given])
+
+
+def _local_lines(data) -> list:
+    if data is None or data.GetNumberOfPoints() == 0:
+        return []
+    return _local_curves(data)
+
+
+def _unique_lines(every: list[list]) -> list:
+    return [] if not any(every) else _unique_curves(every)
 
 
 def _input_regions(piece: Piece, common: dict):

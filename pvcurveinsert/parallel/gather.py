@@ -23,6 +23,7 @@ from ..core.options import Options
 from ..core.pipeline import run
 from ..core.prepare import CheckedMesh
 from ..core.result import InsertionResult
+from .kept import gathered_table, next_id, renumber_new
 from .pieces import Interfaces, Piece
 from .regions import PREVIOUS, curve_edge_coordinates, input_regions
 
@@ -145,8 +146,12 @@ class Gathered:
         return CheckedMesh(xy, self.z0, self.ccw, measures, self.boundary, shape, domain)
 
 
-def _engine(shares: list[dict], common: dict, curves: list, options: Options) -> dict:
+def _engine(shares: list[dict], common: dict, curves: list, options: Options, kept=None) -> dict:
     """On the gathering rank: run the engine on the gathered band and check it.
+
+    ``kept`` are the kept interfaces as coordinate rows (:mod:`.kept`): those
+    that are edges of the gathered cells are kept by the engine; its new curves
+    are numbered after all the kept ids (not only the gathered ones).
 
     ``"wider"`` when the band reached a point whose star is not all gathered
     (or an error might come from the edge of the gathered cells), ``"error"``
@@ -167,6 +172,7 @@ def _engine(shares: list[dict], common: dict, curves: list, options: Options) ->
         cell_data = dict(gat.cell_data)
         if names.REGION in cell_data:  # carried as the serial run carries it, for the ranks
             cell_data[PREVIOUS] = input_regions(cell_data)
+        table = gathered_table(np.ascontiguousarray(gat.points[:, :2]), gat.tris, kept)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             res = run(
@@ -177,7 +183,9 @@ def _engine(shares: list[dict], common: dict, curves: list, options: Options) ->
                 point_data=gat.point_data,
                 cell_data=cell_data,
                 checked=gat.checked(),
+                interfaces=table if len(table) else None,
             )
+        _renumber(res, int(table[:, 2].max()) + 1 if len(table) else 0, kept)
     except errors.CurveInsertError as exc:
         if not everything:
             return {"status": "wider"}
@@ -206,6 +214,22 @@ def _engine(shares: list[dict], common: dict, curves: list, options: Options) ->
             "cell_data": res.curve_cell_data,
         },
     }
+
+
+def _renumber(res: InsertionResult, local_first: int, kept) -> None:
+    """The new curves' ids after every kept id of all ranks (the band's run
+    numbered them after the kept ids it saw)."""
+    first = next_id(kept) if kept is not None else 0
+    if first == local_first:
+        return
+    table = res.field_data[names.CURVE_EDGES].copy()
+    table[:, 2] = renumber_new(table[:, 2], local_first, first)
+    res.field_data[names.CURVE_EDGES] = table
+    if names.CURVE_ID in res.curve_cell_data:
+        ids = res.curve_cell_data[names.CURVE_ID]
+        res.curve_cell_data[names.CURVE_ID] = renumber_new(ids, local_first, first).astype(
+            ids.dtype
+        )
 
 
 def _packets(gat: Gathered, res: InsertionResult, size: int) -> list[dict]:
