@@ -75,3 +75,14 @@ def test_make_meshes_rewrites_the_shipped_files(tmp_path, capsys):
     for name in datasets.mesh_names():
         if datasets.is_shipped(name):
             assert (tmp_path / f"{name}.vtu").exists()
+
+
+def test_interfaces_figure_keeps_every_interface_and_counts_the_regions(tmp_path, capsys):
+    """The README's Region figure: circle, then the two sides of a layer across it."""
+    module = load("interfaces_figure")
+    mesh, counts = module.run("example1-coarse")
+    assert counts == [2, 4, 7]
+    assert sorted(module.vertices_by_curve(mesh)) == [0, 1, 2]
+    assert module.main(["--out", str(tmp_path), "--mesh", "example1-coarse"]) == 0
+    assert (tmp_path / "interfaces_region.png").stat().st_size > 10_000
+    assert "7 regions" in capsys.readouterr().out
