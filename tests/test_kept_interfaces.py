@@ -319,6 +319,20 @@ def test_vtk_filter_keeps_its_constraints_input_and_the_record_of_its_input():
     assert record_xy(again)[0] == record_xy(out)[0]
     assert record_xy(again)[1] == record_xy(out)[1]
     assert f.GetNumberOfInputPorts() == 3
+    # a third, a spline across the domain and all three: each split at one shared vertex
+    h = CurveInsertFilter()
+    h.SetInputDataObject(0, again)
+    h.SetInputDataObject(1, pv.lines_from_points(np.array([[0.53, 0.0, 0], [0.56, 1.0, 0]])))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", QualityWarning)
+        h.Update()
+    third = pv.wrap(h.GetOutput())
+    rec2, rec3 = record_xy(again), record_xy(third)
+    assert sorted(rec3) == [0, 1, 2, 3]
+    for cid in (0, 1, 2):
+        assert _points(rec2[cid]) <= _points(rec3[cid])
+        assert len(_points(rec3[cid]) & _points(rec3[3])) == 1
+    assert len(np.unique(third.cell_data["Region"])) == 4
 
 
 def test_vtk_filter_reports_a_bad_constraint_and_gives_empty_outputs():

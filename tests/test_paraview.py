@@ -399,3 +399,17 @@ def test_constraints_input_is_kept_and_a_later_filter_keeps_the_record(
         assert np.array_equal(xyz[0][a[:, :2]], xyz[1][b[:, :2]])
     regions = vtk_to_numpy(first.GetCellData().GetArray("Region"))
     assert len(np.unique(regions)) == 2
+    # The third filter: a spline across the row and both lines, each crossing a vertex
+    # of both (the kept edge split there), every earlier vertex still there, unmoved.
+    third = read_dataset(report["third"])
+    e3 = vtk_to_numpy(third.GetFieldData().GetArray("CurveEdges"))
+    p3 = vtk_to_numpy(third.GetPoints().GetData())
+    new = set(e3[e3[:, 2] == 3, :2].reshape(-1).tolist())
+    for cid in (0, 1, 2):
+        was = {tuple(p) for p in xyz[1][edges[1][edges[1][:, 2] == cid][:, :2].reshape(-1)]}
+        mine = e3[e3[:, 2] == cid]
+        now = {tuple(p) for p in p3[mine[:, :2].reshape(-1)]}
+        assert was <= now and len(now - was) == 1, cid
+        assert len(set(mine[:, :2].reshape(-1).tolist()) & new) == 1, cid
+    r3 = vtk_to_numpy(third.GetCellData().GetArray("Region"))
+    assert len(np.unique(r3)) == 4  # the halves the row makes, each cut by the spline

@@ -3,8 +3,9 @@
 "Curve Insert" with its optional third input: Plane (4 x 4) + Triangulate, a
 Poly Line Source along the mesh row y = 0.5 as "Constraints", a line near it
 as the curve; then a second Curve Insert on the first's mesh output (the
-interfaces recorded in it are kept with no Constraints input).  Writes port 0
-of both to OUTDIR and OUTDIR/report.json.
+interfaces recorded in it are kept with no Constraints input), and a third on
+the second's, a spline across the domain and all three interfaces.  Writes port 0 of each to
+OUTDIR and OUTDIR/report.json.
 """
 
 import os
@@ -37,6 +38,13 @@ if report["loaded"]:
     second.Kind = "polyline"
     data = servermanager.Fetch(second, idx=0)
     report["second"] = _common.write_dataset(data, os.path.join(out_dir, "second"))
+    across = PolyLineSource()
+    across.Points = [0.55, 0.0, 0.0, 0.57, 1.0, 0.0]
+    third = CurveInsert(Mesh=second, Curve=across)  # noqa: F821
+    third.Kind = "spline"
+    data = servermanager.Fetch(third, idx=0)
+    report["third"] = _common.write_dataset(data, os.path.join(out_dir, "third"))
+    Delete(third)
     Delete(second)
     Delete(first)
 
