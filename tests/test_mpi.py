@@ -989,3 +989,40 @@ def _edge_path(pts, tris, y):
     while path[-1] != start:
         path.append(prev[path[-1]])
     return pts[path[::-1]]
+
+
+@pytest.mark.paraview
+def test_pvbatch_keeps_the_pieces_records_and_a_constraints_input(pv_env, tmp_path, medium):
+    """Real ParaView under MPI: the pieces of an earlier MPI run (each with its own
+    CurveEdges) read from a .pvtu, a line inserted with a Constraints input (a row of
+    mesh edges): every interface is kept, as the in-process ranks keep it."""
+    pieces = split(medium, labels_by_x(medium, [0.5]))
+    ring = circle_points((0.5, 0.5), 0.3)
+    first = run_ranks(pieces, [curve_polydata(ring), None])
+    assert not any(isinstance(o, Exception) for o in first), first
+    step1 = [o[0] for o in first]
+    mpi_common.write_pvtu(step1, tmp_path / "step1.pvtu")
+    pts, tris, _, _ = mesh_to_arrays(appended(step1))
+    row = _edge_path(pts, tris, 0.3)
+    line = np.array([[0.45, 0.1, 0.0], [0.6, 0.9, 0.0]])
+    (tmp_path / "row.json").write_text(json.dumps(row.tolist()))
+    (tmp_path / "line.json").write_text(json.dumps(line.tolist()))
+    cmd = [*mpirun(2), _tool("pvbatch"), "--mpi", str(SCRIPTS / "mpi_kept.py"), str(PLUGIN)]
+    cmd += [str(tmp_path), str(tmp_path / "step1.pvtu")]
+    cmd += [str(tmp_path / "row.json"), str(tmp_path / "line.json")]
+    done = subprocess.run(cmd, env=pv_env, capture_output=True, text=True, timeout=TIMEOUT)
+    assert (tmp_path / "report.json").exists(), done.stderr[-3000:]
+    assert "ERROR" not in done.stderr, done.stderr[-3000:]
+    outs = mpi_common.pieces_of(tmp_path / "port0.pvtu", 2)
+    got = edges_by_coordinates(outs)
+    assert sorted(got) == [0, 1, 2]  # the circle, the constraint, the line
+    before = edges_by_coordinates(step1)[0]
+    assert {p for e in before for p in e} <= {p for e in got[0] for p in e}
+    ref = run_ranks(
+        step1,
+        [curve_polydata(line), None],
+        Options(kind="polyline"),
+        constraints=[curve_polydata(row), None],
+    )
+    assert got == edges_by_coordinates([o[0] for o in ref])
+    assert regions_by_coordinates(outs) == regions_by_coordinates([o[0] for o in ref])

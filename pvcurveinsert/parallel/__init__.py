@@ -30,7 +30,12 @@ runs then.  The design (DESIGN.md §11):
    boundaries, with their labels, go to every rank, which joins the labels
    across matched non-interface edges and numbers the regions
    (:mod:`.regions`); each piece's ``CurveEdges`` are its own curve edges.
-6. **Errors.** Each phase ends with an exchange of every rank's error (all
+6. **Kept interfaces** (:mod:`.kept`).  Each piece's own interface record
+   (``CurveEdges``, as an earlier MPI run writes it) and the Constraints input
+   go to every rank as end coordinates; the gathering rank keeps those that are
+   edges of its band, and the rest cut the regions and stay in each piece's
+   ``CurveEdges``.  New curves are numbered after every kept id.
+7. **Errors.** Each phase ends with an exchange of every rank's error (all
    ranks take part in every collective call, failed or not); the first error
    is raised on every rank, with the rank it came from.
 
