@@ -1026,3 +1026,21 @@ def test_pvbatch_keeps_the_pieces_records_and_a_constraints_input(pv_env, tmp_pa
     )
     assert got == edges_by_coordinates([o[0] for o in ref])
     assert regions_by_coordinates(outs) == regions_by_coordinates([o[0] for o in ref])
+
+
+def test_a_whole_mesh_record_on_the_pieces_is_a_clear_error_on_every_rank(medium):
+    """A serial run's record (ids of the whole mesh) copied onto each piece cannot be
+    matched to the pieces: a clear error saying so, never a silently lost interface."""
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+
+    out = insert_curve_vtk(medium, curve_polydata(circle_points((0.5, 0.5), 0.3)), Options())[0]
+    record = field_table(out, names.CURVE_EDGES)
+    pieces = split(out, labels_by_x(out, [0.5]))
+    for piece in pieces:
+        arr = numpy_to_vtk(record.copy(), deep=True)
+        arr.SetName(names.CURVE_EDGES)
+        piece.GetFieldData().AddArray(arr)
+    line = np.array([[0.1, 0.45, 0.0], [0.9, 0.52, 0.0]])
+    outs = run_ranks(pieces, [curve_polydata(line), None])
+    assert all(isinstance(o, errors.InvalidMeshError) for o in outs), outs
+    assert all("a whole mesh's record does not survive" in str(o) for o in outs)

@@ -50,8 +50,7 @@ def record_rows(piece: Piece, mesh) -> dict:
     if ((table[:, :2] < 0) | (table[:, :2] >= n_in)).any() or (table[:, 2] < 0).any():
         msg = (
             "the input's 'CurveEdges' names a point outside this MPI rank's piece "
-            f"(0..{n_in - 1}) or a negative curve id: under MPI each piece's record must "
-            "hold that piece's own point ids (as an earlier MPI run writes it)"
+            f"(0..{n_in - 1}) or a negative curve id; {_WHOLE_MESH}"
         )
         raise errors.InvalidMeshError(msg)
     where = np.full(n_in, -1, dtype=np.int64)
@@ -59,7 +58,18 @@ def record_rows(piece: Piece, mesh) -> dict:
     ids = where[table[:, :2]]
     mine = (ids >= 0).all(axis=1)  # pairs at ghost-only points: another rank's
     local = np.column_stack([ids[mine], table[mine, 2]])
-    return _as_rows(piece, check_recorded(piece.xy, piece.tris, local))
+    try:
+        return _as_rows(piece, check_recorded(piece.xy, piece.tris, local))
+    except errors.InvalidMeshError as exc:
+        raise errors.InvalidMeshError(f"{exc}; {_WHOLE_MESH}") from None
+
+
+# Why a piece's record can fail under MPI although the mesh is unchanged.
+_WHOLE_MESH = (
+    "under MPI each piece's record must hold that piece's own point ids (as an earlier MPI "
+    "run writes it); a whole mesh's record does not survive its split into pieces: insert on "
+    "one process, or give the interfaces as the Constraints input (port 2 of the earlier run)"
+)
 
 
 def _as_rows(piece: Piece, table: np.ndarray) -> dict:
