@@ -407,3 +407,45 @@ def test_a_curve_put_onto_a_kept_edge_beside_a_crossing_is_a_clear_error():
     assert re.search(
         r"runs along the kept interface 0 from \(|crosses a curve edge \(", out.message
     )
+
+
+# ---------------------------------------------------------------------------
+# Meeting points refined onto the kept edge as the mesh stores it
+
+
+def test_a_crossing_lands_on_the_kept_edge_of_a_float32_chain():
+    """A kept line stored in float32 kinks by rounding at every vertex; fitted as a
+    polyline it loses those vertices.  The crossing is refined against the edge the
+    mesh has: within rounding of it, and the curve's own point."""
+    from pvcurveinsert.core.interfaces import kept_crossings
+    from pvcurveinsert.core.predicates import orient2d
+
+    chain = np.linspace([-0.5, 0.024166], [0.5, -0.034167], 20).astype(np.float32).astype(float)
+    table = np.column_stack([np.arange(19), np.arange(1, 20), np.zeros(19, dtype=int)])
+    curve = Curve([[0.3, -0.6], [0.32, 0.6]])
+    ((s, (x, y)),) = kept_crossings([curve], chain, table)[0]
+    k = int(np.searchsorted(chain[:, 0], x)) - 1
+    a, b = chain[k], chain[k + 1]
+    d = abs((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])) / np.hypot(*(b - a))
+    assert d <= 4 * 2.0**-52 * max(abs(x), abs(y))
+    np.testing.assert_array_equal(curve.xy([s])[0], [x, y])
+    refit = Curve(chain, kind="polyline").control_points  # what the fit keeps
+    assert len(refit) == 2 and orient2d(*refit[0], *refit[1], x, y) != 0 or d == 0
+
+
+def test_a_curve_ending_a_hair_off_a_kept_edge_is_a_clear_error():
+    from pvcurveinsert.core.interfaces import kept_crossings
+
+    xy = np.array([[0.0, 0.5], [1.0, 0.5]])
+    curve = Curve([[0.3, 0.2], [0.3, 0.5 - 1e-12]], kind="polyline")
+    with pytest.raises(InvalidCurveError, match=r"curve 0 ends .* kept interface 7"):
+        kept_crossings([curve], xy, np.array([[0, 1, 7]]))
+
+
+def test_a_spline_through_a_kept_vertex_meets_it_there():
+    from pvcurveinsert.core.interfaces import kept_crossings
+
+    xy = np.array([[0.0, 0.5], [0.4, 0.5], [1.0, 0.55]])
+    curve = Curve([[0.2, 0.1], [0.4, 0.5], [0.45, 0.9]])  # a control point on the vertex
+    ((_, p),) = kept_crossings([curve], xy, np.array([[0, 1, 0], [1, 2, 0]]))[0]
+    assert p == (0.4, 0.5)

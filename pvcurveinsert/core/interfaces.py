@@ -287,6 +287,8 @@ def kept_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[
     boxes = [c.bbox for c in curves]
     lo = np.min([b[0] for b in boxes], axis=0)
     hi = np.max([b[1] for b in boxes], axis=0)
+    pad = 1e-9 * float(np.hypot(*(hi - lo))) + 64 * 2.0**-52 * float(np.abs([lo, hi]).max())
+    lo, hi = lo - pad, hi + pad  # a chain a tolerance away still meets (network.REL_TOL)
     kept = []
     for cid, pts in kept_chains(xy, table):
         plo, phi = pts.min(axis=0), pts.max(axis=0)
@@ -339,9 +341,10 @@ _MAX_BISECT = 200
 _MAX_GROW = 8
 # A meeting point this many ulps (of its coordinates' magnitude) from a kept edge's
 # line is on it (the insertion splits the edge within 64: pipeline._ON_KEPT_ULPS);
-# as far from a kept vertex, it is that vertex (check_result: on the curve to 16).
+# as far from a kept vertex, it is that vertex (check_result: on the curve to 16 ulps
+# of the coordinates' magnitude or the curve's length, whichever is larger).
 _ON_EDGE_ULPS = 16.0
-_AT_VERTEX_ULPS = 8.0
+_AT_VERTEX_ULPS = 16.0
 _EPS = 2.0**-52
 
 
@@ -394,10 +397,10 @@ def onto_kept_edge(curve, s: float, p, pts, tol: float, names=(0, 0)) -> tuple:
     iv = int(np.argmin(dv))
     if dv[iv] <= tol:  # the meeting is at a kept vertex
         v = pts[iv]
-        gap = float(np.hypot(*(own - v)))
+        s_v, gap = _closest_near(curve, v, s, max(tol, 1e-15 * curve.length))
         if gap <= _AT_VERTEX_ULPS * ulp:
-            return s, (float(v[0]), float(v[1]))
-        _refuse_near(curve, s, names, gap, v, "its vertex")
+            return s_v, (float(v[0]), float(v[1]))
+        _refuse_near(curve, s_v, names, gap, v, "its vertex")
     near = _nearest_segments(pts, p, 3)
     a, b = pts[near[0]], pts[near[0] + 1]
     if orient2d(a[0], a[1], b[0], b[1], p[0], p[1]) == 0:
@@ -412,6 +415,23 @@ def onto_kept_edge(curve, s: float, p, pts, tol: float, names=(0, 0)) -> tuple:
         return s, at
     _refuse_near(curve, s, names, _dist(a, b, own), own, "its edge")
     return s, at  # not reached
+
+
+def _closest_near(curve, v: np.ndarray, s: float, h: float) -> tuple[float, float]:
+    """Arc length and distance of the curve's point nearest ``v`` around ``s``
+    (the meeting's own ``s`` when no nearer one is found)."""
+    gap = float(np.hypot(*(curve.xy(np.array([s]))[0] - v)))
+    lo, hi = s - 4.0 * h, s + 4.0 * h
+    if not curve.closed:
+        lo, hi = max(lo, 0.0), min(hi, curve.length)
+    if hi <= lo:
+        return s, gap
+    between = getattr(curve, "closest_between", None)  # a clipped piece has only closest
+    s_c = float((between(v[None], lo, hi) if between else curve.closest(v[None]))[0][0])
+    if not lo <= s_c <= hi:
+        return s, gap
+    d = float(np.hypot(*(curve.xy(np.array([s_c]))[0] - v)))  # the point the curve gives
+    return (s_c, d) if d < gap else (s, gap)
 
 
 def _at_end(curve, s: float) -> bool:
