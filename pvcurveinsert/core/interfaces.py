@@ -29,6 +29,7 @@ from .curve import Curve
 from .curveinput import as_curve_list
 from .errors import InvalidCurveError, InvalidMeshError
 from .network import find_intersections
+from .predicates import orient2d
 
 EMPTY = np.zeros((0, 3), dtype=np.int64)
 
@@ -286,22 +287,231 @@ def kept_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[
     boxes = [c.bbox for c in curves]
     lo = np.min([b[0] for b in boxes], axis=0)
     hi = np.max([b[1] for b in boxes], axis=0)
+    pad = 1e-9 * float(np.hypot(*(hi - lo))) + 64 * 2.0**-52 * float(np.abs([lo, hi]).max())
+    lo, hi = lo - pad, hi + pad  # a chain a tolerance away still meets (network.REL_TOL)
     kept = []
     for cid, pts in kept_chains(xy, table):
         plo, phi = pts.min(axis=0), pts.max(axis=0)
         if (phi >= lo).all() and (plo <= hi).all():
             closed = len(pts) > 3 and bool((pts[0] == pts[-1]).all())
-            kept.append((cid, Curve(pts, kind="polyline", closed=closed)))
+            kept.append((cid, Curve(pts, kind="polyline", closed=closed), pts))
     if not kept:
         return out
     for k, c in enumerate(curves):
         try:
-            net = find_intersections([c] + [kc for _, kc in kept])
+            net = find_intersections([c] + [kc for _, kc, _ in kept])
         except InvalidCurveError as exc:
-            ids = ", ".join(f"{i + 1} is kept interface {c}" for i, (c, _) in enumerate(kept))
+            ids = ", ".join(f"{i + 1} is kept interface {c}" for i, (c, _, _) in enumerate(kept))
             msg = f"curve {k} against the kept interfaces (here curve 0 is it, {ids}): {exc}"
             raise InvalidCurveError(msg) from None
         for j in net.junctions:
             if 0 in j.curves and any(i > 0 for i in j.curves):
-                out[k].append((float(j.s[j.curves.index(0)]), (float(j.xy[0]), float(j.xy[1]))))
+                s = float(j.s[j.curves.index(0)])
+                cid, _, pts = kept[next(i for i in j.curves if i > 0) - 1]  # as the mesh has it
+                p = np.asarray(j.xy, dtype=np.float64)
+                out[k].append((*onto_kept_edge(c, s, p, pts, net.tol, (k, cid)), cid))
+        out[k] = _with_midpoints(c, out[k])
     return out
+
+
+def _with_midpoints(curve, meets: list) -> list:
+    """``(s, xy)`` of the meetings, and a curve point halfway between two meetings
+    in a row with the same kept interface: the chord between them would run
+    along that interface (two crossings closer than the spacing), an edge of
+    both and no longer a separate curve."""
+    meets = sorted(meets)
+    out = [(s, xy) for s, xy, _ in meets]
+    pairs = list(zip(meets[:-1], meets[1:], strict=True))
+    if curve.closed and len(meets) > 1:
+        last, first = meets[-1], meets[0]
+        pairs.append((last, (first[0] + curve.length, first[1], first[2])))
+    for (s0, _, c0), (s1, _, c1) in pairs:
+        if c0 == c1 and s1 > s0:
+            mid = 0.5 * (s0 + s1)
+            if curve.closed:
+                mid %= curve.length
+            q = curve.xy(np.array([mid]))[0]
+            out.append((float(mid), (float(q[0]), float(q[1]))))
+    return sorted(out)
+
+
+# Bisection steps of a crossing against a kept edge (adjacent floats are reached
+# long before), and how often the bracket may grow when it has no sign change.
+_MAX_BISECT = 200
+_MAX_GROW = 8
+# A meeting point this many ulps (of its coordinates' magnitude) from a kept edge's
+# line is on it (the insertion splits the edge within 64: pipeline._ON_KEPT_ULPS);
+# as far from a kept vertex, it is that vertex (check_result: on the curve to 16 ulps
+# of the coordinates' magnitude or the curve's length, whichever is larger).
+_ON_EDGE_ULPS = 16.0
+_AT_VERTEX_ULPS = 16.0
+_EPS = 2.0**-52
+
+
+def onto_kept_edge(curve, s: float, p, pts, tol: float, names=(0, 0)) -> tuple:
+    """The meeting point ``p`` (at arc length ``s`` of ``curve``) refined onto the
+    kept chain ``pts`` as the mesh stores it: ``(s, (x, y))``.
+
+    The meeting points are found against each kept chain fitted as a
+    polyline, which drops the points where it does not turn (a line stored in
+    float32 kinks by rounding at every vertex), and a spline's crossing is
+    Newton's, within the network tolerance ``tol``: either may be off the kept
+    edge by far more than rounding, and the edge would not be split there.
+
+    * At a kept vertex (within ``tol``), the point is that vertex, if the
+      curve passes through it to rounding.
+    * Exactly on the line of its nearest kept edge, it is kept as it is.
+    * Otherwise, inside the curve, the sign of the exact orientation of the
+      curve point against a nearby kept edge is bisected to adjacent arc
+      lengths (as :func:`.clip.crossings_at` does for the boundary): the point
+      is then the curve's own and within rounding of that edge, which is
+      split there.  The result depends on the curve and the edge only, not on
+      where the search started (an MPI run's band sees only pieces of the
+      kept chains, and must find the serial run's point, bit for bit).
+    * A curve's end is its own point: on the edge to rounding, or an error.
+
+    Raises
+    ------
+    InvalidCurveError
+        The curve ends, or passes a kept vertex, closer to the kept interface
+        than ``tol`` but not on it to rounding: no vertex can be on both, and
+        two so close would make cells of no area.  ``names`` (curve index,
+        kept curve id) name the two in the message.
+
+    Examples
+    --------
+    >>> c = Curve([[0.1, 0.0], [0.3, 1.0]])
+    >>> kept = np.array([[0.0, 0.5], [1.0, 0.51]])
+    >>> s, (x, y) = onto_kept_edge(c, 0.5, np.array([0.2, 0.5]), kept, 1e-3)
+    >>> abs((x - 0.0) * 0.01 - (y - 0.5) * 1.0) < 1e-15
+    True
+    """
+    pts = np.asarray(pts, dtype=np.float64)
+    p = np.asarray(p, dtype=np.float64)
+    at = (float(p[0]), float(p[1]))
+    if len(pts) < 2:
+        return s, at
+    own = curve.xy(np.array([s]))[0]  # the curve's own point there
+    ulp = _EPS * max(float(np.abs(p).max()), float(np.abs(own).max()), 1e-300)
+    dv = np.hypot(pts[:, 0] - p[0], pts[:, 1] - p[1])
+    iv = int(np.argmin(dv))
+    if dv[iv] <= tol:  # the meeting is at a kept vertex
+        v = pts[iv]
+        s_v, gap = _closest_near(curve, v, s, max(tol, 1e-15 * curve.length))
+        if gap <= _AT_VERTEX_ULPS * ulp:
+            return s_v, (float(v[0]), float(v[1]))
+        _refuse_near(curve, s_v, names, gap, v, "its vertex")
+    near = _nearest_segments(pts, p, 3)
+    a, b = pts[near[0]], pts[near[0] + 1]
+    if orient2d(a[0], a[1], b[0], b[1], p[0], p[1]) == 0:
+        return s, at
+    if not _at_end(curve, s):
+        h = max(tol, 1e-15 * curve.length)
+        for i in near.tolist():
+            got = _bisected(curve, s, pts[i], pts[i + 1], h)
+            if got is not None and _within(pts[i], pts[i + 1], got[1]):
+                return got
+    if _dist(a, b, p) <= _ON_EDGE_ULPS * ulp:  # an end on the edge to rounding
+        return s, at
+    _refuse_near(curve, s, names, _dist(a, b, own), own, "its edge")
+    return s, at  # not reached
+
+
+def _closest_near(curve, v: np.ndarray, s: float, h: float) -> tuple[float, float]:
+    """Arc length and distance of the curve's point nearest ``v`` around ``s``
+    (the meeting's own ``s`` when no nearer one is found)."""
+    gap = float(np.hypot(*(curve.xy(np.array([s]))[0] - v)))
+    lo, hi = s - 4.0 * h, s + 4.0 * h
+    if not curve.closed:
+        lo, hi = max(lo, 0.0), min(hi, curve.length)
+    if hi <= lo:
+        return s, gap
+    between = getattr(curve, "closest_between", None)  # a clipped piece has only closest
+    s_c = float((between(v[None], lo, hi) if between else curve.closest(v[None]))[0][0])
+    if not lo <= s_c <= hi:
+        return s, gap
+    d = float(np.hypot(*(curve.xy(np.array([s_c]))[0] - v)))  # the point the curve gives
+    return (s_c, d) if d < gap else (s, gap)
+
+
+def _at_end(curve, s: float) -> bool:
+    return not curve.closed and (s <= 0.0 or s >= curve.length)
+
+
+def _refuse_near(curve, s: float, names, gap: float, where, what: str) -> None:
+    k, cid = names
+    verb = "ends" if _at_end(curve, s) else "passes"
+    msg = (
+        f"curve {k} {verb} {gap:.3g} from the kept interface {cid} near ({where[0]:.10g}, "
+        f"{where[1]:.10g}) ({what}): too close to be apart, yet not on it to rounding, so no "
+        "vertex can be on both; put the curve's point on the interface, or move it away"
+    )
+    raise InvalidCurveError(msg)
+
+
+def _bisected(curve, s: float, a: np.ndarray, b: np.ndarray, h: float):
+    """``(s, (x, y))`` where the curve crosses the line ``a``-``b`` near ``s``,
+    bisected to adjacent arc lengths (None when it does not cross close by)."""
+    lo, hi = _sign_bracket(curve, s, a, b, h)
+    if lo is None:
+        return None
+    o_lo = _side(curve, lo, a, b)
+    for _ in range(_MAX_BISECT):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        o = _side(curve, mid, a, b)
+        if o == 0:
+            lo = hi = mid
+            break
+        if o == o_lo:
+            lo = mid
+        else:
+            hi = mid
+    q_lo, q_hi = curve.xy(np.array([lo, hi]))
+    s_best, q = (lo, q_lo) if _dist(a, b, q_lo) <= _dist(a, b, q_hi) else (hi, q_hi)
+    return float(s_best), (float(q[0]), float(q[1]))
+
+
+def _within(a: np.ndarray, b: np.ndarray, q) -> bool:
+    """Whether ``q`` projects strictly inside the segment ``a``-``b``."""
+    d = b - a
+    t = float(np.dot(np.asarray(q) - a, d) / np.dot(d, d))
+    return 0.0 < t < 1.0
+
+
+def _nearest_segments(pts: np.ndarray, p: np.ndarray, k: int) -> np.ndarray:
+    """Indices of the (up to) ``k`` segments of the polyline ``pts`` nearest to ``p``."""
+    a, b = pts[:-1], pts[1:]
+    d = b - a
+    t = np.clip(np.sum((p - a) * d, axis=1) / np.maximum(np.sum(d * d, axis=1), 1e-300), 0, 1)
+    dist = np.hypot(*(a + t[:, None] * d - p).T)
+    return np.argsort(dist, kind="stable")[:k]
+
+
+def _side(curve, s: float, a: np.ndarray, b: np.ndarray) -> int:
+    q = curve.xy(np.array([s]))[0]
+    return orient2d(a[0], a[1], b[0], b[1], q[0], q[1])
+
+
+def _dist(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> float:
+    d = b - a
+    return abs(float(d[0] * (q[1] - a[1]) - d[1] * (q[0] - a[0]))) / float(np.hypot(*d))
+
+
+def _sign_bracket(curve, s: float, a, b, h: float):
+    """Arc lengths ``lo``, ``hi`` round ``s`` at which the curve is on either side
+    of the line ``a``-``b`` (``(None, None)`` when none is found close by)."""
+    for _ in range(_MAX_GROW):
+        lo, hi = s - h, s + h
+        if not curve.closed:
+            lo, hi = max(lo, 0.0), min(hi, curve.length)
+        o_lo, o_hi = _side(curve, lo, a, b), _side(curve, hi, a, b)
+        if o_lo == 0:
+            return lo, lo
+        if o_hi == 0:
+            return hi, hi
+        if o_lo != o_hi:
+            return lo, hi
+        h *= 4.0
+    return None, None
