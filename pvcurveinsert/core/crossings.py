@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 
-from .diagnose import wedge
+from .diagnose import wedge, wedge_walls
 from .predicates import orient2d
 from .swap import delaunay_swap
 from .trimesh import BOUNDARY, CURVE, RIM, V_BOUNDARY, V_INSERTED, V_REFINED, TriMesh
@@ -95,22 +95,10 @@ def _shell(mesh: TriMesh, a: int, t: int, i: int, theta: float, min_angle: float
 
 def _walls(mesh: TriMesh, t: int, i: int) -> tuple[int, int] | None:
     """(curve edge, boundary edge) bounding the wedge at vertex i of t."""
-    from .trimesh import NEXT, PREV
-
-    v = mesh.tri(t)[i]
-    found = []
-    for side in (NEXT, PREV):
-        e = 3 * t + side[i]
-        for _ in range(len(mesh.alive) + 1):
-            if mesh.cons[e] or mesh.twin[e] < 0:
-                found.append(e)
-                break
-            f = mesh.twin[e]
-            s = f // 3
-            k = mesh.tri(s).index(v)
-            e = 3 * s + (PREV[k] if f == 3 * s + NEXT[k] else NEXT[k])
-    if len(found) != 2:
+    walls = wedge_walls(mesh, t, i)
+    if walls is None:
         return None
+    found = walls[0]
     curve = [e for e in found if mesh.cons[e] & CURVE]
     bound = [e for e in found if not mesh.cons[e] & (CURVE | RIM) and mesh.cons[e] & BOUNDARY]
     if len(curve) != 1 or len(bound) != 1:

@@ -137,15 +137,13 @@ def _wedges_of(mesh: TriMesh, t: int, min_angle: float) -> list[tuple[str, int, 
     return out
 
 
-def wedge(mesh: TriMesh, t: int, i: int) -> tuple[str, float] | None:
-    """(kind, angle) of the wedge between walls at vertex i of t that holds t, or None.
-
-    None when the vertex has no two walls around t (or a band rim bounds the
-    wedge: the input's own cells are there, nothing forced by the insertion).
-    """
+def wedge_walls(mesh: TriMesh, t: int, i: int) -> tuple[list[int], list[tuple[int, int]]] | None:
+    """The two walls (constrained or outer half-edges) of the wedge at vertex i of t that
+    holds t, walking out of t through each of its two edges at the vertex, and the cells
+    passed on the way as (cell, corner at the vertex); None when the walk goes all round
+    the vertex without a wall."""
     v = mesh.tri(t)[i]
-    total = tri_angles(mesh, t)[i]
-    walls = []
+    walls, passed = [], []
     for side in (NEXT, PREV):  # out of t through each of its two edges at v
         e = 3 * t + side[i]
         for _ in range(len(mesh.alive) + 1):
@@ -157,10 +155,26 @@ def wedge(mesh: TriMesh, t: int, i: int) -> tuple[str, float] | None:
             if s == t:
                 return None  # all round v without a wall
             k = mesh.tri(s).index(v)
-            total += tri_angles(mesh, s)[k]
+            passed.append((s, k))
             e = 3 * s + (PREV[k] if f == 3 * s + NEXT[k] else NEXT[k])  # the other edge at v
         else:
             return None  # pragma: no cover - a broken fan
+    return walls, passed
+
+
+def wedge(mesh: TriMesh, t: int, i: int) -> tuple[str, float] | None:
+    """(kind, angle) of the wedge between walls at vertex i of t that holds t, or None.
+
+    None when the vertex has no two walls around t (or a band rim bounds the
+    wedge: the input's own cells are there, nothing forced by the insertion).
+    """
+    found = wedge_walls(mesh, t, i)
+    if found is None:
+        return None
+    walls, passed = found
+    total = tri_angles(mesh, t)[i]
+    for s, k in passed:  # in the walk's order, as the angles were always added
+        total += tri_angles(mesh, s)[k]
     kinds = [_wall_kind(mesh, e) for e in walls]
     if "rim" in kinds:
         return None
