@@ -259,7 +259,9 @@ def _shallow(points, triangles, curve, name: str, forced: float | None) -> dict:
             min(r["input"], MIN_ANGLE) if forced is None else min(r["input"], MIN_ANGLE, forced)
         )
         named = forced is not None and _names_crossing(r["warning"], forced)
-        r["pass"] = r["final"] >= r["target"] - 1e-9 or (named and r["final"] >= 0.5 * forced)
+        # A crossing forces cells of its own angle: reaching 99 % of it, with the
+        # warning naming it, is the target (as tests/test_quality_independent.py).
+        r["pass"] = r["final"] >= r["target"] - 1e-9 or (named and r["final"] >= 0.99 * forced)
     print(_line(r), file=sys.stderr, flush=True)
     return r
 
