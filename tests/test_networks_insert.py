@@ -191,6 +191,33 @@ def test_network_across_a_kept_interface():
     assert _regions(res) == 6
 
 
+@pytest.mark.parametrize("kind", ["polyline", "spline"])
+def test_a_network_crosses_a_kept_line_of_a_float32_mesh(kind):
+    """Two curves in one call across a kept line of a float32 mesh (PyVista's plane): each
+    meeting point is refined onto the kept edge as the mesh stores it, as for one curve
+    alone (it failed with "comes closer to the kept interface 0 than its point spacing")."""
+    plane = pv.Plane(i_resolution=20, j_resolution=20).triangulate()
+    pts = np.asarray(plane.points, dtype=np.float64)
+    tris = plane.faces.reshape(-1, 4)[:, 1:].astype(np.int64)
+    first = run(pts, tris, [np.array([[-0.5, -0.1], [0.5, 0.1]])], Options(kind="polyline"))
+    record = first.field_data["CurveEdges"]
+    out_pts = first.points.astype(np.float32).astype(np.float64)  # as the VTK output stores them
+    if kind == "polyline":
+        curves = [[[-0.1, -0.5], [0.1, 0.5]], [[0.2, -0.5], [0.25, 0.5]]]
+    else:
+        curves = [
+            [[-0.3, -0.5], [-0.1, 0.05], [0.05, 0.5]],
+            [[0.2, -0.5], [0.22, 0.0], [0.25, 0.5]],
+        ]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", QualityWarning)
+        res, objs = _insert(curves, kind, out_pts, first.triangles, interfaces=record)
+    kept = np.asarray(res.field_data["CurveEdges"]).reshape(-1, 3)
+    for k in (0, 1):  # each new chain has one vertex on the kept line, a vertex of it
+        assert len(set(_chain(res, k).tolist()) & set(kept[kept[:, 2] == 0, :2].ravel())) == 1
+    assert _regions(res) == 6
+
+
 def test_public_api_takes_a_network():
     mesh = pv.PolyData.from_regular_faces(PTS, TRIS)
     a, b = np.array([[0.1, 0.2], [0.9, 0.8]]), np.array([[0.0, 0.8], [1.0, 0.2]])

@@ -258,6 +258,26 @@ def kept_chains(xy: np.ndarray, table: np.ndarray) -> list[tuple[int, np.ndarray
     return out
 
 
+def kept_near(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[tuple]:
+    """The kept chains whose box overlaps the curves' box (padded by the meeting
+    tolerance, ``network.REL_TOL``: a chain a tolerance away still meets), as
+    ``(curve id, polyline Curve, (k, 2) points as the mesh stores them)``."""
+    if not len(table) or not len(curves):
+        return []
+    boxes = [c.bbox for c in curves]
+    lo = np.min([b[0] for b in boxes], axis=0)
+    hi = np.max([b[1] for b in boxes], axis=0)
+    pad = 1e-9 * float(np.hypot(*(hi - lo))) + 64 * 2.0**-52 * float(np.abs([lo, hi]).max())
+    lo, hi = lo - pad, hi + pad
+    kept = []
+    for cid, pts in kept_chains(xy, table):
+        plo, phi = pts.min(axis=0), pts.max(axis=0)
+        if (phi >= lo).all() and (plo <= hi).all():
+            closed = len(pts) > 3 and bool((pts[0] == pts[-1]).all())
+            kept.append((cid, Curve(pts, kind="polyline", closed=closed), pts))
+    return kept
+
+
 def kept_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[list]:
     """Where each new curve meets a kept interface: per curve, ``(s, (x, y))`` pairs.
 
@@ -282,19 +302,7 @@ def kept_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[
     [[(0.5, (0.5, 0.5))]]
     """
     out: list[list] = [[] for _ in curves]
-    if not len(table) or not curves:
-        return out
-    boxes = [c.bbox for c in curves]
-    lo = np.min([b[0] for b in boxes], axis=0)
-    hi = np.max([b[1] for b in boxes], axis=0)
-    pad = 1e-9 * float(np.hypot(*(hi - lo))) + 64 * 2.0**-52 * float(np.abs([lo, hi]).max())
-    lo, hi = lo - pad, hi + pad  # a chain a tolerance away still meets (network.REL_TOL)
-    kept = []
-    for cid, pts in kept_chains(xy, table):
-        plo, phi = pts.min(axis=0), pts.max(axis=0)
-        if (phi >= lo).all() and (plo <= hi).all():
-            closed = len(pts) > 3 and bool((pts[0] == pts[-1]).all())
-            kept.append((cid, Curve(pts, kind="polyline", closed=closed), pts))
+    kept = kept_near(curves, xy, table)
     if not kept:
         return out
     for k, c in enumerate(curves):
@@ -310,15 +318,15 @@ def kept_crossings(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[
                 cid, _, pts = kept[next(i for i in j.curves if i > 0) - 1]  # as the mesh has it
                 p = np.asarray(j.xy, dtype=np.float64)
                 out[k].append((*onto_kept_edge(c, s, p, pts, net.tol, (k, cid)), cid))
-        out[k] = _with_midpoints(c, out[k])
+        out[k] = with_midpoints(c, out[k])
     return out
 
 
-def _with_midpoints(curve, meets: list) -> list:
+def with_midpoints(curve, meets: list) -> list:
     """``(s, xy)`` of the meetings, and a curve point halfway between two meetings
     in a row with the same kept interface: the chord between them would run
     along that interface (two crossings closer than the spacing), an edge of
-    both and no longer a separate curve."""
+    both and no longer a separate curve.  ``meets``: ``(s, xy, interface id)``."""
     meets = sorted(meets)
     out = [(s, xy) for s, xy, _ in meets]
     pairs = list(zip(meets[:-1], meets[1:], strict=True))

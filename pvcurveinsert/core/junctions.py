@@ -17,8 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .curve import Curve
-from .interfaces import kept_chains
+from .interfaces import kept_near, onto_kept_edge, with_midpoints
 from .network import find_intersections
 
 FixedPoints = list[list[tuple[float, tuple[float, float]]]]
@@ -54,6 +53,7 @@ def call_fixed_points(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> Fi
 
     Examples
     --------
+    >>> from pvcurveinsert.core.curve import Curve
     >>> a = Curve([[0.0, 0.0], [2.0, 2.0]], kind="polyline")
     >>> b = Curve([[0.0, 2.0], [2.0, 0.0]], kind="polyline")
     >>> [[(round(s, 6), p) for s, p in f] for f in call_fixed_points([a, b], np.zeros((0, 2)),
@@ -61,30 +61,22 @@ def call_fixed_points(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> Fi
     [[(1.414214, (1.0, 1.0))], [(1.414214, (1.0, 1.0))]]
     """
     n = len(curves)
-    kept = _kept_near(curves, xy, table)
-    names = [f"curve {k}" for k in range(n)] + [f"kept interface {cid}" for cid, _ in kept]
-    net = find_intersections(list(curves) + [c for _, c in kept], names=names)
-    out: FixedPoints = [[] for _ in range(n)]
-    for j in net.junctions:
+    kept = kept_near(curves, xy, table)
+    names = [f"curve {k}" for k in range(n)] + [f"kept interface {cid}" for cid, _, _ in kept]
+    net = find_intersections(list(curves) + [c for _, c, _ in kept], names=names)
+    meets: list[list] = [[] for _ in range(n)]
+    for index, j in enumerate(net.junctions):
         if len(set(j.curves)) < 2:  # an open curve's two ends meeting: no other curve
             continue
         p = (float(j.xy[0]), float(j.xy[1]))
-        for c, s in zip(j.curves, j.s, strict=True):
-            if c < n:
-                out[c].append((float(s), p))
-    return out
-
-
-def _kept_near(curves: Sequence, xy: np.ndarray, table: np.ndarray) -> list[tuple[int, Curve]]:
-    """The kept chains whose box overlaps the curves' box, as polylines (id, Curve)."""
-    if not len(table) or not len(curves):
-        return []
-    boxes = [c.bbox for c in curves]
-    lo = np.min([b[0] for b in boxes], axis=0)
-    hi = np.max([b[1] for b in boxes], axis=0)
-    out = []
-    for cid, pts in kept_chains(xy, table):
-        if (pts.max(axis=0) >= lo).all() and (pts.min(axis=0) <= hi).all():
-            closed = len(pts) > 3 and bool((pts[0] == pts[-1]).all())
-            out.append((cid, Curve(pts, kind="polyline", closed=closed)))
-    return out
+        new = [(c, float(s)) for c, s in zip(j.curves, j.s, strict=True) if c < n]
+        on_kept = [c - n for c in j.curves if c >= n]
+        if on_kept and new:  # onto the kept edge as the mesh stores it (as one curve alone)
+            cid, _, pts = kept[on_kept[0]]
+            c0, s0 = new[0]
+            s_ref, p = onto_kept_edge(curves[c0], s0, np.asarray(p), pts, net.tol, (c0, cid))
+            new[0] = (c0, float(s_ref))
+        tag = kept[on_kept[0]][0] if on_kept else -1 - index  # midpoints between kept ones only
+        for c, s in new:
+            meets[c].append((s, (float(p[0]), float(p[1])), tag))
+    return [with_midpoints(curves[k], meets[k]) for k in range(n)]
